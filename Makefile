@@ -1,0 +1,54 @@
+# Reentry stability advisory: one entry point for set-up, the demo, tests, benchmarks and lint.
+SHELL := /bin/bash
+.ONESHELL:
+.SHELLFLAGS := -eu -o pipefail -c
+ROOT := $(CURDIR)
+VENV := $(ROOT)/.venv
+ENV := set +u; source $(ROOT)/scripts/env.sh; set -u
+STAMP := $(VENV)/.reentry-setup.pip
+SETUP_INPUTS := requirements/lock.txt pyproject.toml scripts/setup.sh $(shell find ros_ws/src -type f 2>/dev/null)
+
+.PHONY: setup run test test-core test-ros bench lint format clean
+
+# make setup: idempotent; everything the suite needs from this repository alone.
+setup: ros_ws/install/.setup-done
+ros_ws/install/.setup-done: $(SETUP_INPUTS)
+	bash scripts/setup.sh
+	touch $@
+
+# make run: the whole entry on embedded defaults (launcher: all nodes as separate processes).
+run: setup
+	$(ENV)
+	reentry-advisory launch $(RUN_ARGS)
+
+# make test: pytest over tests/ (core unit tests and ROS integration tests). Exit 5 (no tests) fails.
+test: setup
+	$(ENV)
+	cd $(ROOT)
+	rc=0; python -m pytest $(PYTEST_ARGS) || rc=$$?
+	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi
+	exit $$rc
+
+test-core: setup
+	$(ENV)
+	python -m pytest tests/core $(PYTEST_ARGS)
+
+test-ros: setup
+	$(ENV)
+	python -m pytest tests/ros $(PYTEST_ARGS)
+
+# make bench: the benchmark suite (not part of make test) -> bench/out/results.json
+bench: setup
+	$(ENV)
+	python bench/run.py $(BENCH_ARGS)
+
+lint: setup
+	$(VENV)/bin/ruff check src tests bench ros_ws/src
+	$(VENV)/bin/ruff format --check src tests bench ros_ws/src
+
+format: setup
+	$(VENV)/bin/ruff format src tests bench ros_ws/src
+	$(VENV)/bin/ruff check --fix src tests bench ros_ws/src
+
+clean:
+	rm -rf ros_ws/build ros_ws/install ros_ws/log bench/out

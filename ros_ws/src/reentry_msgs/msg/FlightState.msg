@@ -1,0 +1,21 @@
+# One sample of the vehicle's flight state along the entry. SI units (REP 103).
+# Published by trajectory_player on /reentry/flight_state.
+
+builtin_interfaces/Time stamp   # ROS time of the sample (follows /clock in replay)
+uint32 sequence                 # sample counter of the player; restarts at 0 on seek or loop
+float64 mission_time            # [s] time since entry interface (t = 0 of the trajectory)
+float64 xi                      # [-] vehicle lengths flown, xi = (1/l) * integral V dt (thesis Eq. 4.7)
+float64 reference_length        # [m] the l used for xi
+float64 altitude                # [m] geometric altitude above the spherical Earth
+float64 speed                   # [m/s] speed relative to the (non-rotating) Earth
+float64 flight_path_angle       # [rad] gamma, positive climbing
+float64 heading                 # [rad] azimuth of the velocity, from north, positive east
+float64 latitude                # [rad]
+float64 longitude               # [rad]
+float64 alpha                   # [rad] angle of attack
+float64 bank                    # [rad] bank angle, positive right wing down
+float64 mach                    # [-] Mach number
+float64 density                 # [kg/m^3] air density
+float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2
+float64 heat_rate               # [W/m^2] stagnation-point heat flux of the planned vehicle
+float64 load_factor             # [-] aerodynamic acceleration / g0

@@ -1,0 +1,22 @@
+# The whole planned trajectory (the thesis assumes it is known before flight, Sec. 4.5).
+# Published latched (transient-local, reliable) on /reentry/plan. Arrays all have the same length,
+# one entry per trajectory sample; units as in FlightState.
+
+builtin_interfaces/Time stamp   # ROS time at which the plan was published
+string source                   # trajectory file or problem name
+float64 reference_length        # [m] the l used for xi
+float64[] mission_time          # [s]
+float64[] xi                    # [-]
+float64[] altitude              # [m]
+float64[] speed                 # [m/s]
+float64[] flight_path_angle     # [rad]
+float64[] heading               # [rad]
+float64[] latitude              # [rad]
+float64[] longitude             # [rad]
+float64[] alpha                 # [rad]
+float64[] bank                  # [rad]
+float64[] mach                  # [-]
+float64[] density               # [kg/m^3]
+float64[] dynamic_pressure      # [Pa]
+float64[] heat_rate             # [W/m^2]
+float64[] load_factor           # [-]

@@ -1,0 +1,19 @@
+# Source this file (bash): a shell in which the suite's nodes run and reentry_msgs imports.
+#   source scripts/env.sh
+# It sources the colcon workspace (which chains the .venv underlay), keeps DDS on this machine,
+# and gives the suite its own ROS domain unless ROS_DOMAIN_ID is already set.
+_reentry_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)"
+if [ ! -f "$_reentry_root/ros_ws/install/setup.bash" ]; then
+  echo "scripts/env.sh: ros_ws is not built; run 'make setup' first" >&2
+  return 1 2>/dev/null || exit 1
+fi
+_reentry_u=0; case $- in *u*) _reentry_u=1; set +u ;; esac
+. "$_reentry_root/ros_ws/install/setup.bash"
+[ $_reentry_u = 1 ] && set -u
+export REENTRY_ROOT="$_reentry_root"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_reentry_root/config/fastdds_localhost.xml}"
+case ":$PATH:" in *":$_reentry_root/bin:"*) ;; *) export PATH="$_reentry_root/bin:$PATH" ;; esac
+unset _reentry_root _reentry_u

@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# make setup: build everything the suite needs on a fresh machine, from this repository alone.
+# Idempotent: every step checks what is already there, so a second run after a failure resumes.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+STAMP="$ROOT/.venv/.reentry-setup"
+cd "$ROOT"
+
+step() { printf '\n==> [setup] %s\n' "$*"; }
+fail() { printf '\n[setup] FAILED at step: %s\n' "$*" >&2; exit 1; }
+current=""
+trap '[ -n "$current" ] && fail "$current"' ERR
+
+# --- 1. Python 3.11 (the ROS 2 Jazzy wheels are cp311) -------------------------------------------
+current="find Python 3.11"
+step "$current"
+PY=""
+for cand in "${PYTHON311:-}" /root/.pyenv/versions/3.11.*/bin/python3.11 "$(command -v python3.11 || true)"; do
+  [ -n "$cand" ] && [ -x "$cand" ] || continue
+  if "$cand" -c 'import sys, venv; sys.exit(0 if sys.version_info[:2] == (3, 11) else 1)' 2>/dev/null; then PY="$cand"; break; fi
+done
+if [ -z "$PY" ]; then
+  echo "[setup] missing: Python 3.11 with venv (set PYTHON311=/path/to/python3.11, or apt-get install python3.11-venv)" >&2
+  current=""; exit 1
+fi
+echo "using $PY ($("$PY" --version))"
+
+# --- 2. Debian packages the build needs ---------------------------------------------------------
+current="Debian build tools (cmake, g++, make)"
+step "$current"
+need=()
+command -v cmake >/dev/null || need+=(cmake)
+command -v g++ >/dev/null || need+=(g++)
+command -v make >/dev/null || need+=(make)
+if [ ${#need[@]} -gt 0 ]; then
+  if [ "$(id -u)" != 0 ]; then echo "[setup] missing Debian packages: ${need[*]} (run as root or install them)" >&2; exit 1; fi
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}"
+else
+  echo "cmake, g++, make present"
+fi
+
+# --- 3. venv -------------------------------------------------------------------------------------
+current="create .venv"
+step "$current"
+if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c 'import sys; sys.exit(0 if sys.version_info[:2]==(3,11) else 1)'; then
+  rm -rf "$VENV"; "$PY" -m venv "$VENV"
+fi
+echo "$VENV"
+
+# --- 4. pinned dependencies -------------------------------------------------------------------
+current="pip install pinned requirements (requirements/lock.txt)"
+step "$current"
+LOCK_HASH="$(cat requirements/lock.txt pyproject.toml | sha256sum | cut -c1-16)"
+if [ -f "$STAMP.pip" ] && [ "$(cat "$STAMP.pip")" = "$LOCK_HASH" ]; then
+  echo "up to date"
+else
+  if ! "$VENV/bin/python" - <<'PYEOF'
+import socket, sys, urllib.request, os
+# A registry must answer: either a local index configured for pip, or PyPI itself.
+try:
+    import subprocess
+    out = subprocess.run([sys.executable, "-m", "pip", "index", "versions", "ros-jazzy-rclpy"],
+                         capture_output=True, text=True, timeout=120)
+    sys.exit(0 if "ros-jazzy-rclpy" in out.stdout else 1)
+except Exception:
+    sys.exit(1)
+PYEOF
+  then
+    echo "[setup] missing: network access to the Python package registry (pip cannot list ros-jazzy-rclpy)" >&2
+    current=""; exit 1
+  fi
+  "$VENV/bin/pip" install --disable-pip-version-check -q -r requirements/lock.txt
+  "$VENV/bin/pip" install --disable-pip-version-check -q --no-deps -e .
+  echo "$LOCK_HASH" > "$STAMP.pip"
+fi
+
+# --- 5. the two fixes the ROS wheels' CMake exports need (shared/notes/ros2-jazzy-from-pypi.md) ---
+current="patch ROS wheel CMake include paths and write the venv underlay hook"
+step "$current"
+PYINC=$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
+NPINC=$("$VENV/bin/python" -c 'import numpy; print(numpy.get_include())')
+grep -l /opt/python/cp311-cp311/ "$VENV"/share/*/cmake/*.cmake 2>/dev/null | xargs -r sed -i \
+  -e "s#/opt/python/cp311-cp311/include/python3.11#$PYINC#g" \
+  -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#$NPINC#g"
+cat > "$VENV/local_setup.sh" <<HOOK
+_p="$VENV"
+for _v in AMENT_PREFIX_PATH CMAKE_PREFIX_PATH PATH; do
+  eval "_c=\\\${\$_v:-}"; _a="\$_p"; [ "\$_v" = PATH ] && _a="\$_p/bin"
+  case ":\$_c:" in *":\$_a:"*) ;; *) eval "export \$_v=\"\\\$_a\\\${_c:+:\\\$_c}\"" ;; esac
+done; unset _p _v _c _a
+HOOK
+printf '. "%s/local_setup.sh"\n' "$VENV" > "$VENV/local_setup.bash"
+cp "$VENV/local_setup.bash" "$VENV/local_setup.zsh"
+echo "ok"
+
+# --- 6. colcon build of ros_ws -------------------------------------------------------------------
+current="colcon build ros_ws"
+step "$current"
+(
+  cd ros_ws
+  set +u; . "$VENV/local_setup.sh"; set -u
+  colcon --log-base log build --event-handlers console_cohesion- summary+ \
+    --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF
+)
+current=""
+step "done: source scripts/env.sh to get a shell where the nodes run"

@@ -1,0 +1,242 @@
+"""Trajectory files: the suite's CSV format (SI, one row per sample), its loader and writer.
+
+Format (``# ``-prefixed comment lines first, then a header row, then one row per sample):
+
+======================  =========  ==============================================================
+column                  unit       meaning
+======================  =========  ==============================================================
+t                       s          mission time since entry interface, strictly increasing
+xi                      -          vehicle lengths flown, xi = (1/l) * integral V dt (Eq. 4.7)
+altitude                m          geometric altitude above the spherical Earth
+speed                   m/s        speed relative to the non-rotating Earth
+flight_path_angle       rad        gamma, positive climbing
+heading                 rad        azimuth of the velocity from north, positive east
+latitude                rad
+longitude               rad
+alpha                   rad        angle of attack
+bank                    rad        bank angle
+mach                    -          Mach number
+density                 kg/m^3     air density
+dynamic_pressure        Pa         0.5 rho V^2
+heat_rate               W/m^2      stagnation-point heat flux
+load_factor             -          aerodynamic acceleration / g0
+======================  =========  ==============================================================
+
+The reference length l of xi is stated in a comment line ``# reference_length_m: <value>`` and in
+the JSON sidecar that ``reentry-gms trajectory generate`` writes next to the CSV.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from reentry_gms.errors import InputError
+
+COLUMNS: tuple[str, ...] = (
+    "t",
+    "xi",
+    "altitude",
+    "speed",
+    "flight_path_angle",
+    "heading",
+    "latitude",
+    "longitude",
+    "alpha",
+    "bank",
+    "mach",
+    "density",
+    "dynamic_pressure",
+    "heat_rate",
+    "load_factor",
+)
+UNITS: dict[str, str] = {
+    "t": "s",
+    "xi": "-",
+    "altitude": "m",
+    "speed": "m/s",
+    "flight_path_angle": "rad",
+    "heading": "rad",
+    "latitude": "rad",
+    "longitude": "rad",
+    "alpha": "rad",
+    "bank": "rad",
+    "mach": "-",
+    "density": "kg/m^3",
+    "dynamic_pressure": "Pa",
+    "heat_rate": "W/m^2",
+    "load_factor": "-",
+}
+
+# Plausibility limits used by the loader; generous, they catch unit mistakes, not physics.
+MAX_ALTITUDE_M = 200_000.0  # entry interface is 121.9 km; > 200 km means feet were written
+MAX_SPEED_M_S = 12_000.0  # > escape speed: ft/s were written
+MAX_ABS_ANGLE_RAD = {"flight_path_angle": math.pi / 2, "alpha": math.pi, "bank": math.pi}
+
+
+class TrajectoryFileError(InputError):
+    """A trajectory file is malformed. The message names the file, line and column."""
+
+    def __init__(self, path: Path | str, message: str, line: int | None = None, column: str | None = None):
+        where = str(path)
+        if line is not None:
+            where += f":{line}"
+        if column is not None:
+            where += f" column '{column}'"
+        super().__init__(f"{where}: {message}")
+        self.path, self.line, self.column = Path(path), line, column
+
+
+@dataclass
+class Trajectory:
+    """A sampled entry trajectory. Every array has one entry per sample; units as in COLUMNS."""
+
+    data: dict[str, np.ndarray]
+    reference_length: float  # [m] l of xi
+    source: str = ""
+    meta: dict[str, str] = field(default_factory=dict)
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        data = self.__dict__.get("data")
+        if data is not None and name in data:
+            return data[name]
+        raise AttributeError(name)
+
+    def __len__(self) -> int:
+        return len(self.data["t"])
+
+    @property
+    def duration(self) -> float:
+        """[s] final minus initial mission time."""
+        return float(self.data["t"][-1] - self.data["t"][0])
+
+    def at(self, t: float | np.ndarray) -> dict[str, np.ndarray]:
+        """All columns linearly interpolated at mission time(s) t [s], clipped to the file's span.
+
+        Angles are interpolated as stored (the entry does not wrap heading or longitude)."""
+        tt = np.clip(np.asarray(t, dtype=float), self.data["t"][0], self.data["t"][-1])
+        return {k: np.interp(tt, self.data["t"], v) for k, v in self.data.items()}
+
+    def window(self, t0: float, t1: float) -> Trajectory:
+        """The samples with t0 <= t <= t1, as a new Trajectory."""
+        m = (self.data["t"] >= t0) & (self.data["t"] <= t1)
+        return Trajectory({k: v[m] for k, v in self.data.items()}, self.reference_length, self.source, dict(self.meta))
+
+
+def xi_from_speed(t: np.ndarray, speed: np.ndarray, reference_length: float) -> np.ndarray:
+    """Vehicle lengths flown, xi = (1/l) * integral_0^t V dt (thesis Eq. 4.7), trapezoidal. [-]"""
+    from scipy.integrate import cumulative_trapezoid
+
+    return cumulative_trapezoid(speed, t, initial=0.0) / reference_length
+
+
+def load_trajectory(path: Path | str) -> Trajectory:
+    """Read and validate a trajectory CSV. Raises TrajectoryFileError naming file, line and column.
+
+    Checked: every column in COLUMNS present; every value a finite number; t strictly increasing;
+    speed and density >= 0; |gamma| <= 90 deg, |alpha|, |bank| <= 180 deg; altitude and speed
+    plausible in metres (a file written in feet is caught by the MAX_* limits)."""
+    path = Path(path)
+    if not path.is_file():
+        raise TrajectoryFileError(path, "no such file")
+    meta: dict[str, str] = {}
+    rows: list[list[str]] = []
+    header: list[str] | None = None
+    header_line = 0
+    line_numbers: list[int] = []
+    try:
+        with path.open(newline="") as f:
+            for lineno, raw in enumerate(f, start=1):
+                s = raw.strip()
+                if not s:
+                    continue
+                if s.startswith("#"):
+                    key, sep, value = s.lstrip("# ").partition(":")
+                    if sep:
+                        meta[key.strip()] = value.strip()
+                    continue
+                cells = next(csv.reader([s]))
+                if header is None:
+                    header, header_line = [c.strip() for c in cells], lineno
+                    continue
+                rows.append(cells)
+                line_numbers.append(lineno)
+    except UnicodeDecodeError as exc:
+        raise TrajectoryFileError(path, f"not a text CSV file ({exc.reason})") from None
+    if header is None:
+        raise TrajectoryFileError(path, "empty file: no header row")
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise TrajectoryFileError(path, f"missing column(s) {', '.join(missing)}", header_line, missing[0])
+    if len(rows) < 2:
+        raise TrajectoryFileError(path, f"needs at least 2 samples, found {len(rows)}")
+    index = {name: header.index(name) for name in COLUMNS}
+    values = np.empty((len(rows), len(COLUMNS)))
+    for r, (cells, lineno) in enumerate(zip(rows, line_numbers, strict=True)):
+        if len(cells) != len(header):
+            raise TrajectoryFileError(path, f"{len(cells)} fields, header has {len(header)}", lineno)
+        for c, name in enumerate(COLUMNS):
+            text = cells[index[name]].strip()
+            try:
+                v = float(text)
+            except ValueError:
+                raise TrajectoryFileError(path, f"not a number: {text!r}", lineno, name) from None
+            if not math.isfinite(v):
+                raise TrajectoryFileError(path, f"not a finite number: {text!r}", lineno, name)
+            values[r, c] = v
+    data = {name: values[:, c].copy() for c, name in enumerate(COLUMNS)}
+    _validate(path, data, line_numbers)
+    if "reference_length_m" in meta:
+        try:
+            ref = float(meta["reference_length_m"])
+        except ValueError:
+            raise TrajectoryFileError(path, "reference_length_m is not a number", header_line) from None
+    else:
+        # xi and V determine l: l = integral V dt / xi at the end.
+        ref = float(np.trapezoid(data["speed"], data["t"]) / data["xi"][-1]) if data["xi"][-1] > 0 else 1.0
+    if not ref > 0:
+        raise TrajectoryFileError(path, f"reference_length_m must be > 0, got {ref}")
+    return Trajectory(data, ref, source=str(path), meta=meta)
+
+
+def _validate(path: Path, data: dict[str, np.ndarray], lines: list[int]) -> None:
+    def first_bad(mask: np.ndarray, column: str, message: str) -> None:
+        bad = np.flatnonzero(mask)
+        if bad.size:
+            i = int(bad[0])
+            raise TrajectoryFileError(path, message.format(v=data[column][i]), lines[i], column)
+
+    dt = np.diff(data["t"])
+    bad = np.flatnonzero(dt <= 0)
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise TrajectoryFileError(path, f"time not increasing ({data['t'][i - 1]} then {data['t'][i]})", lines[i], "t")
+    first_bad(data["speed"] < 0, "speed", "negative speed {v}")
+    first_bad(data["speed"] > MAX_SPEED_M_S, "speed", "speed {v} m/s is implausible (ft/s written as m/s?)")
+    first_bad(data["density"] < 0, "density", "negative density {v}")
+    first_bad(data["mach"] < 0, "mach", "negative Mach number {v}")
+    first_bad(data["altitude"] > MAX_ALTITUDE_M, "altitude", "altitude {v} m is implausible (feet written as metres?)")
+    first_bad(data["altitude"] < -1000.0, "altitude", "altitude {v} m is below the Earth's surface")
+    for column, limit in MAX_ABS_ANGLE_RAD.items():
+        first_bad(np.abs(data[column]) > limit + 1e-9, column, f"|{column}| = {{v}} rad exceeds {math.degrees(limit):.0f} deg (degrees written as radians?)")
+
+
+def save_trajectory(traj: Trajectory, path: Path | str, comments: dict[str, str] | None = None) -> Path:
+    """Write a trajectory CSV with the documented header and a reference_length_m comment."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"format": "reentry-gms trajectory v1 (SI)", "reference_length_m": repr(traj.reference_length)}
+    meta.update(comments or {})
+    meta["units"] = " ".join(f"{c}[{UNITS[c]}]" for c in COLUMNS)
+    cols = np.column_stack([traj.data[c] for c in COLUMNS])
+    with path.open("w", newline="") as f:
+        for k, v in meta.items():
+            f.write(f"# {k}: {v}\n")
+        f.write(",".join(COLUMNS) + "\n")
+        for row in cols:
+            f.write(",".join(repr(float(x)) for x in row) + "\n")
+    return path

@@ -1,0 +1,135 @@
+"""Helpers for ROS integration tests: real node executables as separate OS processes over DDS.
+
+Each test gets its own ROS_DOMAIN_ID (so parallel or leftover runs never cross-talk) and DDS
+discovery stays on localhost. Processes are started exactly as `ros2 run` would exec them:
+install/reentry_advisory/lib/reentry_advisory/<exe> --ros-args ...
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+INSTALL = ROOT / "ros_ws" / "install"
+EXE_DIR = INSTALL / "reentry_advisory" / "lib" / "reentry_advisory"
+
+_domains = itertools.count(100 + (os.getpid() % 50) * 2)
+
+
+def new_domain_id() -> int:
+    """A ROS domain for one test: distinct per test and per pytest process (0..232 are valid)."""
+    return 1 + (next(_domains) % 231)
+
+
+def ros_env(domain_id: int, **extra: str) -> dict[str, str]:
+    """The environment of a node process: this process' (which sourced scripts/env.sh) plus isolation."""
+    env = dict(os.environ)
+    env.update(
+        ROS_DOMAIN_ID=str(domain_id),
+        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+        PYTHONUNBUFFERED="1",
+        RCUTILS_LOGGING_BUFFERED_STREAM="0",
+    )
+    env.update(extra)
+    return env
+
+
+class NodeProcess:
+    """One node executable as a child process, with its output captured line by line."""
+
+    def __init__(self, exe: str, *ros_args: str, domain_id: int, env: dict[str, str] | None = None):
+        self.exe = exe
+        self.cmd = [str(EXE_DIR / exe), "--ros-args", *ros_args]
+        self.lines: list[str] = []
+        self.proc = subprocess.Popen(
+            self.cmd,
+            env=env or ros_env(domain_id),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            start_new_session=True,
+        )
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.lines.append(line.rstrip("\n"))
+
+    @property
+    def output(self) -> str:
+        return "\n".join(self.lines)
+
+    def wait_for_line(self, predicate: Callable[[str], bool], timeout: float = 20.0) -> str:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            for line in list(self.lines):
+                if predicate(line):
+                    return line
+            if self.proc.poll() is not None and not self._reader.is_alive():
+                break
+            time.sleep(0.05)
+        raise TimeoutError(f"{self.exe}: no matching line within {timeout} s; output:\n{self.output}")
+
+    def wait(self, timeout: float = 30.0) -> int:
+        rc = self.proc.wait(timeout=timeout)
+        self._reader.join(timeout=5)
+        return rc
+
+    def stop(self, timeout: float = 3.0) -> int | None:
+        """SIGINT, again after `timeout` (Jazzy sometimes ignores the first), then SIGKILL."""
+        for sig in (signal.SIGINT, signal.SIGINT, signal.SIGKILL):
+            if self.proc.poll() is not None:
+                break
+            try:
+                os.killpg(self.proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                continue
+        self._reader.join(timeout=5)
+        return self.proc.returncode
+
+    def kill(self) -> None:
+        """SIGKILL (fault tests)."""
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(timeout=10)
+
+
+class RosTestContext:
+    """An rclpy context and node inside the test process, on the test's domain."""
+
+    def __init__(self, domain_id: int, name: str = "test_probe"):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, predicate: Callable[[], bool], timeout: float = 20.0) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.05)
+        return predicate()
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.shutdown(context=self.context)
