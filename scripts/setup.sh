@@ -97,11 +97,6 @@ echo "ok"
 # --- 6. colcon build of ros_ws -------------------------------------------------------------------
 current="colcon build ros_ws"
 step "$current"
-(
-  cd ros_ws
-  set +u; . "$VENV/local_setup.sh"; set -u
-  colcon --log-base log build --event-handlers console_cohesion- summary+ \
-    --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF
-)
+bash "$ROOT/scripts/build_ws.sh"
 current=""
 step "done: source scripts/env.sh to get a shell where the nodes run"

@@ -8,6 +8,12 @@ PACKAGE = "reentry_advisory"
 # which is where `ros2 run reentry_advisory <exe>` looks.
 NODES = {
     "trajectory_player": "reentry_advisory.trajectory_player:main",
+    "gms_analyzer": "reentry_advisory.gms_analyzer:main",
+    "hq_monitor": "reentry_advisory.hq_monitor:main",
+    "mcap_recorder": "reentry_advisory.mcap_recorder:main",
+    "rerun_recorder": "reentry_advisory.rerun_recorder:main",
+    "bag_replay": "reentry_advisory.bag_replay:main",
+    "reentry_advisory": "reentry_advisory.cli:main",
 }
 
 setup(
