@@ -4,7 +4,7 @@
 # in setup.py still need one).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-VENV="$ROOT/.venv"
+VENV="${REENTRY_VENV:-$ROOT/.venv}"
 cd "$ROOT/ros_ws"
 set +u; . "$VENV/local_setup.sh"; set -u
 exec flock "$ROOT/ros_ws/.colcon.lock" colcon --log-base log build --symlink-install \

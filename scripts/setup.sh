@@ -3,8 +3,8 @@
 # Idempotent: every step checks what is already there, so a second run after a failure resumes.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-VENV="$ROOT/.venv"
-STAMP="$ROOT/.venv/.reentry-setup"
+VENV="${REENTRY_VENV:-$ROOT/.venv}"
+STAMP="$VENV/.reentry-setup"
 cd "$ROOT"
 
 step() { printf '\n==> [setup] %s\n' "$*"; }
@@ -16,7 +16,9 @@ trap '[ -n "$current" ] && fail "$current"' ERR
 current="find Python 3.11"
 step "$current"
 PY=""
-for cand in "${PYTHON311:-}" /root/.pyenv/versions/3.11.*/bin/python3.11 "$(command -v python3.11 || true)"; do
+if [ -n "${PYTHON311:-}" ]; then candidates=("$PYTHON311")
+else candidates=(/root/.pyenv/versions/3.11.*/bin/python3.11 "$(command -v python3.11 || true)"); fi
+for cand in "${candidates[@]}"; do
   [ -n "$cand" ] && [ -x "$cand" ] || continue
   if "$cand" -c 'import sys, venv; sys.exit(0 if sys.version_info[:2] == (3, 11) else 1)' 2>/dev/null; then PY="$cand"; break; fi
 done
@@ -55,22 +57,17 @@ LOCK_HASH="$(cat requirements/lock.txt pyproject.toml | sha256sum | cut -c1-16)"
 if [ -f "$STAMP.pip" ] && [ "$(cat "$STAMP.pip")" = "$LOCK_HASH" ]; then
   echo "up to date"
 else
-  if ! "$VENV/bin/python" - <<'PYEOF'
-import socket, sys, urllib.request, os
-# A registry must answer: either a local index configured for pip, or PyPI itself.
-try:
-    import subprocess
-    out = subprocess.run([sys.executable, "-m", "pip", "index", "versions", "ros-jazzy-rclpy"],
-                         capture_output=True, text=True, timeout=120)
-    sys.exit(0 if "ros-jazzy-rclpy" in out.stdout else 1)
-except Exception:
-    sys.exit(1)
-PYEOF
-  then
-    echo "[setup] missing: network access to the Python package registry (pip cannot list ros-jazzy-rclpy)" >&2
-    current=""; exit 1
+  if ! "$VENV/bin/pip" install --disable-pip-version-check -q --timeout 30 --retries 2 -r requirements/lock.txt; then
+    current=""
+    index="$("$VENV/bin/pip" config get global.index-url 2>/dev/null || true)"
+    index="${PIP_INDEX_URL:-${index:-https://pypi.org/simple}}"
+    if ! "$VENV/bin/python" -c 'import sys, urllib.request; urllib.request.urlopen(sys.argv[1].rstrip("/") + "/ros-jazzy-rclpy/", timeout=15)' "$index" 2>/dev/null; then
+      echo "[setup] missing: network access to the Python package registry ($index); rerun make setup when it is reachable" >&2
+    else
+      echo "[setup] FAILED at step: pip install of requirements/lock.txt (registry reachable; see pip's error above)" >&2
+    fi
+    exit 1
   fi
-  "$VENV/bin/pip" install --disable-pip-version-check -q -r requirements/lock.txt
   "$VENV/bin/pip" install --disable-pip-version-check -q --no-deps -e .
   echo "$LOCK_HASH" > "$STAMP.pip"
 fi
