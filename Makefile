@@ -6,7 +6,7 @@ ROOT := $(CURDIR)
 VENV := $(ROOT)/.venv
 ENV := set +u; source $(ROOT)/scripts/env.sh; set -u
 STAMP := $(VENV)/.reentry-setup.pip
-SETUP_INPUTS := requirements/lock.txt pyproject.toml scripts/setup.sh $(shell find ros_ws/src -type f 2>/dev/null)
+SETUP_INPUTS := requirements/lock.txt pyproject.toml scripts/setup.sh $(shell find ros_ws/src -type f -not -path '*/__pycache__/*' 2>/dev/null)
 
 .PHONY: setup run test test-core test-ros bench lint format clean
 

@@ -38,16 +38,28 @@ def summarize(samples, unit: str, name: str, **extra) -> dict:
     """A bench entry from repeated measurements: median, p10/p90 and IQR."""
     a = np.asarray(samples, dtype=float)
     p10, p25, p50, p75, p90 = np.percentile(a, [10, 25, 50, 75, 90])
-    entry = {"name": name, "unit": unit, "median": float(p50), "n": int(a.size),
-             "spread": {"p10": float(p10), "p90": float(p90), "iqr": float(p75 - p25)}}
+    entry = {
+        "name": name,
+        "unit": unit,
+        "median": float(p50),
+        "n": int(a.size),
+        "spread": {"p10": float(p10), "p90": float(p90), "iqr": float(p75 - p25)},
+    }
     entry.update(extra)
     return entry
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (smoke run)")
-    ap.add_argument("--only", nargs="*", default=None, help="run only bench modules whose name contains one of these")
+    ap.add_argument(
+        "--only",
+        nargs="*",
+        default=None,
+        help="run only bench modules whose name contains one of these",
+    )
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT / "bench"))
@@ -69,13 +81,20 @@ def main(argv: list[str] | None = None) -> int:
             continue
         for e in entries:
             e.setdefault("module", path.stem)
-            print(f"   {e['name']}: median {e['median']:.6g} {e['unit']}"
-                  + (f", ratio {e['ratio']:.3g}" if "ratio" in e else ""), flush=True)
+            print(
+                f"   {e['name']}: median {e['median']:.6g} {e['unit']}"
+                + (f", ratio {e['ratio']:.3g}" if "ratio" in e else ""),
+                flush=True,
+            )
         results.extend(entries)
         print(f"   ({time.monotonic() - t0:.1f} s)", flush=True)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"machine": {"python": platform.python_version(), "platform": platform.platform()},
-           "created_unix": time.time(), "failed_modules": failures, "results": results}
+    doc = {
+        "machine": {"python": platform.python_version(), "platform": platform.platform()},
+        "created_unix": time.time(),
+        "failed_modules": failures,
+        "results": results,
+    }
     args.out.write_text(json.dumps(doc, indent=2))
     print(f"wrote {args.out} ({len(results)} entries, {len(failures)} failed modules)")
     return 1 if failures else 0

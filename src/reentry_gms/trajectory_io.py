@@ -81,7 +81,9 @@ MAX_ABS_ANGLE_RAD = {"flight_path_angle": math.pi / 2, "alpha": math.pi, "bank":
 class TrajectoryFileError(InputError):
     """A trajectory file is malformed. The message names the file, line and column."""
 
-    def __init__(self, path: Path | str, message: str, line: int | None = None, column: str | None = None):
+    def __init__(
+        self, path: Path | str, message: str, line: int | None = None, column: str | None = None
+    ):
         where = str(path)
         if line is not None:
             where += f":{line}"
@@ -124,7 +126,12 @@ class Trajectory:
     def window(self, t0: float, t1: float) -> Trajectory:
         """The samples with t0 <= t <= t1, as a new Trajectory."""
         m = (self.data["t"] >= t0) & (self.data["t"] <= t1)
-        return Trajectory({k: v[m] for k, v in self.data.items()}, self.reference_length, self.source, dict(self.meta))
+        return Trajectory(
+            {k: v[m] for k, v in self.data.items()},
+            self.reference_length,
+            self.source,
+            dict(self.meta),
+        )
 
 
 def xi_from_speed(t: np.ndarray, speed: np.ndarray, reference_length: float) -> np.ndarray:
@@ -171,14 +178,18 @@ def load_trajectory(path: Path | str) -> Trajectory:
         raise TrajectoryFileError(path, "empty file: no header row")
     missing = [c for c in COLUMNS if c not in header]
     if missing:
-        raise TrajectoryFileError(path, f"missing column(s) {', '.join(missing)}", header_line, missing[0])
+        raise TrajectoryFileError(
+            path, f"missing column(s) {', '.join(missing)}", header_line, missing[0]
+        )
     if len(rows) < 2:
         raise TrajectoryFileError(path, f"needs at least 2 samples, found {len(rows)}")
     index = {name: header.index(name) for name in COLUMNS}
     values = np.empty((len(rows), len(COLUMNS)))
     for r, (cells, lineno) in enumerate(zip(rows, line_numbers, strict=True)):
         if len(cells) != len(header):
-            raise TrajectoryFileError(path, f"{len(cells)} fields, header has {len(header)}", lineno)
+            raise TrajectoryFileError(
+                path, f"{len(cells)} fields, header has {len(header)}", lineno
+            )
         for c, name in enumerate(COLUMNS):
             text = cells[index[name]].strip()
             try:
@@ -194,10 +205,16 @@ def load_trajectory(path: Path | str) -> Trajectory:
         try:
             ref = float(meta["reference_length_m"])
         except ValueError:
-            raise TrajectoryFileError(path, "reference_length_m is not a number", header_line) from None
+            raise TrajectoryFileError(
+                path, "reference_length_m is not a number", header_line
+            ) from None
     else:
         # xi and V determine l: l = integral V dt / xi at the end.
-        ref = float(np.trapezoid(data["speed"], data["t"]) / data["xi"][-1]) if data["xi"][-1] > 0 else 1.0
+        ref = (
+            float(np.trapezoid(data["speed"], data["t"]) / data["xi"][-1])
+            if data["xi"][-1] > 0
+            else 1.0
+        )
     if not ref > 0:
         raise TrajectoryFileError(path, f"reference_length_m must be > 0, got {ref}")
     return Trajectory(data, ref, source=str(path), meta=meta)
@@ -214,22 +231,42 @@ def _validate(path: Path, data: dict[str, np.ndarray], lines: list[int]) -> None
     bad = np.flatnonzero(dt <= 0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise TrajectoryFileError(path, f"time not increasing ({data['t'][i - 1]} then {data['t'][i]})", lines[i], "t")
+        raise TrajectoryFileError(
+            path, f"time not increasing ({data['t'][i - 1]} then {data['t'][i]})", lines[i], "t"
+        )
     first_bad(data["speed"] < 0, "speed", "negative speed {v}")
-    first_bad(data["speed"] > MAX_SPEED_M_S, "speed", "speed {v} m/s is implausible (ft/s written as m/s?)")
+    first_bad(
+        data["speed"] > MAX_SPEED_M_S,
+        "speed",
+        "speed {v} m/s is implausible (ft/s written as m/s?)",
+    )
     first_bad(data["density"] < 0, "density", "negative density {v}")
     first_bad(data["mach"] < 0, "mach", "negative Mach number {v}")
-    first_bad(data["altitude"] > MAX_ALTITUDE_M, "altitude", "altitude {v} m is implausible (feet written as metres?)")
+    first_bad(
+        data["altitude"] > MAX_ALTITUDE_M,
+        "altitude",
+        "altitude {v} m is implausible (feet written as metres?)",
+    )
     first_bad(data["altitude"] < -1000.0, "altitude", "altitude {v} m is below the Earth's surface")
     for column, limit in MAX_ABS_ANGLE_RAD.items():
-        first_bad(np.abs(data[column]) > limit + 1e-9, column, f"|{column}| = {{v}} rad exceeds {math.degrees(limit):.0f} deg (degrees written as radians?)")
+        first_bad(
+            np.abs(data[column]) > limit + 1e-9,
+            column,
+            f"|{column}| = {{v}} rad exceeds {math.degrees(limit):.0f} deg "
+            "(degrees written as radians?)",
+        )
 
 
-def save_trajectory(traj: Trajectory, path: Path | str, comments: dict[str, str] | None = None) -> Path:
+def save_trajectory(
+    traj: Trajectory, path: Path | str, comments: dict[str, str] | None = None
+) -> Path:
     """Write a trajectory CSV with the documented header and a reference_length_m comment."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"format": "reentry-gms trajectory v1 (SI)", "reference_length_m": repr(traj.reference_length)}
+    meta = {
+        "format": "reentry-gms trajectory v1 (SI)",
+        "reference_length_m": repr(traj.reference_length),
+    }
     meta.update(comments or {})
     meta["units"] = " ".join(f"{c}[{UNITS[c]}]" for c in COLUMNS)
     cols = np.column_stack([traj.data[c] for c in COLUMNS])

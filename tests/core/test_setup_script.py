@@ -14,7 +14,10 @@ def _setup(env_extra: dict[str, str]) -> subprocess.CompletedProcess:
     env.update(env_extra)
     return subprocess.run(
         ["bash", str(ROOT / "scripts" / "setup.sh")],
-        env=env, capture_output=True, text=True, timeout=300,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
 
 
@@ -27,16 +30,20 @@ def test_setup_without_python311_says_so():
 
 def test_setup_without_registry_says_so_and_resumes_later(tmp_path):
     venv = tmp_path / "venv"
-    r = _setup({
-        "REENTRY_VENV": str(venv),
-        "PIP_CONFIG_FILE": os.devnull,
-        "PIP_INDEX_URL": "http://127.0.0.1:9/simple",  # nothing listens on the discard port
-        "PIP_EXTRA_INDEX_URL": "",
-        "PIP_FIND_LINKS": "",
-    })
+    r = _setup(
+        {
+            "REENTRY_VENV": str(venv),
+            "PIP_CONFIG_FILE": os.devnull,
+            "PIP_INDEX_URL": "http://127.0.0.1:9/simple",  # nothing listens on the discard port
+            "PIP_EXTRA_INDEX_URL": "",
+            "PIP_FIND_LINKS": "",
+        }
+    )
     assert r.returncode != 0
     missing = [line for line in r.stderr.splitlines() if line.startswith("[setup] missing")]
-    assert len(missing) == 1 and "network access to the Python package registry" in missing[0], r.stderr
+    assert len(missing) == 1 and "network access to the Python package registry" in missing[0], (
+        r.stderr
+    )
     # The pip step is not marked done, so the next `make setup` retries it (resume).
     assert (venv / "bin" / "python").exists()
     assert not (venv / ".reentry-setup.pip").exists()

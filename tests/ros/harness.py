@@ -29,7 +29,7 @@ def new_domain_id() -> int:
 
 
 def ros_env(domain_id: int, **extra: str) -> dict[str, str]:
-    """The environment of a node process: this process' (which sourced scripts/env.sh) plus isolation."""
+    """A node process' environment: this process' (scripts/env.sh sourced) plus isolation."""
     env = dict(os.environ)
     env.update(
         ROS_DOMAIN_ID=str(domain_id),
@@ -77,7 +77,9 @@ class NodeProcess:
             if self.proc.poll() is not None and not self._reader.is_alive():
                 break
             time.sleep(0.05)
-        raise TimeoutError(f"{self.exe}: no matching line within {timeout} s; output:\n{self.output}")
+        raise TimeoutError(
+            f"{self.exe}: no matching line within {timeout} s; output:\n{self.output}"
+        )
 
     def wait(self, timeout: float = 30.0) -> int:
         rc = self.proc.wait(timeout=timeout)

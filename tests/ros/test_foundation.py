@@ -10,7 +10,15 @@ from tests.ros.harness import EXE_DIR, INSTALL, NodeProcess
 
 
 def test_ament_index_marker_and_executable_layout():
-    marker = INSTALL / "reentry_advisory" / "share" / "ament_index" / "resource_index" / "packages" / "reentry_advisory"
+    marker = (
+        INSTALL
+        / "reentry_advisory"
+        / "share"
+        / "ament_index"
+        / "resource_index"
+        / "packages"
+        / "reentry_advisory"
+    )
     assert marker.is_file(), "ament resource index marker missing: ros2 run cannot find the package"
     assert (INSTALL / "reentry_advisory" / "share" / "reentry_advisory" / "package.xml").is_file()
     exe = EXE_DIR / "trajectory_player"
@@ -23,7 +31,6 @@ def test_ament_index_marker_and_executable_layout():
 
 def test_generated_messages_import_and_round_trip():
     from rclpy.serialization import deserialize_message, serialize_message
-
     from reentry_msgs.msg import FlightState
 
     msg = FlightState(mission_time=12.5, speed=7500.0, sequence=3)
@@ -32,17 +39,19 @@ def test_generated_messages_import_and_round_trip():
 
 
 def test_player_process_publishes_flight_states_over_dds(ros, domain_id, synthetic_trajectory_csv):
-    from reentry_msgs.msg import FlightState
-
     from reentry_advisory import qos
+    from reentry_msgs.msg import FlightState
 
     got: list[FlightState] = []
     ros.node.create_subscription(FlightState, "/reentry/flight_state", got.append, qos.STREAM)
     player = NodeProcess(
         "trajectory_player",
-        "-p", f"trajectory_file:={synthetic_trajectory_csv}",
-        "-p", "real_time_factor:=20.0",
-        "-p", "start_paused:=false",
+        "-p",
+        f"trajectory_file:={synthetic_trajectory_csv}",
+        "-p",
+        "real_time_factor:=20.0",
+        "-p",
+        "start_paused:=false",
         domain_id=domain_id,
     )
     try:
@@ -57,14 +66,24 @@ def test_player_process_publishes_flight_states_over_dds(ros, domain_id, synthet
 
 def test_params_file_is_honoured(ros, domain_id, synthetic_trajectory_csv, tmp_path):
     """--ros-args --params-file sets the node's parameters (here: start time and rate)."""
+    from reentry_advisory import qos
     from reentry_msgs.msg import FlightState
 
-    from reentry_advisory import qos
-
     params = tmp_path / "player.yaml"
-    params.write_text(yaml.safe_dump({"trajectory_player": {"ros__parameters": {
-        "trajectory_file": str(synthetic_trajectory_csv), "start_time": 40.0, "rate_hz": 4.0,
-        "real_time_factor": 10.0}}}))
+    params.write_text(
+        yaml.safe_dump(
+            {
+                "trajectory_player": {
+                    "ros__parameters": {
+                        "trajectory_file": str(synthetic_trajectory_csv),
+                        "start_time": 40.0,
+                        "rate_hz": 4.0,
+                        "real_time_factor": 10.0,
+                    }
+                }
+            }
+        )
+    )
     got: list[FlightState] = []
     ros.node.create_subscription(FlightState, "/reentry/flight_state", got.append, qos.STREAM)
     player = NodeProcess("trajectory_player", "--params-file", str(params), domain_id=domain_id)
@@ -73,7 +92,7 @@ def test_params_file_is_honoured(ros, domain_id, synthetic_trajectory_csv, tmp_p
     finally:
         player.stop()
     assert got[0].mission_time >= 40.0
-    steps = {round(b.mission_time - a.mission_time, 6) for a, b in zip(got, got[1:])}
+    steps = {round(b.mission_time - a.mission_time, 6) for a, b in zip(got, got[1:], strict=False)}
     assert steps == {0.25}
 
 

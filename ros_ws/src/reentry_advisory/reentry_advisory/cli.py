@@ -21,7 +21,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="reentry-advisory",
         description=(
             "Live cockpit stability advisory for the GHAME re-entry (ROS 2 Jazzy). "
-            "Starts the node suite, replays MCAP recordings, recovers broken ones and renders Rerun reviews."
+            "Starts the node suite, replays MCAP recordings, recovers broken ones and "
+            "renders Rerun reviews."
         ),
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)

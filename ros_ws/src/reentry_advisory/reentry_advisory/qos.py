@@ -1,4 +1,4 @@
-"""QoS profiles of the suite, one per kind of topic (the README's topic table states which is used where)."""
+"""QoS profiles of the suite, one per kind of topic (docs/nodes.md states which is used where)."""
 
 from rclpy.qos import (
     DurabilityPolicy,
