@@ -258,9 +258,15 @@ def _validate(path: Path, data: dict[str, np.ndarray], lines: list[int]) -> None
 
 
 def save_trajectory(
-    traj: Trajectory, path: Path | str, comments: dict[str, str] | None = None
+    traj: Trajectory,
+    path: Path | str,
+    comments: dict[str, str] | None = None,
+    significant_digits: int | None = None,
 ) -> Path:
-    """Write a trajectory CSV with the documented header and a reference_length_m comment."""
+    """Write a trajectory CSV with the documented header and a reference_length_m comment.
+
+    significant_digits: None writes repr() floats (exact round trip); an integer n writes
+    n significant digits (smaller files, e.g. the embedded default uses 10)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     meta = {
@@ -275,5 +281,35 @@ def save_trajectory(
             f.write(f"# {k}: {v}\n")
         f.write(",".join(COLUMNS) + "\n")
         for row in cols:
-            f.write(",".join(repr(float(x)) for x in row) + "\n")
+            if significant_digits is None:
+                f.write(",".join(repr(float(x)) for x in row) + "\n")
+            else:
+                f.write(",".join(f"{float(x):.{significant_digits}g}" for x in row) + "\n")
     return path
+
+
+def sidecar_path(csv_path: Path | str) -> Path:
+    """The JSON sidecar next to a trajectory CSV: same name, suffix .json."""
+    return Path(csv_path).with_suffix(".json")
+
+
+def save_sidecar(csv_path: Path | str, info: dict) -> Path:
+    """Write the JSON sidecar of a trajectory CSV (problem, solver statistics, reference length)."""
+    import json
+
+    path = sidecar_path(csv_path)
+    path.write_text(json.dumps(info, indent=2, sort_keys=False) + "\n")
+    return path
+
+
+def load_sidecar(csv_path: Path | str) -> dict | None:
+    """The JSON sidecar of a trajectory CSV as a dict, or None if there is none."""
+    import json
+
+    path = sidecar_path(csv_path)
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise TrajectoryFileError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
