@@ -1,0 +1,211 @@
+"""bag_replay: republishes an MCAP recording on its topics (the "MCAP replay of the reentry").
+
+Messages go out byte for byte (serialized CDR) in log-time order, paced by their recorded log
+times divided by ``rate``. ``/clock`` is republished as recorded, so nodes running with
+use_sim_time see the recorded mission time; a bag without ``/clock`` gets one generated from the
+log times (as ``ros2 bag play --clock`` does). Latched topics (offered transient-local, e.g.
+``/reentry/plan``) are published first, before the timed stream, so a fresh analyzer has the
+plan before the first state; then the node waits for ``wait_for_subscribers`` matched
+subscriptions on every replayed non-clock topic (at most ``wait_timeout`` s) and ``start_delay`` s.
+
+Parameters: bag (folder or .mcap), rate (1.0), topics (empty: all), exclude_topics, loop (false),
+wait_for_subscribers (0), wait_timeout [s] (10), start_delay [s] (0), exit_at_end (true),
+linger [s] (1: keep the publishers alive after the end so reliable readers get the tail).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import QosDurability, QosReliability
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from reentry_advisory import qos
+from reentry_advisory.mcap_bag import BagMessage, BagReader, TopicInfo, open_bag
+from reentry_gms.errors import InputError
+
+
+def _message_class(type_name: str):
+    """The Python class of "pkg/msg/Type" (the interface package must be installed and sourced)."""
+    import importlib
+
+    pkg, ns, name = type_name.split("/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.{ns}"), name)
+    except (ImportError, AttributeError):
+        raise InputError(
+            f"message type {type_name} is not installed (source its package)"
+        ) from None
+
+
+def replay_qos(info: TopicInfo) -> QoSProfile:
+    """Publisher QoS from the recorded offered profile: its reliability/durability, deep queue."""
+    offered = info.offered_qos[0] if info.offered_qos else None
+    if info.name == "/clock":
+        base = qos.CLOCK
+    elif offered is None:
+        base = qos.STREAM
+    else:
+        base = QoSProfile(
+            depth=1,
+            reliability=(
+                ReliabilityPolicy.BEST_EFFORT
+                if offered.reliability == QosReliability.BEST_EFFORT
+                else ReliabilityPolicy.RELIABLE
+            ),
+            durability=(
+                DurabilityPolicy.TRANSIENT_LOCAL
+                if offered.durability == QosDurability.TRANSIENT_LOCAL
+                else DurabilityPolicy.VOLATILE
+            ),
+        )
+    latched = base.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=1 if latched else 1000,
+        reliability=base.reliability,
+        durability=base.durability,
+    )
+
+
+class BagReplay(Node):
+    def __init__(self) -> None:
+        super().__init__("bag_replay")
+        self.declare_parameter("bag", "")
+        self.declare_parameter("rate", 1.0)
+        self.declare_parameter("topics", [""])
+        self.declare_parameter("exclude_topics", [""])
+        self.declare_parameter("loop", False)
+        self.declare_parameter("wait_for_subscribers", 0)
+        self.declare_parameter("wait_timeout", 10.0)
+        self.declare_parameter("start_delay", 0.0)
+        self.declare_parameter("exit_at_end", True)
+        self.declare_parameter("linger", 1.0)
+        path = str(self.get_parameter("bag").value)
+        if not path:
+            raise InputError("parameter bag: no recording given")
+        self.rate = float(self.get_parameter("rate").value)
+        if not self.rate > 0:
+            raise InputError(f"parameter rate: {self.rate} must be > 0")
+        self.bag: BagReader = open_bag(path)
+        wanted = [t for t in self.get_parameter("topics").value if t] or list(self.bag.topics)
+        excluded = {t for t in self.get_parameter("exclude_topics").value if t}
+        unknown = [t for t in wanted if t not in self.bag.topics]
+        if unknown:
+            raise InputError(
+                f"{self.bag.mcap_path}: no topic {', '.join(unknown)} in the recording"
+            )
+        self.topics = [t for t in wanted if t not in excluded]
+        self.loop = bool(self.get_parameter("loop").value)
+        self.exit_at_end = bool(self.get_parameter("exit_at_end").value)
+        self.linger = float(self.get_parameter("linger").value)
+        self.wait_for = int(self.get_parameter("wait_for_subscribers").value)
+        self.wait_timeout = float(self.get_parameter("wait_timeout").value)
+        self.start_delay = float(self.get_parameter("start_delay").value)
+
+        self.pubs = {}
+        self.latched: list[str] = []
+        for t in self.topics:
+            info = self.bag.topics[t]
+            profile = replay_qos(info)
+            self.pubs[t] = self.create_publisher(_message_class(info.type), t, profile)
+            if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+                self.latched.append(t)
+        self.generate_clock = "/clock" not in self.bag.topics
+        if self.generate_clock:
+            self.clock_pub = self.create_publisher(ClockMsg, "/clock", qos.CLOCK)
+        self.published = dict.fromkeys(self.topics, 0)
+        self.state = "waiting"
+        self.t_wait = time.monotonic()
+        self._pending: BagMessage | None = None
+        self._last_clock_ns = -(10**18)
+        self._publish_latched()
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timer = self.create_timer(0.005, self._tick, clock=self._steady)
+        n = sum(self.bag.counts.get(t, 0) for t in self.topics)
+        self.get_logger().info(
+            f"replaying {n} messages on {len(self.topics)} topics from {self.bag.mcap_path} "
+            f"at rate {self.rate:g}"
+        )
+
+    # ---- playback -------------------------------------------------------------------------------
+    def _publish_latched(self) -> None:
+        """Latched topics go out first (their last recorded message); late joiners get them too."""
+        if not self.latched:
+            return
+        last: dict[str, BagMessage] = {}
+        for m in self.bag.messages(self.latched):
+            last[m.topic] = m
+        for t, m in last.items():
+            self.pubs[t].publish(m.data)
+            self.published[t] += 1
+
+    def _start(self) -> None:
+        timed = [t for t in self.topics if t not in self.latched]
+        self._iter = self.bag.messages(timed)
+        self._pending = next(self._iter, None)
+        self.t0_log = self._pending.log_time_ns if self._pending else 0
+        self.t0_wall = time.monotonic()
+        self.state = "playing"
+
+    def _matched(self) -> bool:
+        if self.wait_for <= 0:
+            return True
+        for t, pub in self.pubs.items():
+            if t != "/clock" and pub.get_subscription_count() < self.wait_for:
+                return False
+        return True
+
+    def _tick(self) -> None:
+        now = time.monotonic()
+        if self.state == "waiting":
+            timed_out = now - self.t_wait > self.wait_timeout
+            if self._matched() or timed_out:
+                if timed_out:
+                    self.get_logger().warning("starting without all subscribers matched")
+                self.state = "delay"
+                self.t_delay = now
+            return
+        if self.state == "delay":
+            if now - self.t_delay >= self.start_delay:
+                self._start()
+            return
+        if self.state == "done":
+            if now - self.t_done >= self.linger:
+                total = sum(self.published.values())
+                self.get_logger().info(f"end of recording: {total} messages republished")
+                self.timer.cancel()
+                if self.exit_at_end:
+                    raise SystemExit(0)
+            return
+        due_ns = self.t0_log + int((now - self.t0_wall) * self.rate * 1e9)
+        while self._pending is not None and self._pending.log_time_ns <= due_ns:
+            m = self._pending
+            if self.generate_clock and m.log_time_ns - self._last_clock_ns >= 10_000_000:
+                clock = ClockMsg()
+                clock.clock.sec, clock.clock.nanosec = divmod(m.log_time_ns, 1_000_000_000)
+                self.clock_pub.publish(clock)
+                self._last_clock_ns = m.log_time_ns
+            self.pubs[m.topic].publish(m.data)
+            self.published[m.topic] += 1
+            self._pending = next(self._iter, None)
+        if self._pending is None:
+            if self.loop:
+                self._start()
+            else:
+                self.state = "done"
+                self.t_done = now
+
+
+def main(args: list[str] | None = None) -> int:
+    from reentry_advisory.run import run_node
+
+    return run_node(BagReplay, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,616 @@
+"""rosbag2-compatible MCAP bags from serialized CDR bytes, without ROS: write, read, recover.
+
+A bag is a folder ``<name>/`` holding ``<name>_0.mcap`` and ``metadata.yaml``, exactly what
+``ros2 bag record -s mcap`` leaves (rosbag2_storage_mcap, Jazzy):
+
+- MCAP header profile ``ros2``; one schema per message type, name ``pkg/msg/Type``, encoding
+  ``ros2msg``, data the full concatenated definition built the way rosbag2's
+  LocalMessageDefinitionSource builds it (the raw installed ``share/<pkg>/msg/<Type>.msg``, comments
+  included; each dependency, sorted, depth first and once, appended as ``\\n`` + 80 ``=`` +
+  ``\\nMSG: pkg/Type\\n`` + its text);
+- channels with message encoding ``cdr`` and metadata ``offered_qos_profiles`` (YAML, v9 string
+  enums) and ``topic_type_hash`` (RIHS01, from the installed type description
+  ``share/<pkg>/msg/<Type>.json``);
+- at close a Metadata record ``rosbag2`` with ``serialized_metadata`` (BagMetadata YAML v9) and the
+  same metadata in ``metadata.yaml`` beside the file.
+
+Crash safety: the writer finishes the chunk in progress and flushes the file every
+``flush_interval`` seconds, so a killed writer loses at most that last interval. ``recover()``
+streams every complete chunk of a truncated file into a new, finished one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType, Writer
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
+
+from reentry_gms.errors import InputError
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+SEPARATOR = "=" * 80
+ROS_DISTRO = "jazzy"
+LIBRARY = "reentry-advisory mcap_bag"
+# rosbag2's regex for field types in .msg text ("foo_msgs/Bar" in "foo_msgs/Bar[] bar").
+_MSG_FIELD_TYPE = re.compile(r"(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+")
+_PRIMITIVES = frozenset(
+    "bool byte char float32 float64 int8 uint8 int16 uint16 int32 uint32 int64 uint64 "
+    "string".split()
+)
+# "Infinite" QoS durations as rmw reports them and rosbag2 v9 writes them.
+INFINITE = QosTime(9223372036, 854775807)
+
+
+class BagError(InputError):
+    """A recording that cannot be read: missing, not MCAP, or truncated. str() names the file."""
+
+
+class DefinitionNotFoundError(LookupError):
+    """No installed .msg for a type under any AMENT_PREFIX_PATH prefix."""
+
+
+# ---- message definitions and type hashes from the installed interface packages -----------------
+
+
+def _prefixes(prefixes: Sequence[str | Path] | None) -> list[Path]:
+    if prefixes is None:
+        prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    return [Path(p) for p in prefixes]
+
+
+def _split_type(type_name: str) -> tuple[str, str, str]:
+    """("pkg", "msg", "Type") from "pkg/msg/Type" or "pkg/Type"."""
+    parts = type_name.split("/")
+    if len(parts) == 2:
+        return parts[0], "msg", parts[1]
+    if len(parts) == 3:
+        return parts[0], parts[1], parts[2]
+    raise ValueError(f"not a ROS interface type name: {type_name!r}")
+
+
+def interface_file(
+    type_name: str, suffix: str, prefixes: Sequence[str | Path] | None = None
+) -> Path:
+    """The installed ``share/<pkg>/<ns>/<Type><suffix>`` of the first prefix that has it."""
+    pkg, ns, name = _split_type(type_name)
+    for prefix in _prefixes(prefixes):
+        path = prefix / "share" / pkg / ns / f"{name}{suffix}"
+        if path.is_file():
+            return path
+    raise DefinitionNotFoundError(
+        f"{pkg}/{ns}/{name}{suffix} not found under AMENT_PREFIX_PATH (is the workspace sourced?)"
+    )
+
+
+def msg_dependencies(text: str, package: str) -> set[str]:
+    """Non-primitive field types of a .msg text as "pkg/Type" (rosbag2 parse_msg_dependencies)."""
+    deps = set()
+    for m in _MSG_FIELD_TYPE.finditer(text):
+        t = m.group(1)
+        if t in _PRIMITIVES:
+            continue
+        deps.add(t if "/" in t else f"{package}/{t}")
+    return deps
+
+
+def message_definition(type_name: str, prefixes: Sequence[str | Path] | None = None) -> str:
+    """The ``ros2msg`` full text of a type, byte for byte as rosbag2 writes it into a schema."""
+    seen: set[str] = set()
+
+    def append(name: str, depth: int) -> str:
+        if depth <= 0:
+            raise RecursionError(f"message definition of {type_name} nests too deeply")
+        text = interface_file(name, ".msg", prefixes).read_text(encoding="utf-8")
+        out = text
+        for dep in sorted(msg_dependencies(text, _split_type(name)[0])):
+            if dep not in seen:
+                seen.add(dep)
+                out += f"\n{SEPARATOR}\nMSG: {dep}\n" + append(dep, depth - 1)
+        return out
+
+    return append(type_name, 50)
+
+
+def type_hash(type_name: str, prefixes: Sequence[str | Path] | None = None) -> str:
+    """RIHS01 hash of a type from its installed type description (rosidl, Jazzy)."""
+    doc = json.loads(interface_file(type_name, ".json", prefixes).read_text(encoding="utf-8"))
+    pkg, ns, name = _split_type(type_name)
+    full = f"{pkg}/{ns}/{name}"
+    for entry in doc.get("type_hashes", []):
+        if entry.get("type_name") == full:
+            return str(entry["hash_string"])
+    raise DefinitionNotFoundError(f"no type hash for {full} in its type description")
+
+
+# ---- QoS ----------------------------------------------------------------------------------------
+
+
+def qos(
+    *,
+    depth: int,
+    reliable: bool = True,
+    transient_local: bool = False,
+    keep_all: bool = False,
+) -> Qos:
+    """An offered QoS profile (rosbags form), durations infinite as rmw reports them."""
+    return Qos(
+        QosHistory.KEEP_ALL if keep_all else QosHistory.KEEP_LAST,
+        depth,
+        QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
+        QosDurability.TRANSIENT_LOCAL if transient_local else QosDurability.VOLATILE,
+        INFINITE,
+        INFINITE,
+        QosLiveliness.AUTOMATIC,
+        INFINITE,
+        False,
+    )
+
+
+def qos_yaml(profiles: Sequence[Qos]) -> str:
+    """``offered_qos_profiles`` channel metadata: YAML list, v9 string enums, as rosbag2 writes."""
+    if not profiles:
+        return ""
+    return yaml.safe_dump(
+        dump_qos_v9(list(profiles)), default_flow_style=False, sort_keys=False
+    ).strip()
+
+
+# ---- writing ------------------------------------------------------------------------------------
+
+
+@dataclass
+class TopicInfo:
+    """One topic of a bag: its channel and what rosbag2 stores about it."""
+
+    name: str
+    type: str  # pkg/msg/Type
+    offered_qos: list[Qos]
+    type_hash: str
+    definition: str
+    channel_id: int = 0
+    message_count: int = 0
+
+
+@dataclass
+class BagSummary:
+    """What a closed bag holds."""
+
+    bag_dir: Path
+    mcap_path: Path
+    message_count: int
+    counts: dict[str, int]
+    start_ns: int
+    end_ns: int
+    flushes: int = 0
+
+
+class BagWriter:
+    """Writes one rosbag2-style MCAP bag from serialized CDR messages (no ROS needed).
+
+    ``flush_interval`` [s]: the chunk in progress is finished and the file flushed at least this
+    often (checked on every write and by ``maybe_flush()``, which a caller's timer should call),
+    so a killed writer loses at most the last interval. OSError (unwritable folder, full disk)
+    propagates to the caller, which decides how to report it."""
+
+    def __init__(
+        self,
+        bag_dir: str | Path,
+        *,
+        flush_interval: float = 1.0,
+        chunk_size: int = 1 << 20,
+        compression: str = "zstd",
+        prefixes: Sequence[str | Path] | None = None,
+        overwrite: bool = True,
+        library: str = LIBRARY,
+    ) -> None:
+        self.bag_dir = Path(bag_dir)
+        self.mcap_path = self.bag_dir / f"{self.bag_dir.name}_0.mcap"
+        self.flush_interval = float(flush_interval)
+        self.prefixes = prefixes
+        self.topics: dict[str, TopicInfo] = {}
+        self._schemas: dict[str, int] = {}
+        self.start_ns: int | None = None
+        self.end_ns = 0
+        self.flushes = 0
+        self.closed = False
+        self.bag_dir.mkdir(parents=True, exist_ok=True)
+        if not overwrite and (self.mcap_path.exists() or (self.bag_dir / "metadata.yaml").exists()):
+            raise FileExistsError(f"{self.bag_dir}: a bag already exists there")
+        (self.bag_dir / "metadata.yaml").unlink(missing_ok=True)
+        self._file = open(self.mcap_path, "wb")  # noqa: SIM115 (closed in close())
+        comp = {
+            "zstd": CompressionType.ZSTD,
+            "lz4": CompressionType.LZ4,
+            "none": CompressionType.NONE,
+        }
+        self._writer = Writer(self._file, chunk_size=chunk_size, compression=comp[compression])
+        self._writer.start(profile="ros2", library=library)
+        self._last_flush = time.monotonic()
+
+    def add_topic(
+        self,
+        name: str,
+        msgtype: str,
+        offered_qos: Sequence[Qos] = (),
+        *,
+        type_hash_: str | None = None,
+        definition: str | None = None,
+    ) -> TopicInfo:
+        """Register a topic (schema once per type, one channel per topic), like create_topic()."""
+        if name in self.topics:
+            return self.topics[name]
+        pkg, ns, tname = _split_type(msgtype)
+        msgtype = f"{pkg}/{ns}/{tname}"
+        if definition is None:
+            definition = message_definition(msgtype, self.prefixes)
+        if type_hash_ is None:
+            type_hash_ = type_hash(msgtype, self.prefixes)
+        if msgtype not in self._schemas:
+            self._schemas[msgtype] = self._writer.register_schema(
+                msgtype, "ros2msg", definition.encode("utf-8")
+            )
+        info = TopicInfo(name, msgtype, list(offered_qos), type_hash_, definition)
+        info.channel_id = self._writer.register_channel(
+            name,
+            "cdr",
+            self._schemas[msgtype],
+            {"offered_qos_profiles": qos_yaml(info.offered_qos), "topic_type_hash": type_hash_},
+        )
+        self.topics[name] = info
+        return info
+
+    def write(
+        self,
+        topic: str,
+        data: bytes,
+        log_time_ns: int,
+        publish_time_ns: int | None = None,
+        sequence: int = 0,
+    ) -> None:
+        """Append one serialized message (CDR bytes with encapsulation header) of a known topic."""
+        info = self.topics[topic]
+        self._writer.add_message(
+            info.channel_id,
+            log_time=int(log_time_ns),
+            data=bytes(data),
+            publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
+            sequence=int(sequence) & 0xFFFFFFFF,
+        )
+        info.message_count += 1
+        if self.start_ns is None or log_time_ns < self.start_ns:
+            self.start_ns = int(log_time_ns)
+        self.end_ns = max(self.end_ns, int(log_time_ns))
+        self.maybe_flush()
+
+    def maybe_flush(self) -> bool:
+        """Flush if the last flush is ``flush_interval`` or more ago. True if it flushed."""
+        if time.monotonic() - self._last_flush >= self.flush_interval:
+            self.flush()
+            return True
+        return False
+
+    def flush(self) -> None:
+        """Finish the chunk in progress and hand everything to the OS (no fsync)."""
+        self._writer.flush()
+        self._last_flush = time.monotonic()
+        self.flushes += 1
+
+    @property
+    def message_count(self) -> int:
+        return sum(t.message_count for t in self.topics.values())
+
+    def bag_metadata(self) -> dict:
+        """rosbag2 BagMetadata (v9) of what was written so far."""
+        return bag_metadata(
+            self.mcap_path.name, list(self.topics.values()), self.start_ns or 0, self.end_ns
+        )
+
+    def close(self) -> BagSummary:
+        """Write the rosbag2 metadata record, finish the MCAP (summary, footer), metadata.yaml."""
+        if not self.closed:
+            meta = self.bag_metadata()
+            self._writer.add_metadata(
+                "rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False)}
+            )
+            self._writer.finish()
+            self._file.close()
+            write_metadata_yaml(self.bag_dir, meta)
+            self.closed = True
+        return BagSummary(
+            self.bag_dir,
+            self.mcap_path,
+            self.message_count,
+            {t.name: t.message_count for t in self.topics.values()},
+            self.start_ns or 0,
+            self.end_ns,
+            self.flushes,
+        )
+
+    def abort(self) -> None:
+        """Close the file without finishing it (after an I/O error)."""
+        self.closed = True
+        try:
+            self._file.close()
+        except OSError:
+            pass
+
+
+def bag_metadata(file_name: str, topics: Sequence[TopicInfo], start_ns: int, end_ns: int) -> dict:
+    """BagMetadata v9 as rosbag2 serialises it (metadata.yaml's rosbag2_bagfile_information)."""
+    count = sum(t.message_count for t in topics)
+    duration = max(0, end_ns - start_ns) if count else 0
+    return {
+        "version": 9,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": duration},
+        "starting_time": {"nanoseconds_since_epoch": start_ns},
+        "message_count": count,
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {
+                    "name": t.name,
+                    "type": t.type,
+                    "serialization_format": "cdr",
+                    "offered_qos_profiles": dump_qos_v9(t.offered_qos),
+                    "type_description_hash": t.type_hash,
+                },
+                "message_count": t.message_count,
+            }
+            for t in topics
+        ],
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [file_name],
+        "files": [
+            {
+                "path": file_name,
+                "starting_time": {"nanoseconds_since_epoch": start_ns},
+                "duration": {"nanoseconds": duration},
+                "message_count": count,
+            }
+        ],
+        "custom_data": {},
+        "ros_distro": ROS_DISTRO,
+    }
+
+
+def write_metadata_yaml(bag_dir: Path, meta: dict) -> Path:
+    path = Path(bag_dir) / "metadata.yaml"
+    tmp = path.with_suffix(".yaml.tmp")
+    tmp.write_text(yaml.safe_dump({"rosbag2_bagfile_information": meta}, sort_keys=False))
+    tmp.replace(path)
+    return path
+
+
+# ---- reading ------------------------------------------------------------------------------------
+
+
+@dataclass
+class BagMessage:
+    topic: str
+    type: str
+    data: bytes
+    log_time_ns: int
+    publish_time_ns: int
+    sequence: int
+
+
+@dataclass
+class BagReader:
+    """A finished MCAP recording (a bag folder or one .mcap), validated on open."""
+
+    path: Path
+    mcap_path: Path
+    topics: dict[str, TopicInfo] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+    start_ns: int = 0
+    end_ns: int = 0
+
+    def messages(self, topics: Sequence[str] | None = None) -> Iterator[BagMessage]:
+        """Messages in log-time order (ties in file order), optionally of some topics only."""
+        with open(self.mcap_path, "rb") as f:
+            reader = make_reader(f)
+            for schema, channel, msg in reader.iter_messages(topics=topics, log_time_order=True):
+                yield BagMessage(
+                    channel.topic,
+                    schema.name if schema else "",
+                    msg.data,
+                    msg.log_time,
+                    msg.publish_time,
+                    msg.sequence,
+                )
+
+
+def resolve_mcap(path: str | Path) -> Path:
+    """The .mcap of a bag folder (from metadata.yaml, else its only .mcap) or the file itself."""
+    p = Path(path)
+    if not p.exists():
+        raise BagError(f"{p}: no such file or bag folder")
+    if p.is_dir():
+        meta = p / "metadata.yaml"
+        if meta.is_file():
+            try:
+                info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+                return p / info["relative_file_paths"][0]
+            except (yaml.YAMLError, KeyError, IndexError, TypeError) as exc:
+                raise BagError(f"{meta}: not a rosbag2 metadata file ({exc})") from None
+        files = sorted(p.glob("*.mcap"))
+        if len(files) != 1:
+            raise BagError(f"{p}: a bag folder needs metadata.yaml or exactly one .mcap file")
+        return files[0]
+    return p
+
+
+def check_mcap(path: Path) -> None:
+    """Raise BagError unless ``path`` is a complete MCAP file (start and end magic)."""
+    if not path.is_file():
+        raise BagError(f"{path}: no such file")
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        head = f.read(len(MCAP_MAGIC))
+        if head != MCAP_MAGIC:
+            raise BagError(f"{path}: not an MCAP file (bad magic {head[:8]!r})")
+        f.seek(max(0, size - len(MCAP_MAGIC)))
+        tail = f.read(len(MCAP_MAGIC))
+    if size < 2 * len(MCAP_MAGIC) + 9 or tail != MCAP_MAGIC:
+        raise BagError(
+            f"{path}: truncated MCAP file (no footer: its writer was killed?); "
+            f"repair it with `reentry-advisory mcap recover {path} --out FIXED.mcap`"
+        )
+
+
+def open_bag(path: str | Path) -> BagReader:
+    """Open a finished recording for reading; BagError (exit 2) names what is wrong."""
+    mcap_path = resolve_mcap(path)
+    check_mcap(mcap_path)
+    try:
+        with open(mcap_path, "rb") as f:
+            summary = make_reader(f).get_summary()
+    except (McapError, ValueError, EOFError, OSError) as exc:
+        raise BagError(f"{mcap_path}: unreadable MCAP summary ({exc})") from None
+    if summary is None:
+        raise BagError(f"{mcap_path}: MCAP file without a summary section")
+    bag = BagReader(Path(path), mcap_path)
+    stats = summary.statistics
+    for cid, ch in summary.channels.items():
+        schema = summary.schemas.get(ch.schema_id)
+        bag.topics[ch.topic] = TopicInfo(
+            ch.topic,
+            schema.name if schema else "",
+            parse_qos(ch.metadata.get("offered_qos_profiles", "")),
+            ch.metadata.get("topic_type_hash", ""),
+            schema.data.decode("utf-8", "replace") if schema else "",
+            channel_id=cid,
+            message_count=(stats.channel_message_counts.get(cid, 0) if stats else 0),
+        )
+        bag.counts[ch.topic] = bag.topics[ch.topic].message_count
+    if stats:
+        bag.start_ns, bag.end_ns = stats.message_start_time, stats.message_end_time
+    return bag
+
+
+# ---- recovery -----------------------------------------------------------------------------------
+
+
+@dataclass
+class RecoveryResult:
+    source: Path
+    out: Path
+    message_count: int
+    counts: dict[str, int]
+    start_ns: int
+    end_ns: int
+    complete: bool  # the source had its footer (nothing was lost)
+    stopped_by: str  # why streaming stopped ("" if at the footer)
+
+
+def recover(broken: str | Path, out: str | Path) -> RecoveryResult:
+    """Copy every record of every complete chunk of ``broken`` into a new, finished ``out``.
+
+    The chunk in progress when the writer died (and anything after a corrupt record) is lost;
+    everything before it is kept, in file order, with its schemas, channels and metadata. A new
+    rosbag2 metadata record is written for what was recovered."""
+    src, dst = Path(broken), Path(out)
+    if not src.is_file():
+        raise BagError(f"{src}: no such file")
+    if src.resolve() == dst.resolve():
+        raise BagError(f"{dst}: the output must differ from the input")
+    with open(src, "rb") as f:
+        if f.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+            raise BagError(f"{src}: not an MCAP file (bad magic)")
+    size = src.stat().st_size
+    schemas: dict[int, int] = {}  # old schema id -> new
+    schema_names: dict[int, str] = {}
+    channels: dict[int, TopicInfo] = {}
+    complete, stopped_by = False, ""
+    start_ns, end_ns = None, 0
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    with open(src, "rb") as f, open(dst, "wb") as g:
+        w = Writer(g, compression=CompressionType.ZSTD)
+        started = False
+        records = StreamReader(f, validate_crcs=True, record_size_limit=size).records
+        try:
+            for rec in records:
+                if isinstance(rec, Header):
+                    w.start(profile=rec.profile, library=rec.library)
+                    started = True
+                    continue
+                if not started:
+                    w.start(profile="ros2", library=LIBRARY)
+                    started = True
+                if isinstance(rec, Schema):
+                    if rec.id not in schemas:
+                        schemas[rec.id] = w.register_schema(rec.name, rec.encoding, rec.data)
+                        schema_names[rec.id] = rec.name
+                elif isinstance(rec, Channel):
+                    if rec.id not in channels and rec.schema_id in schemas:
+                        info = TopicInfo(
+                            rec.topic,
+                            schema_names[rec.schema_id],
+                            parse_qos(rec.metadata.get("offered_qos_profiles", "")),
+                            rec.metadata.get("topic_type_hash", ""),
+                            "",
+                        )
+                        info.channel_id = w.register_channel(
+                            rec.topic, rec.message_encoding, schemas[rec.schema_id], rec.metadata
+                        )
+                        channels[rec.id] = info
+                elif isinstance(rec, Message):
+                    info = channels.get(rec.channel_id)
+                    if info is None:
+                        continue
+                    w.add_message(
+                        info.channel_id,
+                        log_time=rec.log_time,
+                        data=rec.data,
+                        publish_time=rec.publish_time,
+                        sequence=rec.sequence,
+                    )
+                    info.message_count += 1
+                    start_ns = rec.log_time if start_ns is None else min(start_ns, rec.log_time)
+                    end_ns = max(end_ns, rec.log_time)
+                elif isinstance(rec, Metadata) and rec.name != "rosbag2":
+                    w.add_metadata(rec.name, rec.metadata)
+                elif isinstance(rec, Attachment):
+                    w.add_attachment(
+                        rec.create_time, rec.log_time, rec.name, rec.media_type, rec.data
+                    )
+            complete = True
+        except Exception as exc:  # noqa: BLE001 (EndOfFile, CRC error, garbage: the tail is lost)
+            stopped_by = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        if not started:
+            w.start(profile="ros2", library=LIBRARY)
+        topics = list(channels.values())
+        meta = bag_metadata(dst.name, topics, start_ns or 0, end_ns)
+        w.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False)})
+        w.finish()
+    return RecoveryResult(
+        src,
+        dst,
+        sum(t.message_count for t in topics),
+        {t.name: t.message_count for t in topics},
+        start_ns or 0,
+        end_ns,
+        complete,
+        stopped_by,
+    )

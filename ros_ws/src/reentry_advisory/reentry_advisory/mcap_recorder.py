@@ -1,0 +1,246 @@
+"""mcap_recorder: records every suite topic into a rosbag2-compatible MCAP bag folder.
+
+Raw (serialized CDR) subscriptions, so messages are stored byte for byte as they travelled. A
+channel is created at a topic's first message with the QoS its publishers offer (queried from the
+ROS graph, as rosbag2 does) and the type hash of the installed type description. Log time is the
+reception time rmw reports, publish time the source timestamp. The chunk in progress is finished
+and flushed every ``flush_interval`` s; SIGINT/SIGTERM finish the file (summary, rosbag2 metadata
+record, metadata.yaml).
+
+An unwritable output folder or a full disk does not stop the node (nor the suite): it logs the
+error, publishes it on /diagnostics (level ERROR, with a dropped-message counter) once a second
+and keeps spinning.
+
+Parameters: output_path (bag folder, default bags/reentry_advisory), flush_interval [s] (1.0),
+topics (default: all suite topics), compression (zstd|lz4|none), chunk_size [bytes], overwrite.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from reentry_msgs.msg import (
+    FlightState,
+    HandlingQualities,
+    ModalState,
+    StabilityAdvisory,
+    TrajectoryPlan,
+)
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from reentry_advisory import qos
+from reentry_advisory.mcap_bag import BagWriter
+
+# topic -> (message class, type name, the suite's QoS profile for it)
+SUITE_TOPICS: dict[str, tuple[type, str, QoSProfile]] = {
+    "/clock": (ClockMsg, "rosgraph_msgs/msg/Clock", qos.CLOCK),
+    "/reentry/plan": (TrajectoryPlan, "reentry_msgs/msg/TrajectoryPlan", qos.LATCHED),
+    "/reentry/flight_state": (FlightState, "reentry_msgs/msg/FlightState", qos.STREAM),
+    "/reentry/stability": (StabilityAdvisory, "reentry_msgs/msg/StabilityAdvisory", qos.STREAM),
+    "/reentry/modes": (ModalState, "reentry_msgs/msg/ModalState", qos.STREAM),
+    "/reentry/handling_qualities": (
+        HandlingQualities,
+        "reentry_msgs/msg/HandlingQualities",
+        qos.STREAM,
+    ),
+    "/diagnostics": (DiagnosticArray, "diagnostic_msgs/msg/DiagnosticArray", qos.DIAGNOSTICS),
+}
+
+
+def _qos_time(d) -> QosTime:
+    sec, nsec = divmod(int(d.nanoseconds), 1_000_000_000)
+    return QosTime(sec, nsec)
+
+
+def to_bag_qos(p: QoSProfile) -> Qos:
+    """rclpy QoSProfile -> the rosbags Qos stored in offered_qos_profiles."""
+    return Qos(
+        QosHistory(int(p.history)),
+        int(p.depth),
+        QosReliability(int(p.reliability)),
+        QosDurability(int(p.durability)),
+        _qos_time(p.deadline),
+        _qos_time(p.lifespan),
+        QosLiveliness(int(p.liveliness)),
+        _qos_time(p.liveliness_lease_duration),
+        bool(p.avoid_ros_namespace_conventions),
+    )
+
+
+def recording_qos(p: QoSProfile) -> QoSProfile:
+    """The subscription profile: the publisher's reliability/durability, a deep queue."""
+    return QoSProfile(
+        history=p.history,
+        depth=max(int(p.depth), 1000),
+        reliability=p.reliability,
+        durability=p.durability,
+    )
+
+
+def _hash_string(h) -> str:
+    """TopicEndpointInfo.topic_type_hash -> "RIHS01_<hex>" (it is a TypeHash or a dict)."""
+    if h is None:
+        return ""
+    if isinstance(h, str):
+        return h
+    version = getattr(h, "version", None)
+    value = getattr(h, "value", None)
+    if isinstance(h, dict):
+        version, value = h.get("version"), h.get("value")
+    if version != 1 or not value:
+        return ""
+    return "RIHS01_" + bytes(value).hex()
+
+
+class McapRecorder(Node):
+    def __init__(self) -> None:
+        super().__init__("mcap_recorder")
+        self.declare_parameter("output_path", "bags/reentry_advisory")
+        self.declare_parameter("flush_interval", 1.0)
+        self.declare_parameter("topics", list(SUITE_TOPICS))
+        self.declare_parameter("compression", "zstd")
+        self.declare_parameter("chunk_size", 1 << 20)
+        self.declare_parameter("overwrite", True)
+        self.output = Path(str(self.get_parameter("output_path").value)).expanduser()
+        self.flush_interval = float(self.get_parameter("flush_interval").value)
+        topics = [str(t) for t in self.get_parameter("topics").value]
+        self.received = 0
+        self.dropped = 0
+        self.error = ""
+        self.writer: BagWriter | None = None
+        try:
+            self.writer = BagWriter(
+                self.output,
+                flush_interval=self.flush_interval,
+                chunk_size=int(self.get_parameter("chunk_size").value),
+                compression=str(self.get_parameter("compression").value),
+                overwrite=bool(self.get_parameter("overwrite").value),
+            )
+        except OSError as exc:
+            self._fail(f"cannot open bag {self.output}: {exc.strerror or exc}")
+
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
+        for topic in topics:
+            if topic not in SUITE_TOPICS:
+                self.get_logger().warning(f"{topic}: not a suite topic, not recorded")
+                continue
+            msg_type, _, profile = SUITE_TOPICS[topic]
+            self.create_subscription(
+                msg_type,
+                topic,
+                lambda data, info, t=topic: self._on_message(t, data, info),
+                recording_qos(profile),
+                raw=True,
+            )
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.flush_interval, self._flush, clock=steady)
+        self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        if self.writer is not None:
+            self.get_logger().info(
+                f"recording {len(topics)} topics to {self.writer.mcap_path} "
+                f"(flush every {self.flush_interval:g} s)"
+            )
+
+    # ---- recording ------------------------------------------------------------------------------
+    def _fail(self, message: str) -> None:
+        self.error = message
+        self.get_logger().error(f"{message}; not recording (the suite keeps running)")
+        if self.writer is not None:
+            self.writer.abort()
+            self.writer = None
+
+    def _offered_qos(self, topic: str) -> tuple[list[Qos], str]:
+        infos = self.get_publishers_info_by_topic(topic)
+        profiles = [to_bag_qos(i.qos_profile) for i in infos]
+        hashes = [_hash_string(getattr(i, "topic_type_hash", None)) for i in infos]
+        if not profiles:
+            profiles = [to_bag_qos(SUITE_TOPICS[topic][2])]
+        return profiles, next((h for h in hashes if h), "")
+
+    def _on_message(self, topic: str, data: bytes, info: dict) -> None:
+        self.received += 1
+        if self.writer is None:
+            self.dropped += 1
+            return
+        try:
+            if topic not in self.writer.topics:
+                profiles, graph_hash = self._offered_qos(topic)
+                self.writer.add_topic(
+                    topic, SUITE_TOPICS[topic][1], profiles, type_hash_=graph_hash or None
+                )
+            log_ns = int(info.get("received_timestamp") or 0) or time.time_ns()
+            pub_ns = int(info.get("source_timestamp") or 0) or log_ns
+            self.writer.write(
+                topic, data, log_ns, pub_ns, int(info.get("publication_sequence_number") or 0)
+            )
+        except OSError as exc:
+            self.dropped += 1
+            self._fail(f"writing {self.output} failed: {exc.strerror or exc}")
+
+    def _flush(self) -> None:
+        if self.writer is None:
+            return
+        try:
+            self.writer.flush()
+        except OSError as exc:
+            self._fail(f"flushing {self.output} failed: {exc.strerror or exc}")
+
+    def _publish_diagnostics(self) -> None:
+        status = DiagnosticStatus()
+        status.name = "reentry_advisory: mcap_recorder"
+        status.hardware_id = str(self.output)
+        written = self.writer.message_count if self.writer else 0
+        if self.error:
+            status.level = DiagnosticStatus.ERROR
+            status.message = self.error
+        else:
+            status.level = DiagnosticStatus.OK
+            status.message = f"recording: {written} messages"
+        status.values = [
+            KeyValue(key="output_path", value=str(self.output)),
+            KeyValue(key="received", value=str(self.received)),
+            KeyValue(key="written", value=str(written)),
+            KeyValue(key="dropped", value=str(self.dropped)),
+        ]
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status = [status]
+        self.diag_pub.publish(arr)
+
+    def close(self) -> None:
+        """Finish the bag (called by run_node on shutdown, SIGINT/SIGTERM included)."""
+        if self.writer is None:
+            return
+        try:
+            s = self.writer.close()
+            self.get_logger().info(
+                f"wrote {s.message_count} messages on {len(s.counts)} topics to {s.mcap_path}"
+            )
+        except OSError as exc:
+            self.writer.abort()
+            self.get_logger().error(f"finishing {self.output} failed: {exc.strerror or exc}")
+        self.writer = None
+
+
+def main(args: list[str] | None = None) -> int:
+    from reentry_advisory.run import run_node
+
+    return run_node(McapRecorder, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
