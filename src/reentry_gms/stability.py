@@ -1,0 +1,532 @@
+"""The stability model of the advisory: one flight state (or a whole trajectory) -> P, the
+second-order coefficients, longitudinal and lateral roots, modal figures and handling-quality
+Levels. Public API (contract, /tmp/contracts.md section 2):
+
+    model = StabilityModel.default()
+    r = model.evaluate(sample)          # never raises; r.valid / r.reasons
+    a = model.analyze(traj)             # same numbers, vectorised over the trajectory
+
+Both paths run the same vectorised core (:meth:`StabilityModel._core`), so they agree to rounding.
+The coefficient arrays the GMS analysis needs are in ``a.coefficients``
+(:class:`StabilityCoefficients`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from reentry_gms import handling_qualities as hq
+from reentry_gms.atmosphere import get_atmosphere
+from reentry_gms.ghame_aero import AeroCoefficients, GhameAero
+from reentry_gms.lateral import (
+    LATERAL_DERIVATIVES,
+    LateralDerivatives,
+    lateral_derivatives,
+    lateral_polynomial,
+    lateral_polynomial_partials,
+)
+from reentry_gms.longitudinal import (
+    FORCE_SCALES,
+    LONGITUDINAL_DERIVATIVES,
+    VARIANTS,
+    LongitudinalDerivatives,
+    SecondOrderCoefficients,
+    longitudinal_derivatives,
+    longitudinal_polynomial,
+    longitudinal_polynomial_partials,
+    second_order,
+)
+from reentry_gms.modes import (
+    MODE_NAMES,
+    ModeResult,
+    TurningPointEvent,
+    identify_lateral,
+    identify_longitudinal,
+    separation,
+    turning_point_events,
+)
+from reentry_gms.trajectory_io import Trajectory
+from reentry_gms.vehicle import Vehicle, load_vehicle
+
+__all__ = [
+    "StabilityModel",
+    "SampleResult",
+    "ModeResult",
+    "TrajectoryAnalysis",
+    "StabilityCoefficients",
+    "QuarticCoefficients",
+    "TurningPointEvent",
+]
+
+NAN = math.nan
+INPUT_FIELDS = ("t", "xi", "altitude", "speed", "flight_path_angle", "alpha", "mach", "density")
+MAX_SPEED = 12_000.0  # [m/s]
+ALTITUDE_RANGE = (-1_000.0, 1_000_000.0)  # [m] the atmosphere model's domain
+CL_MIN_1G = 0.005  # below this the thesis' qbar S / m = g / CL is meaningless
+# a harmless state used in place of an invalid sample so that the vectorised core stays finite
+_SAFE = {
+    "t": 0.0,
+    "xi": 0.0,
+    "altitude": 60_000.0,
+    "speed": 6000.0,
+    "flight_path_angle": -0.01,
+    "alpha": 0.6,
+    "mach": 20.0,
+    "density": 3e-4,
+}
+
+
+@dataclass(frozen=True)
+class SampleResult:
+    """The stability advisory at one flight state (SI; per-xi quantities dimensionless).
+
+    valid/reasons; t [s]; xi [-] (vehicle lengths with THIS vehicle's l); p (Eq. 4.29) and
+    p_damping [-]; omega1, omega0 [-] (Eqs. 4.9-4.10, per xi); clock_roots (k1, k2 per xi) and
+    clock_roots_per_s [1/s]; aero_extrapolated; turning_point (any mode near one); modes
+    (short_period, phugoid, roll, spiral, dutch_roll); overall_level (worst assessed; 4 = worse
+    than Level 3, 0 = none assessed); longitudinal_polynomial, lateral_polynomial (w3, w2, w1, w0);
+    derivatives: name -> value (App. A, SI); n_alpha [g/rad]. Every float is nan when not valid."""
+
+    valid: bool
+    reasons: tuple[str, ...]
+    t: float
+    xi: float
+    p: float
+    p_damping: float
+    omega1: float
+    omega0: float
+    clock_roots: tuple[complex, complex]
+    clock_roots_per_s: tuple[complex, complex]
+    aero_extrapolated: bool
+    turning_point: bool
+    modes: dict[str, ModeResult]
+    overall_level: int
+    longitudinal_polynomial: tuple[float, float, float, float]
+    lateral_polynomial: tuple[float, float, float, float]
+    derivatives: dict[str, float] = field(default_factory=dict)
+    n_alpha: float = NAN
+
+
+@dataclass(frozen=True)
+class QuarticCoefficients:
+    """s^4 + w3 s^3 + w2 s^2 + w1 s + w0 along a trajectory: w (N, 4) as [w3, w2, w1, w0]
+    [1/s^k], roots (N, 4) [1/s] and partials name -> (N, 4) = d[w3..w0]/d(derivative)."""
+
+    w: np.ndarray
+    roots: np.ndarray
+    partials: dict[str, np.ndarray]
+    derivatives: LongitudinalDerivatives | LateralDerivatives
+
+
+@dataclass(frozen=True)
+class StabilityCoefficients:
+    """Coefficient arrays along a trajectory for the GMS analysis: t [s], xi [-] (vehicle l),
+    speed [m/s], the second-order model (omega1, omega0 and partials, per xi), the longitudinal
+    and lateral quartics (per second), the aero coefficients used, and the validity mask."""
+
+    t: np.ndarray
+    xi: np.ndarray
+    speed: np.ndarray
+    reference_length: float
+    second_order: SecondOrderCoefficients
+    longitudinal: QuarticCoefficients
+    lateral: QuarticCoefficients
+    aero: AeroCoefficients
+    valid: np.ndarray
+
+
+def _companion_roots(w: np.ndarray) -> np.ndarray:
+    """Roots of monic quartics (rows of w = [w3, w2, w1, w0]) as eigenvalues of the companion
+    matrices (LAPACK geev with balancing), one batched call."""
+    n = w.shape[0]
+    c = np.zeros((n, 4, 4))
+    c[:, 0, :] = -w
+    c[:, 1, 0] = c[:, 2, 1] = c[:, 3, 2] = 1.0
+    return np.linalg.eigvals(c)
+
+
+class StabilityModel:
+    """GHAME + MIL-F-8785C Class III Cat B stability model (fits precomputed at construction).
+
+    variant: "derived" (default) or "as_printed" second-order coefficients (longitudinal.py);
+    force_scale: "thesis_1g" (App. A as printed, default) or "dynamic_pressure";
+    atmosphere: the model giving d(ln rho)/dh for delta' (the sample's own density is used
+    for rho); turning_point_tolerance: |separation| below which a pair is near a turning point."""
+
+    def __init__(
+        self,
+        vehicle: Vehicle,
+        aero: GhameAero,
+        spec: hq.HqSpec,
+        variant: str = "derived",
+        force_scale: str = "thesis_1g",
+        atmosphere: str = "ussa76",
+        turning_point_tolerance: float = 0.01,
+    ):
+        if variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}")
+        if force_scale not in FORCE_SCALES:
+            raise ValueError(f"force_scale must be one of {FORCE_SCALES}")
+        self.vehicle = vehicle
+        self.aero = aero
+        self.spec = spec
+        self.variant = variant
+        self.force_scale = force_scale
+        self.atmosphere_name = atmosphere
+        self.atmosphere = get_atmosphere(atmosphere)
+        # d(ln rho)/dh of the atmosphere model tabulated once (analytic derivative of its smooth
+        # density), linearly interpolated per call: 50 m spacing to 200 km, 1 km above.
+        self._h_grid = np.concatenate(
+            [np.arange(-1_000.0, 200_000.0, 50.0), np.arange(200_000.0, 1_000_001.0, 1_000.0)]
+        )
+        self._dlnrho_grid = self.atmosphere.density_gradient(
+            self._h_grid
+        ) / self.atmosphere.density(self._h_grid)
+        self.tp_tol = float(turning_point_tolerance)
+        opts = vehicle.aero_options
+        self.alpha_valid = np.radians(opts.get("alpha_valid_deg", [-10.0, 60.0]))
+        self.mach_valid = tuple(float(x) for x in opts.get("mach_valid", [0.2, 40.0]))
+
+    @classmethod
+    def default(cls, **kwargs) -> StabilityModel:
+        """GHAME from config/vehicles/ghame.yaml, its aero deck, MIL-F-8785C Class III Cat B."""
+        vehicle = load_vehicle(kwargs.pop("vehicle_path", None))
+        aero = GhameAero(vehicle.aero_deck, vehicle.aero_options.get("fit_degree"))
+        spec = hq.load_spec(kwargs.pop("spec_path", None))
+        return cls(vehicle, aero, spec, **kwargs)
+
+    # ------------------------------------------------------------------------------------------
+    def _plausible(self, x: dict[str, float]) -> bool:
+        """Fast gate for one sample: True when _check would find nothing (same limits)."""
+        for name in INPUT_FIELDS:
+            if not math.isfinite(x[name]):
+                return False
+        return (
+            0.0 < x["speed"] <= MAX_SPEED
+            and x["density"] >= 0.0
+            and ALTITUDE_RANGE[0] <= x["altitude"] <= ALTITUDE_RANGE[1]
+            and abs(x["flight_path_angle"]) <= math.pi / 2
+            and self.alpha_valid[0] <= x["alpha"] <= self.alpha_valid[1]
+            and self.mach_valid[0] <= x["mach"] <= self.mach_valid[1]
+        )
+
+    def _check(self, cols: dict[str, np.ndarray], missing: list[str]) -> list[list[str]]:
+        n = len(cols["t"])
+        reasons: list[list[str]] = [[] for _ in range(n)]
+        for name in missing:
+            for r in reasons:
+                r.append(f"missing field '{name}'")
+        for name in INPUT_FIELDS:
+            if name in missing:
+                continue
+            bad = ~np.isfinite(cols[name])
+            if bad.any():
+                for i in np.flatnonzero(bad):
+                    reasons[i].append(f"{name} is not finite ({cols[name][i]})")
+        with np.errstate(invalid="ignore"):
+            checks = [
+                (cols["speed"] <= 0, "speed <= 0 m/s"),
+                (cols["speed"] > MAX_SPEED, f"speed > {MAX_SPEED:.0f} m/s"),
+                (cols["density"] < 0, "density < 0"),
+                (
+                    (cols["altitude"] < ALTITUDE_RANGE[0]) | (cols["altitude"] > ALTITUDE_RANGE[1]),
+                    "altitude outside -1..1000 km",
+                ),
+                (np.abs(cols["flight_path_angle"]) > math.pi / 2, "|flight_path_angle| > 90 deg"),
+                (
+                    (cols["alpha"] < self.alpha_valid[0]) | (cols["alpha"] > self.alpha_valid[1]),
+                    "alpha outside the extrapolation range "
+                    f"{math.degrees(self.alpha_valid[0]):.0f}.."
+                    f"{math.degrees(self.alpha_valid[1]):.0f} deg",
+                ),
+                (
+                    (cols["mach"] < self.mach_valid[0]) | (cols["mach"] > self.mach_valid[1]),
+                    f"Mach outside {self.mach_valid[0]}..{self.mach_valid[1]}",
+                ),
+            ]
+        for mask, text in checks:
+            if mask.any():
+                for i in np.flatnonzero(mask):
+                    reasons[i].append(text)
+        return reasons
+
+    def _core(
+        self,
+        cols: dict[str, np.ndarray],
+        missing: list[str],
+        reference_length: float | None,
+        partials: bool = True,
+    ) -> tuple[list[SampleResult], StabilityCoefficients]:
+        n = len(cols["t"])
+        scalar = n == 1  # per-sample path: Python floats through the same formulas (fast)
+        if scalar and not missing:
+            x1 = {k: float(v[0]) for k, v in cols.items()}
+            reasons = [[]] if self._plausible(x1) else self._check(cols, missing)
+        else:
+            reasons = self._check(cols, missing)
+        bad = np.array([bool(r) for r in reasons])
+        if scalar:
+            x = {k: _SAFE[k] if bad[0] else float(v[0]) for k, v in cols.items()}
+        else:
+            x = {k: np.where(bad, _SAFE[k], v) for k, v in cols.items()}
+        veh = self.vehicle
+        lscale = (reference_length or veh.length) / veh.length
+        xi = x["xi"] * lscale
+        with np.errstate(all="ignore"):
+            aero = self.aero.coefficients(x["alpha"], x["mach"])
+            if self.force_scale == "thesis_1g":
+                low = np.atleast_1d(aero.cl < CL_MIN_1G) & ~bad
+                for i in np.flatnonzero(low) if low.any() else ():
+                    reasons[i].append(
+                        f"CL {_g(aero.cl, i):.3g} < {CL_MIN_1G}: App. A qbar S/m = g/CL undefined"
+                    )
+            # d rho/dh = rho_sample * d(ln rho)/dh of the atmosphere model
+            h = x["altitude"]
+            dlnrho = np.interp(h, self._h_grid, self._dlnrho_grid)
+            drho = x["density"] * (float(dlnrho) if scalar else dlnrho)
+            so = second_order(
+                veh,
+                aero,
+                x["speed"],
+                x["density"],
+                drho,
+                h,
+                x["flight_path_angle"],
+                x["alpha"],
+                self.variant,
+            )
+            ld = longitudinal_derivatives(
+                veh, aero, x["speed"], x["density"], h, x["mach"], self.force_scale
+            )
+            latd = lateral_derivatives(veh, aero, x["speed"], x["density"], h, self.force_scale)
+            w_lon = np.atleast_2d(longitudinal_polynomial(ld))
+            w_lat = np.atleast_2d(lateral_polynomial(latd))
+            finite = np.isfinite(w_lon).all(axis=1) & np.isfinite(w_lat).all(axis=1)
+            finite &= np.isfinite(so.omega1) & np.isfinite(so.omega0) & np.isfinite(so.p)
+            for i in np.flatnonzero(~finite) if not finite.all() else ():
+                if not reasons[i]:
+                    reasons[i].append("non-finite stability result")
+            ok = np.array([not r for r in reasons])
+            w_all = np.concatenate([w_lon, w_lat])
+            w_all[~np.isfinite(w_all)] = 0.0
+            roots = _companion_roots(w_all)
+            r_lon, r_lat = roots[:n], roots[n:]
+        coeffs = StabilityCoefficients(
+            t=np.asarray(cols["t"], dtype=float),
+            xi=np.where(ok, xi, NAN),
+            speed=np.asarray(cols["speed"], dtype=float),
+            reference_length=veh.length,
+            second_order=so,
+            longitudinal=QuarticCoefficients(
+                w_lon, r_lon, longitudinal_polynomial_partials(ld) if partials else {}, ld
+            ),
+            lateral=QuarticCoefficients(
+                w_lat, r_lat, lateral_polynomial_partials(latd) if partials else {}, latd
+            ),
+            aero=aero,
+            valid=ok,
+        )
+        results = [
+            self._sample(i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, reasons[i])
+            for i in range(n)
+        ]
+        return results, coeffs
+
+    def _sample(self, i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, reasons):
+        t = float(cols["t"][i]) if math.isfinite(cols["t"][i]) else NAN
+        if reasons:
+            return _invalid(t, tuple(reasons))
+        modes = identify_longitudinal(r_lon[i], self.tp_tol)
+        modes.update(identify_lateral(r_lat[i], self.tp_tol))
+        n_alpha = float(_g(ld.n_alpha, i))
+        modes = hq.rate_modes({k: modes[k] for k in MODE_NAMES}, n_alpha, self.spec)
+        k1, k2 = complex(_g(so.k1, i)), complex(_g(so.k2, i))
+        clock_tp = abs(separation(k1, k2)) < self.tp_tol
+        derivs = {name: float(_g(getattr(ld, name), i)) for name in LONGITUDINAL_DERIVATIVES}
+        derivs.update({name: float(_g(getattr(latd, name), i)) for name in LATERAL_DERIVATIVES})
+        return SampleResult(
+            valid=True,
+            reasons=(),
+            t=t,
+            xi=float(_g(xi, i)),
+            p=float(_g(so.p, i)),
+            p_damping=float(_g(so.p_damping, i)),
+            omega1=float(_g(so.omega1, i)),
+            omega0=float(_g(so.omega0, i)),
+            clock_roots=(k1, k2),
+            clock_roots_per_s=(complex(_g(so.k1_per_s, i)), complex(_g(so.k2_per_s, i))),
+            aero_extrapolated=bool(_g(aero.extrapolated, i)),
+            turning_point=clock_tp or any(m.near_turning_point for m in modes.values()),
+            modes=modes,
+            overall_level=hq.overall_level(modes, self.spec),
+            longitudinal_polynomial=tuple(float(v) for v in w_lon[i]),
+            lateral_polynomial=tuple(float(v) for v in w_lat[i]),
+            derivatives=derivs,
+            n_alpha=n_alpha,
+        )
+
+    # ------------------------------------------------------------------------------------------
+    def evaluate(
+        self, sample: Mapping[str, float], reference_length: float | None = None
+    ) -> SampleResult:
+        """One flight state (trajectory column names, SI) -> SampleResult. Never raises.
+
+        reference_length [m]: the l of the sample's xi (default: this vehicle's l); xi is
+        rescaled to the vehicle's l."""
+        try:
+            cols: dict[str, np.ndarray] = {}
+            missing: list[str] = []
+            for name in INPUT_FIELDS:
+                v = sample.get(name) if hasattr(sample, "get") else None
+                if v is None:
+                    missing.append(name)
+                    v = NAN
+                try:
+                    cols[name] = np.array([float(v)])
+                except (TypeError, ValueError):
+                    cols[name] = np.array([NAN])
+            return self._core(cols, missing, reference_length, partials=False)[0][0]
+        except Exception as exc:  # the live API must never raise
+            t = NAN
+            try:
+                t = float(sample["t"])
+            except Exception:
+                pass
+            return _invalid(t, (f"internal error: {type(exc).__name__}: {exc}",))
+
+    def analyze(self, traj: Trajectory) -> TrajectoryAnalysis:
+        """Every sample of a Trajectory, vectorised; numbers identical to evaluate() per sample."""
+        cols = {name: np.asarray(traj.data[name], dtype=float) for name in INPUT_FIELDS}
+        results, coeffs = self._core(cols, [], traj.reference_length)
+        return TrajectoryAnalysis(results, coeffs, self)
+
+    def coefficients(self, traj: Trajectory) -> StabilityCoefficients:
+        """The coefficient arrays (omega1/omega0 with partials, quartics with partials) only."""
+        return self.analyze(traj).coefficients
+
+
+def _g(x, i: int):
+    """Element i of a per-sample array, or the value itself on the scalar path."""
+    return x[i] if isinstance(x, np.ndarray) and x.ndim else x
+
+
+def _invalid(t: float, reasons: tuple[str, ...]) -> SampleResult:
+    return SampleResult(
+        valid=False,
+        reasons=reasons,
+        t=t,
+        xi=NAN,
+        p=NAN,
+        p_damping=NAN,
+        omega1=NAN,
+        omega0=NAN,
+        clock_roots=(complex(NAN, NAN), complex(NAN, NAN)),
+        clock_roots_per_s=(complex(NAN, NAN), complex(NAN, NAN)),
+        aero_extrapolated=False,
+        turning_point=False,
+        modes={},
+        overall_level=0,
+        longitudinal_polynomial=(NAN, NAN, NAN, NAN),
+        lateral_polynomial=(NAN, NAN, NAN, NAN),
+    )
+
+
+class TrajectoryAnalysis:
+    """Batch results: ``results`` (list of SampleResult) and arrays t, xi, p, p_damping, omega1,
+    omega0, valid, overall_level, aero_extrapolated, turning_point; ``mode_array(mode, field)``;
+    ``coefficients`` for the GMS analysis; ``turning_points`` events; Level-3-or-worse intervals."""
+
+    def __init__(self, results: list[SampleResult], coefficients: StabilityCoefficients, model):
+        self.results = results
+        self.coefficients = coefficients
+        self.model = model
+        self.t = np.array([r.t for r in results])
+        self.xi = np.array([r.xi for r in results])
+        self.valid = np.array([r.valid for r in results])
+        for name in ("p", "p_damping", "omega1", "omega0", "n_alpha"):
+            setattr(self, name, np.array([getattr(r, name) for r in results]))
+        self.overall_level = np.array([r.overall_level for r in results])
+        self.aero_extrapolated = np.array([r.aero_extrapolated for r in results])
+        self.turning_point = np.array([r.turning_point for r in results])
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    def mode_array(self, mode: str, field_name: str) -> np.ndarray:
+        """One ModeResult field along the trajectory (nan / 0 / False where not valid)."""
+        out = []
+        for r in self.results:
+            m = r.modes.get(mode)
+            if m is None:
+                out.append(0 if field_name == "level" else NAN)
+            else:
+                out.append(getattr(m, field_name))
+        return np.array(out)
+
+    def mode_roots(self, mode: str) -> np.ndarray:
+        """(N, 2) complex roots of a mode (single real roots padded with nan)."""
+        out = np.full((len(self), 2), complex(NAN, NAN))
+        for i, r in enumerate(self.results):
+            m = r.modes.get(mode)
+            if m is not None:
+                out[i, : len(m.roots)] = m.roots
+        return out
+
+    def p_minimum(self) -> tuple[float, float]:
+        """(min P, its mission time [s]) over valid samples."""
+        p = np.where(self.valid, self.p, np.inf)
+        i = int(np.argmin(p))
+        return float(self.p[i]), float(self.t[i])
+
+    def level3_or_worse_intervals(self) -> dict[str, list[tuple[float, float]]]:
+        """Per mode and "overall": maximal runs of consecutive samples with level >= 3
+        (3 or 4), as (t_first, t_last) [s]."""
+        out: dict[str, list[tuple[float, float]]] = {}
+        series = {m: self.mode_array(m, "level") for m in MODE_NAMES}
+        series["overall"] = self.overall_level
+        for name, lev in series.items():
+            mask = np.asarray(lev) >= 3
+            runs: list[tuple[float, float]] = []
+            start = None
+            for i, flag in enumerate(mask):
+                if flag and start is None:
+                    start = i
+                if not flag and start is not None:
+                    runs.append((float(self.t[start]), float(self.t[i - 1])))
+                    start = None
+            if start is not None:
+                runs.append((float(self.t[start]), float(self.t[-1])))
+            out[name] = runs
+        return out
+
+    @property
+    def turning_points(self) -> list[TurningPointEvent]:
+        """Complex <-> real changes of every pair (short_period, phugoid, dutch_roll, the lateral
+        roll-spiral pair, and the second-order clock roots "second_order"), in time order."""
+        events: list[TurningPointEvent] = []
+        for mode in ("short_period", "phugoid", "dutch_roll"):
+            events += turning_point_events(
+                self.t, self.xi, self.mode_array(mode, "separation"), self.valid, mode
+            )
+        rs = np.array(
+            [
+                separation(r.modes["roll"].roots[0], r.modes["spiral"].roots[-1])
+                if r.valid and r.modes["roll"].kind == "real"
+                else (r.modes["roll"].separation if r.valid else NAN)
+                for r in self.results
+            ]
+        )
+        events += turning_point_events(self.t, self.xi, rs, self.valid, "roll_spiral")
+        ck = np.array([separation(*r.clock_roots) if r.valid else NAN for r in self.results])
+        events += turning_point_events(self.t, self.xi, ck, self.valid, "second_order")
+        return sorted(events, key=lambda e: e.t)
+
+
+def load_model(path: Path | None = None) -> StabilityModel:
+    """StabilityModel.default() with an optional vehicle file."""
+    return StabilityModel.default(vehicle_path=path)

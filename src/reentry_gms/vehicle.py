@@ -1,0 +1,117 @@
+"""The GHAME vehicle of record (thesis Table 2.1), loaded from config/vehicles/ghame.yaml in SI.
+
+The YAML holds the thesis' imperial numbers; they are converted here, once, with the named
+constants of :mod:`reentry_gms.units` (ft -> m, lbm -> kg, slug ft^2 -> kg m^2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from reentry_gms.errors import InputError
+from reentry_gms.paths import config_dir
+from reentry_gms.units import FT, LBM, SLUG_FT2
+
+
+class VehicleFileError(InputError):
+    """The vehicle YAML is missing a key or holds a non-positive / non-numeric value."""
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Rigid-body reference data, SI.
+
+    length [m] (l of xi and of Eqs. 4.7-4.11), reference_area [m^2] (S), span [m] (b),
+    chord [m] (c), mass [kg], ixx/iyy/izz/ixz [kg m^2] (body axes)."""
+
+    name: str
+    length: float
+    reference_area: float
+    span: float
+    chord: float
+    mass: float
+    ixx: float
+    iyy: float
+    izz: float
+    ixz: float
+    aero_deck: Path
+    aero_options: dict[str, Any] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def kx2(self) -> float:
+        """[m^2] roll radius of gyration squared, Ixx/m (App. A)."""
+        return self.ixx / self.mass
+
+    @property
+    def ky2(self) -> float:
+        """[m^2] pitch radius of gyration squared, Iyy/m (App. A)."""
+        return self.iyy / self.mass
+
+    @property
+    def kz2(self) -> float:
+        """[m^2] yaw radius of gyration squared, Izz/m (App. A)."""
+        return self.izz / self.mass
+
+    @property
+    def sigma(self) -> float:
+        """[-] sigma = m l^2 / Iyy (Eq. 4.11)."""
+        return self.mass * self.length**2 / self.iyy
+
+    @property
+    def nu(self) -> float:
+        """[-] nu = (Ixx - Izz) / Iyy (Eq. 4.11)."""
+        return (self.ixx - self.izz) / self.iyy
+
+
+def default_vehicle_path() -> Path:
+    return config_dir() / "vehicles" / "ghame.yaml"
+
+
+def load_vehicle(path: Path | str | None = None) -> Vehicle:
+    """Read a vehicle YAML (imperial, as tabulated) and return it in SI."""
+    path = Path(path) if path is not None else default_vehicle_path()
+    if not path.is_file():
+        raise VehicleFileError(f"{path}: no such vehicle file")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise VehicleFileError(f"{path}: not valid YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise VehicleFileError(f"{path}: expected a mapping at top level")
+
+    def num(container: dict, key: str, where: str) -> float:
+        if key not in container:
+            raise VehicleFileError(f"{path}: missing key '{where}{key}'")
+        try:
+            v = float(container[key])
+        except (TypeError, ValueError):
+            raise VehicleFileError(f"{path}: '{where}{key}' is not a number") from None
+        if not v > 0 and key != "ixz":
+            raise VehicleFileError(f"{path}: '{where}{key}' must be > 0, got {v}")
+        return v
+
+    inertia = doc.get("inertia_slug_ft2")
+    if not isinstance(inertia, dict):
+        raise VehicleFileError(f"{path}: missing mapping 'inertia_slug_ft2'")
+    aero = doc.get("aero") or {}
+    deck = aero.get("deck", "../aero/ghame_aero_tables.json")
+    return Vehicle(
+        name=str(doc.get("name", path.stem)),
+        length=num(doc, "length_ft", "") * FT,
+        reference_area=num(doc, "reference_area_ft2", "") * FT**2,
+        span=num(doc, "span_ft", "") * FT,
+        chord=num(doc, "chord_ft", "") * FT,
+        mass=num(doc, "mass_lbm", "") * LBM,
+        ixx=num(inertia, "ixx", "inertia_slug_ft2.") * SLUG_FT2,
+        iyy=num(inertia, "iyy", "inertia_slug_ft2.") * SLUG_FT2,
+        izz=num(inertia, "izz", "inertia_slug_ft2.") * SLUG_FT2,
+        ixz=num(inertia, "ixz", "inertia_slug_ft2.") * SLUG_FT2,
+        aero_deck=(path.parent / deck).resolve(),
+        aero_options={k: v for k, v in aero.items() if k != "deck"},
+        source=str(doc.get("source", "")),
+    )
