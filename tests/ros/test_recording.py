@@ -1,0 +1,439 @@
+"""Recording over real DDS: mcap_recorder and bag_replay as separate processes.
+
+The test process is the publisher (so it knows exactly what was sent); the recorder's file is
+read back with two independent readers (mcap_ros2's decoder, rosbags' AnyReader).
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tests.ros.harness import NodeProcess
+
+SUITE = (
+    "/clock",
+    "/reentry/plan",
+    "/reentry/flight_state",
+    "/reentry/stability",
+    "/reentry/modes",
+    "/reentry/handling_qualities",
+    "/diagnostics",
+)
+RECORDER = "reentry_advisory: mcap_recorder"
+
+
+def _messages(k: int) -> dict:
+    """One message per per-sample topic for step k (distinct values per step)."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from reentry_advisory.conversions import stamp
+    from reentry_msgs.msg import (
+        FlightState,
+        HandlingQualities,
+        ModalState,
+        Mode,
+        ModeLevel,
+        StabilityAdvisory,
+    )
+    from rosgraph_msgs.msg import Clock
+
+    t = 0.1 * k
+    out = {
+        "/clock": Clock(clock=stamp(t)),
+        "/reentry/flight_state": FlightState(
+            stamp=stamp(t), sequence=k, mission_time=t, xi=100.0 * k, speed=7000.0 - k
+        ),
+        "/reentry/stability": StabilityAdvisory(
+            stamp=stamp(t),
+            sequence=k,
+            mission_time=t,
+            p=2.0 - 0.01 * k,
+            valid=True,
+            window_time=np.arange(-30.0, 61.0),
+            window_p=np.linspace(0.0, 1.0, 91) * k,
+            window_valid=[True] * 91,
+            window_source=[0] * 30 + [1] + [2] * 60,
+            look_ahead="plan",
+        ),
+        "/reentry/modes": ModalState(
+            stamp=stamp(t),
+            sequence=k,
+            mission_time=t,
+            valid=True,
+            modes=[
+                Mode(name="phugoid", kind=0, roots_real=[-0.01 * k], roots_imag=[0.05], level=1)
+            ],
+        ),
+        "/reentry/handling_qualities": HandlingQualities(
+            stamp=stamp(t),
+            sequence=k,
+            mission_time=t,
+            modes=[ModeLevel(name="phugoid", level=1 + k % 4, reason=f"step {k}")],
+            overall_level=1 + k % 4,
+        ),
+    }
+    if k % 10 == 0:
+        out["/diagnostics"] = DiagnosticArray(
+            status=[
+                DiagnosticStatus(
+                    name="test_publisher",
+                    message=f"k={k}",
+                    values=[KeyValue(key="k", value=str(k))],
+                )
+            ]
+        )
+    return out
+
+
+def _publishers(ros) -> dict:
+    from diagnostic_msgs.msg import DiagnosticArray
+    from reentry_advisory import qos
+    from reentry_msgs.msg import (
+        FlightState,
+        HandlingQualities,
+        ModalState,
+        StabilityAdvisory,
+        TrajectoryPlan,
+    )
+    from rosgraph_msgs.msg import Clock
+
+    types = {
+        "/clock": (Clock, qos.CLOCK),
+        "/reentry/plan": (TrajectoryPlan, qos.LATCHED),
+        "/reentry/flight_state": (FlightState, qos.STREAM),
+        "/reentry/stability": (StabilityAdvisory, qos.STREAM),
+        "/reentry/modes": (ModalState, qos.STREAM),
+        "/reentry/handling_qualities": (HandlingQualities, qos.STREAM),
+        "/diagnostics": (DiagnosticArray, qos.DIAGNOSTICS),
+    }
+    return {t: ros.node.create_publisher(cls, t, q) for t, (cls, q) in types.items()}
+
+
+def _recorder_status(ros) -> dict:
+    """Latest mcap_recorder diagnostics: {'level', 'message', key: value...}, updated in place."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from reentry_advisory import qos
+
+    latest: dict = {}
+
+    def on(msg):
+        for s in msg.status:
+            if s.name == RECORDER:
+                latest.clear()
+                latest.update({kv.key: kv.value for kv in s.values})
+                latest.update(
+                    level=int.from_bytes(s.level, "little")
+                    if isinstance(s.level, bytes)
+                    else int(s.level),
+                    message=s.message,
+                )
+
+    ros.node.create_subscription(DiagnosticArray, "/diagnostics", on, qos.DIAGNOSTICS)
+    return latest
+
+
+def _start_recorder(domain_id, bag: Path, flush: float = 0.5, *extra: str) -> NodeProcess:
+    rec = NodeProcess(
+        "mcap_recorder",
+        "-p", f"output_path:={bag}",
+        "-p", f"flush_interval:={flush}",
+        *extra,
+        domain_id=domain_id,
+    )  # fmt: skip
+    rec.wait_for_line(lambda ln: "recording" in ln and "topics to" in ln, timeout=30)
+    return rec
+
+
+def _publish_run(ros, pubs, n: int, period: float = 0.004) -> dict[str, list]:
+    """Publish the plan, then n steps at ~1/period Hz; returns what was sent per topic."""
+    from reentry_advisory import conversions
+
+    from reentry_gms.trajectory_io import COLUMNS, Trajectory
+
+    t = np.linspace(0.0, 10.0, 11)
+    plan = conversions.plan_msg(Trajectory({c: t * (i + 1) for i, c in enumerate(COLUMNS)}, 71.14))
+    sent: dict[str, list] = {t: [] for t in SUITE}
+    pubs["/reentry/plan"].publish(plan)
+    sent["/reentry/plan"].append(plan)
+    for k in range(n):
+        for topic, msg in _messages(k).items():
+            pubs[topic].publish(msg)
+            sent[topic].append(msg)
+        ros.executor.spin_once(timeout_sec=period)
+    return sent
+
+
+def _wait_matched(ros, pubs, timeout=20.0) -> None:
+    """Until every publisher has matched the recorder, then 0.5 s more: matching is reported on
+    the writer side first, and a volatile sample sent before the reader side matched is lost."""
+    assert ros.spin_until(
+        lambda: all(p.get_subscription_count() >= 1 for p in pubs.values()), timeout=timeout
+    ), "recorder did not match every topic"
+    ros.spin_until(lambda: False, timeout=0.5)
+
+
+def _read_mcap_ros2(mcap: Path) -> dict[str, list]:
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out: dict[str, list] = {}
+    with open(mcap, "rb") as f:
+        for _, ch, msg, decoded in make_reader(
+            f, decoder_factories=[DecoderFactory()]
+        ).iter_decoded_messages():
+            out.setdefault(ch.topic, []).append((msg, decoded))
+    return out
+
+
+def test_recorder_bag_opens_with_two_readers_counts_and_payloads_match(ros, domain_id, tmp_path):
+    from rclpy.serialization import deserialize_message
+    from reentry_advisory import mcap_bag
+    from rosbags.highlevel import AnyReader
+
+    bag = tmp_path / "reentry_advisory"
+    status = _recorder_status(ros)
+    rec = _start_recorder(domain_id, bag)
+    try:
+        pubs = _publishers(ros)
+        _wait_matched(ros, pubs)
+        n = 300
+        sent = _publish_run(ros, pubs, n)
+        total = sum(len(v) for v in sent.values())
+        assert ros.spin_until(lambda: int(status.get("received", 0)) >= total, timeout=20), status
+        ros.spin_until(lambda: False, timeout=1.0)  # the recorder's own diagnostics count too
+    finally:
+        rc = rec.stop()
+    assert rc == 0, rec.output
+    assert "wrote" in rec.output
+
+    mcap = bag / "reentry_advisory_0.mcap"
+    assert (bag / "metadata.yaml").is_file()
+    # reader 1: mcap + mcap_ros2 decoder
+    got = _read_mcap_ros2(mcap)
+    for topic in SUITE:
+        msgs = got.get(topic, [])
+        if topic == "/diagnostics":  # the recorder's own status is recorded too
+            msgs = [(m, d) for m, d in msgs if d.status[0].name != RECORDER]
+        assert len(msgs) == len(sent[topic]), topic
+        # rclpy decodes each recorded payload to the published message (bytes may differ in
+        # CDR padding, which rclpy leaves uninitialised)
+        cls = type(sent[topic][0])
+        for (m, _), s in zip(msgs, sent[topic], strict=True):
+            assert deserialize_message(bytes(m.data), cls) == s, topic
+    dec = [d for _, d in got["/reentry/stability"]]
+    assert [d.p for d in dec] == [s.p for s in sent["/reentry/stability"]]
+    assert list(dec[123].window_p) == list(sent["/reentry/stability"][123].window_p)
+    hq = [d for _, d in got["/reentry/handling_qualities"]]
+    assert [d.modes[0].reason for d in hq] == [f"step {k}" for k in range(n)]
+    assert got["/reentry/plan"][0][1].source == sent["/reentry/plan"][0].source
+
+    # reader 2: rosbags on the bag folder (metadata.yaml, RIHS01 checked against the schemas)
+    with AnyReader([bag]) as r:
+        conns = {c.topic: c for c in r.connections}
+        assert set(conns) == set(SUITE)
+        for topic in SUITE:
+            extra = (
+                len(got["/diagnostics"]) - len(sent["/diagnostics"])
+                if topic == "/diagnostics"
+                else 0
+            )
+            assert conns[topic].msgcount == len(sent[topic]) + extra, topic
+            assert conns[topic].digest == mcap_bag.type_hash(conns[topic].msgtype)
+        fs = [
+            r.deserialize(raw, c.msgtype)
+            for c, _, raw in r.messages([conns["/reentry/flight_state"]])
+        ]
+        assert [m.speed for m in fs] == [s.speed for s in sent["/reentry/flight_state"]]
+        st = [
+            r.deserialize(raw, c.msgtype) for c, _, raw in r.messages([conns["/reentry/stability"]])
+        ]
+        np.testing.assert_array_equal(st[200].window_p, sent["/reentry/stability"][200].window_p)
+        # offered QoS as the publishers offered it (queried from the graph)
+        assert (
+            conns["/reentry/plan"].ext.offered_qos_profiles[0].durability.name == "TRANSIENT_LOCAL"
+        )
+
+
+def test_sigkill_then_recover_gets_everything_older_than_the_flush_interval(
+    ros, domain_id, tmp_path
+):
+    """Publish at 100 Hz, SIGKILL the recorder mid-run: `mcap recover` gets back every message
+    published more than flush_interval (+ 0.3 s delivery/timer slack) before the kill."""
+    import subprocess
+
+    from tests.ros.harness import ROOT
+
+    flush, slack = 0.5, 0.3
+    bag = tmp_path / "killed"
+    rec = _start_recorder(domain_id, bag, flush, "-p", "topics:=[/reentry/flight_state]")
+    pubs = _publishers(ros)
+    pub = pubs["/reentry/flight_state"]
+    assert ros.spin_until(lambda: pub.get_subscription_count() >= 1, timeout=20)
+    sent_at: list[float] = []
+    t_end = time.monotonic() + 3.0
+    k = 0
+    while time.monotonic() < t_end:
+        pub.publish(_messages(k)["/reentry/flight_state"])
+        sent_at.append(time.monotonic())
+        k += 1
+        ros.executor.spin_once(timeout_sec=0.01)
+    rec.proc.send_signal(signal.SIGKILL)
+    t_kill = time.monotonic()
+    rec.wait(timeout=10)
+    broken = bag / "killed_0.mcap"
+    assert not (bag / "metadata.yaml").exists()  # it really died mid-file
+    fixed = tmp_path / "fixed.mcap"
+    p = subprocess.run(
+        [
+            str(ROOT / "bin" / "reentry-advisory"),
+            "mcap",
+            "recover",
+            str(broken),
+            "--out",
+            str(fixed),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert p.returncode == 0, p.stderr
+    from reentry_advisory.mcap_bag import open_bag
+
+    got = [m for _, m in _read_mcap_ros2(fixed)["/reentry/flight_state"]]
+    seqs = [m.sequence for m in got]
+    assert seqs == list(range(len(seqs))), "recovered messages are not a gap-free prefix"
+    must = sum(1 for t in sent_at if t < t_kill - flush - slack)
+    assert len(seqs) >= must, f"recovered {len(seqs)} of {k}; {must} were older than the bound"
+    assert len(seqs) < k  # the open chunk was lost: the test did kill mid-chunk
+    assert open_bag(fixed).counts == {"/reentry/flight_state": len(seqs)}
+    print(f"sent {k}, recovered {len(seqs)}, bound {must}")
+
+
+def test_unwritable_output_and_full_disk_are_reported_and_the_suite_keeps_running(
+    ros, domain_id, tmp_path, synthetic_trajectory_csv
+):
+    from reentry_advisory import qos
+    from reentry_msgs.msg import FlightState
+
+    # (a) the output folder cannot be created (its parent is a file)
+    blocker = tmp_path / "not_a_dir"
+    blocker.write_text("x")
+    status = _recorder_status(ros)
+    rec = _start_recorder_failing(domain_id, blocker / "bag")
+    # (b) the disk is full: the .mcap is /dev/full (ENOSPC at the first flush)
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "full_0.mcap").symlink_to("/dev/full")
+    rec_full = NodeProcess(
+        "mcap_recorder", "-p", f"output_path:={full}", "-p", "flush_interval:=0.2",
+        "-r", "__node:=mcap_recorder_full", domain_id=domain_id,
+    )  # fmt: skip
+    states: list = []
+    ros.node.create_subscription(FlightState, "/reentry/flight_state", states.append, qos.STREAM)
+    player = NodeProcess(
+        "trajectory_player", "-p", f"trajectory_file:={synthetic_trajectory_csv}",
+        "-p", "real_time_factor:=5.0", domain_id=domain_id,
+    )  # fmt: skip
+    try:
+        assert ros.spin_until(lambda: status.get("level") == 2, timeout=20), status
+        assert "cannot open bag" in status["message"] and str(blocker) in status["message"]
+        rec_full.wait_for_line(lambda ln: "No space left on device" in ln, timeout=20)
+        n = len(states)
+        assert ros.spin_until(lambda: len(states) > n + 10, timeout=20), player.output
+        assert rec.proc.poll() is None and rec_full.proc.poll() is None  # both still running
+    finally:
+        player.stop()
+        assert rec.stop() == 0
+        rec_full.stop()
+    assert "ERROR" in rec.output and "not recording" in rec.output
+
+
+def _start_recorder_failing(domain_id, bag: Path) -> NodeProcess:
+    rec = NodeProcess("mcap_recorder", "-p", f"output_path:={bag}", domain_id=domain_id)
+    rec.wait_for_line(lambda ln: "not recording" in ln, timeout=30)
+    return rec
+
+
+def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id, tmp_path):
+    """bag_replay (via `reentry-advisory replay`) sends every recorded message, bytes unchanged
+    (up to the trailing CDR alignment padding), in order, latched plan first, /clock as recorded."""
+    from rclpy.serialization import serialize_message
+    from reentry_advisory import mcap_bag, qos
+
+    from tests.ros.harness import ROOT, ros_env
+
+    bag = tmp_path / "rec"
+    w = mcap_bag.BagWriter(bag)
+    topics = ("/clock", "/reentry/flight_state", "/reentry/stability")
+    types = {
+        "/clock": "rosgraph_msgs/msg/Clock",
+        "/reentry/flight_state": "reentry_msgs/msg/FlightState",
+        "/reentry/stability": "reentry_msgs/msg/StabilityAdvisory",
+    }
+    for t in topics:
+        w.add_topic(t, types[t], [mcap_bag.qos(depth=1000)])
+    from reentry_advisory.conversions import plan_msg
+
+    from reentry_gms.trajectory_io import COLUMNS, Trajectory
+
+    w.add_topic(
+        "/reentry/plan",
+        "reentry_msgs/msg/TrajectoryPlan",
+        [mcap_bag.qos(depth=1, transient_local=True)],
+    )
+    tt = np.linspace(0.0, 5.0, 6)
+    plan = plan_msg(Trajectory({c: tt for c in COLUMNS}, 71.14), source="test-plan")
+    n = 200
+    expected: dict[str, list[bytes]] = {t: [] for t in topics}
+    for k in range(n):
+        for t in topics:
+            data = serialize_message(_messages(k)[t])
+            w.write(t, data, 10**9 + k * 20_000_000 + topics.index(t))
+            expected[t].append(data)
+        if k == 50:  # recorded late: replay must still send it first
+            plan_bytes = serialize_message(plan)
+            w.write("/reentry/plan", plan_bytes, 10**9 + k * 20_000_000 + 5)
+    w.close()
+
+    from diagnostic_msgs.msg import DiagnosticArray  # noqa: F401  (type support loaded)
+    from reentry_msgs.msg import FlightState, StabilityAdvisory, TrajectoryPlan
+    from rosgraph_msgs.msg import Clock
+
+    got: dict[str, list[bytes]] = {t: [] for t in (*topics, "/reentry/plan")}
+    order: list[str] = []
+
+    def sub(t, cls, q):
+        ros.node.create_subscription(
+            cls, t, lambda d, t=t: (got[t].append(d), order.append(t)), q, raw=True
+        )
+
+    sub("/clock", Clock, qos.CLOCK)
+    sub("/reentry/flight_state", FlightState, qos.STREAM)
+    sub("/reentry/stability", StabilityAdvisory, qos.STREAM)
+    sub("/reentry/plan", TrajectoryPlan, qos.LATCHED)
+    import subprocess
+
+    p = subprocess.Popen(
+        [str(ROOT / "bin" / "reentry-advisory"), "replay", str(bag), "--rate", "2",
+         "--wait-for-subscribers", "1"],
+        env=ros_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    try:
+        ok = ros.spin_until(lambda: len(got["/reentry/stability"]) >= n, timeout=40)
+        out = p.communicate(timeout=20)[0]
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert ok, out
+    assert p.returncode == 0, out
+    for t in topics:
+        assert len(got[t]) == len(expected[t]), t
+        for a, b in zip(got[t], expected[t], strict=True):
+            # identical bytes; the wire may append CDR's alignment padding (to 4 bytes)
+            assert a[: len(b)] == b and a[len(b) :] == bytes(len(a) - len(b)) and len(a) % 4 == 0
+    assert [p[: len(plan_bytes)] for p in got["/reentry/plan"]] == [plan_bytes]
+    assert order.index("/reentry/plan") < order.index("/reentry/flight_state")
+    assert "replaying" in out and "end of recording" in out
