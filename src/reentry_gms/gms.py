@@ -48,8 +48,12 @@ import numpy as np
 from scipy.integrate import cumulative_simpson
 from scipy.interpolate import CubicSpline
 
-DEFAULT_MAX_SLOWNESS = 0.2
-"""Default threshold on eta = |k'|/|k_j - k_i|^2 above which a sample is declared invalid."""
+DEFAULT_MAX_SLOWNESS = 0.5
+"""Default threshold on eta = |k'|/|k_j - k_i|^2 above which a sample is declared invalid.
+
+Calibrated on Airy's equation approaching its turning point (tests/core/test_gms.py): the error
+relative to the local amplitude is about 0.4 eta there (eta 0.1: 3 %, 0.2: 9.5 %, 0.5: 20 %).
+Beyond eta = 0.5 the first-order formula is not trusted; at the turning point eta -> inf."""
 
 
 @dataclass(frozen=True)

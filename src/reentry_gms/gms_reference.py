@@ -179,12 +179,17 @@ def zero_crossings(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return tc, np.sign(y1 - y0)
 
 
-def compare(t, y, y_ref, *, valid=None, local_period=None) -> ErrorMetrics:
+def compare(
+    t, y, y_ref, *, valid=None, local_period=None, amplitude_floor: float = 1e-3
+) -> ErrorMetrics:
     """Error metrics of y against y_ref on the grid t (see :class:`ErrorMetrics`).
 
     valid: optional mask; only samples where it and both arrays are finite are compared.
     local_period: optional array of the local period on t (e.g. 2 pi / Im k); default: twice the
     spacing of consecutive reference zero crossings.
+    amplitude_floor: half-cycles whose reference peak is below amplitude_floor * max |y_ref|, and
+    the crossings that bound them, are left out of the amplitude and crossing metrics (relative
+    errors of a motion decayed by orders of magnitude measure round-off, not the method).
     """
     tt = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -197,10 +202,8 @@ def compare(t, y, y_ref, *, valid=None, local_period=None) -> ErrorMetrics:
     sl = slice(0, stop)
     tt, y, yr = tt[sl], y[sl], yr[sl]
     lp_arr = None if local_period is None else np.asarray(local_period, dtype=float)[sl]
-    reversed_grid = bool(tt.size >= 2 and tt[-1] < tt[0])
-    if reversed_grid:  # decreasing grid: measure on the reversed one
-        tt, y, yr = -tt[::-1], y[::-1], yr[::-1]
-        lp_arr = None if lp_arr is None else lp_arr[::-1]
+    if tt.size >= 2 and tt[-1] < tt[0]:  # decreasing grid: measure on -t (same order)
+        tt = -tt
     nan = float("nan")
     if tt.size < 3:
         return ErrorMetrics(nan, nan, nan, nan, nan, nan, 0, 0, int(tt.size), nan)
@@ -221,53 +224,55 @@ def compare(t, y, y_ref, *, valid=None, local_period=None) -> ErrorMetrics:
     else:
         period_at = np.full(tc_ref.size, nan)
 
-    cross_err = np.full(tc_ref.size, np.inf)
-    for i, (tcr, d) in enumerate(zip(tc_ref, dir_ref, strict=True)):
-        same = tc[dirs == d]
-        if same.size:
-            cross_err[i] = np.min(np.abs(same - tcr)) / period_at[i]
-    # amplitude per half-cycle of the reference
-    amp_err = []
+    # amplitude per half-cycle of the reference; peaks of the pieces between crossings
+    floor = amplitude_floor * ref_max
     bounds = np.concatenate([[tt[0]], tc_ref, [tt[-1]]])
-    for a, b in zip(bounds[1:-2], bounds[2:-1], strict=True):  # complete half-cycles only
+    piece_peak = np.zeros(bounds.size - 1)
+    amp_err = []
+    for i, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
         sel = (tt >= a) & (tt <= b)
         if np.count_nonzero(sel) < 2:
             amp_err.append(nan)
             continue
         pr = np.max(np.abs(yr[sel]))
         pg = np.max(np.abs(y[sel]))
-        amp_err.append((pg - pr) / pr if pr > 0 else nan)
-    amp_all = np.asarray(amp_err, dtype=float)
+        piece_peak[i] = pr
+        amp_err.append((pg - pr) / pr if pr > floor else nan)
+    amp_all = np.asarray(amp_err[1:-1], dtype=float)  # complete half-cycles only
+    # a crossing counts if the reference is above the floor on either side of it
+    cross_ok = np.maximum(piece_peak[:-1], piece_peak[1:]) > floor
+    cross_err = np.full(tc_ref.size, np.inf)
+    for i, (tcr, d) in enumerate(zip(tc_ref, dir_ref, strict=True)):
+        same = tc[dirs == d]
+        if same.size:
+            cross_err[i] = np.min(np.abs(same - tcr)) / period_at[i]
+    tc_all = tc_ref
+    cross_err = cross_err[cross_ok]
+    tc_ref = tc_ref[cross_ok]
     amp = amp_all[np.isfinite(amp_all)]
     finite_cross = cross_err[np.isfinite(cross_err)]
 
     # divergence: reference cycles elapsed before the approximation is clearly off
     div = float("inf")
-    if tc_ref.size >= 2:
+    if tc_all.size >= 2:
         # reference phase: pi at each crossing, linear in between and extrapolated at the ends
-        half0 = tc_ref[1] - tc_ref[0]
-        phase = lambda tau: (
-            np.pi
-            * np.interp(  # noqa: E731
-                tau,
-                np.concatenate([[tc_ref[0] - half0], tc_ref]),
-                np.arange(-1, tc_ref.size, dtype=float),
-            )
-        )
+        half0 = tc_all[1] - tc_all[0]
+        xp = np.concatenate([[tc_all[0] - half0], tc_all])
+        fp = np.pi * np.arange(-1, tc_all.size, dtype=float)
+
+        def phase(tau):
+            return np.interp(tau, xp, fp)
+
         taus = []
         bad = np.flatnonzero(~(cross_err <= 0.125))
         amp_bad = np.flatnonzero(np.abs(np.nan_to_num(amp_all)) > 0.25)
-        pick = -1 if reversed_grid else 0  # the failure nearest the original start
         if bad.size:
-            taus.append(tc_ref[bad[pick]])
+            taus.append(tc_ref[bad[0]])
         if amp_bad.size:
-            j = amp_bad[pick]
-            taus.append(0.5 * (tc_ref[j] + tc_ref[j + 1]))
+            j = amp_bad[0]  # half-cycle j lies between crossings j and j + 1 (unfiltered)
+            taus.append(0.5 * (tc_all[j] + tc_all[j + 1]))
         if taus:
-            if reversed_grid:
-                div = float((phase(tt[-1]) - phase(max(taus))) / (2.0 * np.pi))
-            else:
-                div = float((phase(min(taus)) - phase(tt[0])) / (2.0 * np.pi))
+            div = float((phase(min(taus)) - phase(tt[0])) / (2.0 * np.pi))
     return ErrorMetrics(
         max_error=max_error,
         rms_error=rms_error,

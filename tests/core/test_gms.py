@@ -241,10 +241,12 @@ def test_turning_point_marks_samples_invalid_not_blown_up():
     assert tp.kind == "complex_to_real" and abs(tp.t) < 1e-9
     assert r.valid[0] and not r.valid[-1]
     last_valid = t[r.valid][-1]
-    assert 0.05 < last_valid < 0.5  # eta = 1/(8 lam t^1.5) reaches 0.2 at t = 0.158
+    assert 0.05 < last_valid < 0.2  # eta = 1/(8 lam t^1.5) reaches 0.5 at t = 0.0855
     assert np.all(np.isnan(r.y[~r.valid])) and np.all(np.isfinite(r.y[r.valid]))
     assert np.all(r.slowness[r.valid] <= r.max_slowness)
-    assert compare(t, r.y, ai, valid=r.valid).max_error < 0.15
+    m = compare(t, r.y, ai, valid=r.valid)
+    assert m.max_error < 0.3  # the largest error is at the edge, eta = 0.5 (about 0.4 eta)
+    assert m.n_crossings == 6 and m.max_crossing_error < 0.01
 
 
 def test_turning_point_between_samples_is_caught():
