@@ -322,15 +322,18 @@ def solve(
     if iteration_callback is not None:
         opti.callback(lambda i: iteration_callback(int(i), float(opti.debug.value(J))))
     t0 = time.perf_counter()
-    sol = opti.solve_limited()
+    try:
+        value = opti.solve_limited().value
+    except RuntimeError:  # IPOPT failed (e.g. infeasible): keep its last iterate for the report
+        value = opti.debug.value
     solve_time = time.perf_counter() - t0
     stats = opti.stats()
-    xs = np.array(sol.value(Xs)).reshape(8, npts) * STATE_SCALE[:, None]
-    us = np.array(sol.value(Us)).reshape(2, N)
-    tfv = float(sol.value(tf))
-    g = np.array(sol.value(opti.g)).ravel()
-    lbg = np.array(sol.value(opti.lbg)).ravel()
-    ubg = np.array(sol.value(opti.ubg)).ravel()
+    xs = np.array(value(Xs)).reshape(8, npts) * STATE_SCALE[:, None]
+    us = np.array(value(Us)).reshape(2, N)
+    tfv = float(value(tf))
+    g = np.array(value(opti.g)).ravel()
+    lbg = np.array(value(opti.lbg)).ravel()
+    ubg = np.array(value(opti.ubg)).ravel()
     viol = float(np.max(np.concatenate([[0.0], lbg - g, g - ubg])))
     Pv = np.array(pmap(ca.DM(xs)).full())  # [n, q] at every node
     path_violation = {}
