@@ -47,6 +47,7 @@ TOTALS = {"CL": ("CL0", "CLA"), "CD": ("CD0", "CDA"), "CM": ("CM0", "CMA")}
 DERIVATIVES = ("CMQ", "CYB", "CLLB", "CNB", "CLLP", "CLLR", "CNP", "CNR")
 PER_DEGREE = ("CYB", "CLLB", "CNB")
 QUANTITIES = tuple(TOTALS) + DERIVATIVES
+EDGE_TOL = 1e-9  # [deg or Mach] a value this close to the table edge is not flagged (rad<->deg)
 
 
 class AeroDeckError(ValueError):
@@ -199,8 +200,8 @@ class GhameAero:
         q = {name: val[i].reshape(shape) for i, name in enumerate(QUANTITIES)}
         qa = {name: dalpha[i].reshape(shape) for i, name in enumerate(TOTALS)}
         qm = {name: dmach[i].reshape(shape) for i, name in enumerate(TOTALS)}
-        a_ext = ((ad < a[0]) | (ad > a[-1])).reshape(shape)
-        m_ext = ((mm < mg[0]) | (mm > mg[-1])).reshape(shape)
+        a_ext = ((ad < a[0] - EDGE_TOL) | (ad > a[-1] + EDGE_TOL)).reshape(shape)
+        m_ext = ((mm < mg[0] - EDGE_TOL) | (mm > mg[-1] + EDGE_TOL)).reshape(shape)
         return AeroCoefficients(
             cl=q["CL"],
             cd=q["CD"],
@@ -241,8 +242,8 @@ class GhameAero:
         val = (v_lo + w * (v_hi - v_lo)).tolist()
         dal = ((der2[:, 0] + w * (der2[:, 1] - der2[:, 0])) * DEG_PER_RAD).tolist()
         dma = [0.0] * 3 if held else ((v_hi[:3] - v_lo[:3]) / dm).tolist()
-        a_ext = bool(ad < a[0] or ad > a[-1])
-        m_ext = bool(mach < mg[0] or mach > mg[-1])
+        a_ext = bool(ad < a[0] - EDGE_TOL or ad > a[-1] + EDGE_TOL)
+        m_ext = bool(mach < mg[0] - EDGE_TOL or mach > mg[-1] + EDGE_TOL)
         f = np.float64
         return AeroCoefficients(
             *(f(x) for x in val[:3]),
