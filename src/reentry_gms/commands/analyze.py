@@ -1,0 +1,234 @@
+"""`reentry-gms analyze TRAJECTORY.csv --out DIR`: the stability model over a whole trajectory.
+
+Writes DIR/stability.csv (one row per sample; columns in ``COLUMN_DOC``, documented in
+docs/stability.md) and DIR/summary.json (P minimum and its time, turning points, Level-3-or-worse
+intervals per mode and overall, Level histograms, the model settings and the aero fit residuals).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from reentry_gms.errors import InputError
+from reentry_gms.longitudinal import FORCE_SCALES, VARIANTS
+from reentry_gms.modes import MODE_NAMES
+from reentry_gms.stability import StabilityModel, TrajectoryAnalysis
+from reentry_gms.trajectory_io import load_trajectory
+
+MODE_FIELDS = (
+    ("kind", "-", "oscillatory | real | real_pair"),
+    ("root1_re", "1/s", "first root, real part (Im >= 0 member of a complex pair)"),
+    ("root1_im", "1/s", "first root, imaginary part"),
+    ("root2_re", "1/s", "second root (pairs only; empty for roll and spiral)"),
+    ("root2_im", "1/s", "second root, imaginary part"),
+    ("zeta", "-", "damping ratio -Re k/|k| (pairs)"),
+    ("omega_n", "rad/s", "natural frequency |k| (pairs), |k| for a single real root"),
+    ("zeta_omega_n", "1/s", "-Re k"),
+    ("time_constant", "s", "-1/k of the slowest stable root"),
+    ("time_to_double", "s", "ln2/k of the fastest divergent root"),
+    ("near_turning_point", "-", "1 when |separation| < tolerance"),
+    ("separation", "-", "(k1-k2)^2/(|k1|+|k2|)^2: < 0 complex, > 0 real"),
+    ("level", "-", "1, 2, 3, 4 = worse than Level 3, 0 = not assessed"),
+)
+BASE_COLUMNS = (
+    ("t", "s", "mission time"),
+    ("xi", "-", "vehicle lengths flown, GHAME l = 71.14 m"),
+    ("valid", "-", "1 valid, 0 invalid (see reasons)"),
+    ("reasons", "-", "why invalid, '; '-separated"),
+    ("p", "-", "stability parameter P, Eq. 4.29"),
+    ("p_damping", "-", "CL_a - CD - sigma Cm_q,l (comparison)"),
+    ("omega1", "-", "Eq. 4.9 (per xi)"),
+    ("omega0", "-", "Eq. 4.10 (per xi)"),
+    ("clock_k1_re", "-", "second-order clock root k1 (per xi), real part"),
+    ("clock_k1_im", "-", "imaginary part"),
+    ("clock_k2_re", "-", "k2, real part"),
+    ("clock_k2_im", "-", "imaginary part"),
+    ("aero_extrapolated", "-", "1 when alpha or Mach is outside the GHAME tables"),
+    ("turning_point", "-", "1 when any mode is near a turning point"),
+    ("overall_level", "-", "worst assessed Level (phugoid excluded by default)"),
+    ("n_alpha", "g/rad", "normal load factor per radian of alpha (CAP)"),
+    ("sp_cap", "1/(g s^2)", "short-period CAP = omega_n^2/(n/alpha)"),
+    ("lon_w3", "1/s", "longitudinal quartic s^4 + w3 s^3 + w2 s^2 + w1 s + w0"),
+    ("lon_w2", "1/s^2", ""),
+    ("lon_w1", "1/s^3", ""),
+    ("lon_w0", "1/s^4", ""),
+    ("lat_w3", "1/s", "lateral quartic, Eqs. 6.12-6.15"),
+    ("lat_w2", "1/s^2", ""),
+    ("lat_w1", "1/s^3", ""),
+    ("lat_w0", "1/s^4", ""),
+)
+COLUMN_DOC = BASE_COLUMNS + tuple(
+    (f"{m}_{f}", unit, text) for m in MODE_NAMES for f, unit, text in MODE_FIELDS
+)
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "analyze",
+        help="stability along a trajectory: P, roots, modal figures, handling-quality Levels",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument("trajectory", type=Path, help="trajectory CSV (reentry-gms format)")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument(
+        "--variant",
+        choices=VARIANTS,
+        default="derived",
+        help="second-order coefficients: derived (default) or as printed in the thesis",
+    )
+    p.add_argument(
+        "--force-scale",
+        choices=FORCE_SCALES,
+        default="thesis_1g",
+        help="App. A qbar S/m: thesis_1g = g/CL (default) or dynamic_pressure",
+    )
+    p.add_argument("--vehicle", type=Path, default=None, help="vehicle YAML (default GHAME)")
+    p.set_defaults(func=run)
+
+
+def _fmt(x) -> str:
+    if isinstance(x, bool | np.bool_):
+        return "1" if x else "0"
+    if isinstance(x, str):
+        return x
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return ""
+    if isinstance(x, int | np.integer):
+        return str(int(x))
+    return repr(float(x))
+
+
+def rows(analysis: TrajectoryAnalysis):
+    """One dict per sample with the COLUMN_DOC keys."""
+    for r in analysis.results:
+        row = {
+            "t": r.t,
+            "xi": r.xi,
+            "valid": r.valid,
+            "reasons": "; ".join(r.reasons),
+            "p": r.p,
+            "p_damping": r.p_damping,
+            "omega1": r.omega1,
+            "omega0": r.omega0,
+            "clock_k1_re": r.clock_roots[0].real,
+            "clock_k1_im": r.clock_roots[0].imag,
+            "clock_k2_re": r.clock_roots[1].real,
+            "clock_k2_im": r.clock_roots[1].imag,
+            "aero_extrapolated": r.aero_extrapolated,
+            "turning_point": r.turning_point,
+            "overall_level": r.overall_level,
+            "n_alpha": r.n_alpha,
+        }
+        sp = r.modes.get("short_period")
+        row["sp_cap"] = sp.criteria.get("cap", math.nan) if sp else math.nan
+        for k, v in zip(("w3", "w2", "w1", "w0"), r.longitudinal_polynomial, strict=True):
+            row[f"lon_{k}"] = v
+        for k, v in zip(("w3", "w2", "w1", "w0"), r.lateral_polynomial, strict=True):
+            row[f"lat_{k}"] = v
+        for name in MODE_NAMES:
+            m = r.modes.get(name)
+            if m is None:
+                for f, _, _ in MODE_FIELDS:
+                    row[f"{name}_{f}"] = 0 if f == "level" else math.nan
+                continue
+            k1 = m.roots[0]
+            k2 = m.roots[1] if len(m.roots) > 1 else complex(math.nan, math.nan)
+            row.update(
+                {
+                    f"{name}_kind": m.kind,
+                    f"{name}_root1_re": k1.real,
+                    f"{name}_root1_im": k1.imag,
+                    f"{name}_root2_re": k2.real,
+                    f"{name}_root2_im": k2.imag,
+                    f"{name}_zeta": m.zeta,
+                    f"{name}_omega_n": m.omega_n,
+                    f"{name}_zeta_omega_n": m.zeta_omega_n,
+                    f"{name}_time_constant": m.time_constant,
+                    f"{name}_time_to_double": m.time_to_double,
+                    f"{name}_near_turning_point": m.near_turning_point,
+                    f"{name}_separation": m.separation,
+                    f"{name}_level": m.level,
+                }
+            )
+        yield row
+
+
+def summary(analysis: TrajectoryAnalysis, source: str) -> dict:
+    """The summary JSON document."""
+    model = analysis.model
+    valid = analysis.valid
+    pmin, tmin = analysis.p_minimum() if valid.any() else (math.nan, math.nan)
+    imin = int(np.argmin(np.where(valid, analysis.p, np.inf))) if valid.any() else 0
+
+    def hist(levels) -> dict[str, int]:
+        lv = np.asarray(levels)[valid]
+        return {str(k): int((lv == k).sum()) for k in (0, 1, 2, 3, 4)}
+
+    fits: dict[str, dict] = {}
+    for f in model.aero.fit_report():
+        q = fits.setdefault(
+            f["quantity"], {"degree": f["degree"], "max_rms_residual": 0.0, "max_abs_residual": 0.0}
+        )
+        q["max_rms_residual"] = max(q["max_rms_residual"], f["rms_residual"])
+        q["max_abs_residual"] = max(q["max_abs_residual"], f["max_residual"])
+    return {
+        "trajectory": source,
+        "samples": len(analysis),
+        "valid_samples": int(valid.sum()),
+        "t_range_s": [float(analysis.t[0]), float(analysis.t[-1])],
+        "model": {
+            "vehicle": model.vehicle.name,
+            "reference_length_m": model.vehicle.length,
+            "second_order_variant": model.variant,
+            "force_scale": model.force_scale,
+            "atmosphere_for_dlnrho_dh": model.atmosphere_name,
+            "handling_qualities": "MIL-F-8785C Class III Category B",
+            "turning_point_tolerance": model.tp_tol,
+        },
+        "p_minimum": {"value": pmin, "t_s": tmin, "xi": float(analysis.xi[imin])},
+        "p_all_positive": bool((analysis.p[valid] > 0).all()) if valid.any() else None,
+        "aero_extrapolated_fraction": float(analysis.aero_extrapolated[valid].mean())
+        if valid.any()
+        else None,
+        "turning_points": [e.__dict__ for e in analysis.turning_points],
+        "level3_or_worse_intervals_s": analysis.level3_or_worse_intervals(),
+        "level_histogram": {
+            **{m: hist(analysis.mode_array(m, "level")) for m in MODE_NAMES},
+            "overall": hist(analysis.overall_level),
+        },
+        "aero_fit_residuals": fits,
+    }
+
+
+def run(args) -> int:
+    traj = load_trajectory(args.trajectory)
+    try:
+        model = StabilityModel.default(
+            vehicle_path=args.vehicle, variant=args.variant, force_scale=args.force_scale
+        )
+    except OSError as exc:
+        raise InputError(f"cannot load the stability model: {exc}") from None
+    analysis = model.analyze(traj)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    names = [c for c, _, _ in COLUMN_DOC]
+    with (out / "stability.csv").open("w", newline="") as f:
+        f.write(f"# source: {traj.source}\n")
+        f.write("# units: " + " ".join(f"{c}[{u}]" for c, u, _ in COLUMN_DOC) + "\n")
+        w = csv.writer(f)
+        w.writerow(names)
+        for row in rows(analysis):
+            w.writerow([_fmt(row[c]) for c in names])
+    doc = summary(analysis, traj.source)
+    (out / "summary.json").write_text(json.dumps(doc, indent=2, allow_nan=True))
+    print(f"analyzed {doc['samples']} samples ({doc['valid_samples']} valid) -> {out}")
+    print(
+        f"P minimum {doc['p_minimum']['value']:.4g} at t = {doc['p_minimum']['t_s']:.0f} s; "
+        f"{len(doc['turning_points'])} turning point(s)"
+    )
+    return 0
