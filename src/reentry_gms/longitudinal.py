@@ -39,6 +39,7 @@ EARTH_RADIUS = 20_902_900.0 * FT  # [m]
 EARTH_MU = 0.14076539e17 * FT**3  # [m^3/s^2]
 
 VARIANTS = ("derived", "as_printed")
+A6_CM = ("deck", "trim")
 FORCE_SCALES = ("thesis_1g", "dynamic_pressure")
 
 
@@ -230,10 +231,14 @@ def longitudinal_derivatives(
     altitude: np.ndarray,
     mach: np.ndarray,
     scale: str = "thesis_1g",
+    a6_cm: str = "deck",
 ) -> LongitudinalDerivatives:
     """App. A, Eqs. A.1-A.7, with qbar S/m from ``force_scale`` (A.3 always uses the actual density,
     as printed). A.1's parabolic polar 2 g CL_a/(pi e A) is replaced by the deck's own slope:
-    D_alpha = (qbar S/m) CD_alpha, which is what A.1 approximates. A.6 uses Cm = 0 at trim."""
+    D_alpha = (qbar S/m) CD_alpha, which is what A.1 approximates.
+
+    a6_cm: the Cm of A.6. "deck" (default, A.6 as printed): the deck's Cm(alpha, M) at delta_e = 0
+    (the thesis trims nothing); "trim": Cm = 0, the value in trimmed flight."""
     g = gravity(altitude)
     F = force_scale(scale, speed, density, aero.cl, vehicle, g)
     c, ky2 = vehicle.chord, vehicle.ky2
@@ -242,7 +247,10 @@ def longitudinal_derivatives(
     L_alpha_V = density * speed * vehicle.reference_area * aero.cl_alpha / (2.0 * vehicle.mass)
     L_V_V = 2.0 * F / speed**2 * (aero.cl + 0.5 * mach * aero.cl_mach)  # A.4
     M_alpha = F * c * aero.cm_alpha / ky2  # A.5
-    M_V = 2.0 * F * c / (speed * ky2) * (0.0 + 0.5 * mach * aero.cm_mach)  # A.6, Cm_trim = 0
+    if a6_cm not in A6_CM:
+        raise ValueError(f"unknown a6_cm {a6_cm!r}; known: {', '.join(A6_CM)}")
+    cm = aero.cm if a6_cm == "deck" else 0.0
+    M_V = 2.0 * F * c / (speed * ky2) * (cm + 0.5 * mach * aero.cm_mach)  # A.6
     M_q = F * c**2 * aero.cm_q / (2.0 * speed * ky2)  # A.7
     return LongitudinalDerivatives(
         D_V=D_V,

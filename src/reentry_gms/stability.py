@@ -31,6 +31,7 @@ from reentry_gms.lateral import (
     lateral_polynomial_partials,
 )
 from reentry_gms.longitudinal import (
+    A6_CM,
     FORCE_SCALES,
     LONGITUDINAL_DERIVATIVES,
     VARIANTS,
@@ -156,7 +157,8 @@ class StabilityModel:
     variant: "derived" (default) or "as_printed" second-order coefficients (longitudinal.py);
     force_scale: "thesis_1g" (App. A as printed, default) or "dynamic_pressure";
     atmosphere: the model giving d(ln rho)/dh for delta' (the sample's own density is used
-    for rho); turning_point_tolerance: |separation| below which a pair is near a turning point."""
+    for rho); turning_point_tolerance: |separation| below which a pair is near a turning point;
+    a6_cm: "deck" (A.6 as printed, default) or "trim" (Cm = 0 in A.6)."""
 
     def __init__(
         self,
@@ -167,6 +169,7 @@ class StabilityModel:
         force_scale: str = "thesis_1g",
         atmosphere: str = "ussa76",
         turning_point_tolerance: float = 0.01,
+        a6_cm: str = "deck",
     ):
         if variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}")
@@ -177,6 +180,9 @@ class StabilityModel:
         self.spec = spec
         self.variant = variant
         self.force_scale = force_scale
+        if a6_cm not in A6_CM:
+            raise ValueError(f"a6_cm must be one of {A6_CM}")
+        self.a6_cm = a6_cm
         self.atmosphere_name = atmosphere
         self.atmosphere = get_atmosphere(atmosphere)
         # d(ln rho)/dh of the atmosphere model tabulated once (analytic derivative of its smooth
@@ -301,7 +307,7 @@ class StabilityModel:
                 self.variant,
             )
             ld = longitudinal_derivatives(
-                veh, aero, x["speed"], x["density"], h, x["mach"], self.force_scale
+                veh, aero, x["speed"], x["density"], h, x["mach"], self.force_scale, self.a6_cm
             )
             latd = lateral_derivatives(veh, aero, x["speed"], x["density"], h, self.force_scale)
             w_lon = np.atleast_2d(longitudinal_polynomial(ld))

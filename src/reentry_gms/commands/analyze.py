@@ -87,6 +87,12 @@ def add_parser(sub) -> None:
         default="thesis_1g",
         help="App. A qbar S/m: thesis_1g = g/CL (default) or dynamic_pressure",
     )
+    p.add_argument(
+        "--a6-cm",
+        choices=("deck", "trim"),
+        default="deck",
+        help="Cm in App. A.6: deck value at delta_e = 0 (as printed, default) or 0 (trim)",
+    )
     p.add_argument("--vehicle", type=Path, default=None, help="vehicle YAML (default GHAME)")
     p.set_defaults(func=run)
 
@@ -186,6 +192,7 @@ def summary(analysis: TrajectoryAnalysis, source: str) -> dict:
             "reference_length_m": model.vehicle.length,
             "second_order_variant": model.variant,
             "force_scale": model.force_scale,
+            "a6_cm": model.a6_cm,
             "atmosphere_for_dlnrho_dh": model.atmosphere_name,
             "handling_qualities": "MIL-F-8785C Class III Category B",
             "turning_point_tolerance": model.tp_tol,
@@ -209,7 +216,10 @@ def run(args) -> int:
     traj = load_trajectory(args.trajectory)
     try:
         model = StabilityModel.default(
-            vehicle_path=args.vehicle, variant=args.variant, force_scale=args.force_scale
+            vehicle_path=args.vehicle,
+            variant=args.variant,
+            force_scale=args.force_scale,
+            a6_cm=args.a6_cm,
         )
     except OSError as exc:
         raise InputError(f"cannot load the stability model: {exc}") from None
