@@ -227,12 +227,20 @@ class McapRecorder(Node):
             return
         try:
             s = self.writer.close()
-            self.get_logger().info(
-                f"wrote {s.message_count} messages on {len(s.counts)} topics to {s.mcap_path}"
+            # print, not the ROS logger: on SIGINT the context (and /rosout) is already gone
+            print(
+                f"[mcap_recorder] wrote {s.message_count} messages on {len(s.counts)} topics "
+                f"to {s.mcap_path}",
+                file=sys.stderr,
+                flush=True,
             )
         except OSError as exc:
             self.writer.abort()
-            self.get_logger().error(f"finishing {self.output} failed: {exc.strerror or exc}")
+            print(
+                f"[mcap_recorder] ERROR: finishing {self.output} failed: {exc.strerror or exc}",
+                file=sys.stderr,
+                flush=True,
+            )
         self.writer = None
 
 

@@ -1,0 +1,170 @@
+"""rerun_recorder: the suite's topics logged headless into a Rerun recording (.rrd) for review.
+
+Subscribes /reentry/stability, /reentry/modes, /reentry/handling_qualities and /diagnostics and
+hands each message, converted, to ``rerun_review.ReviewRecording`` (views and blueprint there).
+SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged and reported on
+/diagnostics; the node keeps running.
+
+Parameters: output_path (default bags/reentry_advisory.rrd), recording_id (reentry_advisory).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from reentry_msgs.msg import HandlingQualities, ModalState, StabilityAdvisory
+
+from reentry_advisory import qos
+from reentry_advisory.rerun_review import (
+    AdvisoryStep,
+    HqStep,
+    ModeRoots,
+    ModesStep,
+    ReviewRecording,
+)
+
+DIAG_LEVEL = {0: "INFO", 1: "WARN", 2: "ERROR", 3: "WARN"}
+
+
+def advisory_step(m: StabilityAdvisory) -> AdvisoryStep:
+    return AdvisoryStep(
+        mission_time=float(m.mission_time),
+        xi=float(m.xi),
+        p=float(m.p),
+        valid=bool(m.valid),
+        window_time=np.asarray(m.window_time, dtype=float),
+        window_p=np.asarray(m.window_p, dtype=float),
+        window_valid=np.asarray(m.window_valid, dtype=bool),
+        invalid_reason=str(m.invalid_reason),
+        turning_point=bool(m.turning_point),
+        aero_extrapolated=bool(m.aero_extrapolated),
+    )
+
+
+def modes_step(m: ModalState) -> ModesStep:
+    modes = [
+        ModeRoots(
+            mode.name,
+            np.asarray(mode.roots_real, dtype=float)
+            + 1j * np.asarray(mode.roots_imag, dtype=float),
+            int(mode.level),
+        )
+        for mode in m.modes
+    ]
+    return ModesStep(float(m.mission_time), float(m.xi), bool(m.valid), modes)
+
+
+def hq_step(m: HandlingQualities) -> HqStep:
+    return HqStep(
+        mission_time=float(m.mission_time),
+        levels={ml.name: int(ml.level) for ml in m.modes},
+        level3_or_worse={ml.name: bool(ml.level3_or_worse) for ml in m.modes},
+        overall_level=int(m.overall_level),
+        overall_level3=bool(m.level3_or_worse),
+        reasons={ml.name: str(ml.reason) for ml in m.modes},
+    )
+
+
+def _level(status: DiagnosticStatus) -> int:
+    lv = status.level
+    return lv[0] if isinstance(lv, bytes | bytearray) else int(lv)
+
+
+class RerunRecorder(Node):
+    def __init__(self) -> None:
+        super().__init__("rerun_recorder")
+        self.declare_parameter("output_path", "bags/reentry_advisory.rrd")
+        self.declare_parameter("recording_id", "reentry_advisory")
+        self.output = Path(str(self.get_parameter("output_path").value)).expanduser()
+        self.review: ReviewRecording | None = None
+        self.error = ""
+        self.counts = {"stability": 0, "modes": 0, "handling_qualities": 0}
+        self._diag_seen: dict[str, tuple[int, str]] = {}
+        self._t = 0.0
+        try:
+            self.review = ReviewRecording(
+                self.output, recording_id=str(self.get_parameter("recording_id").value)
+            )
+        except Exception as exc:  # noqa: BLE001 (rerun raises its own types for I/O errors)
+            self.error = f"cannot open {self.output}: {exc}"
+            self.get_logger().error(f"{self.error}; not recording (the suite keeps running)")
+        self.create_subscription(
+            StabilityAdvisory, "/reentry/stability", self._on_stability, qos.STREAM
+        )
+        self.create_subscription(ModalState, "/reentry/modes", self._on_modes, qos.STREAM)
+        self.create_subscription(
+            HandlingQualities, "/reentry/handling_qualities", self._on_hq, qos.STREAM
+        )
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos.DIAGNOSTICS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
+        self.create_timer(
+            1.0, self._publish_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+        if self.review is not None:
+            self.get_logger().info(f"logging the review to {self.output}")
+
+    def _on_stability(self, m: StabilityAdvisory) -> None:
+        self.counts["stability"] += 1
+        self._t = float(m.mission_time)
+        if self.review:
+            self.review.log_advisory(advisory_step(m))
+
+    def _on_modes(self, m: ModalState) -> None:
+        self.counts["modes"] += 1
+        if self.review:
+            self.review.log_modes(modes_step(m))
+
+    def _on_hq(self, m: HandlingQualities) -> None:
+        self.counts["handling_qualities"] += 1
+        if self.review:
+            self.review.log_hq(hq_step(m))
+
+    def _on_diag(self, m: DiagnosticArray) -> None:
+        """WARN/ERROR diagnostics of the suite go to the advisory text log when they change."""
+        if not self.review:
+            return
+        for s in m.status:
+            level = _level(s)
+            if s.name == "reentry_advisory: rerun_recorder":
+                continue
+            key = (level, s.message)
+            if self._diag_seen.get(s.name) == key:
+                continue
+            self._diag_seen[s.name] = key
+            if level >= 1:
+                self.review.text(self._t, f"{s.name}: {s.message}", DIAG_LEVEL.get(level, "WARN"))
+
+    def _publish_diagnostics(self) -> None:
+        st = DiagnosticStatus(name="reentry_advisory: rerun_recorder", hardware_id=str(self.output))
+        st.level = DiagnosticStatus.ERROR if self.error else DiagnosticStatus.OK
+        st.message = self.error or f"logging: {self.counts['stability']} advisory steps"
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in self.counts.items()]
+        arr = DiagnosticArray(status=[st])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(arr)
+
+    def close(self) -> None:
+        if self.review is not None:
+            self.review.close()
+            print(
+                f"[rerun_recorder] wrote {self.output}: "
+                + ", ".join(f"{v} {k}" for k, v in self.counts.items()),
+                file=sys.stderr,
+                flush=True,
+            )
+            self.review = None
+
+
+def main(args: list[str] | None = None) -> int:
+    from reentry_advisory.run import run_node
+
+    return run_node(RerunRecorder, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
