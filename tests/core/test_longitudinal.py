@@ -173,3 +173,16 @@ def test_delta_prime_is_d_delta_d_xi(setup):
         np.array([0.6]),
     )
     assert so.delta_prime[0] == pytest.approx(fd, rel=1e-6)
+
+
+def test_a6_cm_choice_changes_only_m_v(setup):
+    vehicle, _, c, V, rho, h, _, _, mach = setup
+    deck = longitudinal_derivatives(vehicle, c, V, rho, h, mach, a6_cm="deck")
+    trim = longitudinal_derivatives(vehicle, c, V, rho, h, mach, a6_cm="trim")
+    F = deck.g / c.cl
+    k = 2 * F * vehicle.chord / (V * vehicle.ky2)
+    assert np.allclose(deck.M_V, k * (c.cm + 0.5 * mach * c.cm_mach))
+    assert np.allclose(trim.M_V, k * 0.5 * mach * c.cm_mach)
+    for name in LONGITUDINAL_DERIVATIVES:
+        if name != "M_V":
+            assert np.array_equal(getattr(deck, name), getattr(trim, name))
