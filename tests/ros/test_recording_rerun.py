@@ -16,7 +16,11 @@ from tests.ros.harness import ROOT, NodeProcess
 def _expected_rows(steps) -> dict[str, int]:
     """Row counts the review must hold for these steps (static rows included)."""
     n = len(steps)
-    rows = {f"/cockpit/{k}": n for k in ("past", "now", "ahead", "readout")}
+    # cockpit: once per mission second (dt 0.5 s: every other step) plus the last step at close
+    n_cockpit = sum(1 for a, _, _ in steps if a.mission_time % 1.0 == 0) + (
+        steps[-1][0].mission_time % 1.0 != 0
+    )
+    rows = {f"/cockpit/{k}": n_cockpit for k in ("past", "now", "ahead", "readout")}
     rows["/stability/p"] = 1 + sum(a.valid for a, _, _ in steps)
     rows["/stability/zero"] = 1 + n
     rows["/stability/p_min_ahead"] = 1 + sum(
@@ -24,7 +28,7 @@ def _expected_rows(steps) -> dict[str, int]:
         for a, _, _ in steps
     )
     for mode in rv.MODES:
-        rows[f"/roots/{mode}"] = n
+        rows[f"/roots/{mode}"] = n + 1  # + static colour/radius
     for mode in (*rv.MODES, "overall"):
         levels = [h.overall_level if mode == "overall" else h.levels[mode] for _, _, h in steps]
         rows[f"/hq/{mode}"] = 1 + 1 + sum(a != b for a, b in zip(levels, levels[1:], strict=False))
@@ -61,12 +65,13 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     np.testing.assert_allclose(got, want, rtol=0, atol=0)
     times = [d.total_seconds() for d in t["mission_time"].to_pylist()]
     assert times == [a.mission_time for a, _, _ in steps if a.valid]
-    xi = store.reader(index="xi", contents="/cockpit/now").to_arrow_table()["xi"].to_pylist()
+    xi = store.reader(index="xi", contents="/roots/phugoid").to_arrow_table()["xi"].to_pylist()
     assert xi == [round(a.xi) for a, _, _ in steps]
     bars = store.reader(index="mission_time", contents="/cockpit/ahead").to_arrow_table()
-    b = bars["/cockpit/ahead:BarChart:values"][10].as_py()[0]
+    b = bars["/cockpit/ahead:BarChart:values"][5].as_py()[0]  # the update at t = 5 s: step 10
     assert b["shape"] == [60]
     np.testing.assert_allclose(b["buffer"], steps[10][0].window_p[31:])
+    assert bars["mission_time"].to_pylist()[-1].total_seconds() == steps[-1][0].mission_time
     # every entry (the dataframe view keeps one row per instant; chunks hold them all)
     log = [
         x[0]
@@ -139,8 +144,9 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
             node.stop()
     assert node.proc.returncode == 0, node.output
     rows = rv.rows_per_entity(path)
-    assert rows["/cockpit/now"] == n and rows["/stability/p"] == n + 1
-    assert rows["/roots/roll"] == n
+    # dt 0.5 s: a cockpit update per mission second, plus the last step at close
+    assert rows["/cockpit/now"] == n // 2 + 1 and rows["/stability/p"] == n + 1
+    assert rows["/roots/roll"] == n + 1
     assert rows["/hq/roll"] == 1 + 2 and rows["/hq/overall"] == 1 + 2  # static + L1 + L3
     assert rows["/advisory"] >= 2
     RrdReader(str(path)).store()  # footer present: finished cleanly

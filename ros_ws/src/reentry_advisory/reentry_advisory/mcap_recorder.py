@@ -81,11 +81,16 @@ def to_bag_qos(p: QoSProfile) -> Qos:
     )
 
 
+# Reader-side queue of the recorders: a backlog of up to this many messages per topic waits in
+# DDS instead of being overwritten (at 1000 steps per wall second the recorders can lag).
+RECORDER_DEPTH = 20000
+
+
 def recording_qos(p: QoSProfile) -> QoSProfile:
     """The subscription profile: the publisher's reliability/durability, a deep queue."""
     return QoSProfile(
         history=p.history,
-        depth=max(int(p.depth), 1000),
+        depth=max(int(p.depth), RECORDER_DEPTH),
         reliability=p.reliability,
         durability=p.durability,
     )
@@ -119,6 +124,7 @@ class McapRecorder(Node):
         self.flush_interval = float(self.get_parameter("flush_interval").value)
         topics = [str(t) for t in self.get_parameter("topics").value]
         self.received = 0
+        self.last_rx = time.monotonic()
         self.dropped = 0
         self.error = ""
         self.writer: BagWriter | None = None
@@ -173,6 +179,7 @@ class McapRecorder(Node):
 
     def _on_message(self, topic: str, data: bytes, info: dict) -> None:
         self.received += 1
+        self.last_rx = time.monotonic()
         if self.writer is None:
             self.dropped += 1
             return
@@ -244,10 +251,52 @@ class McapRecorder(Node):
         self.writer = None
 
 
-def main(args: list[str] | None = None) -> int:
-    from reentry_advisory.run import run_node
+def run_recorder(factory, args: list[str] | None = None, drain_idle_s: float = 0.5) -> int:
+    """Spin a recorder node; on SIGINT/SIGTERM drain first, then finish its file.
 
-    return run_node(McapRecorder, args)
+    Unlike the suite's run_node, the first signal does not shut the context down at once: the
+    node keeps taking what is already queued until nothing has arrived for ``drain_idle_s``
+    (recording only listens, so a slow recorder has a backlog when the launcher stops it last).
+    A second signal ends the drain. Either way ``node.close()`` finishes the file. Returns the
+    exit code (2 for bad input)."""
+    import signal
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from reentry_gms.errors import InputError
+
+    rclpy.init(
+        args=sys.argv if args is None else args, signal_handler_options=SignalHandlerOptions.NO
+    )
+    signals = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda num, _frame: signals.append(num))
+    node, code = None, 0
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not signals:
+            executor.spin_once(timeout_sec=0.1)
+        while len(signals) < 2 and time.monotonic() - node.last_rx < drain_idle_s:
+            executor.spin_once(timeout_sec=0.05)
+    except InputError as exc:
+        print(f"[{getattr(factory, '__name__', 'recorder')}] error: {exc}", file=sys.stderr)
+        code = exc.exit_code
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 0
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_recorder(McapRecorder, args)
 
 
 if __name__ == "__main__":

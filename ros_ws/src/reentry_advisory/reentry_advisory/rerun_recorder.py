@@ -5,12 +5,16 @@ hands each message, converted, to ``rerun_review.ReviewRecording`` (views and bl
 SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged and reported on
 /diagnostics; the node keeps running.
 
-Parameters: output_path (default bags/reentry_advisory.rrd), recording_id (reentry_advisory).
+Parameters: output_path (default bags/reentry_advisory.rrd), recording_id (reentry_advisory),
+cockpit_period_s (1.0: cockpit bars/readout at most once per mission second; 0 = every step),
+flush_interval [s wall] (1.0: buffered series are sent to the file at least this often).
+Like mcap_recorder, the first SIGINT/SIGTERM drains what is queued, then finishes the file.
 """
 
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +24,7 @@ from rclpy.node import Node
 from reentry_msgs.msg import HandlingQualities, ModalState, StabilityAdvisory
 
 from reentry_advisory import qos
+from reentry_advisory.mcap_recorder import recording_qos, run_recorder
 from reentry_advisory.rerun_review import (
     AdvisoryStep,
     HqStep,
@@ -80,6 +85,9 @@ class RerunRecorder(Node):
         super().__init__("rerun_recorder")
         self.declare_parameter("output_path", "bags/reentry_advisory.rrd")
         self.declare_parameter("recording_id", "reentry_advisory")
+        self.declare_parameter("cockpit_period_s", 1.0)
+        self.declare_parameter("flush_interval", 1.0)
+        self.last_rx = time.monotonic()
         self.output = Path(str(self.get_parameter("output_path").value)).expanduser()
         self.review: ReviewRecording | None = None
         self.error = ""
@@ -88,17 +96,18 @@ class RerunRecorder(Node):
         self._t = 0.0
         try:
             self.review = ReviewRecording(
-                self.output, recording_id=str(self.get_parameter("recording_id").value)
+                self.output,
+                recording_id=str(self.get_parameter("recording_id").value),
+                cockpit_period_s=float(self.get_parameter("cockpit_period_s").value),
             )
         except Exception as exc:  # noqa: BLE001 (rerun raises its own types for I/O errors)
             self.error = f"cannot open {self.output}: {exc}"
             self.get_logger().error(f"{self.error}; not recording (the suite keeps running)")
+        deep = recording_qos(qos.STREAM)
+        self.create_subscription(StabilityAdvisory, "/reentry/stability", self._on_stability, deep)
+        self.create_subscription(ModalState, "/reentry/modes", self._on_modes, deep)
         self.create_subscription(
-            StabilityAdvisory, "/reentry/stability", self._on_stability, qos.STREAM
-        )
-        self.create_subscription(ModalState, "/reentry/modes", self._on_modes, qos.STREAM)
-        self.create_subscription(
-            HandlingQualities, "/reentry/handling_qualities", self._on_hq, qos.STREAM
+            HandlingQualities, "/reentry/handling_qualities", self._on_hq, deep
         )
         self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos.DIAGNOSTICS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
@@ -108,18 +117,25 @@ class RerunRecorder(Node):
         if self.review is not None:
             self.get_logger().info(f"logging the review to {self.output}")
 
+    def _flush(self) -> None:
+        if self.review:
+            self.review.flush()
+
     def _on_stability(self, m: StabilityAdvisory) -> None:
+        self.last_rx = time.monotonic()
         self.counts["stability"] += 1
         self._t = float(m.mission_time)
         if self.review:
             self.review.log_advisory(advisory_step(m))
 
     def _on_modes(self, m: ModalState) -> None:
+        self.last_rx = time.monotonic()
         self.counts["modes"] += 1
         if self.review:
             self.review.log_modes(modes_step(m))
 
     def _on_hq(self, m: HandlingQualities) -> None:
+        self.last_rx = time.monotonic()
         self.counts["handling_qualities"] += 1
         if self.review:
             self.review.log_hq(hq_step(m))
@@ -161,9 +177,7 @@ class RerunRecorder(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    from reentry_advisory.run import run_node
-
-    return run_node(RerunRecorder, args)
+    return run_recorder(RerunRecorder, args)
 
 
 if __name__ == "__main__":

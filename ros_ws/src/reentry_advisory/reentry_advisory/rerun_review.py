@@ -132,7 +132,14 @@ def blueprint() -> rrb.Blueprint:
 
 
 class ReviewRecording:
-    """Logs advisory, modal and handling-quality steps into a .rrd file (file sink, no viewer)."""
+    """Logs advisory, modal and handling-quality steps into a .rrd file (file sink, no viewer).
+
+    Cost control (a live entry runs at up to 1000 steps per wall second): per-step series (P,
+    the window minimum, the P = 0 line, the roots) are buffered and sent as columns every
+    ``batch_steps`` steps (``flush()``; about 3 us per row against 60-240 us per ``log`` call);
+    the cockpit bars and readout (about 3 ms per update, BarChart tensors) are logged at most once
+    per ``cockpit_period_s`` of mission time (0: every step) and always for the last step at
+    ``close()``. Text-log entries and Level changes are logged at once."""
 
     def __init__(
         self,
@@ -140,19 +147,29 @@ class ReviewRecording:
         *,
         recording_id: str = "reentry_advisory",
         application_id: str = "reentry_advisory",
+        cockpit_period_s: float = 1.0,
+        batch_steps: int = 200,
     ) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.cockpit_period_s = float(cockpit_period_s)
+        self.batch_steps = int(batch_steps)
         self.rec = rr.RecordingStream(application_id, recording_id=recording_id)
         self.rec.set_log_time_enabled(False)
         self.rec.save(self.path, default_blueprint=blueprint())
         self.events = 0
         self.axes_redrawn = 0
+        self.cockpit_updates = 0
         self._xi = 0.0
         self._last_adv: AdvisoryStep | None = None
+        self._cockpit_t = -np.inf  # mission time of the last cockpit update
+        self._cockpit_pending: AdvisoryStep | None = None
         self._neg_ahead = False
         self._levels: dict[str, int] = {}
         self._extent = 0.0  # [1/s] largest |Re|, |Im| of any root so far (sizes the axes)
+        # entity -> (mission times, xi, values); roots: values are (n, 2) blocks
+        self._series: dict[str, tuple[list, list, list]] = {}
+        self._pending_rows = 0
         self._static()
 
     def _static(self) -> None:
@@ -178,6 +195,8 @@ class ReviewRecording:
                 rr.StateConfiguration(values=list(LEVEL_STATES), colors=list(LEVEL_COLORS)),
                 static=True,
             )
+        for mode, color in MODE_COLORS.items():
+            log(f"roots/{mode}", rr.Points2D.from_fields(colors=color, radii=-3.0), static=True)
 
     def _time(self, mission_time: float, xi: float | None = None) -> None:
         if xi is not None:
@@ -185,20 +204,74 @@ class ReviewRecording:
         self.rec.set_time("mission_time", duration=float(mission_time))
         self.rec.set_time("xi", sequence=int(round(self._xi)))
 
+    def _row(self, entity: str, t: float, value) -> None:
+        ts, xs, vs = self._series.setdefault(entity, ([], [], []))
+        ts.append(float(t))
+        xs.append(int(round(self._xi)))
+        vs.append(value)
+        self._pending_rows += 1
+
     def text(self, mission_time: float, message: str, level: str = "INFO") -> None:
         """An advisory entry in the text log."""
         self._time(mission_time)
         self.rec.log("advisory", rr.TextLog(message, level=level))
         self.events += 1
 
+    def flush(self) -> None:
+        """Send the buffered per-step rows as columns."""
+        for entity, (ts, xs, vs) in self._series.items():
+            if not ts:
+                continue
+            indexes = [
+                rr.TimeColumn("mission_time", duration=np.asarray(ts)),
+                rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
+            ]
+            if entity.startswith("roots/"):
+                cols = rr.Points2D.columns(positions=np.concatenate(vs)).partition(
+                    [len(v) for v in vs]
+                )
+            else:
+                cols = rr.Scalars.columns(scalars=np.asarray(vs, dtype=float))
+            self.rec.send_columns(entity, indexes=indexes, columns=cols)
+            ts.clear()
+            xs.clear()
+            vs.clear()
+        self._pending_rows = 0
+
+    def _maybe_flush(self) -> None:
+        if self._pending_rows >= self.batch_steps * 4:
+            self.flush()
+
     # ---- steps ----------------------------------------------------------------------------------
     def log_advisory(self, s: AdvisoryStep) -> None:
-        self._time(s.mission_time, s.xi)
-        log = self.rec.log
+        self._xi = float(s.xi)
         wt = np.asarray(s.window_time, dtype=float)
-        wp = np.where(
-            np.asarray(s.window_valid, dtype=bool), np.asarray(s.window_p, dtype=float), 0.0
-        )
+        wv = np.asarray(s.window_valid, dtype=bool)
+        wp = np.where(wv, np.asarray(s.window_p, dtype=float), 0.0)
+        if s.valid:
+            self._row("stability/p", s.mission_time, float(s.p))
+        self._row("stability/zero", s.mission_time, 0.0)
+        ahead = wv & (wt > 1e-9)
+        min_ahead, t_min = np.nan, np.nan
+        if ahead.any():
+            i = int(np.argmin(wp[ahead]))
+            min_ahead, t_min = float(wp[ahead][i]), float(wt[ahead][i])
+            self._row("stability/p_min_ahead", s.mission_time, min_ahead)
+        if s.mission_time - self._cockpit_t >= self.cockpit_period_s - 1e-9:
+            self._log_cockpit(s, wt, wp, min_ahead, t_min)
+            self._cockpit_pending = None
+        else:
+            self._cockpit_pending = s
+        self._advisory_events(s, min_ahead, t_min)
+        self._last_adv = s
+        self._maybe_flush()
+
+    def _log_cockpit(self, s: AdvisoryStep, wt, wp, min_ahead: float, t_min: float) -> None:
+        """The cockpit bar graph (past | now | ahead) and the elapsed-time readout."""
+        self._time(s.mission_time, s.xi)
+        self._cockpit_t = s.mission_time
+        self.cockpit_updates += 1
+        log = self.rec.log
         for name, mask, color in (
             ("past", wt < -1e-9, PAST_COLOR),
             ("now", np.abs(wt) <= 1e-9, NOW_COLOR),
@@ -208,17 +281,6 @@ class ReviewRecording:
                 f"cockpit/{name}",
                 rr.BarChart(wp[mask], abscissa=wt[mask], color=color, widths=_bar_widths(wt[mask])),
             )
-        if s.valid:
-            log("stability/p", rr.Scalars(float(s.p)))
-        log("stability/zero", rr.Scalars(0.0))
-        ahead = np.asarray(s.window_valid, dtype=bool) & (wt > 1e-9)
-        min_ahead, t_min = (
-            (float(wp[ahead].min()), float(wt[ahead][np.argmin(wp[ahead])]))
-            if ahead.any()
-            else (np.nan, np.nan)
-        )
-        if ahead.any():
-            log("stability/p_min_ahead", rr.Scalars(min_ahead))
         state = f"P = {s.p:+.4f}" if s.valid else f"P invalid ({s.invalid_reason or 'no reason'})"
         lines = [
             f"### T+\u00a0{s.mission_time:.1f}\u00a0s",
@@ -226,17 +288,14 @@ class ReviewRecording:
             "",
             f"**{state}**",
         ]
-        if ahead.any():
+        if np.isfinite(min_ahead):
             lines.append(f"min P ahead: {min_ahead:+.4f} at +{t_min:.0f} s")
         if s.turning_point:
             lines.append("turning point: GMS slow factor not valid")
         if s.aero_extrapolated:
             lines.append("aerodynamics extrapolated")
-        log(
-            "cockpit/readout", rr.TextDocument("\n\n".join(lines), media_type=rr.MediaType.MARKDOWN)
-        )
-        self._advisory_events(s, min_ahead, t_min)
-        self._last_adv = s
+        doc = rr.TextDocument("\n\n".join(lines), media_type=rr.MediaType.MARKDOWN)
+        log("cockpit/readout", doc)
 
     def _advisory_events(self, s: AdvisoryStep, min_ahead: float, t_min: float) -> None:
         prev = self._last_adv
@@ -261,7 +320,7 @@ class ReviewRecording:
             self.text(t, "modal turning point: GMS slow factor not valid here", "WARN")
 
     def log_modes(self, s: ModesStep) -> None:
-        self._time(s.mission_time, s.xi)
+        self._xi = float(s.xi)
         extent = max(
             (float(np.abs(np.asarray(m.roots)).max()) for m in s.modes if np.size(m.roots)),
             default=0.0,
@@ -269,6 +328,7 @@ class ReviewRecording:
         if extent > 1.25 * self._extent:  # real and imaginary axes, redrawn when roots outgrow them
             self._extent = extent
             e = 1.2 * extent
+            self._time(s.mission_time, s.xi)
             self.rec.log(
                 "roots/axes",
                 rr.LineStrips2D(
@@ -279,11 +339,8 @@ class ReviewRecording:
         for m in s.modes:
             r = np.asarray(m.roots, dtype=complex).ravel()
             pts = np.concatenate([np.c_[r.real, r.imag], np.c_[r.real, -r.imag][r.imag != 0]])
-            color = MODE_COLORS.get(m.name, (128, 128, 128))
-            self.rec.log(
-                f"roots/{m.name}",
-                rr.Points2D(pts, radii=-3.0, colors=color, labels=m.name, show_labels=False),
-            )
+            self._row(f"roots/{m.name}", s.mission_time, pts.reshape(-1, 2))
+        self._maybe_flush()
 
     def log_hq(self, s: HqStep) -> None:
         self._time(s.mission_time)
@@ -306,7 +363,20 @@ class ReviewRecording:
                 self.text(s.mission_time, f"{mode}: back to {level_state(level)}")
 
     def close(self) -> None:
-        """Flush and finish the file (footer)."""
+        """Log the last cockpit state, send buffered rows, finish the file (footer)."""
+        last = self._cockpit_pending
+        if last is not None:
+            wt = np.asarray(last.window_time, dtype=float)
+            wv = np.asarray(last.window_valid, dtype=bool)
+            wp = np.where(wv, np.asarray(last.window_p, dtype=float), 0.0)
+            ahead = wv & (wt > 1e-9)
+            m, tm = np.nan, np.nan
+            if ahead.any():
+                i = int(np.argmin(wp[ahead]))
+                m, tm = float(wp[ahead][i]), float(wt[ahead][i])
+            self._log_cockpit(last, wt, wp, m, tm)
+            self._cockpit_pending = None
+        self.flush()
         self.rec.flush()
         self.rec.disconnect()
 
