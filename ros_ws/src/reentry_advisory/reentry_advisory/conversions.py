@@ -7,9 +7,9 @@ from collections.abc import Mapping
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from reentry_msgs.msg import FlightState, ModalState, Mode, TrajectoryPlan
 
 from reentry_gms.trajectory_io import COLUMNS, Trajectory
-from reentry_msgs.msg import FlightState, TrajectoryPlan
 
 # FlightState / TrajectoryPlan field for each trajectory column (t is mission_time).
 FIELD = {c: ("mission_time" if c == "t" else c) for c in COLUMNS}
@@ -29,7 +29,9 @@ def seconds(time_msg: Time) -> float:
     return time_msg.sec + time_msg.nanosec * 1e-9
 
 
-def flight_state_msg(sample: Mapping[str, float], reference_length: float, sequence: int) -> FlightState:
+def flight_state_msg(
+    sample: Mapping[str, float], reference_length: float, sequence: int
+) -> FlightState:
     """FlightState from one interpolated trajectory sample (a mapping column -> value, SI)."""
     msg = FlightState()
     msg.stamp = stamp(float(sample["t"]))
@@ -58,3 +60,55 @@ def plan_msg(traj: Trajectory, source: str = "") -> TrajectoryPlan:
 def plan_trajectory(msg: TrajectoryPlan) -> Trajectory:
     data = {column: np.asarray(getattr(msg, field), dtype=float) for column, field in FIELD.items()}
     return Trajectory(data, float(msg.reference_length), source=msg.source)
+
+
+# ---- analysis results -> messages (gms_analyzer) ---------------------------------------------
+# Messages never carry NaN/inf: an unusable figure is 0 and the matching valid flag is false.
+
+MODE_KIND = {"oscillatory": 0, "real": 1, "real_pair": 2}  # Mode.KIND_*
+
+
+def finite(x: float) -> float:
+    """x as a float, or 0.0 when it is NaN/inf (the message convention)."""
+    x = float(x)
+    return x if math.isfinite(x) else 0.0
+
+
+def finite_array(a) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isfinite(a), a, 0.0)
+
+
+def mode_msg(mode) -> Mode:
+    """Mode from a core ModeResult (reentry_gms.stability). Conjugate roots are listed once
+    (imaginary part >= 0); roots [1/s], omega_n [rad/s], time constants [s]."""
+    msg = Mode()
+    msg.name = str(mode.name)
+    msg.kind = MODE_KIND.get(str(mode.kind), 0)
+    roots = [complex(r) for r in mode.roots if complex(r).imag >= 0.0]
+    msg.roots_real = [finite(r.real) for r in roots]
+    msg.roots_imag = [finite(r.imag) for r in roots]
+    msg.zeta = finite(mode.zeta)
+    msg.omega_n = finite(mode.omega_n)
+    msg.zeta_omega_n = finite(mode.zeta_omega_n)
+    msg.time_constant = finite(mode.time_constant)
+    msg.time_to_double = finite(mode.time_to_double)
+    msg.near_turning_point = bool(mode.near_turning_point)
+    msg.level = int(mode.level)
+    return msg
+
+
+def modal_state_msg(state: FlightState, result, invalid_reason: str = "") -> ModalState:
+    """ModalState answering ``state`` from a core SampleResult (None: input rejected)."""
+    msg = ModalState()
+    msg.stamp = state.stamp
+    msg.sequence = state.sequence
+    msg.mission_time = finite(state.mission_time)
+    msg.xi = finite(state.xi)
+    if result is None:
+        msg.valid, msg.invalid_reason = False, invalid_reason
+        return msg
+    msg.valid = bool(result.valid)
+    msg.invalid_reason = invalid_reason or "; ".join(result.reasons)
+    msg.modes = [mode_msg(m) for m in result.modes.values()]
+    return msg

@@ -2,31 +2,93 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
 from reentry_gms.errors import InputError
+
+RCLError = _rclpy.RCLError
+
+
+class ParamsFileError(InputError):
+    """A --params-file given to a node is missing or is not a ROS parameters YAML file."""
+
+
+def params_files(argv: list[str]) -> list[str]:
+    """The paths given with --params-file after --ros-args."""
+    out, ros = [], False
+    for i, a in enumerate(argv):
+        if a == "--ros-args":
+            ros = True
+        elif a == "--" and ros:
+            ros = False
+        elif ros and a == "--params-file" and i + 1 < len(argv):
+            out.append(argv[i + 1])
+    return out
+
+
+def check_params_file(path: str) -> None:
+    """Raise ParamsFileError naming the file (and line) unless it is a YAML mapping of node
+    names to {ros__parameters: {...}} (rcl's own parser only says "Couldn't parse params file")."""
+    import yaml
+
+    try:
+        with open(path) as f:
+            doc = yaml.safe_load(f)
+    except FileNotFoundError:
+        raise ParamsFileError(f"{path}: params file: no such file") from None
+    except OSError as exc:
+        raise ParamsFileError(f"{path}: params file: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ParamsFileError(f"{path}{where}: params file is not valid YAML ({problem})") from None
+    if not isinstance(doc, dict) or not all(isinstance(v, dict) for v in doc.values()):
+        raise ParamsFileError(
+            f"{path}: params file must map node names to {{ros__parameters: ...}}"
+        )
+    for name, section in doc.items():
+        if "ros__parameters" not in section or not isinstance(section["ros__parameters"], dict):
+            raise ParamsFileError(f"{path}: section '{name}' has no 'ros__parameters' mapping")
 
 
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until shutdown, destroy it. Returns the process exit code.
 
-    Bad input (a trajectory or params file that does not load) is logged as one line naming the
-    file and gives exit code 2. A node may raise SystemExit(code) from a callback to finish."""
-    rclpy.init(args=sys.argv if args is None else args)
+    Bad input (a trajectory or params file that does not load, a parameter of the wrong type) is
+    logged as one line naming the file or parameter and gives exit code 2. A node may raise
+    SystemExit(code) from a callback to finish."""
+    argv = sys.argv if args is None else args
+    name = os.path.basename(argv[0]) if argv else getattr(factory, "__name__", "node")
+    try:
+        for path in params_files(argv):
+            check_params_file(path)
+        rclpy.init(args=argv)
+    except InputError as exc:
+        print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
+        return exc.exit_code
+    except RCLError as exc:
+        print(f"[{name}] error: {str(exc).splitlines()[0]}", file=sys.stderr, flush=True)
+        return 2
     node = None
     code = 0
     try:
         node = factory()
         rclpy.spin(node)
     except InputError as exc:
-        name = getattr(factory, "__name__", "node")
         print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
         code = exc.exit_code
+    except ParameterException as exc:
+        print(f"[{name}] error: parameter: {exc}", file=sys.stderr, flush=True)
+        code = 2
     except SystemExit as exc:
         code = int(exc.code or 0)
     except (KeyboardInterrupt, ExternalShutdownException):

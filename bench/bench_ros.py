@@ -1,0 +1,384 @@
+"""ROS benchmarks: a raw rclpy baseline and the advisory pipeline, measured side by side.
+
+1. ``ros_echo_latency``: raw rclpy round trip between two processes. This process publishes
+   reentry_msgs/FlightState on /bench/ping at 10 Hz; an echo peer (this file run with ``--echo``,
+   a bare rclpy node) republishes each message unchanged on /bench/pong. Latency = receipt of
+   the echo - publish, CLOCK_MONOTONIC [ms] (two DDS hops, no work).
+2. ``ros_echo_throughput``: the same pair, flow-controlled burst (at most 100 messages in
+   flight): echoed messages per wall second.
+3. ``advisory_e2e_latency_1x_10hz``: the real gms_analyzer and hq_monitor processes; this process
+   plays the embedded entry at 1x, 10 Hz (plan latched, /clock, flight states, as the player
+   does) and measures publish of /reentry/flight_state -> receipt of the matching
+   /reentry/handling_qualities (three DDS hops plus the analysis) [ms]. Ratio: e2e / echo
+   median, measured in the same run. Target: p99 < 5 ms.
+4. ``advisory_max_rtf_zero_loss``: the launcher (all nodes as processes, no recorders) flies the
+   whole embedded entry at 10 Hz at increasing real-time factors; the highest one at which the
+   monitor answered every flight state with one handling-qualities message (and the analyzer
+   published every stability/modes pair). Target: >= 100.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ECHO_IN, ECHO_OUT = "/bench/ping", "/bench/pong"
+E2E_WINDOW = (
+    150.0,
+    250.0,
+)  # [s] mission time window played for the 1x latency (P minimum near 225 s)
+
+
+def _echo_main() -> int:
+    """The echo peer: republish every /bench/ping on /bench/pong."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from reentry_advisory import qos
+    from reentry_msgs.msg import FlightState
+
+    rclpy.init()
+    node = rclpy.create_node("bench_echo_peer")
+    pub = node.create_publisher(FlightState, ECHO_OUT, qos.STREAM)
+    node.create_subscription(FlightState, ECHO_IN, pub.publish, qos.STREAM)
+    print("echo peer ready", flush=True)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+class _Ros:
+    """An rclpy node in this process on the bench's domain."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.rclpy = rclpy
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain_id)
+        self.node = rclpy.create_node("bench_ros", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+
+    def spin_until(self, pred, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if pred():
+                return True
+            self.ex.spin_once(timeout_sec=0.01)
+        return pred()
+
+    def spin_for(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.ex.spin_once(timeout_sec=max(0.0, min(0.01, deadline - time.monotonic())))
+
+    def close(self) -> None:
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.ctx)
+
+
+def _states(traj, t0: float, t1: float, rate: float):
+    from reentry_advisory import conversions
+
+    ts = t0 + np.arange(int(round((t1 - t0) * rate)) + 1) / rate
+    return ts, [
+        conversions.flight_state_msg(traj.at(t), traj.reference_length, k) for k, t in enumerate(ts)
+    ]
+
+
+def _echo(ros: _Ros, traj, n_latency: int, n_burst: int) -> tuple[np.ndarray, list[float]]:
+    from reentry_advisory import qos
+    from reentry_msgs.msg import FlightState
+
+    sent: dict[int, float] = {}
+    lat: list[float] = []
+    got: list[int] = []
+
+    def on_pong(msg):
+        t = time.monotonic()
+        got.append(msg.sequence)
+        if msg.sequence in sent:
+            lat.append((t - sent.pop(msg.sequence)) * 1e3)
+
+    pub = ros.node.create_publisher(FlightState, ECHO_IN, qos.STREAM)
+    ros.node.create_subscription(FlightState, ECHO_OUT, on_pong, qos.STREAM)
+    if not ros.spin_until(
+        lambda: pub.get_subscription_count() > 0 and ros.node.count_publishers(ECHO_OUT) > 0, 30
+    ):
+        raise RuntimeError("echo peer did not match")
+    _, msgs = _states(traj, 0.0, (n_latency + n_burst) / 10.0, 10.0)
+    deadline = time.monotonic() + 20  # warm-up: until the peer answers
+    while not got and time.monotonic() < deadline:
+        pub.publish(msgs[0])
+        ros.spin_for(0.05)
+    got.clear()
+    sent.clear()
+    lat.clear()
+    period = 0.1
+    t_next = time.monotonic()
+    for k in range(1, n_latency + 1):
+        m = msgs[k]
+        m.sequence = k
+        sent[k] = time.monotonic()
+        pub.publish(m)
+        t_next += period
+        ros.spin_for(max(0.0, t_next - time.monotonic()))
+    ros.spin_until(lambda: len(got) >= n_latency, 5)
+    latency = np.array(lat)
+
+    # Throughput: flow-controlled burst, at most `window` messages in flight.
+    got.clear()
+    window, chunk = 100, max(n_burst // 10, 1)
+    rates = []
+    k0 = 1_000_000
+    t_chunk, done_chunk = time.monotonic(), 0
+    sent_n = 0
+    while len(got) < n_burst:
+        while sent_n < n_burst and sent_n - len(got) < window:
+            m = msgs[(sent_n % (len(msgs) - 1)) + 1]
+            m.sequence = k0 + sent_n
+            pub.publish(m)
+            sent_n += 1
+        ros.ex.spin_once(timeout_sec=0.01)
+        if len(got) - done_chunk >= chunk:
+            now = time.monotonic()
+            rates.append((len(got) - done_chunk) / (now - t_chunk))
+            t_chunk, done_chunk = now, len(got)
+    return latency, rates
+
+
+def _e2e_latency(ros: _Ros, traj, t0: float, t1: float, rate: float) -> tuple[np.ndarray, int, int]:
+    from reentry_advisory import qos
+    from reentry_msgs.msg import FlightState, HandlingQualities
+    from rosgraph_msgs.msg import Clock
+
+    sent: dict[int, float] = {}
+    lat: list[float] = []
+    received = [0]
+
+    def on_hq(msg):
+        t = time.monotonic()
+        received[0] += 1
+        s = sent.pop(msg.sequence, None)
+        if s is not None:
+            lat.append((t - s) * 1e3)
+
+    clock_pub = ros.node.create_publisher(Clock, "/clock", qos.CLOCK)
+    state_pub = ros.node.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+    ros.node.create_subscription(
+        HandlingQualities, "/reentry/handling_qualities", on_hq, qos.STREAM
+    )
+    _, msgs = _states(traj, t0, t1, rate)
+    if not ros.spin_until(
+        lambda: (
+            state_pub.get_subscription_count() > 0
+            and ros.node.count_publishers("/reentry/handling_qualities") > 0
+        ),
+        60,
+    ):
+        raise RuntimeError("analyzer/monitor did not match")
+    period = 1.0 / rate
+    t_next = time.monotonic()
+    for m in msgs:
+        clock = Clock()
+        clock.clock = m.stamp
+        clock_pub.publish(clock)
+        sent[m.sequence] = time.monotonic()
+        state_pub.publish(m)
+        t_next += period
+        ros.spin_for(max(0.0, t_next - time.monotonic()))
+    ros.spin_until(lambda: received[0] >= len(msgs), 10)
+    return np.array(lat), len(msgs), received[0]
+
+
+def _wait_line(child, text: str, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if child.find(text):
+            return
+        if child.returncode is not None:
+            break
+        time.sleep(0.05)
+    raise RuntimeError(f"{child.name}: no '{text}' line:\n{child.last_lines()}")
+
+
+def _max_rtf(candidates: list[float], out: Path) -> tuple[float, list[dict]]:
+    from reentry_advisory.launcher import Launcher, LaunchOptions
+
+    best, runs = 0.0, []
+    for rtf in candidates:
+        opts = LaunchOptions(rtf=rtf, rate_hz=10.0, record=False, out=out / f"rtf{rtf:g}")
+        lines: list[str] = []
+        launcher = Launcher(opts, log=lines.append)
+        t = time.monotonic()
+        code = launcher.run()
+        wall = time.monotonic() - t
+        summary_path = launcher.summary_path
+        doc = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
+        n = getattr(launcher, "n_states", 0)
+        c = doc.get("counters", {})
+        zero_loss = (
+            code == 0
+            and n > 0
+            and doc.get("handled") == n
+            and c.get("modes_received") == n
+            and launcher.diag.get("gms_analyzer", {}).get("published") == str(n)
+        )
+        runs.append(
+            {
+                "rtf": rtf,
+                "states": n,
+                "handled": doc.get("handled"),
+                "exit": code,
+                "zero_loss": zero_loss,
+                "wall_s": round(wall, 2),
+            }
+        )
+        print(f"   rtf {rtf:g}: {runs[-1]}", flush=True)
+        if not zero_loss:
+            break
+        best = rtf
+    return best, runs
+
+
+def run(ctx) -> list[dict]:
+    from reentry_advisory.launcher import Child, exe_dir, node_env
+    from run import summarize
+
+    from reentry_gms.paths import default_trajectory
+    from reentry_gms.trajectory_io import load_trajectory
+
+    traj = load_trajectory(default_trajectory())
+    domain = 190 + os.getpid() % 9
+    env = node_env(domain)
+    tmp = Path(tempfile.mkdtemp(prefix="bench_ros_"))
+    n_lat = 60 if ctx.quick else 300
+    n_burst = 1000 if ctx.quick else 5000
+    results = []
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    ros = _Ros(domain)
+    echo = Child(
+        "echo_peer",
+        [sys.executable, str(Path(__file__).resolve()), "--echo"],
+        env,
+        tmp / "echo.log",
+    )
+    echo.start()
+    try:
+        _wait_line(echo, "echo peer ready", 30)
+        echo_lat, rates = _echo(ros, traj, n_lat, n_burst)
+    finally:
+        echo.stop()
+    echo_med = float(np.median(echo_lat))
+    results.append(
+        summarize(
+            echo_lat,
+            "ms",
+            "ros_echo_latency",
+            p99=float(np.percentile(echo_lat, 99)),
+            notes="raw rclpy FlightState round trip between two processes at 10 Hz",
+        )
+    )
+    results.append(
+        summarize(
+            rates,
+            "msg/s",
+            "ros_echo_throughput",
+            notes="raw rclpy echo, flow-controlled (100 in flight), FlightState",
+        )
+    )
+
+    # End-to-end at 1x, 10 Hz through the real analyzer and monitor processes.
+    procs = []
+    try:
+        for exe in ("gms_analyzer", "hq_monitor"):
+            c = Child(
+                exe,
+                [str(exe_dir() / exe), "--ros-args", "-p", "use_sim_time:=true"],
+                env,
+                tmp / f"{exe}.log",
+            )
+            c.start()
+            procs.append(c)
+        for c in procs:
+            _wait_line(c, "ready", 60)
+        t1 = E2E_WINDOW[0] + n_lat / 10.0
+        lat, n_sent, n_got = _e2e_latency_after_plan(ros, traj, procs, E2E_WINDOW[0], t1)
+    finally:
+        for c in procs:
+            c.stop()
+        ros.close()
+    p99 = float(np.percentile(lat, 99))
+    results.append(
+        summarize(
+            lat,
+            "ms",
+            "advisory_e2e_latency_1x_10hz",
+            p99=p99,
+            reference={"name": "ros_echo_latency", "median": echo_med},
+            ratio=float(np.median(lat)) / echo_med,
+            ratio_definition="e2e median / raw echo median (same run)",
+            target="p99 < 5 ms",
+            target_met=bool(p99 < 5.0),
+            sent=n_sent,
+            received=n_got,
+            notes=f"flight_state publish -> handling_qualities receipt, mission t "
+            f"{E2E_WINDOW[0]:g}..{t1:g} s",
+        )
+    )
+
+    candidates = [100.0] if ctx.quick else [100.0, 200.0, 400.0, 800.0]
+    best, runs = _max_rtf(candidates, tmp)
+    results.append(
+        {
+            "name": "advisory_max_rtf_zero_loss",
+            "unit": "x",
+            "median": best,
+            "n": len(runs),
+            "spread": {},
+            "runs": runs,
+            "target": ">= 100",
+            "target_met": best >= 100,
+            "notes": "full embedded entry through the launcher (no recorders); highest "
+            "tried real-time factor with every flight state answered",
+        }
+    )
+    return results
+
+
+def _e2e_latency_after_plan(ros, traj, procs, t0, t1):
+    """Publish the plan, wait for both nodes to log 'plan analysed', then time the stream."""
+    from reentry_advisory import conversions, qos
+    from reentry_msgs.msg import TrajectoryPlan
+
+    plan_pub = ros.node.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED)
+    plan_pub.publish(conversions.plan_msg(traj))
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not all(c.find("plan analysed") for c in procs):
+        ros.spin_for(0.1)
+    for c in procs:
+        _wait_line(c, "plan analysed", 1)
+    return _e2e_latency(ros, traj, t0, t1, 10.0)
+
+
+if __name__ == "__main__":
+    if "--echo" in sys.argv:
+        sys.exit(_echo_main())
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from run import main
+
+    sys.exit(main(["--only", "bench_ros", *sys.argv[1:]]))

@@ -1,0 +1,33 @@
+# ROS 2 parameters of the reentry advisory nodes (one section per node name), passed by the
+# launcher as `--ros-args --params-file config/advisory.yaml`. Units: SI, times in mission seconds
+# unless stated. Documented in docs/nodes.md.
+trajectory_player:
+  ros__parameters:
+    trajectory_file: ""          # "" = the embedded Orbiter 049 entry (config/trajectories/orbiter049_min_heat.csv)
+    rate_hz: 5.0                 # flight states per mission second (interpolated; make run: 5 Hz)
+    real_time_factor: 100.0      # mission seconds per wall second (make run: the 1964 s entry in ~20 s)
+    start_time: 0.0              # [s] first mission time played
+    end_time: -1.0               # [s] last mission time played (-1 = end of the file)
+    loop: false
+    start_paused: false          # the launcher sets true and resumes once every node is ready
+    exit_at_end: false           # the launcher sets true
+    min_subscribers: 0           # hold the first sample until this many flight-state subscribers match
+    clock_max_hz: 100.0          # [Hz wall] most /clock messages per wall second (every state at 1x 10 Hz)
+    diagnostics_period_s: 1.0    # [s wall]
+
+gms_analyzer:
+  ros__parameters:
+    look_ahead: plan             # plan (the thesis' assumption) | predictor (3-DOF from the current state)
+    window_past_s: 30.0          # [s] the bar graph's past (thesis Sec. 4.5)
+    window_future_s: 60.0        # [s] the bar graph's future
+    window_step_s: 1.0           # [s] bar spacing: -30, -29, ..., 0, ..., +60 (91 bars)
+    predictor_period_s: 1.0      # [s] at most one prediction per this much mission time
+    predictor_dt_s: 1.0          # [s] output spacing of the predicted trajectory
+    diagnostics_period_s: 1.0    # [s wall]
+
+hq_monitor:
+  ros__parameters:
+    debounce_s: 1.0              # [s] a Level-3-or-worse state change needs this long on consecutive samples
+    look_ahead_s: 60.0           # [s] predicted regions from the plan within this horizon
+    summary_file: ""             # JSON summary written at exit ("" = none; the launcher sets one)
+    diagnostics_period_s: 1.0    # [s wall]

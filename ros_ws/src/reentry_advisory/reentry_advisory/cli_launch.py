@@ -1,0 +1,104 @@
+"""`reentry-advisory launch`: run the whole entry through the node suite and print a summary."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from reentry_gms.errors import InputError
+
+
+class LaunchArgumentError(InputError):
+    pass
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "launch",
+        help="start the node suite (player, analyzer, monitor, recorders) and fly the entry",
+        description=(
+            "Starts trajectory_player, gms_analyzer, hq_monitor and (unless --no-record) the "
+            "recorders as separate processes on their own ROS domain (discovery on localhost), "
+            "plays the whole entry, stops everything cleanly and prints the P minimum and the "
+            "Level-3-or-worse regions. Defaults (rate, real-time factor, ...) come from the params "
+            "file, config/advisory.yaml."
+        ),
+    )
+    p.add_argument(
+        "--trajectory",
+        metavar="F",
+        default="",
+        help="trajectory CSV (default: the embedded Orbiter 049 entry)",
+    )
+    p.add_argument(
+        "--rate",
+        metavar="HZ",
+        type=float,
+        default=None,
+        help="flight states per mission second (default 10)",
+    )
+    p.add_argument(
+        "--rtf",
+        metavar="X",
+        type=float,
+        default=None,
+        help="real-time factor (default: params file)",
+    )
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        type=Path,
+        default=Path("bags"),
+        help="output directory (default bags/)",
+    )
+    p.add_argument(
+        "--no-record", action="store_true", help="do not start the MCAP and Rerun recorders"
+    )
+    p.add_argument(
+        "--domain-id",
+        metavar="N",
+        type=int,
+        default=None,
+        help="ROS_DOMAIN_ID (default: one of its own, 200-229)",
+    )
+    p.add_argument(
+        "--params-file",
+        metavar="YAML",
+        type=Path,
+        default=None,
+        help="ROS params file (default config/advisory.yaml)",
+    )
+    p.add_argument(
+        "--start-time", metavar="S", type=float, default=None, help="first mission time to play [s]"
+    )
+    p.add_argument(
+        "--end-time", metavar="S", type=float, default=None, help="last mission time to play [s]"
+    )
+    p.add_argument("-v", "--verbose", action="store_true", help="echo every node's log lines")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from reentry_advisory.launcher import LaunchOptions, launch
+
+    if args.rate is not None and not args.rate > 0:
+        raise LaunchArgumentError(f"--rate {args.rate}: must be > 0")
+    if args.rtf is not None and not args.rtf > 0:
+        raise LaunchArgumentError(f"--rtf {args.rtf}: must be > 0")
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise LaunchArgumentError(f"--domain-id {args.domain_id}: must be in 0..232")
+    if args.params_file is not None and not args.params_file.is_file():
+        raise LaunchArgumentError(f"{args.params_file}: params file: no such file")
+    opts = LaunchOptions(
+        trajectory=args.trajectory,
+        rate_hz=args.rate,
+        rtf=args.rtf,
+        out=args.out,
+        record=not args.no_record,
+        domain_id=args.domain_id,
+        params_file=args.params_file,
+        start_time=args.start_time,
+        end_time=args.end_time,
+        verbose=args.verbose,
+    )
+    return launch(opts)

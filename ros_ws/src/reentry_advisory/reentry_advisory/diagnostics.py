@@ -1,0 +1,122 @@
+"""/diagnostics for the suite's nodes: one DiagnosticStatus per node with counters, published
+periodically on wall time (so a paused replay still reports health) and on demand.
+
+Usage in a node::
+
+    self.diag = NodeDiagnostics(self, period_s=1.0)
+    self.diag.count("states_received")
+    self.diag.problem("dropped_nonfinite", "flight state 17: speed is nan")  # counted + WARN
+    self.diag.set("plan", "1901 samples")
+    self.diag.extra = lambda: [hq_status, ...]   # more DiagnosticStatus entries per publish
+
+Level of the node's status: ERROR if ``error()`` was called and not cleared, WARN if any problem
+was counted since the previous publish, else OK. Every counter is a KeyValue (decimal text), so a
+test or the launcher reads them with :func:`status_values`.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import Counter
+from collections.abc import Callable
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from reentry_advisory import qos
+
+OK = DiagnosticStatus.OK
+WARN = DiagnosticStatus.WARN
+ERROR = DiagnosticStatus.ERROR
+
+
+def level_value(level: bytes | int) -> int:
+    """DiagnosticStatus.level as an int (rclpy gives the byte constants as bytes)."""
+    return level[0] if isinstance(level, bytes) else int(level)
+
+
+def status_values(status: DiagnosticStatus) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+class NodeDiagnostics:
+    """Counters and key values of one node, published as ``<node name>`` on /diagnostics."""
+
+    def __init__(self, node: Node, period_s: float = 1.0, hardware_id: str = "reentry_advisory"):
+        self.node = node
+        self.name = node.get_name()
+        self.hardware_id = hardware_id
+        self.counters: Counter[str] = Counter()
+        self.values: dict[str, str] = {}
+        self.extra: Callable[[], list[DiagnosticStatus]] | None = None
+        self.last_problem = ""
+        self._problems_since_publish = 0
+        self._error = ""
+        self._started = time.monotonic()
+        self.pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
+        # Wall (steady) time: the nodes run on sim time, which stops while the replay is paused.
+        self.timer = node.create_timer(
+            period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+
+    def count(self, key: str, n: int = 1) -> None:
+        self.counters[key] += n
+
+    def set(self, key: str, value: object) -> None:
+        self.values[key] = (
+            value
+            if isinstance(value, str)
+            else repr(value)
+            if isinstance(value, float)
+            else str(value)
+        )
+
+    def problem(self, key: str, message: str) -> None:
+        """Count a bad input or recoverable fault; the next status is WARN with this message."""
+        self.counters[key] += 1
+        self._problems_since_publish += 1
+        self.last_problem = message
+
+    def error(self, message: str) -> None:
+        """A persistent fault (status ERROR until clear_error())."""
+        self._error = message
+
+    def clear_error(self) -> None:
+        self._error = ""
+
+    def status(self) -> DiagnosticStatus:
+        s = DiagnosticStatus()
+        s.name = self.name
+        s.hardware_id = self.hardware_id
+        if self._error:
+            s.level, s.message = ERROR, self._error
+        elif self._problems_since_publish:
+            s.level = WARN
+            s.message = f"{self._problems_since_publish} bad input(s); last: {self.last_problem}"
+        else:
+            s.level, s.message = OK, "ok"
+        kv = [KeyValue(key=k, value=str(v)) for k, v in sorted(self.counters.items())]
+        kv += [KeyValue(key=k, value=v) for k, v in self.values.items()]
+        kv.append(KeyValue(key="last_problem", value=self.last_problem))
+        kv.append(KeyValue(key="uptime_s", value=f"{time.monotonic() - self._started:.1f}"))
+        s.values = kv
+        return s
+
+    def publish(self) -> DiagnosticArray:
+        msg = DiagnosticArray()
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.status = [self.status()] + (self.extra() if self.extra is not None else [])
+        self._problems_since_publish = 0
+        self.pub.publish(msg)
+        return msg
+
+
+def write_json(path: Path, doc: dict) -> None:
+    """A node's exit summary as JSON, written atomically (a reader never sees half a file)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(doc, indent=2))
+    tmp.replace(path)
