@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from tests.ros.harness import NodeProcess
 
@@ -437,3 +438,131 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
     assert [p[: len(plan_bytes)] for p in got["/reentry/plan"]] == [plan_bytes]
     assert order.index("/reentry/plan") < order.index("/reentry/flight_state")
     assert "replaying" in out and "end of recording" in out
+
+
+def _suite_nodes_present() -> str:
+    """'' when the node engineer's analyzer and monitor exist (issue 6), else why not."""
+    from tests.ros.harness import EXE_DIR
+
+    pkg = Path(__file__).resolve().parents[2] / "ros_ws/src/reentry_advisory/reentry_advisory"
+    for name in ("gms_analyzer", "hq_monitor"):
+        if not (pkg / f"{name}.py").is_file() or not (EXE_DIR / name).is_file():
+            return f"{name} not written yet (issue 6)"
+    return ""
+
+
+def _read_bag(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:
+    """rclpy-decoded messages per topic, in file (log-time) order."""
+    from rclpy.serialization import deserialize_message
+    from reentry_advisory.mcap_bag import open_bag
+    from reentry_msgs.msg import HandlingQualities, ModalState, StabilityAdvisory
+
+    cls = {
+        "/reentry/stability": StabilityAdvisory,
+        "/reentry/modes": ModalState,
+        "/reentry/handling_qualities": HandlingQualities,
+    }
+    out: dict[str, list] = {t: [] for t in topics}
+    for m in open_bag(bag).messages(list(topics)):
+        out[m.topic].append(deserialize_message(m.data, cls[m.topic]))
+    return out
+
+
+@pytest.mark.slow
+def test_replay_into_fresh_analyzer_and_monitor_reproduces_recorded_outputs(
+    ros, domain_id, tmp_path
+):
+    """Live: player -> gms_analyzer -> hq_monitor, all recorded. Replay the recorded plan, /clock
+    and flight states (`reentry-advisory replay`) into a fresh analyzer and monitor running on
+    sim time: their stability, modes and HQ messages equal the recorded ones exactly."""
+    import subprocess
+
+    from std_srvs.srv import Trigger
+
+    from tests.ros.harness import ROOT, ros_env
+
+    why = _suite_nodes_present()
+    if why:
+        pytest.skip(why)
+    outputs = ("/reentry/stability", "/reentry/modes", "/reentry/handling_qualities")
+    live_bag, replay_bag = tmp_path / "live", tmp_path / "replayed"
+    params = ROOT / "config" / "advisory.yaml"
+    common = ("--params-file", str(params)) if params.is_file() else ()
+
+    def analyzer_and_monitor(*extra: str) -> list[NodeProcess]:
+        return [
+            NodeProcess(exe, *common, *extra, domain_id=domain_id)
+            for exe in ("gms_analyzer", "hq_monitor")
+        ]
+
+    def wait_plan(nodes: list[NodeProcess]) -> None:
+        for n in nodes:
+            n.wait_for_line(lambda ln: "plan analysed" in ln, timeout=90)
+
+    def stop_all(nodes: list[NodeProcess]) -> None:
+        for n in nodes:
+            n.stop()
+
+    # ---- live run ------------------------------------------------------------------------------
+    rec = _start_recorder(domain_id, live_bag, 0.5)
+    nodes = analyzer_and_monitor()
+    player = NodeProcess(
+        "trajectory_player", *common, "-p", "start_time:=200.0", "-p", "end_time:=230.0",
+        "-p", "real_time_factor:=5.0", "-p", "start_paused:=true", "-p", "exit_at_end:=true",
+        "-p", "min_subscribers:=2", domain_id=domain_id,
+    )  # fmt: skip
+    try:
+        wait_plan(nodes)
+        client = ros.node.create_client(Trigger, "/trajectory_player/resume")
+        assert client.wait_for_service(timeout_sec=30)
+        fut = client.call_async(Trigger.Request())
+        assert ros.spin_until(fut.done, timeout=20) and fut.result().success
+        assert player.wait(timeout=90) == 0, player.output
+        ros.spin_until(lambda: False, timeout=3.0)  # analyzer and monitor drain
+    finally:
+        player.stop()
+        stop_all(nodes)
+        rec.stop()
+    live = _read_bag(live_bag, outputs)
+    n = len(live["/reentry/stability"])
+    from reentry_advisory.mcap_bag import open_bag
+
+    states = open_bag(live_bag).counts["/reentry/flight_state"]
+    assert n > 100 and n == states and all(len(v) == n for v in live.values()), (
+        states,
+        {k: len(v) for k, v in live.items()},
+    )
+
+    # ---- replay into fresh nodes on sim time ---------------------------------------------------
+    rec2 = _start_recorder(domain_id, replay_bag, 0.5, "-p", f"topics:=[{','.join(outputs)}]")
+    fresh = analyzer_and_monitor("-p", "use_sim_time:=true")
+    cli = [str(ROOT / "bin" / "reentry-advisory"), "replay", str(live_bag)]
+    try:
+        # 1. the latched plan alone (both nodes subscribe to it), until both have analysed it
+        p1 = subprocess.run(
+            [*cli, "--topics", "/reentry/plan", "--wait-for-subscribers", "2"],
+            env=ros_env(domain_id), capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        assert p1.returncode == 0, p1.stdout + p1.stderr
+        wait_plan(fresh)
+        # 2. /clock and the flight states at the recorded pace
+        p2 = subprocess.run(
+            [*cli, "--topics", "/clock", "/reentry/flight_state", "--wait-for-subscribers", "1"],
+            env=ros_env(domain_id), capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert p2.returncode == 0, p2.stdout + p2.stderr
+        ros.spin_until(lambda: False, timeout=3.0)
+    finally:
+        stop_all(fresh)
+        rec2.stop()
+    replayed = _read_bag(replay_bag, outputs)
+    for topic in outputs:
+        a, b = live[topic], replayed[topic]
+        assert len(b) == len(a), (topic, len(b), len(a))
+        diff = [k for k, (x, y) in enumerate(zip(a, b, strict=True)) if x != y]
+        if diff and topic == "/reentry/stability":
+            dp = max(abs(a[k].p - b[k].p) for k in diff)
+            raise AssertionError(
+                f"{topic}: {len(diff)} of {n} differ (first {diff[:5]}, max |dP| {dp})"
+            )
+        assert not diff, f"{topic}: {len(diff)} of {n} messages differ, first at {diff[:5]}"
