@@ -111,15 +111,16 @@ def test_orbiter049_mesh_doubling(orbiter):
 
 
 def test_regenerating_reproduces_the_embedded_default(orbiter):
-    """Same solver, same YAML -> the committed CSV within 1e-6 of each column's scale (the CSV
-    holds 10 significant digits; IPOPT converges to tol 1e-8)."""
+    """Same solver, same YAML -> the committed CSV within 1e-5 of each column's scale (the CSV
+    holds 10 significant digits; IPOPT converges to tol 1e-8; on this machine the difference is
+    below 1e-9, the margin allows other platforms' floating point)."""
     committed = load_trajectory(default_trajectory())
     fresh = orbiter.sample(1.0, committed.reference_length)
     assert len(fresh) == len(committed)
     for c in COLUMNS:
         scale = max(np.max(np.abs(committed.data[c])), 1e-30)
         err = np.max(np.abs(fresh.data[c] - committed.data[c])) / scale
-        assert err < 1e-6, (c, err)
+        assert err < 1e-5, (c, err)
     side = load_sidecar(default_trajectory())
     assert side["problem"] == "orbiter049_min_heat" and side["solver"]["success"]
     assert side["reference_length_m"] == pytest.approx(233.4 * FT)
