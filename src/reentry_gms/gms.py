@@ -218,14 +218,15 @@ def _check_scalar(value, name: str) -> float:
 
 
 def cumulative_integral(t: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """integral_{t[0]}^{t[i]} f dt (composite Simpson, 4th order; complex allowed)."""
+    """integral_{t[0]}^{t[i]} f dt along the last axis (composite Simpson; complex allowed)."""
     if t[-1] > t[0]:
-        return cumulative_simpson(f, x=t, initial=0.0)
-    return -cumulative_simpson(f, x=-t, initial=0.0)
+        return cumulative_simpson(f, x=t, initial=0.0, axis=-1)
+    return -cumulative_simpson(f, x=-t, initial=0.0, axis=-1)
 
 
 def spline_derivative(t: np.ndarray, f: np.ndarray, order: int = 1) -> np.ndarray:
-    """d^order f / dt^order on the grid from a not-a-knot cubic spline (complex allowed)."""
+    """d^order f / dt^order on the grid from a not-a-knot cubic spline along axis 0 (complex
+    allowed)."""
     if t[-1] > t[0]:
         return CubicSpline(t, f).derivative(order)(t)
     return CubicSpline(t[::-1], f[::-1]).derivative(order)(t[::-1])[::-1]
@@ -405,11 +406,11 @@ def _root_factor(t, w, dw, kj, k_all, j, ps_c, pss_c) -> _RootFactor:
     with np.errstate(divide="ignore", invalid="ignore"):
         kdot = -dtP / ps
         a = -0.5 * pss * kdot / ps
-        corr = cumulative_integral(t, np.where(ps != 0, dtPs / ps, np.nan))
+        both = cumulative_integral(t, np.stack([kj, np.where(ps != 0, dtPs / ps, np.nan)]))
+    log_fast, corr = both[0], both[1]
     with np.errstate(divide="ignore", invalid="ignore"):
         log_ps = np.log(np.abs(ps)) + 1j * np.unwrap(np.angle(ps))
         log_slow = -0.5 * (log_ps - log_ps[0]) + 0.5 * corr
-    log_fast = cumulative_integral(t, kj)
     others = np.delete(k_all, j, axis=1)
     sep = np.min(np.abs(others - kj[:, None]), axis=1) if n > 1 else np.full(kj.shape, np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -685,8 +686,10 @@ def second_order(
     w0 = check_samples(omega0, N, "omega0")
     y0f = _check_scalar(y0, "y0")
     dy0f = _check_scalar(dy0, "dy0")
-    dw1 = spline_derivative(tt, w1) if domega1 is None else check_samples(domega1, N, "domega1")
-    dw0 = spline_derivative(tt, w0) if domega0 is None else check_samples(domega0, N, "domega0")
+    if domega1 is None or domega0 is None:
+        both = spline_derivative(tt, np.stack([w1, w0], axis=-1))
+    dw1 = both[:, 0] if domega1 is None else check_samples(domega1, N, "domega1")
+    dw0 = both[:, 1] if domega0 is None else check_samples(domega0, N, "domega0")
     K = _quadratic_roots(w1, w0)
     W = np.vstack([w0, w1])
     DW = np.vstack([dw0, dw1])

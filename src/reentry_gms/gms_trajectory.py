@@ -192,7 +192,7 @@ def select_short_period(k0: np.ndarray) -> list[int]:
 
 
 def short_period_cases(
-    coeffs, dt: float = 0.5, window: float | None = MODAL_WINDOW
+    coeffs, dt: float = 1.0, window: float | None = MODAL_WINDOW
 ) -> list[SolutionCase]:
     """Short-period modal motion of Eq. 5.23, sine- and cosine-like (Figs. 5-10..5-13)."""
     ok = _valid_grid(coeffs)
@@ -236,7 +236,7 @@ def lateral_root_indices(k0: np.ndarray) -> dict[str, list[int]]:
 
 
 def lateral_cases(
-    coeffs, dt: float = 0.25, window: float | None = MODAL_WINDOW
+    coeffs, dt: float = 0.5, window: float | None = MODAL_WINDOW
 ) -> list[SolutionCase]:
     """Lateral modal motions (Figs. 6-11..6-14) and full solutions (Figs. 6-15/6-16)."""
     ok = _valid_grid(coeffs)

@@ -37,7 +37,7 @@ from reentry_gms.gms_reference import compare, numerical
 K0 = complex(-0.054, 0.8984)
 K1 = complex(-0.225, 1.483)
 T_END = 100.0  # [s] response window
-DT = 0.02  # [s]
+DT = 0.05  # [s]
 DUTCH_ROLL_LEVELS = ((1, 0.08, 0.15, 0.4), (2, 0.02, 0.05, 0.4), (3, 0.0, -np.inf, 0.4))
 
 
@@ -187,8 +187,8 @@ def run_case(spec: CaseSpec, t_end: float = T_END, dt: float = DT) -> CaseResult
     zeta = -kr / np.abs(p.k)
     lev = dutch_roll_level(zeta, np.abs(p.k))
     at1 = np.flatnonzero(lev == 1)
-    ze, we = _equivalent(t, num.y)
-    zg, wg = _equivalent(t, r.y)
+    ze, we = _equivalent(t[::2], num.y[::2])  # 0.1 s samples are plenty for the fit
+    zg, wg = _equivalent(t[::2], r.y[::2])
     return CaseResult(
         spec=spec,
         t=t,
