@@ -1,11 +1,11 @@
 """`reentry-advisory render FILE.rrd --out PNG`: a PNG of the review's blueprint, headless.
 
 Route (verified on the project machine, see docs/recording.md): Rerun's native viewer in
-``--headless`` mode with ``--screenshot-to``, on the Vulkan software rasteriser (lavapipe, Debian
-package ``mesa-vulkan-drivers``; the default GL backend on llvmpipe fails to get a render
-context). The recording is first compacted with ``rerun rrd optimize``: with the many small
-chunks a live recorder writes, the screenshot is taken before the chunks at the time cursor are
-loaded and the latest-at views (bars, readout) come out empty.
+headless mode on the Vulkan software rasteriser (lavapipe, Debian package
+``mesa-vulkan-drivers``; the default GL backend on llvmpipe fails to get a render context),
+driven through ``rerun.experimental.ViewerClient``: open the file, screenshot until two
+consecutive frames agree. (``rerun --headless --screenshot-to`` shoots the first frame, before
+the chunks at the time cursor are loaded: on a full entry every view came out empty.)
 
 Bad input (missing file, not a Rerun recording): one line, exit 2. A renderer that cannot run
 here (no ``rerun`` CLI, no Vulkan driver): one line naming the missing piece, exit 3.
@@ -17,9 +17,10 @@ import argparse
 import glob
 import os
 import shutil
-import subprocess
+import socket
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from reentry_gms.errors import InputError
@@ -66,34 +67,55 @@ def check_rrd(path: Path) -> None:
         raise InputError(f"{path}: unreadable Rerun recording ({exc})") from None
 
 
-def render(rrd: Path, out: Path, size: str = "1600x1000", timeout: float = 120.0) -> Path:
-    """Render the default blueprint of ``rrd`` at its last instant into ``out`` (PNG, 2x scale)."""
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def render(rrd: Path, out: Path, at: float | None = None, timeout: float = 120.0) -> Path:
+    """Render the default blueprint of ``rrd`` into ``out`` (PNG, 1920x1080), at mission time
+    ``at`` [s] (None: the last instant).
+
+    A headless viewer is spawned (rerun.experimental.ViewerClient), opens the file, and is
+    screenshotted until two consecutive frames are identical (the native viewer loads an .rrd's
+    chunks on demand around the time cursor, so the first frames are incomplete)."""
     problem = renderer_problem()
     if problem:
         raise RenderError(f"cannot render here: {problem}")
     exe = rerun_cli()
     assert exe is not None
+    from rerun.experimental import ViewerClient
+
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="reentry-render-") as tmp:
-        compact = Path(tmp) / "compact.rrd"
-        env = dict(os.environ, WGPU_BACKEND="vulkan", XDG_RUNTIME_DIR=tmp, RERUN_ANALYTICS="0")
-        p = subprocess.run(
-            [exe, "rrd", "optimize", str(rrd), "-o", str(compact)],
-            capture_output=True, text=True, timeout=timeout, env=env,
-        )  # fmt: skip
-        if p.returncode != 0 or not compact.is_file():
-            raise RenderError(f"rerun rrd optimize failed: {_last_line(p.stderr)}")
-        tmp_png = Path(tmp) / "shot.png"
-        p = subprocess.run(
-            [exe, "--headless", "--port", "auto", "--window-size", size,
-             "--screenshot-to", str(tmp_png), str(compact)],
-            capture_output=True, text=True, timeout=timeout, env=env,
-        )  # fmt: skip
-        if p.returncode != 0 or not tmp_png.is_file():
-            raise RenderError(f"headless rerun viewer failed: {_last_line(p.stderr)}")
-        if tmp_png.read_bytes()[:8] != PNG_MAGIC:
-            raise RenderError("headless rerun viewer wrote no PNG")
-        shutil.move(str(tmp_png), out)
+        os.environ.update(WGPU_BACKEND="vulkan", XDG_RUNTIME_DIR=tmp, RERUN_ANALYTICS="0")
+        try:
+            viewer = ViewerClient.spawn(
+                headless=True, port=_free_port(), hide_welcome_screen=True, executable_path=exe
+            )
+        except Exception as exc:  # noqa: BLE001 (rerun raises RuntimeError/its own types)
+            raise RenderError(f"headless rerun viewer did not start: {exc}") from None
+        try:
+            viewer.open(str(rrd.resolve()))
+            if at is not None:
+                viewer.set_time("mission_time", duration=float(at), play_state="paused")
+            deadline = time.monotonic() + timeout
+            previous = b""
+            while time.monotonic() < deadline:
+                shot = Path(tmp) / "shot.png"
+                viewer.save_screenshot(str(shot))
+                data = shot.read_bytes() if shot.is_file() else b""
+                loading = viewer.get_state().loading if hasattr(viewer, "get_state") else []
+                if data[:8] == PNG_MAGIC and data == previous and not loading:
+                    break
+                previous = data
+                time.sleep(1.0)
+            else:
+                raise RenderError(f"no stable frame within {timeout:g} s")
+            out.write_bytes(previous)
+        finally:
+            viewer.quit()
     return out
 
 
@@ -111,16 +133,24 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("rrd", type=Path, help="the .rrd (e.g. bags/reentry_advisory.rrd)")
     p.add_argument("--out", type=Path, required=True, help="PNG to write")
-    p.add_argument("--size", default="1600x1000", help="window size in points (PNG is 2x)")
-    p.add_argument("--timeout", type=float, default=120.0, help="seconds per rerun step")
+    p.add_argument(
+        "--time",
+        type=float,
+        default=None,
+        metavar="S",
+        help="mission time [s] of the time cursor (default: the last instant)",
+    )
+    p.add_argument(
+        "--timeout", type=float, default=120.0, help="seconds to wait for a stable frame"
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     check_rrd(args.rrd)
     try:
-        out = render(args.rrd, args.out, args.size, args.timeout)
-    except (RenderError, subprocess.TimeoutExpired) as exc:
+        out = render(args.rrd, args.out, args.time, args.timeout)
+    except RenderError as exc:
         print(f"reentry-advisory: render: {exc}", file=sys.stderr)
         return RenderError.exit_code
     print(f"wrote {out}")
