@@ -42,6 +42,18 @@ else
   echo "cmake, g++, make present"
 fi
 
+# --- 2b. optional: Vulkan software rasteriser (lavapipe) for headless Rerun rendering ------------
+# Only `reentry-advisory render` needs it; without it the render test is skipped with the reason.
+step "optional Debian package for headless rendering (mesa-vulkan-drivers)"
+if dpkg -s mesa-vulkan-drivers >/dev/null 2>&1; then
+  echo "present"
+elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends mesa-vulkan-drivers >/dev/null; } \
+    && echo "installed" || echo "[setup] warning: mesa-vulkan-drivers not installed; 'reentry-advisory render' will not run"
+else
+  echo "[setup] warning: not root, skipping mesa-vulkan-drivers; 'reentry-advisory render' will not run"
+fi
+
 # --- 3. venv -------------------------------------------------------------------------------------
 current="create .venv"
 step "$current"

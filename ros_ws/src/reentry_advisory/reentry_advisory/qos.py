@@ -24,10 +24,11 @@ LATCHED = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
-# /clock: as rosbag2 and gazebo publish it (best effort would also do; reliable keeps replay exact).
+# /clock: reliable keeps replay exact; depth 100 because a subscriber at a few hundred Hz of
+# mission samples lost messages with depth 10 (measured: 351 of 1001 at 200 Hz).
 CLOCK = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
