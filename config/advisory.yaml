@@ -23,6 +23,9 @@ gms_analyzer:
     window_step_s: 1.0           # [s] bar spacing: -30, -29, ..., 0, ..., +60 (91 bars)
     predictor_period_s: 1.0      # [s] at most one prediction per this much mission time
     predictor_dt_s: 1.0          # [s] output spacing of the predicted trajectory
+    max_batch: 100               # states analysed in one batch when the node has fallen behind
+    queue_depth: 10000           # flight-state reader queue (a starved node lags instead of losing)
+    summary_file: ""             # JSON at exit: P minimum and its time, counters (the launcher sets one)
     diagnostics_period_s: 1.0    # [s wall]
 
 hq_monitor:
@@ -30,4 +33,19 @@ hq_monitor:
     debounce_s: 1.0              # [s] a Level-3-or-worse state change needs this long on consecutive samples
     look_ahead_s: 60.0           # [s] predicted regions from the plan within this horizon
     summary_file: ""             # JSON summary written at exit ("" = none; the launcher sets one)
+    queue_depth: 10000           # modes reader queue
     diagnostics_period_s: 1.0    # [s wall]
+
+# Recorders (docs/recording.md). output_path is not set here: the launcher passes it with -p
+# (bag folder <out>/reentry_advisory and <out>/reentry_advisory.rrd).
+mcap_recorder:
+  ros__parameters:
+    flush_interval: 1.0          # [s wall] chunk finished + file flushed this often (a SIGKILL loses at most this)
+    compression: zstd            # zstd | lz4 | none (per chunk, as rosbag2's MCAP plugin)
+    chunk_size: 1048576          # [bytes] uncompressed chunk size before a chunk is written anyway
+    overwrite: true              # replace a bag already in output_path
+
+rerun_recorder:
+  ros__parameters:
+    cockpit_period_s: 1.0        # [s mission] cockpit bars + readout at most this often (0 = every step)
+    flush_interval: 1.0          # [s wall] buffered series sent to the .rrd this often

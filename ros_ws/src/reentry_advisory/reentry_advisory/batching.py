@@ -1,5 +1,6 @@
-"""Draining a subscription's queue inside its callback, so a node that falls behind catches up in
-batches instead of paying the executor's wake-up for every message.
+"""Keeping up with a fast stream: deep reader queues, and draining a subscription's queue inside
+its callback, so a node that falls behind catches up in batches instead of paying the executor's
+wake-up for every message.
 
 rclpy's executor takes one message per ready subscription and wait cycle (about 0.1 ms of Python
 per message here). ``take_more`` takes the messages that are already queued with the same call
@@ -9,7 +10,10 @@ the executor itself uses (``Subscription.handle.take_message``, rclpy/executors.
 
 from __future__ import annotations
 
+from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
+
+from reentry_advisory import qos
 
 
 def take_more(sub: Subscription, limit: int) -> list:
@@ -25,3 +29,15 @@ def take_more(sub: Subscription, limit: int) -> list:
     except (AttributeError, TypeError):  # an rclpy without this internal call: one at a time
         pass
     return out
+
+
+def deep_stream(depth: int) -> QoSProfile:
+    """qos.STREAM with a deeper reader queue: DDS keeps receiving (and acknowledging) in its own
+    thread while this Python node is starved of CPU, so a burst lag of up to ``depth`` messages
+    costs delay, not loss."""
+    return QoSProfile(
+        history=qos.STREAM.history,
+        depth=max(int(depth), qos.STREAM.depth),
+        reliability=qos.STREAM.reliability,
+        durability=qos.STREAM.durability,
+    )

@@ -41,7 +41,7 @@ from rclpy.node import Node
 from reentry_msgs.msg import FlightState, ModalState, StabilityAdvisory, TrajectoryPlan
 
 from reentry_advisory import conversions, qos
-from reentry_advisory.batching import take_more
+from reentry_advisory.batching import deep_stream, take_more
 from reentry_advisory.diagnostics import NodeDiagnostics, write_json
 from reentry_gms.errors import InputError
 from reentry_gms.trajectory_io import (
@@ -115,6 +115,7 @@ class GmsAnalyzer(Node):
         self.declare_parameter("predictor_period_s", 1.0)
         self.declare_parameter("predictor_dt_s", 1.0)
         self.declare_parameter("max_batch", 100)
+        self.declare_parameter("queue_depth", 10000)
         self.declare_parameter("summary_file", "")
         self.declare_parameter("diagnostics_period_s", 1.0)
 
@@ -168,7 +169,10 @@ class GmsAnalyzer(Node):
         self.modes_pub = self.create_publisher(ModalState, "/reentry/modes", qos.STREAM)
         self.create_subscription(TrajectoryPlan, "/reentry/plan", self._on_plan, qos.LATCHED)
         self.state_sub = self.create_subscription(
-            FlightState, "/reentry/flight_state", self._on_state, qos.STREAM
+            FlightState,
+            "/reentry/flight_state",
+            self._on_state,
+            deep_stream(int(self.get_parameter("queue_depth").value)),
         )
         self.get_logger().info(
             f"ready: window {-past:g}..+{future:g} s every {step:g} s, look-ahead {self.look_ahead}"

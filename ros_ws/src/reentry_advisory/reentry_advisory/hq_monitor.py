@@ -10,10 +10,10 @@ Debounce (parameter ``debounce_s``, mission seconds, default in config/advisory.
 enters a Level-3-or-worse region once its Level has been 3 or worse on consecutive samples
 spanning at least ``debounce_s`` (from the first to the latest of them); it leaves it once the
 Level has been better than 3 (or not assessed) on consecutive samples spanning ``debounce_s``.
-The region's start time is the first sample of the bad run and its end time the last bad sample, so with ``debounce_s: 0``
-the regions are exactly the maximal runs of Level >= 3 samples (the batch analysis'
-``level3_or_worse_intervals``). As there, a sample that is not assessed (Level 0: invalid modes)
-counts as not Level 3 or worse.
+The region's start time is the first sample of the bad run and its end time the last bad
+sample, so with ``debounce_s: 0`` the regions are exactly the maximal runs of Level >= 3
+samples (the batch analysis' ``level3_or_worse_intervals``). As there, a sample that is not
+assessed (Level 0: invalid modes) counts as not Level 3 or worse.
 
 Predicted regions: the plan is analysed once on receipt (``model.analyze(plan)``, worker thread);
 ``predicted`` holds, per mode and "overall", the first plan interval of
@@ -42,7 +42,7 @@ from reentry_msgs.msg import (
 )
 
 from reentry_advisory import conversions, qos
-from reentry_advisory.batching import take_more
+from reentry_advisory.batching import deep_stream, take_more
 from reentry_advisory.diagnostics import OK, WARN, NodeDiagnostics, write_json
 from reentry_gms.errors import InputError
 
@@ -146,6 +146,7 @@ class HqMonitor(Node):
         self.declare_parameter("debounce_s", 1.0)
         self.declare_parameter("look_ahead_s", 60.0)
         self.declare_parameter("summary_file", "")
+        self.declare_parameter("queue_depth", 10000)
         self.declare_parameter("diagnostics_period_s", 1.0)
         self.debounce = float(self.get_parameter("debounce_s").value)
         self.horizon = float(self.get_parameter("look_ahead_s").value)
@@ -172,7 +173,10 @@ class HqMonitor(Node):
         )
         self.create_subscription(TrajectoryPlan, "/reentry/plan", self._on_plan, qos.LATCHED)
         self.modes_sub = self.create_subscription(
-            ModalState, "/reentry/modes", self._on_modes, qos.STREAM
+            ModalState,
+            "/reentry/modes",
+            self._on_modes,
+            deep_stream(int(self.get_parameter("queue_depth").value)),
         )
         self.get_logger().info(
             f"ready: debounce {self.debounce:g} s, look-ahead {self.horizon:g} s"
