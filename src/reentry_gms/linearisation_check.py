@@ -83,8 +83,9 @@ DEFAULT_WINDOWS: tuple[tuple[float, float], ...] = (
 )
 DEFAULT_PERTURBATIONS_DEG = (0.1, 0.01)
 #: zero crossings count only where the linear envelope is above this fraction of the initial
-#: perturbation (below it the difference of two runs is dominated by integration error)
-ENVELOPE_FLOOR = 1e-3
+#: perturbation: 10x the largest amplitude error measured (2.5 %), so that a crossing time
+#: measures the phase of the oscillation, not the slow path-coupled residual it rides on
+ENVELOPE_FLOOR = 0.1
 RTOL = 1e-10
 OUTPUT_STEP = 0.25  # [s] comparison grid
 FORCING_STEP = 0.02  # [s] tabulation of the time-only inputs
