@@ -215,12 +215,15 @@ def _wait_line(child, text: str, timeout: float) -> None:
     raise RuntimeError(f"{child.name}: no '{text}' line:\n{child.last_lines()}")
 
 
-def _max_rtf(candidates: list[float], out: Path) -> tuple[float, list[dict]]:
+def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float, list[dict]]:
+    """Highest real-time factor with zero loss and the analysis lagging the player by at most
+    10 % of the play time at the end (sustained, not merely buffered)."""
     from reentry_advisory.launcher import Launcher, LaunchOptions
 
     best, runs = 0.0, []
     for rtf in candidates:
-        opts = LaunchOptions(rtf=rtf, rate_hz=10.0, record=False, out=out / f"rtf{rtf:g}")
+        out_dir = out / f"{rate_hz:g}hz_{rtf:g}x"
+        opts = LaunchOptions(rtf=rtf, rate_hz=rate_hz, record=False, out=out_dir)
         lines: list[str] = []
         launcher = Launcher(opts, log=lines.append)
         t = time.monotonic()
@@ -237,18 +240,24 @@ def _max_rtf(candidates: list[float], out: Path) -> tuple[float, list[dict]]:
             and c.get("modes_received") == n
             and launcher.diag.get("gms_analyzer", {}).get("published") == str(n)
         )
+        play, lag = getattr(launcher, "play_s", 0.0), getattr(launcher, "drain_s", 0.0)
+        sustained = zero_loss and lag <= 0.1 * play
         runs.append(
             {
                 "rtf": rtf,
+                "rate_hz": rate_hz,
                 "states": n,
                 "handled": doc.get("handled"),
                 "exit": code,
                 "zero_loss": zero_loss,
+                "play_s": round(play, 2),
+                "lag_s": round(lag, 2),
+                "sustained": sustained,
                 "wall_s": round(wall, 2),
             }
         )
         print(f"   rtf {rtf:g}: {runs[-1]}", flush=True)
-        if not zero_loss:
+        if not sustained:
             break
         best = rtf
     return best, runs
@@ -341,22 +350,29 @@ def run(ctx) -> list[dict]:
         )
     )
 
-    candidates = [100.0] if ctx.quick else [100.0, 200.0, 400.0, 800.0]
-    best, runs = _max_rtf(candidates, tmp)
-    results.append(
-        {
-            "name": "advisory_max_rtf_zero_loss",
-            "unit": "x",
-            "median": best,
-            "n": len(runs),
-            "spread": {},
-            "runs": runs,
-            "target": ">= 100",
-            "target_met": best >= 100,
-            "notes": "full embedded entry through the launcher (no recorders); highest "
-            "tried real-time factor with every flight state answered",
-        }
-    )
+    plan = {
+        5.0: [100.0] if ctx.quick else [100.0, 200.0, 400.0],
+        10.0: [] if ctx.quick else [50.0, 100.0],
+    }
+    for rate_hz, candidates in plan.items():
+        if not candidates:
+            continue
+        best, runs = _max_rtf(candidates, rate_hz, tmp)
+        results.append(
+            {
+                "name": f"advisory_max_rtf_zero_loss_{rate_hz:g}hz",
+                "unit": "x",
+                "median": best,
+                "n": len(runs),
+                "spread": {},
+                "runs": runs,
+                "target": ">= 100",
+                "target_met": best >= 100,
+                "notes": f"full embedded entry at {rate_hz:g} Hz through the launcher (no "
+                "recorders); highest tried real-time factor with every flight state answered "
+                "and the analysis at most 10 % of the play time behind the player",
+            }
+        )
     return results
 
 

@@ -399,7 +399,10 @@ class Launcher:
                 f"launch: player finished: {n_states} states to t = {m.group(1) if m else '?'} s "
                 f"in {time.monotonic() - t_ready:.1f} s"
             )
+            t_end = time.monotonic()
+            self.play_s = t_end - t_ready
             self._drain(n_states)
+            self.drain_s = time.monotonic() - t_end  # how far the analysis lagged the player
             self.n_states = n_states
         except LaunchError as exc:
             self.log(str(exc))
