@@ -342,6 +342,8 @@ class GmsAnalyzer(Node):
         return p, valid, source
 
     def _publish(self, msg: FlightState, result, reason: str) -> None:
+        # Modes first: the monitor (the latency-critical path) needs only them.
+        self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
         now = float(msg.mission_time) if math.isfinite(msg.mission_time) else 0.0
         adv = StabilityAdvisory()
         adv.stamp = msg.stamp
@@ -368,7 +370,6 @@ class GmsAnalyzer(Node):
             i = int(np.argmin(np.where(valid, p, np.inf)))
             adv.window_min_p, adv.window_min_time = float(p[i]), float(self.rel[i])
         self.stability_pub.publish(adv)
-        self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", now)
