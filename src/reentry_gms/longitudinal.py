@@ -13,9 +13,16 @@ Decisions on the garbled text (checked by dimensions and by re-deriving; see doc
 * Eq. 4.10's bracket delta^2 [CL_a (sigma Cm_a + CD0) + CL0 CD_a]: the derivation and Eq. 4.28
   (d omega0 / d Cm_q = -delta^2 sigma CL_a) both say sigma Cm_q, not sigma Cm_a. "derived" uses
   Cm_q; "as_printed" keeps Cm_a.
+* Eq. 4.10's "- delta^2 CL_a CD0" counts the drag deceleration twice: the term delta (V'/V) CL_a
+  (from d/dt of the lift term) already holds it, since V'/V = -delta CD - g l sin(gamma)/V^2
+  (Eq. 4.1). Re-deriving Eq. 4.8 from Eqs. 4.1-4.6 gives it once; the nonlinear planar check
+  (linearisation_check.py, docs/stability.md) confirmed it: with the path held on the nominal the
+  error fell from 6.6e-3 to 3.1e-4 (1600-1700 s) without the duplicate. "derived" drops it,
+  "as_printed" keeps it. (It is at most ~1 % of omega0, late in the entry.)
 * Eqs. 4.23 and 4.24 have their left-hand sides swapped: d omega1/d CL_a = delta and
-  d omega0/d CL_a = delta' + delta V'/V - delta^2 (sigma Cm_q + CD0) (4.23 also drops the CD0
-  term). Partials below are exact derivatives of the omegas implemented.
+  d omega0/d CL_a = delta' + delta V'/V - delta^2 sigma Cm_q (4.23 as printed has no CD0 term,
+  consistent with the duplicate above being an error). Partials below are exact derivatives of
+  the omegas implemented.
 * Eq. 5.19 prints "- D_a (L_a/V0)"; the determinant of Eq. 5.17 gives "- D_a (L_V/V0)"
   (verified numerically in tests/core/test_longitudinal.py). The determinant is used.
 
@@ -143,17 +150,18 @@ def second_order(
     glv2 = g * lv / V2
     damp_static = cma if variant == "as_printed" else 0.0  # the printed "Cm_a" of Eq. 4.9
     bracket_m = cma if variant == "as_printed" else cmq  # the printed "sigma Cm_a" of Eq. 4.10
+    bracket_cd = cd if variant == "as_printed" else 0.0  # the printed duplicate "CD0" of Eq. 4.10
     omega1 = delta * (cla - sigma * (damp_static + cmq)) + v_prime_over_v
     omega0 = (
         -delta * (sigma * cma + glv2 * cda * np.cos(flight_path_angle))
         + delta_prime * cla
         + delta * v_prime_over_v * cla
-        - delta**2 * (cla * (sigma * bracket_m + cd) + cl * cda)
+        - delta**2 * (cla * (sigma * bracket_m + bracket_cd) + cl * cda)
         + 3.0 * lv / radius * glv2 * nu * np.cos(2.0 * (flight_path_angle + alpha))
     )
     zeros = np.zeros_like(delta)
     d1_dcla = delta
-    d0_dcla = delta_prime + delta * v_prime_over_v - delta**2 * (sigma * bracket_m + cd)
+    d0_dcla = delta_prime + delta * v_prime_over_v - delta**2 * (sigma * bracket_m + bracket_cd)
     if variant == "as_printed":
         d1_dcma = -delta * sigma
         d0_dcma = -delta * sigma - delta**2 * cla * sigma
