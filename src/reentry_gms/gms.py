@@ -47,6 +47,7 @@ from itertools import permutations
 import numpy as np
 from scipy.integrate import cumulative_simpson
 from scipy.interpolate import CubicSpline
+from scipy.linalg.lapack import dgtsv
 
 DEFAULT_MAX_SLOWNESS = 0.5
 """Default threshold on eta = |k'|/|k_j - k_i|^2 above which a sample is declared invalid.
@@ -174,10 +175,12 @@ def check_grid(t, name: str = "t") -> np.ndarray:
         raise ValueError(f"{name}: must be 1-D, got shape {a.shape}")
     if a.size < 3:
         raise ValueError(f"{name}: needs at least 3 samples, got {a.size}")
+    d = np.diff(a)
+    if np.isfinite(a).all() and ((d > 0).all() if d[0] > 0 else (d < 0).all()):
+        return a  # the common case; the checks below only name what is wrong
     bad = np.flatnonzero(~np.isfinite(a))
     if bad.size:
         raise ValueError(f"{name}: non-finite value {a[bad[0]]!r} at index {bad[0]}")
-    d = np.diff(a)
     sign = np.sign(d[0])
     wrong = np.flatnonzero(np.sign(d) != sign) if sign != 0 else np.array([0])
     if wrong.size:
@@ -246,6 +249,121 @@ def _derivatives_at_start(t: np.ndarray, f: np.ndarray, max_order: int) -> list[
     return out
 
 
+def _simpson_pieces(x21, x32, f1, f2, f3):
+    """Integral over the interval of length x21 from three samples (scipy's eq. 8, same ops)."""
+    x31 = x21 + x32
+    x21_x31 = x21 / x31
+    x21x21_x31x32 = x21_x31 * (x21 / x32)
+    coeff1 = 3 - x21_x31
+    coeff2 = 3 + x21x21_x31x32 + x21_x31
+    coeff3 = -x21x21_x31x32
+    return x21 / 6 * (coeff1 * f1 + coeff2 * f2 + coeff3 * f3)
+
+
+def _simpson_increasing(x: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """cumulative_simpson(F, x=x, initial=0, axis=-1) for increasing x and real F (R, N).
+
+    The same composite rule and the same floating-point operations as scipy's
+    ``_cumulative_simpson_unequal_intervals`` (eq. 8 of Cartwright), evaluated only on the
+    sub-intervals scipy keeps (the forward formula on even intervals, the backward one on odd
+    intervals and on the last), with strided slices instead of scipy's generic array-API path.
+    Equality with scipy: tests/core/test_gms_fast_path.py.
+    """
+    dx = np.diff(x)
+    R, N = F.shape
+    sub = np.empty((R, N - 1))
+    # forward formula (points i, i+1, i+2) on even intervals i = 0, 2, ... <= N-3
+    sub[:, 0 : N - 2 : 2] = _simpson_pieces(
+        dx[0 : N - 2 : 2], dx[1 : N - 1 : 2], F[:, 0 : N - 2 : 2], F[:, 1 : N - 1 : 2], F[:, 2::2]
+    )
+    # backward formula (points i+1, i, i-1) on odd intervals i = 1, 3, ... <= N-2
+    sub[:, 1::2] = _simpson_pieces(
+        dx[1::2], dx[0 : N - 2 : 2], F[:, 2::2], F[:, 1 : N - 1 : 2], F[:, 0 : N - 2 : 2]
+    )
+    if N % 2 == 0:  # the last interval (N-2) is even: scipy takes the backward formula there
+        sub[:, -1:] = _simpson_pieces(
+            dx[-1:], dx[-2:-1], F[:, N - 1 :], F[:, N - 2 : N - 1], F[:, N - 3 : N - 2]
+        )
+    out = np.empty((R, N))
+    out[:, 0] = 0.0
+    np.cumsum(sub, axis=-1, out=out[:, 1:])
+    return out
+
+
+def fast_cumulative_integral(t: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """:func:`cumulative_integral` of real rows F (R, N) (same composite Simpson, less overhead)."""
+    if t.size < 3:
+        return cumulative_integral(t, F)
+    if t[-1] > t[0]:
+        return _simpson_increasing(t, F)
+    return -_simpson_increasing(-t, F)
+
+
+def _spline_slopes_rows(x: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """CubicSpline(x, Y.T).derivative()(x).T for increasing x and real rows Y (m, N), N >= 4.
+
+    Builds the same not-a-knot tridiagonal system as scipy's CubicSpline (same element-wise
+    operations) and solves it with the same LAPACK routine (gtsv); the last knot is evaluated
+    on the last cubic piece as PPoly does. Equality with scipy: tests/core/test_gms_fast_path.py.
+    """
+    dx = np.diff(x)
+    slope = np.diff(Y, axis=1) / dx
+    n = x.size
+    d = np.empty(n)
+    d[1:-1] = 2 * (dx[:-1] + dx[1:])
+    d[0] = dx[1]
+    d[-1] = dx[-2]
+    du = np.empty(n - 1)
+    du[1:] = dx[:-1]
+    du[0] = x[2] - x[0]
+    dl = np.empty(n - 1)
+    dl[:-1] = dx[1:]
+    dl[-1] = x[-1] - x[-3]
+    b = np.empty_like(Y)
+    b[:, 1:-1] = 3 * (dx[1:] * slope[:, :-1] + dx[:-1] * slope[:, 1:])
+    dd = x[2] - x[0]
+    b[:, 0] = ((dx[0] + 2 * dd) * dx[1] * slope[:, 0] + dx[0] ** 2 * slope[:, 1]) / dd
+    dd = x[-1] - x[-3]
+    b[:, -1] = (dx[-1] ** 2 * slope[:, -2] + (2 * dd + dx[-1]) * dx[-2] * slope[:, -1]) / dd
+    _, _, _, sT, info = dgtsv(dl, d, du, b.T, 1, 1, 1, 1)  # b.T is Fortran-ordered (N, m)
+    if info != 0:  # singular system: let scipy deal with it (and raise its own error)
+        return CubicSpline(x, Y.T).derivative(1)(x).T
+    s = sT.T
+    # PPoly evaluates the derivative at x[-1] on the last piece (Horner order as in scipy)
+    h = dx[-1]
+    tq = (s[:, -2] + s[:, -1] - 2 * slope[:, -1]) / h
+    c0 = tq / h
+    c1 = (slope[:, -1] - s[:, -2]) / h - tq
+    out = np.array(s, copy=True)
+    out[:, -1] = s[:, -2] + (2.0 * c1) * h + (3.0 * c0) * (h * h)
+    return out
+
+
+def fast_spline_derivative_rows(t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """:func:`spline_derivative` (order 1) of each real row of Y (m, N) on the grid t."""
+    Y = np.asarray(Y, dtype=float)
+    if t.size < 4:
+        return spline_derivative(t, Y.T).T
+    if t[-1] > t[0]:
+        return _spline_slopes_rows(t, Y)
+    return _spline_slopes_rows(t[::-1], Y[:, ::-1])[:, ::-1]
+
+
+def fast_spline_derivative(t: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """:func:`spline_derivative` (order 1) of real f (N,) or (N, m), without scipy's overhead."""
+    f = np.asarray(f, dtype=float)
+    if f.ndim == 1:
+        return fast_spline_derivative_rows(t, f[None, :])[0]
+    return fast_spline_derivative_rows(t, f.T).T
+
+
+def _unwrap(p: np.ndarray) -> np.ndarray:
+    """np.unwrap(p), skipping the work when no step reaches pi (then unwrap returns p itself)."""
+    if p.size < 2 or np.all(np.abs(np.diff(p)) < np.pi):
+        return p
+    return np.unwrap(p)
+
+
 def _polyval_rows(c: np.ndarray, s: np.ndarray) -> np.ndarray:
     """sum_m c[m, i] s[i]^m for each sample i (c ascending powers, shape (M, N))."""
     out = np.zeros_like(s, dtype=complex)
@@ -291,6 +409,13 @@ def _quadratic_roots(w1: np.ndarray, w0: np.ndarray) -> np.ndarray:
     sq = np.sqrt(np.abs(disc))
     k = np.empty((w1.size, 2), dtype=complex)
     osc = disc < 0
+    if osc.all():  # the same values as the general branch below, without the real-pair work
+        half = 0.5 * sq
+        k[:, 0].real = -0.5 * w1 + 0.0
+        k[:, 0].imag = half
+        k[:, 1].real = -0.5 * w1 - 0.0
+        k[:, 1].imag = 0.0 - half
+        return k
     # real pair: stable form avoiding cancellation
     q = -0.5 * (w1 + np.where(w1 >= 0, 1.0, -1.0) * sq)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -672,6 +797,306 @@ def second_order(
     max_slowness: float = DEFAULT_MAX_SLOWNESS,
 ) -> SecondOrderGMS:
     """First-order GMS solution of y'' + omega1(t) y' + omega0(t) y = 0 on the grid t.
+
+    t: strictly monotonic grid of the independent variable (s, or vehicle lengths xi).
+    omega1 [1/[t]], omega0 [1/[t]^2]: coefficients sampled on t (Eqs. 4.9-4.10 when t = xi).
+    y0, dy0: y(t[0]) and y'(t[0]), honoured exactly by y and dy (and by ``fast`` with its own
+    derivative). domega1, domega0: optional exact coefficient derivatives on the grid
+    (default: cubic-spline derivatives). max_slowness: validity threshold on eta.
+    Returns :class:`SecondOrderGMS`; ValueError naming the argument on bad input.
+
+    The n = 2 case of :func:`modal` written out with the quadratic's closed forms (P_s = 2k +
+    omega1, d_t P_s = omega1') and vectorised numpy only; :func:`second_order_general` is the
+    same computation through the generic machinery (the reference of the equivalence test).
+    """
+    tt = check_grid(t)
+    N = tt.size
+    w1 = check_samples(omega1, N, "omega1")
+    w0 = check_samples(omega0, N, "omega0")
+    y0f = _check_scalar(y0, "y0")
+    dy0f = _check_scalar(dy0, "dy0")
+    if domega1 is None or domega0 is None:
+        both = fast_spline_derivative_rows(tt, np.vstack([w1, w0]))
+    dw1 = both[0] if domega1 is None else check_samples(domega1, N, "domega1")
+    dw0 = both[1] if domega0 is None else check_samples(domega0, N, "domega0")
+    return _second_order_core(tt, w1, w0, dw1, dw0, (y0f, dy0f), float(max_slowness))
+
+
+def _second_order_core(tt, w1, w0, dw1, dw0, ic, max_slowness) -> SecondOrderGMS:
+    """:func:`_modal_core` for n = 2 with the roots of :func:`_quadratic_roots` (see there)."""
+    N = tt.size
+    disc = w1 * w1 - 4.0 * w0
+    if disc.max() < 0:
+        return _second_order_oscillatory(tt, w1, w0, dw1, dw0, disc, ic, max_slowness)
+    K = _quadratic_roots(w1, w0)
+    _, pss_c = poly_derivative_coefficients(np.vstack([w0, w1]))
+    pss_row = pss_c[0]  # P_ss as the generic path evaluates it (a constant for n = 2)
+    spec = _select_modes(K[0], (0, 1))
+    roots = [j for _, j in spec]
+    nr = len(roots)
+    kj = K[:, roots].T  # (nr, N)
+    k_other = K[:, [1 - j for j in roots]].T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ps = 2.0 * kj + w1
+        pss = pss_row + 0j
+        kdot = -(dw1 * kj + dw0) / ps
+        a = -0.5 * pss * kdot / ps
+        q = np.where(ps != 0, dw1 / ps, np.nan)
+    # one Simpson pass over all real rows: Re/Im of k_j and of (d_t P_s)/P_s per root
+    rows = np.empty((4 * nr, N))
+    rows[0:nr], rows[nr : 2 * nr] = kj.real, kj.imag
+    rows[2 * nr : 3 * nr], rows[3 * nr :] = q.real, q.imag
+    ints = fast_cumulative_integral(tt, rows)
+    log_fast = ints[0:nr] + 1j * ints[nr : 2 * nr]
+    corr = ints[2 * nr : 3 * nr] + 1j * ints[3 * nr :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        phase = np.angle(ps)
+        for r in range(nr):
+            phase[r] = _unwrap(phase[r])
+        log_ps = np.log(np.abs(ps)) + 1j * phase
+        log_slow = -0.5 * (log_ps - log_ps[:, :1]) + 0.5 * corr
+        eta = np.abs(kdot) / np.abs(k_other - kj) ** 2
+    eta = np.where(np.isfinite(eta), eta, np.inf)
+    g = kj + a
+
+    def fit(logu, gg):
+        u = np.exp(logu)
+        du = gg * u
+        g0 = gg[:, 0]
+        if spec[0][0] == "oscillatory":
+            B = np.stack([u[0].real, u[0].imag], axis=1)
+            dB = np.stack([du[0].real, du[0].imag], axis=1)
+            M = np.array([[1.0, 0.0], [g0[0].real, g0[0].imag]])
+        else:
+            B = u.real.T
+            dB = du.real.T
+            M = np.array([[1.0, 1.0], [g0[0].real, g0[1].real]])
+        C = np.linalg.solve(M, np.asarray(ic, dtype=float))
+        return C, B, dB, M @ C
+
+    C, B, dB, state0 = fit(log_fast + log_slow, g)
+    Cf, Bf, dBf, _ = fit(log_fast, kj)
+    y = B @ C
+    dy = dB @ C
+    fast = Bf @ Cf
+    dfast = dBf @ Cf
+
+    eta_sel = np.max(eta, axis=0)
+    real0 = K[:, 0].imag == 0  # for n = 2 both roots change kind together
+    tps = () if real0.all() or not real0.any() else find_turning_points(tt, K)
+    notes = []
+    valid = np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness)
+    stop = N
+    bad = np.flatnonzero(~valid)
+    if bad.size:
+        stop = int(bad[0])
+    for tp in tps:  # both roots are involved for n = 2
+        stop = min(stop, tp.index)
+    if stop < N:
+        valid[stop:] = False
+        notes.append(f"invalid from sample {stop} (t = {tt[stop]:.6g}) on")
+    if stop == 0:
+        notes.append("the initial point itself violates the validity condition")
+    invalid = ~valid
+    modes = []
+    col = 0
+    for r, (kind, j) in enumerate(spec):
+        width = 1 if kind == "real" else 2
+        slow_c = np.exp(log_slow[r])
+        modes.append(
+            ModeSolution(
+                kind=kind,
+                root=j,
+                basis=_nan_where(B[:, col : col + width], invalid),
+                fast_basis=_nan_where(Bf[:, col : col + width], invalid),
+                slow=_nan_where(np.abs(slow_c), invalid),
+                slow_phase=_nan_where(_unwrap(np.angle(slow_c)), invalid),
+                slowness=eta[r],
+            )
+        )
+        col += width
+    res = ModalGMS(
+        t=tt,
+        y=_nan_where(y, invalid),
+        dy=_nan_where(dy, invalid),
+        fast=_nan_where(fast, invalid),
+        dfast=_nan_where(dfast, invalid),
+        k=K,
+        selected=(0, 1),
+        modes=tuple(modes),
+        coefficients=C,
+        fast_coefficients=Cf,
+        initial_state=state0,
+        slowness=eta_sel,
+        valid=valid,
+        turning_points=tps,
+        max_slowness=max_slowness,
+        notes=tuple(notes),
+    )
+    return SecondOrderGMS(
+        t=tt,
+        y=res.y,
+        dy=res.dy,
+        fast=res.fast,
+        slow=modes[0].slow,
+        slow_phase=modes[0].slow_phase,
+        k=K,
+        discriminant=w1 * w1 - 4.0 * w0,
+        slowness=eta_sel,
+        valid=valid,
+        turning_points=tps,
+        coefficients=C,
+        fast_coefficients=Cf,
+        max_slowness=max_slowness,
+        modal=res,
+    )
+
+
+def _second_order_oscillatory(tt, w1, w0, dw1, dw0, disc, ic, max_slowness) -> SecondOrderGMS:
+    """:func:`_second_order_core` when the roots are a complex pair on the whole grid.
+
+    The same formulas in real arithmetic: with k = k_r + i k_i, k_r = -omega1/2,
+    k_i = sqrt(-disc)/2, P_s(k) = 2 i k_i, so (with s = 2 k_i, D = omega1' k + omega0')
+    k' = (-Im D + i Re D)/s, A'/A = -1/2 P_ss k'/P_s, the slow factor
+    A/A0 = (s/s0)^(-1/2) exp(-i/2 integral omega1'/s) (Eq. 3.4 times the phase correction) and
+    u = exp(integral k) A/A0; no turning point, no root tracking. Agrees with the complex path
+    to round-off (tests/core/test_gms_fast_path.py).
+    """
+    N = tt.size
+    sq = np.sqrt(-disc)
+    half = 0.5 * sq
+    kr = -0.5 * w1 + 0.0
+    K = np.empty((N, 2), dtype=complex)
+    K[:, 0].real = kr
+    K[:, 0].imag = half
+    K[:, 1].real = -0.5 * w1 - 0.0
+    K[:, 1].imag = 0.0 - half
+    pss = _PSS_QUADRATIC
+    Dr = dw1 * kr + dw0
+    Di = dw1 * half
+    kdot_r = -Di / sq
+    kdot_i = Dr / sq
+    g_r = kr - 0.5 * pss * kdot_i / sq  # k + A'/A
+    g_i = half + 0.5 * pss * kdot_r / sq
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        eta = np.hypot(kdot_r, kdot_i) / sq**2
+    eta = np.where(np.isfinite(eta), eta, np.inf)
+    ints = fast_cumulative_integral(tt, np.vstack([kr, half, -dw1 / sq]))
+    i_kr, i_ki = ints[0], ints[1]
+    slow_phase_raw = 0.5 * ints[2]
+    log_amp = -0.5 * (np.log(sq) - np.log(sq[0]))
+    with np.errstate(over="ignore", invalid="ignore"):
+        slow = np.exp(log_amp)
+        env = np.exp(i_kr + log_amp)
+        env_f = np.exp(i_kr)
+    phi = i_ki + slow_phase_raw
+    u_r, u_i = env * np.cos(phi), env * np.sin(phi)
+    uf_r, uf_i = env_f * np.cos(i_ki), env_f * np.sin(i_ki)
+    M = np.array([[1.0, 0.0], [g_r[0], g_i[0]]])
+    C = _solve_unit_lower(M, ic)
+    Cf = _solve_unit_lower(np.array([[1.0, 0.0], [kr[0], half[0]]]), ic)
+    with np.errstate(invalid="ignore", over="ignore"):
+        y = u_r * C[0] + u_i * C[1]
+        dy = (g_r * u_r - g_i * u_i) * C[0] + (g_r * u_i + g_i * u_r) * C[1]
+        fast = uf_r * Cf[0] + uf_i * Cf[1]
+        dfast = (kr * uf_r - half * uf_i) * Cf[0] + (kr * uf_i + half * uf_r) * Cf[1]
+    if np.all(np.abs(np.diff(slow_phase_raw)) < np.pi):
+        slow_phase = slow_phase_raw  # what unwrap(angle(exp(i phase))) returns then
+    else:
+        slow_phase = np.unwrap(np.angle(np.exp(1j * slow_phase_raw)))
+
+    notes = []
+    valid = np.isfinite(y) & np.isfinite(dy) & (eta <= max_slowness)
+    stop = N
+    bad = np.flatnonzero(~valid)
+    if bad.size:
+        stop = int(bad[0])
+        valid[stop:] = False
+        notes.append(f"invalid from sample {stop} (t = {tt[stop]:.6g}) on")
+    if stop == 0:
+        notes.append("the initial point itself violates the validity condition")
+    basis = np.empty((N, 2))
+    basis[:, 0], basis[:, 1] = u_r, u_i
+    fast_basis = np.empty((N, 2))
+    fast_basis[:, 0], fast_basis[:, 1] = uf_r, uf_i
+    slow_phase = np.array(slow_phase, copy=True)
+    # every array below is this call's own: NaN in place where invalid
+    for a in (y, dy, fast, dfast, slow, slow_phase, basis, fast_basis):
+        a[stop:] = np.nan
+    mode = ModeSolution(
+        kind="oscillatory",
+        root=0,
+        basis=basis,
+        fast_basis=fast_basis,
+        slow=slow,
+        slow_phase=slow_phase,
+        slowness=eta,
+    )
+    y_v, dy_v, fast_v, slow_v, slow_phase_v = y, dy, fast, slow, slow_phase
+    res = ModalGMS(
+        t=tt,
+        y=y_v,
+        dy=dy_v,
+        fast=fast_v,
+        dfast=dfast,
+        k=K,
+        selected=(0, 1),
+        modes=(mode,),
+        coefficients=C,
+        fast_coefficients=Cf,
+        initial_state=M @ C,
+        slowness=eta,
+        valid=valid,
+        turning_points=(),
+        max_slowness=max_slowness,
+        notes=tuple(notes),
+    )
+    return SecondOrderGMS(
+        t=tt,
+        y=y_v,
+        dy=dy_v,
+        fast=fast_v,
+        slow=slow_v,
+        slow_phase=slow_phase_v,
+        k=K,
+        discriminant=disc,
+        slowness=eta,
+        valid=valid,
+        turning_points=(),
+        coefficients=C,
+        fast_coefficients=Cf,
+        max_slowness=max_slowness,
+        modal=res,
+    )
+
+
+_PSS_QUADRATIC = float(poly_derivative_coefficients(np.zeros((2, 1)))[1][0, 0])
+"""P_ss of s^2 + w1 s + w0 as the generic path evaluates it (a constant), for the n = 2 paths."""
+
+
+def _solve_unit_lower(M: np.ndarray, ics) -> np.ndarray:
+    """Solve [[1, 0], [a, b]] C = ics in closed form (np.linalg.solve when b == 0: it raises)."""
+    if M[1, 1] == 0:
+        return np.linalg.solve(M, np.asarray(ics, dtype=float))
+    c0 = float(ics[0])
+    return np.array([c0, (float(ics[1]) - M[1, 0] * c0) / M[1, 1]])
+
+
+def second_order_general(
+    t,
+    omega1,
+    omega0,
+    y0: float,
+    dy0: float,
+    *,
+    domega1=None,
+    domega0=None,
+    max_slowness: float = DEFAULT_MAX_SLOWNESS,
+) -> SecondOrderGMS:
+    """Reference implementation of :func:`second_order` through the generic modal machinery.
+
+    Same arguments and result (to round-off, asserted by tests/core/test_gms_fast_path.py);
+    several times slower. Kept as the reference the specialised path is checked against.
 
     t: strictly monotonic grid of the independent variable (s, or vehicle lengths xi).
     omega1 [1/[t]], omega0 [1/[t]^2]: coefficients sampled on t (Eqs. 4.9-4.10 when t = xi).
