@@ -378,7 +378,7 @@ def poly_derivative_coefficients(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     full = np.vstack([w, np.ones((1, N))])  # P coefficients, ascending, degree n
     m = np.arange(n + 1)[:, None]
     ps = (m * full)[1:]  # degree n-1
-    pss = (m[1:] * ps)[1:] if n >= 2 else np.zeros((1, N))
+    pss = (m[:-1] * ps)[1:] if n >= 2 else np.zeros((1, N))
     return ps, pss
 
 

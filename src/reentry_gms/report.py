@@ -36,7 +36,9 @@ ALPHA_PARAM_LABEL = {"cl_alpha": "C_L_alpha", "cm_alpha": "C_m_alpha", "cm_q": "
 ALPHA_PARAM_FIELD = {"cl_alpha": "cl_alpha", "cm_alpha": "cm_alpha_l", "cm_q": "cm_q_l"}
 
 # stated bounds (docs/gms.md): GMS vs numerical, max |error| / max |reference|
-BOUND_SECOND_ORDER = 0.10
+# second order: the alpha clock roots lie near the real axis early in the entry (eta up to 0.32;
+# Airy calibration: local error ~0.4 eta), which costs the cosine-like case phase (docs/gms.md).
+BOUND_SECOND_ORDER = 0.25
 BOUND_FULL_QUARTIC = 0.10
 BOUND_MODAL_WINDOW = 0.20
 

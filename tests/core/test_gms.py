@@ -199,7 +199,9 @@ def test_fourth_order_full_and_modal_error_first_order_in_eps():
         num2 = numerical(t, w, m.initial_state, rtol=1e-11, atol=1e-13)
         sub.append(compare(t, m.y, num2.y).max_error)
     assert 0.8 < _slope(eps, full) < 1.2, full
-    assert 0.8 < _slope(eps, sub) < 1.2, sub
+    # at least first order (the theory's guarantee); the two-root modal solution started in its
+    # own modes converges faster here (slope ~1.9 measured)
+    assert _slope(eps, sub) > 0.8, sub
     assert max(full) < 0.03 and max(sub) < 0.03
 
 
@@ -302,3 +304,26 @@ def test_compare_metrics_on_known_shift():
     assert m.max_crossing_error == pytest.approx(0.02, abs=1e-4)
     assert m.max_amplitude_error == pytest.approx(0.1, abs=1e-3)
     assert compare(t, ref, ref).max_error == 0.0
+
+
+def test_initial_conditions_and_derivative_are_exact():
+    """y(t0) = y0 and y'(t0) = dy0 exactly, and dy is the derivative of y (P_ss enters only
+    through y' = (k + A'/A) y, so a wrong P_ss shows here and nowhere else)."""
+    from reentry_gms.gms import modal, second_order
+
+    t = np.linspace(1.0, 12.0, 4001)
+    omega1 = 0.05 * np.sin(0.3 * t)
+    omega0 = 4.0 + t  # Airy-like, no turning point
+    r = second_order(t, omega1, omega0, 0.3, -0.7)
+    assert r.y[0] == pytest.approx(0.3, abs=1e-12)
+    assert r.dy[0] == pytest.approx(-0.7, abs=1e-12)
+    dy_num = np.gradient(r.y, t, edge_order=2)
+    assert np.max(np.abs(dy_num - r.dy)[5:-5]) < 1e-4 * np.max(np.abs(r.dy))
+    # fourth order, all roots: y(t0), y'(t0) as given, and dy the derivative of y
+    w = np.vstack([4.0 + 0.1 * t, np.full_like(t, 0.2), 5.0 + 0.1 * t, np.full_like(t, 0.3)])
+    m = modal(t, w, [1.0, 0.5, -0.2, 0.1])
+    assert np.allclose(m.initial_state, [1.0, 0.5, -0.2, 0.1], atol=1e-10)
+    ok = m.valid
+    dy4 = np.gradient(m.y[ok], t[ok], edge_order=2)
+    assert abs(dy4[0] - 0.5) < 1e-3
+    assert np.max(np.abs(dy4 - m.dy[ok])[5:-5]) < 1e-3 * np.max(np.abs(m.dy[ok]))
