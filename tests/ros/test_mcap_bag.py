@@ -226,8 +226,17 @@ def test_open_bag_rejects_missing_non_mcap_and_truncated(tmp_path):
 CLI = [str(ROOT / "bin" / "reentry-advisory")]
 
 
-@pytest.mark.parametrize("command", ["replay", "recover"])
-@pytest.mark.parametrize("kind", ["missing", "truncated", "not_mcap"])
+# recover accepts truncated files (that is its job, tested above), so that pair is not here.
+@pytest.mark.parametrize(
+    ("command", "kind"),
+    [
+        ("replay", "missing"),
+        ("replay", "truncated"),
+        ("replay", "not_mcap"),
+        ("recover", "missing"),
+        ("recover", "not_mcap"),
+    ],
+)
 def test_cli_bad_recording_is_one_line_and_exit_2(tmp_path, command, kind):
     bag = tmp_path / "bag"
     _write_bag(bag, 20)
@@ -236,8 +245,6 @@ def test_cli_bad_recording_is_one_line_and_exit_2(tmp_path, command, kind):
         "truncated": _truncate(bag / "bag_0.mcap", tmp_path / "cut.mcap", 7),
         "not_mcap": shutil.copy(ROOT / "pyproject.toml", tmp_path / "x.mcap"),
     }[kind]
-    if command == "recover" and kind == "truncated":
-        pytest.skip("recover accepts truncated files: that is its job (tested above)")
     args = (
         ["replay", str(path)]
         if command == "replay"
