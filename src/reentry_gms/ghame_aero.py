@@ -31,6 +31,7 @@ Every value computed outside the tabulated alpha or Mach range is flagged (``ext
 
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from dataclasses import dataclass
@@ -159,6 +160,7 @@ class GhameAero:
                     )
                 )
         self._coef = coef
+        self._scalar_tables: tuple | None = None  # _coef etc. as Python lists, on first use
         self.fits = fits
 
     # ------------------------------------------------------------------------------------------
@@ -226,28 +228,42 @@ class GhameAero:
         )
 
     def _coefficients_scalar(self, alpha: float, mach: float) -> AeroCoefficients:
+        # Pure-Python floats through exactly the operations (and order) of the vectorised path
+        # above, so the numbers are bit-identical; ~10x cheaper than numpy on (11, 2, 4) arrays.
+        if self._scalar_tables is None:
+            self._scalar_tables = (
+                self.alpha_deg.tolist(),
+                self.mach.tolist(),
+                self._edges.tolist(),
+                self._coef.tolist(),
+            )
+        a, mg, edges, coef = self._scalar_tables
         ad = alpha * DEG_PER_RAD
-        a, mg = self.alpha_deg, self.mach
-        ia = a.size if ad >= a[-1] else int(np.searchsorted(a, ad, side="right"))
-        u = ad - self._edges[ia]
-        jm = min(max(int(np.searchsorted(mg, mach, side="right")) - 1, 0), mg.size - 2)
+        ia = len(a) if ad >= a[-1] else bisect.bisect_right(a, ad)
+        u = ad - edges[ia]
+        jm = min(max(bisect.bisect_right(mg, mach) - 1, 0), len(mg) - 2)
         dm = mg[jm + 1] - mg[jm]
         w_raw = (mach - mg[jm]) / dm
         w = min(max(w_raw, 0.0), 1.0)
         held = w_raw < 0.0 or w_raw > 1.0
-        c = self._coef[:, jm : jm + 2, ia, :]  # (nq, 2, 4)
-        val2 = c[..., 0] + u * (c[..., 1] + u * (c[..., 2] + u * c[..., 3]))
-        der2 = c[..., 1] + u * (2.0 * c[..., 2] + 3.0 * u * c[..., 3])
-        v_lo, v_hi = val2[:, 0], val2[:, 1]
-        val = (v_lo + w * (v_hi - v_lo)).tolist()
-        dal = ((der2[:, 0] + w * (der2[:, 1] - der2[:, 0])) * DEG_PER_RAD).tolist()
-        dma = [0.0] * 3 if held else ((v_hi[:3] - v_lo[:3]) / dm).tolist()
+        val, dal, dma = [], [], []
+        for iq, cq in enumerate(coef):
+            c0, c1, c2, c3 = cq[jm][ia]
+            v_lo = c0 + u * (c1 + u * (c2 + u * c3))
+            d_lo = c1 + u * (2.0 * c2 + 3.0 * u * c3)
+            c0, c1, c2, c3 = cq[jm + 1][ia]
+            v_hi = c0 + u * (c1 + u * (c2 + u * c3))
+            d_hi = c1 + u * (2.0 * c2 + 3.0 * u * c3)
+            val.append(v_lo + w * (v_hi - v_lo))
+            if iq < 3:  # the totals CL, CD, CM: alpha and Mach slopes too
+                dal.append((d_lo + w * (d_hi - d_lo)) * DEG_PER_RAD)
+                dma.append(0.0 if held else (v_hi - v_lo) / dm)
         a_ext = bool(ad < a[0] - EDGE_TOL or ad > a[-1] + EDGE_TOL)
         m_ext = bool(mach < mg[0] - EDGE_TOL or mach > mg[-1] + EDGE_TOL)
         f = np.float64
         return AeroCoefficients(
             *(f(x) for x in val[:3]),
-            *(f(x) for x in dal[:3]),
+            *(f(x) for x in dal),
             *(f(x) for x in dma),
             *(f(x) for x in val[3:]),
             alpha_extrapolated=a_ext,

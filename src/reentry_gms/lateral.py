@@ -71,6 +71,8 @@ def lateral_polynomial(d: LateralDerivatives) -> np.ndarray:
     w2 = V * Nv - Lr * Np + Yv * Lp + Nr * (Lp + Yv)
     w1 = Yv * (Lr * Np - Nr * Lp) - g * Lv + V * Np * Lv - V * Lp * Nv
     w0 = g * (Lv * Nr - Nv * Lr)
+    if np.ndim(w3) == 0:  # one flight state (evaluate): same values, without np.stack's cost
+        return np.array([w3, w2, w1, w0], dtype=float)
     return np.stack([w3, w2, w1, w0], axis=-1)
 
 

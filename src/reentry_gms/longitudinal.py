@@ -281,6 +281,8 @@ def longitudinal_polynomial(d: LongitudinalDerivatives) -> np.ndarray:
     w2 = d.D_V * a - d.D_V * mq - mq * a - d.M_alpha - d.D_alpha * b + g * b
     w1 = d.M_V * d.D_alpha - d.M_alpha * d.D_V - d.D_V * mq * a + d.D_alpha * mq * b - g * mq * b
     w0 = g * (d.M_V * a - d.M_alpha * b)
+    if np.ndim(w3) == 0:  # one flight state (evaluate): same values, without np.stack's cost
+        return np.array([w3, w2, w1, w0], dtype=float)
     return np.stack([w3, w2, w1, w0], axis=-1)
 
 

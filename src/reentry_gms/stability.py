@@ -141,6 +141,13 @@ class StabilityCoefficients:
     valid: np.ndarray
 
 
+try:  # the gufunc behind np.linalg.eigvals (same LAPACK geev, same numbers), without the
+    # wrapper's per-call checks (~50 us of Python on a (2, 4, 4) stack)
+    from numpy.linalg._umath_linalg import eigvals as _geev_eigvals
+except ImportError:  # pragma: no cover - a numpy without it: the public function
+    _geev_eigvals = None
+
+
 def _companion_roots(w: np.ndarray) -> np.ndarray:
     """Roots of monic quartics (rows of w = [w3, w2, w1, w0]) as eigenvalues of the companion
     matrices (LAPACK geev with balancing), one batched call."""
@@ -148,6 +155,10 @@ def _companion_roots(w: np.ndarray) -> np.ndarray:
     c = np.zeros((n, 4, 4))
     c[:, 0, :] = -w
     c[:, 1, 0] = c[:, 2, 1] = c[:, 3, 2] = 1.0
+    if _geev_eigvals is not None:
+        roots = _geev_eigvals(c, signature="d->D")
+        if np.isfinite(roots).all():  # else: let np.linalg report non-convergence (LinAlgError)
+            return roots if roots.imag.any() else roots.real  # as np.linalg.eigvals returns
     return np.linalg.eigvals(c)
 
 

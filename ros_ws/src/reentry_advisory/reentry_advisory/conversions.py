@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import array
 import math
 from collections.abc import Mapping
 
@@ -79,23 +80,37 @@ def finite_array(a) -> np.ndarray:
     return np.where(np.isfinite(a), a, 0.0)
 
 
+def float64_seq(a) -> array.array:
+    """A float64[] message field from an array: array.array('d') built from the raw bytes
+    (~1 us; rclpy's setter would convert a numpy array element by element, ~30 us for 91)."""
+    return array.array("d", np.ascontiguousarray(a, dtype=np.float64).tobytes())
+
+
+def uint8_seq(a) -> array.array:
+    """A uint8[] message field from an array (raw bytes, as float64_seq)."""
+    return array.array("B", np.ascontiguousarray(a, dtype=np.uint8).tobytes())
+
+
 def mode_msg(mode) -> Mode:
     """Mode from a core ModeResult (reentry_gms.stability). Conjugate roots are listed once
     (imaginary part >= 0); roots [1/s], omega_n [rad/s], time constants [s]."""
-    msg = Mode()
-    msg.name = str(mode.name)
-    msg.kind = MODE_KIND.get(str(mode.kind), 0)
-    roots = [complex(r) for r in mode.roots if complex(r).imag >= 0.0]
-    msg.roots_real = [finite(r.real) for r in roots]
-    msg.roots_imag = [finite(r.imag) for r in roots]
-    msg.zeta = finite(mode.zeta)
-    msg.omega_n = finite(mode.omega_n)
-    msg.zeta_omega_n = finite(mode.zeta_omega_n)
-    msg.time_constant = finite(mode.time_constant)
-    msg.time_to_double = finite(mode.time_to_double)
-    msg.near_turning_point = bool(mode.near_turning_point)
-    msg.level = int(mode.level)
-    return msg
+    roots = [complex(r) for r in mode.roots]
+    roots = [r for r in roots if r.imag >= 0.0]
+    # All fields in the constructor: each is set once (a default-constructed Mode sets them all
+    # and the assignments afterwards would set them again).
+    return Mode(
+        name=str(mode.name),
+        kind=MODE_KIND.get(str(mode.kind), 0),
+        roots_real=[finite(r.real) for r in roots],
+        roots_imag=[finite(r.imag) for r in roots],
+        zeta=finite(mode.zeta),
+        omega_n=finite(mode.omega_n),
+        zeta_omega_n=finite(mode.zeta_omega_n),
+        time_constant=finite(mode.time_constant),
+        time_to_double=finite(mode.time_to_double),
+        near_turning_point=bool(mode.near_turning_point),
+        level=int(mode.level),
+    )
 
 
 def modal_state_msg(state: FlightState, result, invalid_reason: str = "") -> ModalState:

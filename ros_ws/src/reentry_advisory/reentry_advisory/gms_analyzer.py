@@ -135,6 +135,7 @@ class GmsAnalyzer(Node):
         n_past, n_future = int(round(past / step)), int(round(future / step))
         self.rel = step * np.arange(-n_past, n_future + 1, dtype=float)  # [s] relative bar times
         self.i_now = n_past
+        self._rel_seq = conversions.float64_seq(self.rel)
         self.past_s, self.future_s, self.step = past, future, step
         self.tolerance = 0.25 * step
         self.predictor_period = float(self.get_parameter("predictor_period_s").value)
@@ -362,10 +363,10 @@ class GmsAnalyzer(Node):
             adv.aero_extrapolated = bool(result.aero_extrapolated)
             adv.turning_point = bool(result.turning_point)
         p, valid, source = self.window(now, result)
-        adv.window_time = self.rel.copy()
-        adv.window_p = conversions.finite_array(p)
+        adv.window_time = self._rel_seq  # array.array('d'): the setter copies it
+        adv.window_p = conversions.float64_seq(conversions.finite_array(p))
         adv.window_valid = valid.tolist()
-        adv.window_source = source.tolist()
+        adv.window_source = conversions.uint8_seq(source)
         if valid.any():
             i = int(np.argmin(np.where(valid, p, np.inf)))
             adv.window_min_p, adv.window_min_time = float(p[i]), float(self.rel[i])
