@@ -89,7 +89,7 @@ current="patch ROS wheel CMake include paths and write the venv underlay hook"
 step "$current"
 PYINC=$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
 NPINC=$("$VENV/bin/python" -c 'import numpy; print(numpy.get_include())')
-grep -l /opt/python/cp311-cp311/ "$VENV"/share/*/cmake/*.cmake 2>/dev/null | xargs -r sed -i \
+{ grep -l /opt/python/cp311-cp311/ "$VENV"/share/*/cmake/*.cmake 2>/dev/null || true; } | xargs -r sed -i \
   -e "s#/opt/python/cp311-cp311/include/python3.11#$PYINC#g" \
   -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#$NPINC#g"
 cat > "$VENV/local_setup.sh" <<HOOK
