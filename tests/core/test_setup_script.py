@@ -47,3 +47,15 @@ def test_setup_without_registry_says_so_and_resumes_later(tmp_path):
     # The pip step is not marked done, so the next `make setup` retries it (resume).
     assert (venv / "bin" / "python").exists()
     assert not (venv / ".reentry-setup.pip").exists()
+
+
+def test_setup_rerun_on_a_set_up_tree_is_a_no_op_success():
+    """make setup is idempotent: a second run on the built tree succeeds and changes nothing
+    (every step finds its work done: pip 'up to date', nothing left to patch, colcon no-op)."""
+    if not (ROOT / ".venv" / ".reentry-setup.pip").exists():
+        import pytest
+
+        pytest.skip("the tree is not set up (run through make test)")
+    r = _setup({})
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "up to date" in r.stdout
