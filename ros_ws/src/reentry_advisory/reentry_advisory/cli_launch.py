@@ -35,14 +35,14 @@ def add_parser(sub) -> None:
         metavar="HZ",
         type=float,
         default=None,
-        help="flight states per mission second (default 10)",
+        help="flight states per mission second (default: params file, 5)",
     )
     p.add_argument(
         "--rtf",
         metavar="X",
         type=float,
         default=None,
-        help="real-time factor (default: params file)",
+        help="real-time factor (default: params file, 100)",
     )
     p.add_argument(
         "--out",
