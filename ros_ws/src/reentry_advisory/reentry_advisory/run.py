@@ -61,33 +61,6 @@ def check_params_file(path: str) -> None:
             raise ParamsFileError(f"{path}: section '{name}' has no 'ros__parameters' mapping")
 
 
-EXECUTORS = ("events", "single")
-DEFAULT_EXECUTOR = "single"
-
-
-def make_executor(node: Node):
-    """The executor named by the node's ``executor`` parameter (declared here if the node did
-    not): "events" = rclpy.experimental.EventsExecutor (C++ event queue, no wait-set rebuild per
-    message), "single" = rclpy's SingleThreadedExecutor. The environment variable
-    REENTRY_ADVISORY_EXECUTOR sets the default (benchmarks); unknown names are a bad parameter."""
-    default = os.environ.get("REENTRY_ADVISORY_EXECUTOR", DEFAULT_EXECUTOR)
-    if not node.has_parameter("executor"):
-        node.declare_parameter("executor", default)
-    kind = str(node.get_parameter("executor").value)
-    if kind not in EXECUTORS:
-        raise InputError(f"parameter executor: {kind!r} is not one of {EXECUTORS}")
-    if kind == "events":
-        try:
-            from rclpy.experimental import EventsExecutor
-        except ImportError:  # an rclpy without it (before 7.x): the classic executor
-            kind = "single"
-        else:
-            return EventsExecutor(context=node.context)
-    from rclpy.executors import SingleThreadedExecutor
-
-    return SingleThreadedExecutor(context=node.context)
-
-
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until shutdown, destroy it. Returns the process exit code.
 
@@ -110,9 +83,7 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     code = 0
     try:
         node = factory()
-        executor = make_executor(node)
-        executor.add_node(node)
-        executor.spin()
+        rclpy.spin(node)
     except InputError as exc:
         print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
         code = exc.exit_code
