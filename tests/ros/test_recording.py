@@ -418,8 +418,10 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
     import subprocess
 
     p = subprocess.Popen(
+        # --start-delay: the replay's publishers see our readers before our readers have matched
+        # them; a latched plan sent in that gap arrives late (as a late joiner), after states.
         [str(ROOT / "bin" / "reentry-advisory"), "replay", str(bag), "--rate", "2",
-         "--wait-for-subscribers", "1"],
+         "--wait-for-subscribers", "1", "--start-delay", "1.0"],
         env=ros_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
     try:
