@@ -333,10 +333,11 @@ class GmsAnalyzer(Node):
         else:
             p[self.i_now], valid[self.i_now] = 0.0, False
         source[self.i_now] = StabilityAdvisory.SOURCE_NOW
-        if self.prediction is not None:
+        pred = self.prediction  # read once: the predictor thread may replace it meanwhile
+        if pred is not None:
             fut = slice(self.i_now + 1, n)
-            pp, pv = self.prediction.at(times[fut])
-            covered = (times[fut] >= self.prediction.t[0]) & (times[fut] <= self.prediction.t[-1])
+            pp, pv = pred.at(times[fut])
+            covered = (times[fut] >= pred.t[0]) & (times[fut] <= pred.t[-1])
             p[fut] = np.where(covered, pp, p[fut])
             valid[fut] = np.where(covered, pv, valid[fut])
             source[fut] = np.where(covered, StabilityAdvisory.SOURCE_PREDICTOR, source[fut])
