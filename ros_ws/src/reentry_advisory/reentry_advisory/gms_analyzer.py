@@ -157,6 +157,7 @@ class GmsAnalyzer(Node):
         self.plan: TrajectoryPlan | None = None
         self.plan_series: SeriesP | None = None
         self.prediction: SeriesP | None = None
+        self._epoch = 0  # incremented by every new epoch (player start, seek, loop)
         self._plan_generation = 0
         self._predict_busy = False
         self._next_predict_t = -math.inf
@@ -291,6 +292,7 @@ class GmsAnalyzer(Node):
         self.hist_valid.clear()
         self.prediction = None
         self._next_predict_t = -math.inf
+        self._epoch += 1  # a prediction still running from before this point is discarded
 
     def _remember(self, result) -> None:
         valid = bool(result.valid) and math.isfinite(result.p)
@@ -398,9 +400,10 @@ class GmsAnalyzer(Node):
         self._predict_busy = True
         self._next_predict_t = sample["t"] + self.predictor_period
         plan = self.plan
-        threading.Thread(target=self._run_predictor, args=(dict(sample), plan), daemon=True).start()
+        args = (dict(sample), plan, self._epoch)
+        threading.Thread(target=self._run_predictor, args=args, daemon=True).start()
 
-    def _run_predictor(self, sample: dict[str, float], plan: TrajectoryPlan) -> None:
+    def _run_predictor(self, sample: dict[str, float], plan: TrajectoryPlan, epoch: int) -> None:
         try:
             pt = np.asarray(plan.mission_time, float)
             alpha, bank = np.asarray(plan.alpha, float), np.asarray(plan.bank, float)
@@ -412,8 +415,10 @@ class GmsAnalyzer(Node):
                 bank_of_t=lambda t: float(np.interp(t, pt, bank)),
                 reference_length=float(plan.reference_length) or 1.0,
             )
-            self.prediction = SeriesP.from_analysis(self.model.analyze(traj))
-            self.diag.count("predictions")
+            prediction = SeriesP.from_analysis(self.model.analyze(traj))
+            if epoch == self._epoch:  # not from before a seek/restart of the player
+                self.prediction = prediction
+                self.diag.count("predictions")
         except Exception as exc:  # a failed prediction falls back to the plan for that bar
             self.diag.problem("predictor_failed", f"predictor at t = {sample['t']:.1f} s: {exc}")
         finally:
