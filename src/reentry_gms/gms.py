@@ -681,20 +681,11 @@ def _modal_core(tt, W, DW, K, sel, ic, max_slowness) -> ModalGMS:
     eta_sel = np.max(np.stack([factors[j].slowness for _, j in spec]), axis=0)
     tps = find_turning_points(tt, K)
     involved = set(sel) | {int(np.argmin(np.abs(K[0] - np.conj(K[0, j])))) for j in sel}
-    notes = []
-    valid = np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness)
-    stop = N
-    bad = np.flatnonzero(~valid)
-    if bad.size:
-        stop = int(bad[0])
-    for tp in tps:
-        if set(tp.roots) & involved:
-            stop = min(stop, tp.index)
-    if stop < N:
-        valid[stop:] = False
-        notes.append(f"invalid from sample {stop} (t = {tt[stop]:.6g}) on")
-    if stop == 0:
-        notes.append("the initial point itself violates the validity condition")
+    valid, _, notes = _valid_prefix(
+        tt,
+        np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness),
+        [tp.index for tp in tps if set(tp.roots) & involved],
+    )
     modes = []
     col = 0
     for kind, j in spec:
@@ -729,7 +720,7 @@ def _modal_core(tt, W, DW, K, sel, ic, max_slowness) -> ModalGMS:
         valid=valid,
         turning_points=tps,
         max_slowness=max_slowness,
-        notes=tuple(notes),
+        notes=notes,
     )
 
 
@@ -766,6 +757,21 @@ def _fit_all(tt, factors, K, spec, ics, use_slow: bool):
     M = np.hstack(rows)  # (n, m): row r = r-th derivative at t0
     C = np.linalg.solve(M[:m], np.asarray(ics, dtype=float))
     return C, np.hstack(bases), np.hstack(dbases), M @ C
+
+
+def _valid_prefix(tt: np.ndarray, valid: np.ndarray, cut_at) -> tuple[np.ndarray, int, tuple]:
+    """Make ``valid`` (modified in place) a prefix: False from its first False sample and from
+    the first index in ``cut_at`` (turning points) on. Returns (valid, stop index, notes)."""
+    n = tt.size
+    bad = np.flatnonzero(~valid)
+    stop = min([int(bad[0]) if bad.size else n, *cut_at])
+    notes = []
+    if stop < n:
+        valid[stop:] = False
+        notes.append(f"invalid from sample {stop} (t = {tt[stop]:.6g}) on")
+    if stop == 0:
+        notes.append("the initial point itself violates the validity condition")
+    return valid, stop, tuple(notes)
 
 
 def _nan_where(a: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -884,19 +890,9 @@ def _second_order_core(tt, w1, w0, dw1, dw0, ic, max_slowness) -> SecondOrderGMS
     eta_sel = np.max(eta, axis=0)
     real0 = K[:, 0].imag == 0  # for n = 2 both roots change kind together
     tps = () if real0.all() or not real0.any() else find_turning_points(tt, K)
-    notes = []
-    valid = np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness)
-    stop = N
-    bad = np.flatnonzero(~valid)
-    if bad.size:
-        stop = int(bad[0])
-    for tp in tps:  # both roots are involved for n = 2
-        stop = min(stop, tp.index)
-    if stop < N:
-        valid[stop:] = False
-        notes.append(f"invalid from sample {stop} (t = {tt[stop]:.6g}) on")
-    if stop == 0:
-        notes.append("the initial point itself violates the validity condition")
+    valid, _, notes = _valid_prefix(  # both roots are involved in a turning point for n = 2
+        tt, np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness), [tp.index for tp in tps]
+    )
     invalid = ~valid
     modes = []
     col = 0
@@ -931,25 +927,9 @@ def _second_order_core(tt, w1, w0, dw1, dw0, ic, max_slowness) -> SecondOrderGMS
         valid=valid,
         turning_points=tps,
         max_slowness=max_slowness,
-        notes=tuple(notes),
+        notes=notes,
     )
-    return SecondOrderGMS(
-        t=tt,
-        y=res.y,
-        dy=res.dy,
-        fast=res.fast,
-        slow=modes[0].slow,
-        slow_phase=modes[0].slow_phase,
-        k=K,
-        discriminant=w1 * w1 - 4.0 * w0,
-        slowness=eta_sel,
-        valid=valid,
-        turning_points=tps,
-        coefficients=C,
-        fast_coefficients=Cf,
-        max_slowness=max_slowness,
-        modal=res,
-    )
+    return _as_second_order(res, w1 * w1 - 4.0 * w0)
 
 
 def _second_order_oscillatory(tt, w1, w0, dw1, dw0, disc, ic, max_slowness) -> SecondOrderGMS:
@@ -1005,16 +985,9 @@ def _second_order_oscillatory(tt, w1, w0, dw1, dw0, disc, ic, max_slowness) -> S
     else:
         slow_phase = np.unwrap(np.angle(np.exp(1j * slow_phase_raw)))
 
-    notes = []
-    valid = np.isfinite(y) & np.isfinite(dy) & (eta <= max_slowness)
-    stop = N
-    bad = np.flatnonzero(~valid)
-    if bad.size:
-        stop = int(bad[0])
-        valid[stop:] = False
-        notes.append(f"invalid from sample {stop} (t = {tt[stop]:.6g}) on")
-    if stop == 0:
-        notes.append("the initial point itself violates the validity condition")
+    valid, stop, notes = _valid_prefix(
+        tt, np.isfinite(y) & np.isfinite(dy) & (eta <= max_slowness), ()
+    )
     basis = np.empty((N, 2))
     basis[:, 0], basis[:, 1] = u_r, u_i
     fast_basis = np.empty((N, 2))
@@ -1032,12 +1005,11 @@ def _second_order_oscillatory(tt, w1, w0, dw1, dw0, disc, ic, max_slowness) -> S
         slow_phase=slow_phase,
         slowness=eta,
     )
-    y_v, dy_v, fast_v, slow_v, slow_phase_v = y, dy, fast, slow, slow_phase
     res = ModalGMS(
         t=tt,
-        y=y_v,
-        dy=dy_v,
-        fast=fast_v,
+        y=y,
+        dy=dy,
+        fast=fast,
         dfast=dfast,
         k=K,
         selected=(0, 1),
@@ -1049,25 +1021,9 @@ def _second_order_oscillatory(tt, w1, w0, dw1, dw0, disc, ic, max_slowness) -> S
         valid=valid,
         turning_points=(),
         max_slowness=max_slowness,
-        notes=tuple(notes),
+        notes=notes,
     )
-    return SecondOrderGMS(
-        t=tt,
-        y=y_v,
-        dy=dy_v,
-        fast=fast_v,
-        slow=slow_v,
-        slow_phase=slow_phase_v,
-        k=K,
-        discriminant=disc,
-        slowness=eta,
-        valid=valid,
-        turning_points=(),
-        coefficients=C,
-        fast_coefficients=Cf,
-        max_slowness=max_slowness,
-        modal=res,
-    )
+    return _as_second_order(res, disc)
 
 
 _PSS_QUADRATIC = float(poly_derivative_coefficients(np.zeros((2, 1)))[1][0, 0])
@@ -1119,22 +1075,21 @@ def second_order_general(
     W = np.vstack([w0, w1])
     DW = np.vstack([dw0, dw1])
     res = _modal_core(tt, W, DW, K, (0, 1), [y0f, dy0f], float(max_slowness))
-    mode = res.modes
-    if len(mode) == 1:  # oscillatory at t0
-        slow = mode[0].slow
-        slow_phase = mode[0].slow_phase
-    else:  # two real roots at t0: report the slow factor of the dominant root
-        slow = mode[0].slow
-        slow_phase = mode[0].slow_phase
+    return _as_second_order(res, w1 * w1 - 4.0 * w0)
+
+
+def _as_second_order(res: ModalGMS, discriminant: np.ndarray) -> SecondOrderGMS:
+    """The n = 2 view of a modal result; ``slow`` is the first mode's (the oscillatory pair's,
+    or the dominant real root's when both roots are real at t0)."""
     return SecondOrderGMS(
         t=res.t,
         y=res.y,
         dy=res.dy,
         fast=res.fast,
-        slow=slow,
-        slow_phase=slow_phase,
-        k=K,
-        discriminant=w1 * w1 - 4.0 * w0,
+        slow=res.modes[0].slow,
+        slow_phase=res.modes[0].slow_phase,
+        k=res.k,
+        discriminant=discriminant,
         slowness=res.slowness,
         valid=res.valid,
         turning_points=res.turning_points,
