@@ -16,6 +16,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from reentry_advisory.launcher import stop_process_group
+
 ROOT = Path(__file__).resolve().parents[2]
 INSTALL = ROOT / "ros_ws" / "install"
 EXE_DIR = INSTALL / "reentry_advisory" / "lib" / "reentry_advisory"
@@ -88,17 +90,7 @@ class NodeProcess:
 
     def stop(self, timeout: float = 3.0) -> int | None:
         """SIGINT, again after `timeout` (Jazzy sometimes ignores the first), then SIGKILL."""
-        for sig in (signal.SIGINT, signal.SIGINT, signal.SIGKILL):
-            if self.proc.poll() is not None:
-                break
-            try:
-                os.killpg(self.proc.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                continue
+        stop_process_group(self.proc, timeout)
         self._reader.join(timeout=5)
         return self.proc.returncode
 

@@ -80,6 +80,23 @@ def node_env(domain_id: int) -> dict[str, str]:
     return env
 
 
+def stop_process_group(proc: subprocess.Popen, wait_s: float = STOP_SIGNAL_WAIT_S) -> int | None:
+    """Stop a process started with ``start_new_session``: SIGINT to its group, again after
+    ``wait_s`` (Jazzy sometimes ignores the first), then SIGKILL. Returns its exit code."""
+    for sig in (signal.SIGINT, signal.SIGINT, signal.SIGKILL):
+        if proc.poll() is not None:
+            break
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            proc.wait(timeout=wait_s)
+        except subprocess.TimeoutExpired:
+            continue
+    return proc.returncode
+
+
 @dataclass
 class Child:
     """One node process; its output goes to a log file and a ring buffer of the last lines."""
@@ -141,17 +158,7 @@ class Child:
         """SIGINT, again after 3 s (Jazzy sometimes ignores the first), then SIGKILL."""
         if self.proc is None:
             return None
-        for sig in (signal.SIGINT, signal.SIGINT, signal.SIGKILL):
-            if self.proc.poll() is not None:
-                break
-            try:
-                os.killpg(self.proc.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                self.proc.wait(timeout=STOP_SIGNAL_WAIT_S)
-            except subprocess.TimeoutExpired:
-                continue
+        stop_process_group(self.proc, STOP_SIGNAL_WAIT_S)
         if self._reader is not None:
             self._reader.join(timeout=5)
         return self.proc.returncode
