@@ -665,7 +665,6 @@ def modal(
 
 
 def _modal_core(tt, W, DW, K, sel, ic, max_slowness) -> ModalGMS:
-    N, n = K.shape
     ps_c, pss_c = poly_derivative_coefficients(W)
     spec = _select_modes(K[0], sel)
     factors = {}
@@ -673,45 +672,64 @@ def _modal_core(tt, W, DW, K, sel, ic, max_slowness) -> ModalGMS:
         factors[j] = _root_factor(tt, W, DW, K[:, j], K, j, ps_c, pss_c)
     C, B, dB, state0 = _fit_all(tt, factors, K, spec, ic, use_slow=True)
     Cf, Bf, dBf, _ = _fit_all(tt, factors, K, spec, ic, use_slow=False)
-    y = B @ C
-    dy = dB @ C
-    fast = Bf @ Cf
-    dfast = dBf @ Cf
-
-    eta_sel = np.max(np.stack([factors[j].slowness for _, j in spec]), axis=0)
     tps = find_turning_points(tt, K)
     involved = set(sel) | {int(np.argmin(np.abs(K[0] - np.conj(K[0, j])))) for j in sel}
-    valid, _, notes = _valid_prefix(
+    return _assemble(
         tt,
-        np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness),
+        K,
+        tuple(sel),
+        spec,
+        [factors[j].log_slow for _, j in spec],
+        [factors[j].slowness for _, j in spec],
+        (B, dB, Bf, dBf),
+        (C, Cf, state0),
+        tps,
         [tp.index for tp in tps if set(tp.roots) & involved],
+        max_slowness,
     )
+
+
+def _assemble(
+    tt, K, sel, spec, log_slow, slowness, bases, constants, tps, cut_at, max_slowness
+) -> ModalGMS:
+    """The modal result from the fitted bases: y = B C (and its derivative, the fast-only
+    solution), valid as a prefix (slowness <= max_slowness, finite, before the turning points at
+    ``cut_at``), NaN where invalid. bases = (B, dB, Bf, dBf), (N, m) each; constants = (C, Cf,
+    initial state); log_slow, slowness: per mode of ``spec``."""
+    B, dB, Bf, dBf = bases
+    C, Cf, state0 = constants
+    y = B @ C
+    dy = dB @ C
+    eta_sel = np.max(np.stack(slowness), axis=0)
+    valid, _, notes = _valid_prefix(
+        tt, np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness), cut_at
+    )
+    invalid = ~valid
     modes = []
     col = 0
-    for kind, j in spec:
-        f = factors[j]
+    for r, (kind, j) in enumerate(spec):
         width = 1 if kind == "real" else 2
-        slow_c = np.exp(f.log_slow)
+        slow_c = np.exp(log_slow[r])
         modes.append(
             ModeSolution(
                 kind=kind,
                 root=j,
-                basis=_nan_where(B[:, col : col + width], ~valid),
-                fast_basis=_nan_where(Bf[:, col : col + width], ~valid),
-                slow=_nan_where(np.abs(slow_c), ~valid),
-                slow_phase=_nan_where(np.unwrap(np.angle(slow_c)), ~valid),
-                slowness=f.slowness,
+                basis=_nan_where(B[:, col : col + width], invalid),
+                fast_basis=_nan_where(Bf[:, col : col + width], invalid),
+                slow=_nan_where(np.abs(slow_c), invalid),
+                slow_phase=_nan_where(_unwrap(np.angle(slow_c)), invalid),
+                slowness=slowness[r],
             )
         )
         col += width
     return ModalGMS(
         t=tt,
-        y=_nan_where(y, ~valid),
-        dy=_nan_where(dy, ~valid),
-        fast=_nan_where(fast, ~valid),
-        dfast=_nan_where(dfast, ~valid),
+        y=_nan_where(y, invalid),
+        dy=_nan_where(dy, invalid),
+        fast=_nan_where(Bf @ Cf, invalid),
+        dfast=_nan_where(dBf @ Cf, invalid),
         k=K,
-        selected=tuple(sel),
+        selected=sel,
         modes=tuple(modes),
         coefficients=C,
         fast_coefficients=Cf,
@@ -882,52 +900,20 @@ def _second_order_core(tt, w1, w0, dw1, dw0, ic, max_slowness) -> SecondOrderGMS
 
     C, B, dB, state0 = fit(log_fast + log_slow, g)
     Cf, Bf, dBf, _ = fit(log_fast, kj)
-    y = B @ C
-    dy = dB @ C
-    fast = Bf @ Cf
-    dfast = dBf @ Cf
-
-    eta_sel = np.max(eta, axis=0)
     real0 = K[:, 0].imag == 0  # for n = 2 both roots change kind together
     tps = () if real0.all() or not real0.any() else find_turning_points(tt, K)
-    valid, _, notes = _valid_prefix(  # both roots are involved in a turning point for n = 2
-        tt, np.isfinite(y) & np.isfinite(dy) & (eta_sel <= max_slowness), [tp.index for tp in tps]
-    )
-    invalid = ~valid
-    modes = []
-    col = 0
-    for r, (kind, j) in enumerate(spec):
-        width = 1 if kind == "real" else 2
-        slow_c = np.exp(log_slow[r])
-        modes.append(
-            ModeSolution(
-                kind=kind,
-                root=j,
-                basis=_nan_where(B[:, col : col + width], invalid),
-                fast_basis=_nan_where(Bf[:, col : col + width], invalid),
-                slow=_nan_where(np.abs(slow_c), invalid),
-                slow_phase=_nan_where(_unwrap(np.angle(slow_c)), invalid),
-                slowness=eta[r],
-            )
-        )
-        col += width
-    res = ModalGMS(
-        t=tt,
-        y=_nan_where(y, invalid),
-        dy=_nan_where(dy, invalid),
-        fast=_nan_where(fast, invalid),
-        dfast=_nan_where(dfast, invalid),
-        k=K,
-        selected=(0, 1),
-        modes=tuple(modes),
-        coefficients=C,
-        fast_coefficients=Cf,
-        initial_state=state0,
-        slowness=eta_sel,
-        valid=valid,
-        turning_points=tps,
-        max_slowness=max_slowness,
-        notes=notes,
+    res = _assemble(
+        tt,
+        K,
+        (0, 1),
+        spec,
+        log_slow,
+        eta,
+        (B, dB, Bf, dBf),
+        (C, Cf, state0),
+        tps,
+        [tp.index for tp in tps],  # both roots are involved in a turning point for n = 2
+        max_slowness,
     )
     return _as_second_order(res, w1 * w1 - 4.0 * w0)
 
