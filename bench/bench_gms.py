@@ -75,58 +75,53 @@ def _matched(x, w, ics, y_ref, target, valid):
     return best
 
 
+def _case(name, x, w, ics, solve_gms, n, notes) -> dict:
+    """One bench entry: GMS (``solve_gms()``) vs solve_ivp at the matched max error."""
+    ref = numerical(x, w, ics, rtol=1e-10, atol=1e-14).y
+    g = solve_gms()
+    err_gms = compare(x, g.y, ref, valid=g.valid).max_error
+    method, rtol, _, err_num = _matched(x, w, ics, ref, err_gms, g.valid)
+    ours, theirs = _interleaved(
+        solve_gms,
+        lambda: numerical(x, w, ics, method=method, rtol=rtol, atol=rtol * 1e-3),
+        n,
+    )
+    e = summarize(ours, "s", name)
+    e["reference"] = {
+        "name": f"solve_ivp {method} rtol {rtol:g}",
+        "median": float(np.median(theirs)),
+    }
+    e["ratio"] = float(np.median(theirs) / np.median(ours))
+    e["ratio_definition"] = "solve_ivp median / GMS median at matched max error"
+    e["target"] = ">= 100"
+    e["notes"] = f"{notes(g)}; max error GMS {err_gms:.3g}, solve_ivp {err_num:.3g}"
+    return e
+
+
 def run(ctx) -> list[dict]:
     n = 5 if ctx.quick else 21
     traj = load_trajectory(default_trajectory())
     c = StabilityModel.default().analyze(traj).coefficients
     so = c.second_order
     xi, w1, w0 = c.xi, so.omega1, so.omega0
-    entries = []
-
-    # --- second order, alpha cosine-like ------------------------------------------------------
-    ref = numerical(xi, [w0, w1], [1.0, 0.0], rtol=1e-10, atol=1e-14).y
-    g = second_order(xi, w1, w0, 1.0, 0.0)
-    err_gms = compare(xi, g.y, ref, valid=g.valid).max_error
-    method, rtol, _, err_num = _matched(xi, [w0, w1], [1.0, 0.0], ref, err_gms, g.valid)
-    ours, theirs = _interleaved(
-        lambda: second_order(xi, w1, w0, 1.0, 0.0),
-        lambda: numerical(xi, [w0, w1], [1.0, 0.0], method=method, rtol=rtol, atol=rtol * 1e-3),
-        n,
-    )
-    e = summarize(ours, "s", "gms_second_order_alpha_whole_trajectory")
-    e["reference"] = {
-        "name": f"solve_ivp {method} rtol {rtol:g}",
-        "median": float(np.median(theirs)),
-    }
-    e["ratio"] = float(np.median(theirs) / np.median(ours))
-    e["ratio_definition"] = "solve_ivp median / GMS median at matched max error"
-    e["target"] = ">= 100"
-    e["notes"] = (
-        f"{xi.size} samples ({int(g.valid.sum())} valid); max error on them GMS {err_gms:.3g}, "
-        f"solve_ivp {err_num:.3g}"
-    )
-    entries.append(e)
-
-    # --- full lateral quartic ------------------------------------------------------------------
     tf, w = gt.resample_quartic(np.asarray(c.t), np.asarray(c.lateral.w), 0.5)
-    ics = [0.0, 0.0, 0.0, 1.0]
-    ref = numerical(tf, w, ics, rtol=1e-10, atol=1e-14).y
-    gl = modal(tf, w, ics, max_slowness=np.inf)
-    err_gms = compare(tf, gl.y, ref, valid=gl.valid).max_error
-    method, rtol, _, err_num = _matched(tf, w, ics, ref, err_gms, gl.valid)
-    ours, theirs = _interleaved(
-        lambda: modal(tf, w, ics, max_slowness=np.inf),
-        lambda: numerical(tf, w, ics, method=method, rtol=rtol, atol=rtol * 1e-3),
-        n,
-    )
-    e = summarize(ours, "s", "gms_lateral_quartic_whole_trajectory")
-    e["reference"] = {
-        "name": f"solve_ivp {method} rtol {rtol:g}",
-        "median": float(np.median(theirs)),
-    }
-    e["ratio"] = float(np.median(theirs) / np.median(ours))
-    e["ratio_definition"] = "solve_ivp median / GMS median at matched max error"
-    e["target"] = ">= 100"
-    e["notes"] = f"{tf.size} samples; max error GMS {err_gms:.3g}, solve_ivp {err_num:.3g}"
-    entries.append(e)
-    return entries
+    return [
+        _case(  # second order, alpha cosine-like
+            "gms_second_order_alpha_whole_trajectory",
+            xi,
+            [w0, w1],
+            [1.0, 0.0],
+            lambda: second_order(xi, w1, w0, 1.0, 0.0),
+            n,
+            lambda g: f"{xi.size} samples ({int(g.valid.sum())} valid); on the valid ones",
+        ),
+        _case(  # full lateral quartic
+            "gms_lateral_quartic_whole_trajectory",
+            tf,
+            w,
+            [0.0, 0.0, 0.0, 1.0],
+            lambda: modal(tf, w, [0.0, 0.0, 0.0, 1.0], max_slowness=np.inf),
+            n,
+            lambda g: f"{tf.size} samples",
+        ),
+    ]
