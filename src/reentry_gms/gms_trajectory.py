@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from reentry_gms.gms import modal, second_order
+from reentry_gms.gms import clock_roots, modal, second_order
 from reentry_gms.gms_reference import ErrorMetrics, compare, frozen, numerical
 
 RTOL = 1e-10
@@ -191,16 +191,19 @@ def select_short_period(k0: np.ndarray) -> list[int]:
     return [j, partner]
 
 
+def _quartic_on_grid(coeffs, quartic, dt: float):
+    """A quartic's coefficients on the valid samples resampled to a uniform dt [s] grid, and its
+    four roots at the grid's start: (t [s], w (4 arrays), k0 (4,) [1/s])."""
+    ok = _valid_grid(coeffs)
+    tf, w = resample_quartic(np.asarray(coeffs.t)[ok], np.asarray(quartic.w)[ok], dt)
+    return tf, w, clock_roots(tf[:3], [c[:3] for c in w])[0]
+
+
 def short_period_cases(
     coeffs, dt: float = 1.0, window: float | None = MODAL_WINDOW
 ) -> list[SolutionCase]:
     """Short-period modal motion of Eq. 5.23, sine- and cosine-like (Figs. 5-10..5-13)."""
-    ok = _valid_grid(coeffs)
-    t = np.asarray(coeffs.t)[ok]
-    tf, w = resample_quartic(t, np.asarray(coeffs.longitudinal.w)[ok], dt)
-    from reentry_gms.gms import clock_roots
-
-    k0 = clock_roots(tf[:3], [c[:3] for c in w])[0]
+    tf, w, k0 = _quartic_on_grid(coeffs, coeffs.longitudinal, dt)
     ki0 = float(k0[select_short_period(k0)[0]].imag)
     return [
         _modal_case(
@@ -239,12 +242,7 @@ def lateral_cases(
     coeffs, dt: float = 0.5, window: float | None = MODAL_WINDOW
 ) -> list[SolutionCase]:
     """Lateral modal motions (Figs. 6-11..6-14) and full solutions (Figs. 6-15/6-16)."""
-    ok = _valid_grid(coeffs)
-    t = np.asarray(coeffs.t)[ok]
-    tf, w = resample_quartic(t, np.asarray(coeffs.lateral.w)[ok], dt)
-    from reentry_gms.gms import clock_roots
-
-    k0 = clock_roots(tf[:3], [c[:3] for c in w])[0]
+    tf, w, k0 = _quartic_on_grid(coeffs, coeffs.lateral, dt)
     idx = lateral_root_indices(k0)
     dr = idx["dutch_roll"]
     ki_dr = float(abs(k0[dr[0]].imag))
