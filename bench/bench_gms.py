@@ -75,7 +75,7 @@ def _matched(x, w, ics, y_ref, target, valid):
     return best
 
 
-def _case(name, x, w, ics, solve_gms, n, notes) -> dict:
+def _case(name, x, w, ics, solve_gms, n) -> dict:
     """One bench entry: GMS (``solve_gms()``) vs solve_ivp at the matched max error."""
     ref = numerical(x, w, ics, rtol=1e-10, atol=1e-14).y
     g = solve_gms()
@@ -94,7 +94,10 @@ def _case(name, x, w, ics, solve_gms, n, notes) -> dict:
     e["ratio"] = float(np.median(theirs) / np.median(ours))
     e["ratio_definition"] = "solve_ivp median / GMS median at matched max error"
     e["target"] = ">= 100"
-    e["notes"] = f"{notes(g)}; max error GMS {err_gms:.3g}, solve_ivp {err_num:.3g}"
+    e["notes"] = (
+        f"{x.size} samples ({int(g.valid.sum())} valid); max error on them GMS {err_gms:.3g}, "
+        f"solve_ivp {err_num:.3g}"
+    )
     return e
 
 
@@ -105,6 +108,7 @@ def run(ctx) -> list[dict]:
     so = c.second_order
     xi, w1, w0 = c.xi, so.omega1, so.omega0
     tf, w = gt.resample_quartic(np.asarray(c.t), np.asarray(c.lateral.w), 0.5)
+    ics_lat = [0.0, 0.0, 0.0, 1.0]  # y'''(0) = 1
     return [
         _case(  # second order, alpha cosine-like
             "gms_second_order_alpha_whole_trajectory",
@@ -113,15 +117,13 @@ def run(ctx) -> list[dict]:
             [1.0, 0.0],
             lambda: second_order(xi, w1, w0, 1.0, 0.0),
             n,
-            lambda g: f"{xi.size} samples ({int(g.valid.sum())} valid); on the valid ones",
         ),
         _case(  # full lateral quartic
             "gms_lateral_quartic_whole_trajectory",
             tf,
             w,
-            [0.0, 0.0, 0.0, 1.0],
-            lambda: modal(tf, w, [0.0, 0.0, 0.0, 1.0], max_slowness=np.inf),
+            ics_lat,
+            lambda: modal(tf, w, ics_lat, max_slowness=np.inf),
             n,
-            lambda g: f"{tf.size} samples",
         ),
     ]
