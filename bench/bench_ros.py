@@ -12,9 +12,10 @@
    /reentry/handling_qualities (three DDS hops plus the analysis) [ms]. Ratio: e2e / echo
    median, measured in the same run. Target: p99 < 5 ms.
 4. ``advisory_max_rtf_zero_loss_{5,10}hz``: the launcher (all nodes as processes, both
-   recorders on) flies the whole embedded entry at 5 and 10 Hz at increasing real-time factors;
-   the highest one whose accounting is complete (launcher exit 0: nothing missing on any topic
-   in any column) with the analysis keeping up. Side by side with the echo throughput of (2),
+   recorders on) flies the whole embedded entry at 5 and 10 Hz at increasing requested
+   real-time factors; the highest factor achieved whose accounting is complete (launcher exit 0:
+   nothing missing on any topic in any column) with the analysis keeping up, and each node's CPU
+   time per flight state (what bounds it). Side by side with the echo throughput of (2),
    measured in the same run. Target: 10 Hz at >= 100.
 """
 
@@ -216,10 +217,12 @@ def _wait_line(child, text: str, timeout: float) -> None:
 
 
 def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float, list[dict]]:
-    """Highest real-time factor at which the launcher's accounting is complete (every message of
-    every topic published, received by analyzer and monitor, in the bag and in the .rrd: the
-    recorders on) and the analysis lagged the player by at most 10 % of the play time at the
-    end (sustained, not merely buffered; the recorders may finish later, reported)."""
+    """Highest real-time factor achieved (mission time played / wall time of the play) at which
+    the launcher's accounting is complete (every message of every topic published, received by
+    analyzer and monitor, in the bag and in the .rrd: the recorders on) and the analysis lagged
+    the player by at most 10 % of the play time at the end (sustained, not merely buffered; the
+    recorders may finish later, reported). Each run also gives each node's CPU time per flight
+    state, which bounds what the machine's cores can sustain."""
     from reentry_advisory.launcher import Launcher, LaunchOptions
 
     best, runs = 0.0, []
@@ -235,9 +238,13 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
         zero_loss = code == 0 and bool(rep.get("complete")) and rep.get("states", 0) > 0
         play, lag = launcher.play_s, launcher.drain_s
         sustained = zero_loss and lag <= 0.1 * play
+        cpu = rep.get("cpu_ms_per_state", {})
         runs.append(
             {
                 "rtf": rtf,
+                "effective_rtf": rep.get("effective_rtf"),
+                "cpu_ms_per_state": cpu,
+                "cpu_ms_per_state_total": round(sum(cpu.values()), 3),
                 "rate_hz": rate_hz,
                 "states": rep.get("states"),
                 "exit": code,
@@ -254,7 +261,9 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
         print(f"   rtf {rtf:g}: {runs[-1]}", flush=True)
         if not sustained:
             break
-        best = rtf
+        # The player publishes what is due as fast as it can: beyond what the machine sustains
+        # the achieved factor is below the requested one (states delayed, not dropped).
+        best = max(best, min(rtf, float(rep.get("effective_rtf") or 0.0)))
     return best, runs
 
 
@@ -346,8 +355,8 @@ def run(ctx) -> list[dict]:
     )
 
     plan = {
-        5.0: [100.0] if ctx.quick else [100.0, 200.0, 400.0],
-        10.0: [] if ctx.quick else [50.0, 100.0, 200.0],
+        5.0: [100.0] if ctx.quick else [50.0, 100.0],
+        10.0: [] if ctx.quick else [50.0, 100.0],
     }
     # BENCH_ROS_RTF="5:100,200;10:100" replaces the candidates (a full entry with recorders
     # takes minutes on a loaded machine).
@@ -375,11 +384,17 @@ def run(ctx) -> list[dict]:
                 "target_met": best >= 100,
                 "reference": {"name": "ros_echo_throughput", "median": echo_median},
                 "states_per_s_at_best": best * rate_hz,
+                "cpu_ms_per_state_total_last": runs[-1].get("cpu_ms_per_state_total"),
+                "cpu_bound_states_per_s": (
+                    round((os.cpu_count() or 1) * 1e3 / runs[-1]["cpu_ms_per_state_total"], 1)
+                    if runs[-1].get("cpu_ms_per_state_total")
+                    else None
+                ),
                 "ratio": best * rate_hz / echo_median,
                 "ratio_definition": "flight states per wall second at the best rtf / raw echo "
                 "throughput (msg/s), same run",
                 "notes": f"full embedded entry at {rate_hz:g} Hz through the launcher with both "
-                "recorders; highest tried real-time factor whose accounting table is complete "
+                "recorders; highest achieved real-time factor whose accounting table is complete "
                 "(every topic: published = received = in the bag = in the .rrd) with the "
                 "analysis at most 10 % of the play time behind the player",
             }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -59,7 +60,7 @@ def test_launch_flies_a_window_and_prints_the_summary(tmp_path):
     )  # fmt: skip
     r = _launch(
         "--start-time", "200", "--end-time", "330", "--no-record", "--out", str(out),
-        "--domain-id", str(domain), "--params-file", str(params),
+        "--domain-id", str(domain), "--params-file", str(params), "--rtf", "10000",
     )  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
     text = r.stdout
@@ -79,6 +80,14 @@ def test_launch_flies_a_window_and_prints_the_summary(tmp_path):
         assert (out / "logs" / f"{name}.log").is_file()
     # The analyzer and monitor were stopped by SIGINT and wrote their summaries (clean exit).
     assert "[gms_analyzer]: summary:" in (out / "logs" / "gms_analyzer.log").read_text()
+    # 130 s in 13 ms is beyond any machine: said, with what was achieved, and nothing lost.
+    run = json.loads((out / "run_summary.json").read_text())
+    assert 0 < run["effective_rtf"] < 9000 and run["complete"]
+    said = re.search(r"real-time factor achieved ([0-9.]+), not the requested 10000", text)
+    assert said and abs(float(said.group(1)) - run["effective_rtf"]) <= 0.051, text
+    cpu_line = next(line for line in text.splitlines() if "CPU per flight state [ms]" in line)
+    for name in ("trajectory_player", "gms_analyzer", "hq_monitor"):
+        assert 0 < run["cpu_ms_per_state"][name] < 1e3 and name in cpu_line
     _no_leftover_nodes(domain)
 
 

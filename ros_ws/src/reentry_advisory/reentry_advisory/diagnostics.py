@@ -157,7 +157,9 @@ def report_summary(node, doc: dict, path: str = "") -> None:
     ``[INFO] [time] [name]: summary: {...}`` and /rosout; the node's close() runs before the
     context shuts down: run_node and run_recorder install no rclpy signal handler), which the
     launcher reads from the log even when no file can be written; and, if ``path``, the same
-    as JSON."""
+    as JSON. ``cpu_s``: the process' CPU time so far (user + system, all threads) [s], from which
+    the launcher states what a flight state costs each node."""
+    doc = {**doc, "cpu_s": round(time.process_time(), 3)}
     node.get_logger().info(f"{SUMMARY_LINE}{json.dumps(doc)}")
     if path:
         write_json(Path(path), doc)

@@ -299,6 +299,16 @@ class Child:
     def returncode(self) -> int | None:
         return None if self.proc is None else self.proc.poll()
 
+    def cpu_s(self) -> float | None:
+        """The running process' CPU time so far (user + system) [s], from /proc; None if gone."""
+        if self.proc is None or self.proc.poll() is not None:
+            return None
+        try:
+            fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rpartition(")")[2].split()
+        except OSError:
+            return None
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
     def last_lines(self, n: int = 15) -> str:
         if self._reader is not None and self.returncode is not None:
             self._reader.join(timeout=2)
@@ -417,7 +427,8 @@ class Launcher:
         self.interrupted = False
         self.signals = 0
         self.n_states: int | None = None
-        self.play_s = self.drain_s = self.record_s = 0.0
+        self.play_s = self.drain_s = self.record_s = self.effective_rtf = 0.0
+        self.cpu_at_play: dict[str, float | None] = {}
         self.report: dict = {}
         self.viewer = None  # live_view.RerunWebViewer while --view serves
         self.live_nodes: list[tuple[str, list[str]]] = []  # --foxglove: the bridge
@@ -970,6 +981,7 @@ class Launcher:
             self._check_wildcard_keys()
             t_ready = time.monotonic()
             self.log(f"launch: all nodes ready after {t_ready - t_start:.1f} s; playing")
+            self.cpu_at_play = {n: c.cpu_s() for n, c in self.children.items()}
             self._resume_player()
             self.played = True
             last, last_change = None, time.monotonic()
@@ -992,12 +1004,12 @@ class Launcher:
             player._reader.join(timeout=5)
             m = player.find(END_LINE)
             n_states = int(m.group(2)) if m else 0
-            self.log(
-                f"launch: player finished: {n_states} states to t = {m.group(1) if m else '?'} s "
-                f"in {time.monotonic() - t_ready:.1f} s"
-            )
             t_end = time.monotonic()
             self.play_s = t_end - t_ready
+            self.log(
+                f"launch: player finished: {n_states} states to t = {m.group(1) if m else '?'} s "
+                f"in {self.play_s:.1f} s"
+            )
             self._drain(n_states)
             self.drain_s = time.monotonic() - t_end  # how far the analysis lagged the player
             self.n_states = n_states
@@ -1300,6 +1312,9 @@ class Launcher:
             ]
             self.log("launch: restarts: " + ", ".join(parts))
         self._print_summary()
+        self._print_pace(player)
+        cpu = self._cpu_per_state()
+        self._print_cpu(cpu)
         self.report = {
             "exit_code": code,
             "complete": not lost and not self.failures,
@@ -1316,6 +1331,8 @@ class Launcher:
                 "drain": round(self.drain_s, 2),
                 "record_drain": round(self.record_s, 2),
             },  # fmt: skip
+            "effective_rtf": round(self.effective_rtf, 3),
+            "cpu_ms_per_state": cpu,
             "options": {
                 "rate_hz": player.get("rate_hz"),
                 "rtf": self.opts.rtf,
@@ -1346,6 +1363,42 @@ class Launcher:
             note = f"not recorded: {refused[topic]}" if topic in refused else acc.UNCOUNTED
             rows.append(acc.Row(topic, bag=in_bag(topic), note=note))
         return rows
+
+    def _print_pace(self, player: dict) -> None:
+        """The real-time factor achieved: when the machine cannot sustain the requested one, the
+        player publishes what is due as fast as it can (states delayed, never dropped)."""
+        t0, t1 = player.get("first_mission_time"), player.get("last_mission_time")
+        if not (isinstance(t0, (int, float)) and isinstance(t1, (int, float)) and self.play_s > 0):
+            return
+        self.effective_rtf = (float(t1) - float(t0)) / self.play_s
+        if self.effective_rtf < 0.9 * self.opts.rtf:
+            self.log(
+                f"launch: real-time factor achieved {self.effective_rtf:.1f}, not the requested "
+                f"{self.opts.rtf:g}: this machine did not sustain it (states delayed, not dropped)"
+            )
+
+    def _cpu_per_state(self) -> dict[str, float]:
+        """CPU time per flight state of each node [ms]: its final summary's CPU time less what it
+        had used when playing began (start-up: imports, the models). Nodes restarted meanwhile
+        are left out (their earlier processes' CPU is not known)."""
+        out = {}
+        for name in self.children:
+            cpu, before = (self._summary(name) or {}).get("cpu_s"), self.cpu_at_play.get(name)
+            if self.n_states and isinstance(cpu, (int, float)) and before is not None:
+                if not self.restarts.get(name):
+                    out[name] = round(1e3 * (float(cpu) - before) / self.n_states, 3)
+        return out
+
+    def _print_cpu(self, cpu: dict[str, float]) -> None:
+        if not cpu:
+            return
+        total = sum(cpu.values())
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in sorted(cpu.items(), key=lambda kv: -kv[1]))
+        cores = os.cpu_count() or 1
+        self.log(
+            f"launch: CPU per flight state [ms]: {parts}; total {total:.2f}: {cores} core(s) "
+            f"sustain at most ~{cores * 1e3 / total:.0f} states per wall second"
+        )
 
     def _print_summary(self) -> None:
         """The monitor's summary (regions) and the analyzer's P minimum."""
