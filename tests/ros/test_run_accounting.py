@@ -22,6 +22,7 @@ from tests.ros.harness import ROOT, new_domain_id
 
 WINDOW = ("--start-time", "200", "--end-time", "330")  # 651 states at 5 Hz
 WINDOW_STATES = 651
+WINDOW_10HZ = ("--start-time", "200", "--end-time", "265", "--rate", "10")  # 651 states too
 ENTRY_STATES_5HZ = 9822
 
 
@@ -129,22 +130,29 @@ def test_default_run_with_a_busy_core_is_complete_in_bag_and_rrd(tmp_path):
     assert str(uuid.UUID(rid)) == rid  # a fresh id per run, not a fixed name
 
 
-def test_slow_recorders_still_end_complete_just_later(tmp_path):
-    """Both recorders made slow on purpose (test_delay_s per message): the launcher waits until
-    they hold what was published; they finish after the player, complete. Also: an exported
-    ROS_DOMAIN_ID is the run's domain (no --domain-id); --record-topic: /parameter_events
-    (rcl_interfaces, from the graph) is recorded, a topic nobody publishes is one line."""
+def test_slow_recorders_at_10hz_with_a_busy_core_still_end_complete_just_later(tmp_path):
+    """Both recorders made slow on purpose (test_delay_s per message), 10 Hz at 100x, and a busy
+    process on one of the two cores: the launcher waits until the recorders hold what was
+    published; they finish after the player, complete (the issue's "same for 10 Hz at 100x" on
+    a window of the entry). Also: an exported ROS_DOMAIN_ID is the run's domain (no
+    --domain-id); --record-topic: /parameter_events (rcl_interfaces, from the graph) is
+    recorded, a topic nobody publishes is one line."""
     out, domain = tmp_path / "run", new_domain_id()
-    r = subprocess.run(
-        _launch_cmd(
-            out, None, *WINDOW,
-            "--node-param", "mcap_recorder:test_delay_s:=0.004",
-            "--node-param", "rerun_recorder:test_delay_s:=0.01",
-            "--record-topic", "/parameter_events", "--record-topic", "no/such/topic",
-        ),
-        cwd=ROOT, capture_output=True, text=True, timeout=900,
-        env={**os.environ, "ROS_DOMAIN_ID": str(domain)},
-    )  # fmt: skip
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        r = subprocess.run(
+            _launch_cmd(
+                out, None, *WINDOW_10HZ, "--rtf", "100",
+                "--node-param", "mcap_recorder:test_delay_s:=0.002",
+                "--node-param", "rerun_recorder:test_delay_s:=0.01",
+                "--record-topic", "/parameter_events", "--record-topic", "no/such/topic",
+            ),
+            cwd=ROOT, capture_output=True, text=True, timeout=900,
+            env={**os.environ, "ROS_DOMAIN_ID": str(domain)},
+        )  # fmt: skip
+    finally:
+        busy.kill()
+        busy.wait()
     assert r.stdout.startswith(f"launch: ROS_DOMAIN_ID={domain} "), r.stdout[:300]
     doc = assert_complete(r, out, WINDOW_STATES)
     rows = _rows(doc)
