@@ -59,4 +59,5 @@
 /**/rerun_recorder:
   ros__parameters:
     cockpit_period_s: 1.0        # [s mission] cockpit bars + readout at most this often (0 = every step)
+    cockpit_p_ref: 0.5           # [-] bar graph base: bars show P - cockpit_p_ref (a display reference, not a criterion)
     flush_interval: 1.0          # [s wall] buffered series sent to the .rrd this often

@@ -23,8 +23,9 @@ def _expected_rows(steps) -> dict[str, int]:
     rows = {f"/cockpit/{k}": n_cockpit for k in ("past", "now", "min", "ahead", "readout")}
     rows["/levels/now"] = n_cockpit
     rows["/cockpit/scale"] = 1  # static: the two bars that pin the fixed scale
+    rows["/cockpit/boundary"] = 1  # static: the band 0 < P < p_ref
     rows["/stability/p"] = 1 + sum(a.valid for a, *_ in steps)
-    rows["/stability/zero"] = 1 + n
+    rows["/stability/zero"] = rows["/stability/p_ref"] = 1 + n
     rows["/stability/p_min_ahead"] = 1 + sum(
         bool((np.asarray(a.window_valid) & (np.asarray(a.window_time) > 0)).any())
         for a, *_ in steps
@@ -84,7 +85,8 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
 
     steps = rv.synthetic_steps(300)
     path = tmp_path / "review.rrd"
-    review = rv.record_steps(path, steps, recording_id="test-run")
+    p_ref = 0.4  # not the default: what is drawn and stated is the value given
+    review = rv.record_steps(path, steps, recording_id="test-run", p_ref=p_ref)
 
     rows = rv.rows_per_entity(path)
     expected = _expected_rows(steps)
@@ -119,10 +121,25 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     i_min = int(np.argmin(window.window_p))  # the window minimum is drawn apart (amber)
     keep = np.arange(31, 91) != i_min
     assert b["shape"] == [59]  # the minimum (at +25 s) is drawn apart
-    np.testing.assert_allclose(b["buffer"], ahead[keep])
+    np.testing.assert_allclose(b["buffer"], ahead[keep] - p_ref)  # bars: P - p_ref
+    low = store.reader(index="mission_time", contents="/cockpit/min").to_arrow_table()
+    m = low["/cockpit/min:BarChart:values"][5].as_py()[0]
+    np.testing.assert_allclose(m["buffer"], [window.window_p[i_min] - p_ref])
+    assert window.window_p[i_min] < 0  # P < 0: the bar reaches below the band (P = 0)
+    fixed = {}
+    for ch in reader.stream():  # static: the scale's two pins and the band from P_ref to P = 0
+        if ch.entity_path in ("/cockpit/scale", "/cockpit/boundary"):
+            fixed[ch.entity_path] = ch.to_record_batch().column("BarChart:values")[0].as_py()
+    assert fixed["/cockpit/scale"][0]["buffer"] == pytest.approx(
+        [rv.COCKPIT_SCALE[0] - p_ref, rv.COCKPIT_SCALE[1] - p_ref]
+    )
+    assert fixed["/cockpit/boundary"][0]["buffer"] == pytest.approx([-p_ref])
+    ref = store.reader(index="mission_time", contents="/stability/p_ref").to_arrow_table()
+    assert {v[0] for v in ref["/stability/p_ref:Scalars:scalars"].to_pylist()} == {p_ref}
     readout = store.reader(index="mission_time", contents="/cockpit/readout").to_arrow_table()
     text = readout["/cockpit/readout:TextDocument:text"].to_pylist()[5][0]
     assert "T+\u00a05.0\u00a0s" in text and "in 75 s: dutch roll Level 3" in text, text
+    assert "height P - 0.40" in text and "0 < P < 0.40" in text, text
     assert bars["mission_time"].to_pylist()[-1].total_seconds() == steps[-1][0].mission_time
     # every entry (the dataframe view keeps one row per instant; chunks hold them all)
     log = [
@@ -136,6 +153,26 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     assert any("phugoid: L3 region entered" in x for x in log)
     assert any("P invalid: test gap" in x for x in log)
     assert any("predicted: in 80 s: dutch roll Level 3" in x for x in log)
+    # human labels: the Level lanes' states name their mode (a lane's head is its entity
+    # path in Rerun 0.41); the view titles read back from the file's blueprint state the scale
+    labels = {
+        ch.entity_path: ch.to_record_batch().column("StateConfiguration:labels")[0].as_py()
+        for ch in reader.stream()
+        if ch.entity_path.startswith("/hq/")
+        and "StateConfiguration:labels" in ch.to_record_batch().schema.names
+    }
+    assert labels["/hq/short_period"][2] == "short period: L3"
+    assert labels["/hq/dutch_roll"][0] == "dutch roll: L1" and len(labels) == len(rv.MODES) + 1
+    titles = [
+        x[0]
+        for ch in reader.stream(store=reader.blueprints()[0])
+        if "ViewBlueprint:display_name" in ch.to_record_batch().schema.names
+        for x in ch.to_record_batch().column("ViewBlueprint:display_name").to_pylist()
+    ]
+    cockpit = [x for x in titles if x.startswith("Cockpit")]
+    assert cockpit and "bar = P - 0.40" in cockpit[0] and "0 < P < 0.40" in cockpit[0], titles
+    assert "P = 0 (stability boundary)" in cockpit[0]
+    assert len(titles) == 16 and not [x for x in titles if x.startswith("/")], titles
     # the file is finished: the footer-based lazy store opens it (a killed writer's would not)
     reader.store()
 

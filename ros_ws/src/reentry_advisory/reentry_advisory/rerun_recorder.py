@@ -17,8 +17,9 @@ the launcher counts those rows in the file to prove what the .rrd holds.
 
 Parameters: output_path (default bags/reentry_advisory.rrd), recording_id ("" = a fresh UUID per
 run, so two runs opened together stay two recordings), cockpit_period_s (1.0: cockpit
-bars/readout once per mission second; 0 = every step), flush_interval [s wall] (1.0: buffered
-series are sent to the file at least this often), summary_file (JSON counts at exit),
+bars/readout once per mission second; 0 = every step), cockpit_p_ref (0.5: the bar graph's base
+P, bars are P - cockpit_p_ref; 0 <= value < 1.25, else exit 2), flush_interval [s wall] (1.0:
+buffered series are sent to the file at least this often), summary_file (JSON counts at exit),
 diagnostics_period_s [s wall], test_delay_s (tests only: extra seconds per message),
 live_url ('': none; a ``rerun+http://127.0.0.1:PORT/proxy`` URL streams the same recording,
 blueprint included, to a Rerun server/web viewer as well: ``reentry-advisory launch --view``).
@@ -61,6 +62,7 @@ from reentry_advisory.rerun_review import (
     ModesStep,
     ReviewRecording,
 )
+from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
 
 DIAG_LEVEL = {0: "INFO", 1: "WARN", 2: "ERROR", 3: "WARN"}
 
@@ -217,6 +219,7 @@ class RerunRecorder(Node):
         self.declare_parameter("output_path", "bags/reentry_advisory.rrd")
         self.declare_parameter("recording_id", "")
         self.declare_parameter("cockpit_period_s", 1.0)
+        self.declare_parameter("cockpit_p_ref", P_REF)
         self.declare_parameter("flush_interval", 1.0)
         self.declare_parameter("summary_file", "")
         self.declare_parameter("diagnostics_period_s", 1.0)
@@ -238,11 +241,13 @@ class RerunRecorder(Node):
         self._diag_seen: dict[str, tuple[int, str]] = {}
         self._t = 0.0
         self.cockpit_period_s = float(self.get_parameter("cockpit_period_s").value)
+        p_ref = check_p_ref(self.get_parameter("cockpit_p_ref").value)  # InputError: exit 2
         try:
             self.review = ReviewRecording(
                 self.output,
                 recording_id=self.recording_id,
                 cockpit_period_s=self.cockpit_period_s,
+                p_ref=p_ref,
                 live_url=str(self.get_parameter("live_url").value) or None,
             )
         except Exception as exc:  # noqa: BLE001 (rerun raises its own types for I/O errors)

@@ -2,21 +2,27 @@
 
 Views (``blueprint()``), every one titled with its quantity and unit:
 - Cockpit advisory (thesis Sec. 4.5, Figs. 4-17..4-19): the P bar graph over the last 30 s and
-  the next 60 s on a FIXED, stated scale (``COCKPIT_SCALE``; the bar base is P = 0, the
-  stability boundary), the current instant in red, the window minimum in amber
-  (``/cockpit/past|now|min|ahead``; ``/cockpit/scale`` holds two invisible bars that pin the
-  scale), and the readout (``/cockpit/readout``, markdown): elapsed time, P and its margin, the
-  window minimum, the next predicted Level-3-or-worse region ("in 42 s: dutch roll Level 3").
+  the next 60 s on a FIXED, stated scale (P -0.25..+1.25, ``COCKPIT_SCALE``), drawn from a
+  stated base P = p_ref (bar height P - p_ref; parameter ``cockpit_p_ref``, default 0.5; see
+  ``reentry_gms.advisory.bar_graph``), the band 0 < P < p_ref shaded (``/cockpit/boundary``: its
+  lower edge is P = 0, the stability boundary), the current instant in red, the window minimum
+  in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale`` holds two invisible bars that
+  pin the scale), and the readout (``/cockpit/readout``, markdown): elapsed time, P and its
+  margin, the window minimum, the next predicted Level-3-or-worse region ("in 42 s: dutch roll
+  Level 3").
 - Levels now (``/levels``): the current MIL-F-8785C Level per mode as coloured labels (green L1,
   amber L2, red L3, dark red worse than L3, grey not assessed) and the next predicted region.
-- P (Eq. 4.29) and the window minimum against mission time on the same fixed scale, whole entry
-  (``/stability``; with the timeline set to ``xi`` the same view plots P against xi, Eq. 4.7).
+- P (Eq. 4.29), the window minimum, P = 0 and the bar base P = p_ref against mission time on
+  the same fixed scale, whole entry (``/stability``; with the timeline set to ``xi`` the same
+  view plots P against xi, Eq. 4.7).
 - Roots on the complex plane [1/s] with fixed axes, constant-damping lines and the MIL-F-8785C
   Level boundaries of the short period and the dutch roll (``/roots/grid/**``, static, so they
   never leave the 30 s trail window), one trail per mode (``/roots/<mode>``, both conjugates).
   Rerun's 2D view has y pointing down and equal axis scales: points are drawn at
   (ROOT_RE_STRETCH * Re, -Im), the tick labels give the true values (stated on the view).
-- Handling-quality Level per mode and overall (``/hq/<mode>``, a state timeline).
+- Handling-quality Level per mode and overall (``/hq/<mode>``, a state timeline; Rerun 0.41
+  heads a lane with its entity path only, so every state is labelled with the mode's name:
+  "short period: L3", ``StateConfiguration.labels``).
 - Flight context (``/flight/<quantity>``): altitude [km], speed [km/s], Mach [-], dynamic
   pressure [kPa], alpha and bank [deg], load factor [g], stagnation heat rate [kW/m^2] on the
   mission-time and xi timelines; the ground track on a map (``/flight/map``: the planned track,
@@ -41,6 +47,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, bar_graph, check_p_ref
 from reentry_gms.advisory.dispersion_band import level3_ahead_text
 from reentry_gms.io import safe_paths
 
@@ -60,13 +67,16 @@ MODE_COLORS = {
     "spiral": (148, 103, 189),
     "dutch_roll": (214, 39, 40),
 }
-# the state timeline names its lanes by entity path (no label component in Rerun 0.41)
+# the state timeline heads its lanes by entity path (no lane name in Rerun 0.41): the states
+# carry the mode's name (hq_state_labels)
 HQ_ENTITY = {m: f"hq/{m}" for m in MODE_LABELS}
 LEVEL_STATES = ("L1", "L2", "L3", "worse than L3", "not assessed")
 LEVEL_COLORS = (0x2E7D32FF, 0xF9A825FF, 0xE53935FF, 0xC2185BFF, 0x9E9E9EFF)
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
 MIN_COLOR = (255, 170, 0)
-COCKPIT_SCALE = (-0.25, 1.25)  # [-] fixed P scale of the bars and the P plot; base P = 0
+BOUNDARY_BAND_COLOR = (229, 57, 53, 60)  # the band 0 < P < p_ref of the bar graph
+COCKPIT_SCALE = P_RANGE  # [-] fixed P scale of the bars and the P plot
+WINDOW_SPAN = (-30.5, 60.5)  # [s] the bar graph's x extent (the default 91-bar window)
 ROOT_RE_RANGE = (-0.3, 0.1)  # [1/s] fixed real-axis range of the roots view
 ROOT_IM_RANGE = (0.0, 1.0)  # [1/s] fixed imaginary-axis range: the upper half-plane
 ROOT_RE_STRETCH = 5.0  # the real axis drawn this much longer (lightly damped roots)
@@ -110,6 +120,11 @@ def level_state(level: int) -> str:
 
 def level_color(level: int) -> int:
     return LEVEL_COLORS[LEVEL_STATES.index(level_state(level))]
+
+
+def hq_state_labels(mode: str) -> list[str]:
+    """The state timeline's label per LEVEL_STATES entry: 'short period: L3', ..."""
+    return [f"{MODE_LABELS[mode]}: {state}" for state in LEVEL_STATES]
 
 
 def level_text(level: int) -> str:
@@ -225,12 +240,13 @@ def next_level3_text(region: HqRegion | None, now: float) -> str:
     return f"in {dt:.0f} s: {what}" if dt > 0.5 else f"now: {what}"
 
 
-def _view_titles() -> dict[str, str]:
+def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
     lo, hi = COCKPIT_SCALE
     return {
         "cockpit": (
-            f"Cockpit: P [-] vs time from now [s], fixed scale {lo:+.2f}..{hi:+.2f}, "
-            "bar base P = 0 = stability boundary"
+            f"Cockpit P: bar = P - {p_ref:.2f} | red band: 0 < P < {p_ref:.2f}, bottom edge "
+            f"P = 0 (stability boundary) | amber: window min | x: s from now | fixed P "
+            f"{lo:+.2f}..{hi:+.2f}"
         ),
         "p": "P [-] (Eq. 4.29) vs mission time (timeline xi: vs vehicle lengths)",
         "roots": (
@@ -244,8 +260,9 @@ _TEXT_LOG_COLUMNS = tuple(rrb.encodings.TextLogColumnKind)
 _ENTITY_COLUMN = rrb.encodings.TextLogColumnKind.EntityPath
 
 
-def blueprint() -> rrb.Blueprint:
-    """The review layout: cockpit row, analysis row, flight-context row."""
+def blueprint(p_ref: float = P_REF) -> rrb.Blueprint:
+    """The review layout: cockpit row, analysis row, flight-context row (``p_ref``: the bar
+    graph's base P, stated in its title)."""
     trail = rrb.VisibleTimeRange(
         "mission_time",
         start=rrb.TimeRangeBoundary.cursor_relative(seconds=-30.0),
@@ -256,7 +273,7 @@ def blueprint() -> rrb.Blueprint:
             start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
         )
     )
-    titles = _view_titles()
+    titles = _view_titles(check_p_ref(p_ref))
     lo, hi = COCKPIT_SCALE
     re0, re1 = (ROOT_RE_STRETCH * x for x in ROOT_RE_RANGE)
     flight = [
@@ -280,7 +297,10 @@ def blueprint() -> rrb.Blueprint:
                 ),
                 rrb.BarChartView(
                     origin="/cockpit",
-                    contents=[f"/cockpit/{k}" for k in ("past", "now", "min", "ahead", "scale")],
+                    contents=[
+                        f"/cockpit/{k}"
+                        for k in ("boundary", "past", "now", "min", "ahead", "scale")
+                    ],
                     name=titles["cockpit"],
                     plot_legend=rrb.PlotLegend(visible=False),
                 ),
@@ -433,8 +453,10 @@ class ReviewRecording:
         cockpit_period_s: float = 1.0,
         batch_steps: int = 200,
         live_url: str | None = None,
+        p_ref: float = P_REF,
     ) -> None:
         self.path = Path(path)
+        self.p_ref = check_p_ref(p_ref)
         # Rerun opens the file itself: checked just before (a planted link is refused).
         safe_paths.check_output(self.path)
         self.cockpit_period_s = float(cockpit_period_s)
@@ -443,10 +465,12 @@ class ReviewRecording:
         self.rec.set_log_time_enabled(False)
         if live_url:
             self.rec.set_sinks(
-                rr.FileSink(self.path), rr.GrpcSink(live_url), default_blueprint=blueprint()
+                rr.FileSink(self.path),
+                rr.GrpcSink(live_url),
+                default_blueprint=blueprint(self.p_ref),
             )
         else:
-            self.rec.save(self.path, default_blueprint=blueprint())
+            self.rec.save(self.path, default_blueprint=blueprint(self.p_ref))
         self.events = 0
         self.cockpit_updates = 0
         self._xi = 0.0
@@ -470,6 +494,7 @@ class ReviewRecording:
             ("stability/p", [255, 80, 0], 2.0, "P now"),
             ("stability/p_min_ahead", [120, 120, 120], 1.0, "min P in the next 60 s"),
             ("stability/zero", [0, 0, 0], 0.5, "P = 0 (stability boundary)"),
+            ("stability/p_ref", [229, 57, 53], 0.5, f"P = {self.p_ref:.2f} (cockpit bar base)"),
             ("stability/p_band_5", [70, 130, 200], 1.0, "P 5 % (dispersion)"),
             ("stability/p_band_95", [70, 130, 200], 1.0, "P 95 % (dispersion)"),
         ):
@@ -484,19 +509,35 @@ class ReviewRecording:
         for mode in (*MODES, "overall"):
             log(
                 HQ_ENTITY[mode],
-                rr.StateConfiguration(values=list(LEVEL_STATES), colors=list(LEVEL_COLORS)),
+                rr.StateConfiguration(
+                    values=list(LEVEL_STATES),
+                    labels=hq_state_labels(mode),
+                    colors=list(LEVEL_COLORS),
+                ),
                 static=True,
             )
         for mode, color in MODE_COLORS.items():
             log(f"roots/{mode}", rr.Points2D.from_fields(colors=color, radii=-3.0), static=True)
-        # bars that pin the fixed cockpit scale (transparent, outside the window)
+        # bars that pin the fixed cockpit scale (transparent, outside the window), and the band
+        # 0 < P < p_ref (one bar from the base P = p_ref down to P = 0 across the window)
+        span = np.array(WINDOW_SPAN)
         log(
             "cockpit/scale",
             rr.BarChart(
-                np.array(COCKPIT_SCALE),
-                abscissa=np.array([-30.5, 60.5]),
+                np.array(COCKPIT_SCALE) - self.p_ref,
+                abscissa=span,
                 color=(0, 0, 0, 0),
                 widths=np.array([1e-6, 1e-6], dtype=np.float32),
+            ),
+            static=True,
+        )
+        log(
+            "cockpit/boundary",
+            rr.BarChart(
+                np.array([-self.p_ref]),
+                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
+                color=BOUNDARY_BAND_COLOR,
+                widths=np.array([span[1] - span[0]], dtype=np.float32),
             ),
             static=True,
         )
@@ -579,6 +620,7 @@ class ReviewRecording:
         if s.valid:
             self._row("stability/p", s.mission_time, float(s.p))
         self._row("stability/zero", s.mission_time, 0.0)
+        self._row("stability/p_ref", s.mission_time, self.p_ref)
         ahead = wv & (wt > 1e-9)
         min_ahead, t_min = np.nan, np.nan
         if ahead.any():
@@ -618,35 +660,37 @@ class ReviewRecording:
         return wt, wp, wv
 
     def _log_cockpit(self, s: AdvisoryStep) -> None:
-        """The cockpit bar graph (past | now | window minimum | ahead), the readout, the Levels."""
+        """The cockpit bar graph (past | now | window minimum | ahead: P - p_ref, see
+        ``bar_graph``), the readout, the Levels."""
         wt, wp, wv = self._window(s)
         self._log_ns = s.log_time_ns
         self._time(s.mission_time, s.xi)
         self._cockpit_t = s.mission_time
         self.cockpit_updates += 1
         log = self.rec.log
-        i_min = int(np.argmin(np.where(wv, wp, np.inf))) if wv.any() else -1
-        is_min = np.arange(wt.size) == i_min
-        for name, mask, color in (
-            ("past", (wt < -1e-9) & ~is_min, PAST_COLOR),
-            ("now", np.abs(wt) <= 1e-9, NOW_COLOR),
-            ("min", is_min & (np.abs(wt) > 1e-9), MIN_COLOR),
-            ("ahead", (wt > 1e-9) & ~is_min, AHEAD_COLOR),
-        ):
+        bars = bar_graph(wt, wp, wv, self.p_ref)
+        colors = {"past": PAST_COLOR, "now": NOW_COLOR, "min": MIN_COLOR, "ahead": AHEAD_COLOR}
+        for name, color in colors.items():
+            m = bars.members(name)
             log(
                 f"cockpit/{name}",
-                rr.BarChart(wp[mask], abscissa=wt[mask], color=color, widths=_bar_widths(wt[mask])),
+                rr.BarChart(bars.height[m], abscissa=wt[m], color=color, widths=_bar_widths(wt[m])),
             )
         log(
             "cockpit/readout",
-            rr.TextDocument(self._readout(s, wt, wp, wv, i_min), media_type=rr.MediaType.MARKDOWN),
+            rr.TextDocument(
+                self._readout(s, wt, wp, wv, bars.i_min), media_type=rr.MediaType.MARKDOWN
+            ),
         )
         self._log_levels(s.mission_time)
 
     def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
         lo, hi = COCKPIT_SCALE
         if s.valid:
-            state = f"**P = {s.p:+.4f}**: margin {s.p:+.4f} above P = 0 (stable)"
+            state = (
+                f"**P = {s.p:+.4f}**: margin {s.p:+.4f} above P = 0 (stable); "
+                f"bar {s.p - self.p_ref:+.4f} from the base P = {self.p_ref:.2f}"
+            )
             if s.p <= 0:
                 state = f"**P = {s.p:+.4f}: UNSTABLE** (P <= 0)"
         else:
@@ -682,7 +726,9 @@ class ReviewRecording:
             lines.append("aerodynamics extrapolated")
         lines.append(
             f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
-            f"scale fixed {lo:+.2f}..{hi:+.2f}; invalid samples drawn as 0"
+            f"height P - {self.p_ref:.2f} (up: above, down: below); scale fixed P "
+            f"{lo:+.2f}..{hi:+.2f}; red band: 0 < P < {self.p_ref:.2f}, its lower edge P = 0; "
+            "invalid samples: no bar"
         )
         return lines[0] + "\n\n" + "  \n".join(lines[1:])  # markdown hard line breaks
 
