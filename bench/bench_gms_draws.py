@@ -5,12 +5,15 @@ Coefficients: omega1, omega0 (Eqs. 4.9-4.10, per xi, 1966 samples) of 100 draws 
 config/dispersions/ghame_aero_mass.yaml analysed by ``analyze_batch`` (thesis model), each
 repeated 100 times with omega1 and omega0 scaled by independent factors 1 + 0.02 z (so the
 10,000 rows differ; the stability analysis of 10,000 draws is not what is timed here). The
-cosine-like case y(0) = 1, y'(0) = 0. GMS: all 10,000 rows, in blocks of 500 rows (rows with
-real clock roots somewhere go through ``second_order`` one by one, as in use; their number is
-reported). Reference: solve_ivp on a subset of 20 rows, timed per row; its tolerance is the
-loosest rtol (RK45 or DOP853, atol = 1e-3 rtol, half-decade grid, as bench_gms) whose max error
-against a tight solution (DOP853 rtol 1e-10) is at most the median GMS max error of the subset.
-Ratio = median solve_ivp time per row / (GMS time of all rows / 10,000). Machine load recorded.
+cosine-like case y(0) = 1, y'(0) = 0. GMS: all 10,000 rows, in blocks of 500 rows (the
+compiled kernel of ``second_order_rows``; rows with real clock roots somewhere included, their
+number is reported); one warm-up call first (numba loads or compiles the kernel once per
+process, timed and reported apart). Reference: solve_ivp on a subset of 20 rows, timed per row;
+its tolerance is the loosest rtol (RK45 or DOP853, atol = 1e-3 rtol, half-decade grid, as
+bench_gms) whose max error against a tight solution (DOP853 rtol 1e-10) is at most the median
+GMS max error of the subset. The two are timed alternately (each repetition: all GMS rows, then
+the 20 reference rows), so both see the same machine load. Ratio = median solve_ivp time per
+row / median (GMS time of all rows / 10,000). Machine load recorded.
 """
 
 from __future__ import annotations
@@ -66,11 +69,10 @@ def run(ctx) -> list[dict]:
     load0 = "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
     xi, w1, w0 = _rows(n_rows)
     reps = 1 if ctx.quick else 3
-    gms_times = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        parts = _gms_all(xi, w1, w0)
-        gms_times.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    second_order_rows(xi, w1[:1], w0[:1], *ICS)  # numba: load (or compile) the kernel
+    warm_up = time.perf_counter() - t0
+    parts = _gms_all(xi, w1, w0)
     general = sum(len(p.general_rows) for p in parts)
     sub = np.linspace(0, n_rows - 1, SUBSET).astype(int)
     y_all = np.concatenate([p.y for p in parts])
@@ -99,12 +101,20 @@ def run(ctx) -> list[dict]:
     if not matched:  # no tolerance reached the GMS error on this row: the tightest tried
         best = ("DOP853", RTOLS[-1], None)
     method, rtol, _ = best
-    ivp_times, ivp_err = [], []
-    for i in sub:
+    gms_times, ivp_times, ivp_err = [], [], []
+    for rep in range(reps):  # alternately: all GMS rows, then the reference subset
         t0 = time.perf_counter()
-        sol = numerical(xi, [w0[i], w1[i]], list(ICS), method=method, rtol=rtol, atol=rtol * 1e-3)
-        ivp_times.append(time.perf_counter() - t0)
-        ivp_err.append(_max_err(xi, sol.y, refs[i], v_all[i]) if v_all[i].any() else np.nan)
+        _gms_all(xi, w1, w0)
+        gms_times.append(time.perf_counter() - t0)
+        for i in sub:
+            t0 = time.perf_counter()
+            sol = numerical(
+                xi, [w0[i], w1[i]], list(ICS), method=method, rtol=rtol, atol=rtol * 1e-3
+            )
+            ivp_times.append(time.perf_counter() - t0)
+            if rep == 0:
+                err = _max_err(xi, sol.y, refs[i], v_all[i]) if v_all[i].any() else np.nan
+                ivp_err.append(err)
     per_row = np.asarray(gms_times) / n_rows
     ratio = float(np.median(ivp_times) / np.median(per_row))
     load1 = "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
@@ -122,7 +132,8 @@ def run(ctx) -> list[dict]:
             target=">= 100x (issue 14)",
             notes=(
                 f"{xi.size} samples per draw; {general} of {n_rows} rows had real clock roots "
-                f"(per-row path); max error vs DOP853 1e-10 on the subset: GMS median "
+                f"(vectorised too); kernel warm-up {warm_up:.2f} s once per process (not timed); "
+                "max error vs DOP853 1e-10 on the subset: GMS median "
                 f"{target:.3g} (max {scored.max():.3g}, {scored.size} rows scored), "
                 "solve_ivp median "
                 f"{float(np.nanmedian(ivp_err)):.3g}"

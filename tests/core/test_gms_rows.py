@@ -31,16 +31,35 @@ def test_rows_equal_second_order_per_row(rows, ics):
     xi, w1, w0 = rows
     r = second_order_rows(xi, w1, w0, *ics)
     assert r.y.shape == w1.shape
-    # both paths are exercised: draws with a statically unstable start (real clock roots)
+    # every kind of row is exercised: complex clock roots all along, real roots at the start
+    # (a statically unstable start: two real modes), a complex start turning real later
+    disc = w1 * w1 - 4.0 * w0
+    real_start = disc[:, 0] >= 0
     assert 0 < len(r.general_rows) < w1.shape[0], r.general_rows
+    assert real_start.any() and ((disc >= 0).any(axis=1) & ~real_start).any()
     for i in range(w1.shape[0]):
         one = second_order(xi, w1[i], w0[i], *ics)
         assert np.array_equal(r.valid[i], one.valid)
         scale = np.nanmax(np.abs(one.y))
         assert np.nanmax(np.abs(r.y[i] - one.y)) <= 1e-12 * scale
         assert np.nanmax(np.abs(r.fast[i] - one.fast)) <= 1e-12 * np.nanmax(np.abs(one.fast))
+        assert np.nanmax(np.abs(r.dy[i] - one.dy)) <= 1e-12 * np.nanmax(np.abs(one.dy))
+        v = one.valid
+        assert np.allclose(r.slowness[i][v], one.slowness[v], rtol=1e-12, atol=0)
         assert np.allclose(r.coefficients[i], one.coefficients, rtol=1e-12, atol=0)
     assert np.nanstd(r.y[:, -1]) > 0  # the draws differ
+
+
+def test_spline_slopes_equal_the_lapack_path(rows):
+    """The compiled spline slopes of second_order_rows are those second_order uses, exactly."""
+    from reentry_gms.gms.numerics import fast_spline_derivative_rows
+    from reentry_gms.gms.rows_kernel import spline_slopes_rows
+
+    xi, w1, w0 = rows
+    Y = np.concatenate([w1, w0])
+    assert np.array_equal(spline_slopes_rows(xi, Y), fast_spline_derivative_rows(xi, Y))
+    back = spline_slopes_rows(xi[::-1], Y[:, ::-1])
+    assert np.array_equal(back, fast_spline_derivative_rows(xi[::-1], Y[:, ::-1]))
 
 
 def test_rows_bad_shapes(rows):

@@ -37,15 +37,40 @@ def _derivatives_at_start(t: np.ndarray, f: np.ndarray, max_order: int) -> list[
     return out
 
 
-def _simpson_pieces(x21, x32, f1, f2, f3):
-    """Integral over the interval of length x21 from three samples (scipy's eq. 8, same ops)."""
+def _simpson_coefficients(x21, x32):
+    """(x21/6, coeff1, coeff2, coeff3) of the interval of length x21 next to x32 (scipy's eq. 8)."""
     x31 = x21 + x32
     x21_x31 = x21 / x31
     x21x21_x31x32 = x21_x31 * (x21 / x32)
     coeff1 = 3 - x21_x31
     coeff2 = 3 + x21x21_x31x32 + x21_x31
     coeff3 = -x21x21_x31x32
-    return x21 / 6 * (coeff1 * f1 + coeff2 * f2 + coeff3 * f3)
+    return x21 / 6, coeff1, coeff2, coeff3
+
+
+def _simpson_pieces(x21, x32, f1, f2, f3):
+    """Integral over the interval of length x21 from three samples (scipy's eq. 8, same ops)."""
+    h6, coeff1, coeff2, coeff3 = _simpson_coefficients(x21, x32)
+    return h6 * (coeff1 * f1 + coeff2 * f2 + coeff3 * f3)
+
+
+def simpson_weights(t: np.ndarray):
+    """The per-interval form of :func:`fast_cumulative_integral` on the grid t (N >= 3):
+    (h6, c1, c2, c3, idx, sign) with interval i's integral h6[i] (c1[i] f[idx[i, 0]] +
+    c2[i] f[idx[i, 1]] + c3[i] f[idx[i, 2]]) (the same operations and sub-intervals as
+    :func:`_simpson_increasing`), the cumulative integral = sign times their running sum."""
+    sign = 1.0 if t[-1] > t[0] else -1.0
+    x = t if sign > 0 else -t
+    N = x.size
+    dx = np.diff(x)
+    i = np.arange(N - 1)
+    odd = i % 2 == 1
+    if N % 2 == 0:  # the last interval (N-2) is even: scipy takes the backward formula there
+        odd[-1] = True
+    x32 = np.where(odd, dx[np.maximum(i - 1, 0)], dx[np.minimum(i + 1, N - 2)])
+    h6, c1, c2, c3 = _simpson_coefficients(dx, x32)
+    idx = np.where(odd[:, None], i[:, None] + [1, 0, -1], i[:, None] + [0, 1, 2])
+    return h6, c1, c2, c3, np.ascontiguousarray(idx, dtype=np.int64), sign
 
 
 def _simpson_increasing(x: np.ndarray, F: np.ndarray) -> np.ndarray:

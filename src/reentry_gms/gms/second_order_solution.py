@@ -230,10 +230,9 @@ class _Oscillatory:
     dfast: np.ndarray
 
 
-def _oscillatory_kernel(tt, w1, w0, dw1, dw0, disc, ic) -> _Oscillatory:
-    """The formulas of :func:`_second_order_oscillatory` on (N,) or (R, N) coefficient rows
-    (elementwise along the grid; one Simpson pass for all rows; the 2x2 fit per row in closed
-    form): the one implementation behind ``second_order`` and ``second_order_rows``."""
+def _oscillatory_g(w1, dw1, dw0, disc):
+    """sqrt(-disc), k_i, k_r, k' (Re, Im) and k + A'/A (Re, Im) of the upper root of a complex
+    pair (see :func:`_second_order_oscillatory`), elementwise."""
     sq = np.sqrt(-disc)
     half = 0.5 * sq
     kr = -0.5 * w1 + 0.0
@@ -244,6 +243,13 @@ def _oscillatory_kernel(tt, w1, w0, dw1, dw0, disc, ic) -> _Oscillatory:
     kdot_i = Dr / sq
     g_r = kr - 0.5 * pss * kdot_i / sq  # k + A'/A
     g_i = half + 0.5 * pss * kdot_r / sq
+    return sq, half, kr, kdot_r, kdot_i, g_r, g_i
+
+
+def _oscillatory_kernel(tt, w1, w0, dw1, dw0, disc, ic) -> _Oscillatory:
+    """The formulas of :func:`_second_order_oscillatory` on (N,) coefficients (elementwise
+    along the grid; one Simpson pass; the 2x2 fit in closed form)."""
+    sq, half, kr, kdot_r, kdot_i, g_r, g_i = _oscillatory_g(w1, dw1, dw0, disc)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         eta = np.hypot(kdot_r, kdot_i) / sq**2
     eta = np.where(np.isfinite(eta), eta, np.inf)
@@ -259,20 +265,10 @@ def _oscillatory_kernel(tt, w1, w0, dw1, dw0, disc, ic) -> _Oscillatory:
     phi = i_ki + slow_phase_raw
     u_r, u_i = env * np.cos(phi), env * np.sin(phi)
     uf_r, uf_i = env_f * np.cos(i_ki), env_f * np.sin(i_ki)
-    if kr.ndim == 1:
-        M = np.array([[1.0, 0.0], [g_r[0], g_i[0]]])
-        C = _solve_unit_lower(M, ic)
-        Cf = _solve_unit_lower(np.array([[1.0, 0.0], [kr[0], half[0]]]), ic)
-        c0, c1, cf0, cf1 = C[0], C[1], Cf[0], Cf[1]
-    else:  # per row: [[1, 0], [a, b]] C = ics (b = Im of the start's k + A'/A, or k_i; > 0)
-        y0, dy0 = float(ic[0]), float(ic[1])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c1 = (dy0 - g_r[:, :1] * y0) / g_i[:, :1]
-            cf1 = (dy0 - kr[:, :1] * y0) / half[:, :1]
-        c0 = cf0 = y0
-        M = np.stack([np.ones_like(g_r[:, 0]), g_r[:, 0], g_i[:, 0]], axis=-1)
-        C = np.column_stack([np.full(c1.shape[0], y0), c1[:, 0]])
-        Cf = np.column_stack([np.full(cf1.shape[0], y0), cf1[:, 0]])
+    M = np.array([[1.0, 0.0], [g_r[0], g_i[0]]])
+    C = _solve_unit_lower(M, ic)
+    Cf = _solve_unit_lower(np.array([[1.0, 0.0], [kr[0], half[0]]]), ic)
+    c0, c1, cf0, cf1 = C[0], C[1], Cf[0], Cf[1]
     with np.errstate(invalid="ignore", over="ignore"):
         y = u_r * c0 + u_i * c1
         dy = (g_r * u_r - g_i * u_i) * c0 + (g_r * u_i + g_i * u_r) * c1
@@ -288,7 +284,7 @@ class SecondOrderRows:
     """:func:`second_order_rows`: per row (coefficient set) on the common grid t: y, dy, fast
     (R, N) (NaN where not valid), valid (R, N) (a prefix per row: eta <= max_slowness and finite),
     slowness eta (R, N), the fitted constants coefficients (R, 2), and general_rows: the rows
-    with real clock roots somewhere (second_order's general path, vectorised too)."""
+    with real clock roots somewhere (at t0 or after a turning point)."""
 
     t: np.ndarray
     y: np.ndarray
@@ -310,14 +306,13 @@ def second_order_rows(
     max_slowness: float = DEFAULT_MAX_SLOWNESS,
 ) -> SecondOrderRows:
     """:func:`second_order` for many coefficient sets at once: omega1, omega0 (R, N) on the grid
-    t (N,), the same initial conditions y0, dy0 for every row. Rows with complex clock roots at
-    every sample (the oscillatory case) all at once, through the same
-    kernel as ``second_order``'s oscillatory path, so each row equals ``second_order`` of that
-    row (tested to round-off). Rows with real clock roots somewhere (a draw whose static
-    stability changed sign: real roots at the start, or a turning point later) through the
-    general path's formulas with a row axis (:func:`_general_rows`), in two groups by the kind
-    of the roots at the start; equal to ``second_order`` per row to round-off as well.
-    Coefficient derivatives: the cubic-spline derivatives per row."""
+    t (N,), the same initial conditions y0, dy0 for every row. One compiled loop over the rows
+    (:mod:`reentry_gms.gms.rows_kernel`, numba): the general path's formulas per sample
+    (reducing to the oscillatory path's real ones where the roots are a complex pair), two real
+    modes for a row whose roots are real at t0 (a draw that starts statically unstable), the
+    valid prefix cut at the first turning point; each row equals ``second_order`` of that row
+    to round-off (tests/core/test_gms_rows.py). Coefficient derivatives: the cubic-spline
+    derivatives per row. general_rows: the rows with real clock roots somewhere."""
     tt = check_grid(t)
     N = tt.size
     w1 = np.asarray(omega1, dtype=float)
@@ -327,37 +322,14 @@ def second_order_rows(
     if not (np.isfinite(w1).all() and np.isfinite(w0).all()):
         raise ValueError("omega1, omega0: must be finite")
     ic = (_check_scalar(y0, "y0"), _check_scalar(dy0, "dy0"))
-    disc = w1 * w1 - 4.0 * w0
-    general = (disc >= 0).any(axis=1)  # real clock roots somewhere: second_order of that row
-    osc = np.flatnonzero(~general)
+    general = (w1 * w1 - 4.0 * w0 >= 0).any(axis=1)  # real clock roots somewhere
+    from reentry_gms.gms.rows_kernel import rows_solution, spline_slopes_rows  # numba
+
     R = w1.shape[0]
-    y, dy, fast = (np.full((R, N), np.nan) for _ in range(3))
-    valid = np.zeros((R, N), dtype=bool)
-    eta = np.full((R, N), np.inf)
-    coef = np.full((R, 2), np.nan)
-    if osc.size:
-        n = osc.size
-        d = fast_spline_derivative_rows(tt, np.concatenate([w1[osc], w0[osc]]))
-        k_ = _oscillatory_kernel(tt, w1[osc], w0[osc], d[:n], d[n:], disc[osc], ic)
-        ok = np.isfinite(k_.y) & np.isfinite(k_.dy) & (k_.eta <= float(max_slowness))
-        v = np.cumprod(ok, axis=1).astype(bool)  # a prefix, as _valid_prefix makes it
-        y[osc] = np.where(v, k_.y, np.nan)
-        dy[osc] = np.where(v, k_.dy, np.nan)
-        fast[osc] = np.where(v, k_.fast, np.nan)
-        valid[osc], eta[osc], coef[osc] = v, k_.eta, k_.C
-    if general.any():
-        gen = np.flatnonzero(general)
-        n = gen.size
-        d = fast_spline_derivative_rows(tt, np.concatenate([w1[gen], w0[gen]]))
-        K = _quadratic_roots(w1[gen].ravel(), w0[gen].ravel()).reshape(n, N, 2)
-        real_start = K[:, 0, 0].imag == 0  # both roots real at t0, else a complex pair
-        for group in (np.flatnonzero(real_start), np.flatnonzero(~real_start)):
-            if group.size:
-                rows = gen[group]
-                g = _general_rows(
-                    tt, w1[rows], d[:n][group], d[n:][group], K[group], ic, float(max_slowness)
-                )
-                y[rows], dy[rows], fast[rows], valid[rows], eta[rows], coef[rows] = g
+    d = spline_slopes_rows(tt, np.concatenate([w1, w0]))
+    dw1, dw0 = d[:R], d[R:]
+    C, Cf = _start_constants(w1[:, 0], w0[:, 0], dw1[:, 0], dw0[:, 0], general, ic)
+    y, dy, fast, valid, eta = rows_solution(tt, w1, w0, dw1, dw0, C, Cf, float(max_slowness))
     return SecondOrderRows(
         t=tt,
         y=y,
@@ -365,75 +337,42 @@ def second_order_rows(
         fast=fast,
         valid=valid,
         slowness=eta,
-        coefficients=coef,
+        coefficients=C,
         general_rows=np.flatnonzero(general),
     )
 
 
-def _general_rows(tt, w1, dw1, dw0, K, ic, max_slowness):
-    """:func:`_second_order_core` for rows (R, N) whose roots K (R, N, 2) are real somewhere and
-    of one kind at t0 (all real: two real modes; all a complex pair: one oscillatory mode), the
-    same formulas with a leading row axis. Returns y, dy, fast (NaN where not valid), valid (a
-    prefix, cut at the first turning point), slowness eta and the constants C (R, 2)."""
-    R, N = w1.shape
-    real_start = bool(K[0, 0, 0].imag == 0)
-    roots = [0, 1] if real_start else [0]
-    kj = np.moveaxis(K[:, :, roots], -1, 1)  # (R, nr, N)
-    k_other = np.moveaxis(K[:, :, [1 - j for j in roots]], -1, 1)
-    nr = len(roots)
-    w1_, dw1_, dw0_ = w1[:, None], dw1[:, None], dw0[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ps = 2.0 * kj + w1_
-        kdot = -(dw1_ * kj + dw0_) / ps
-        a = -0.5 * (_PSS_QUADRATIC + 0j) * kdot / ps
-        q = np.where(ps != 0, dw1_ / ps, np.nan)
-    parts = np.stack([kj.real, kj.imag, q.real, q.imag], axis=1)  # (R, 4, nr, N)
-    ints = fast_cumulative_integral(tt, parts.reshape(-1, N)).reshape(R, 4, nr, N)
-    log_fast = ints[:, 0] + 1j * ints[:, 1]
-    corr = ints[:, 2] + 1j * ints[:, 3]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        log_ps = np.log(np.abs(ps)) + 1j * np.unwrap(np.angle(ps), axis=-1)
-        log_slow = -0.5 * (log_ps - log_ps[..., :1]) + 0.5 * corr
-        eta = np.abs(kdot) / np.abs(k_other - kj) ** 2
-    eta = np.where(np.isfinite(eta), eta, np.inf).max(axis=1)  # over the modes: (R, N)
-    ics = np.broadcast_to(np.asarray(ic, dtype=float), (R, 2))[..., None]
-
-    def fit(logu, gg):
-        with np.errstate(over="ignore", invalid="ignore"):
-            u = np.exp(logu)
-            du = gg * u
-        M = np.empty((R, 2, 2))
-        if real_start:
-            B, dB = np.moveaxis(u.real, 1, -1), np.moveaxis(du.real, 1, -1)
-            M[:, 0] = 1.0
-            M[:, 1] = gg[:, :, 0].real
-        else:
-            B = np.stack([u[:, 0].real, u[:, 0].imag], axis=-1)
-            dB = np.stack([du[:, 0].real, du[:, 0].imag], axis=-1)
-            M[:, 0, 0], M[:, 0, 1] = 1.0, 0.0
-            M[:, 1, 0], M[:, 1, 1] = gg[:, 0, 0].real, gg[:, 0, 0].imag
-        C = np.linalg.solve(M, ics)[..., 0]
-        c0, c1 = C[:, :1], C[:, 1:]
-        with np.errstate(invalid="ignore", over="ignore"):
-            return C, B[..., 0] * c0 + B[..., 1] * c1, dB[..., 0] * c0 + dB[..., 1] * c1
-
-    C, y, dy = fit(log_fast + log_slow, kj + a)
-    _, fast, _ = fit(log_fast, kj)
-    is_real = K[:, :, 0].imag == 0
-    change = is_real[:, 1:] != is_real[:, :-1]  # a turning point: the solution stops there
-    cut = np.where(change.any(axis=1), change.argmax(axis=1) + 1, N)
-    ok = np.isfinite(y) & np.isfinite(dy) & (eta <= max_slowness)
-    stop = np.minimum(np.where(ok.all(axis=1), N, (~ok).argmax(axis=1)), cut)
-    valid = np.arange(N) < stop[:, None]
-    nan = np.nan
-    return (
-        np.where(valid, y, nan),
-        np.where(valid, dy, nan),
-        np.where(valid, fast, nan),
-        valid,
-        eta,
-        C,
-    )
+def _start_constants(w1, w0, dw1, dw0, general, ic):
+    """The constants C (of y, dy) and Cf (of the fast-only solution), (R, 2), fitted to the
+    initial conditions ic from the rows' first samples (R,) as ``second_order`` fits them: in
+    closed form where the roots are a complex pair on the whole row (its oscillatory path), by
+    ``np.linalg.solve`` of the general path's 2x2 system elsewhere (two real modes when the
+    roots are real at t0, one oscillatory mode when they are a complex pair there)."""
+    R = w1.size
+    y0, dy0 = ic
+    C, Cf = np.empty((R, 2)), np.empty((R, 2))
+    osc = ~general
+    if osc.any():
+        disc = w1[osc] * w1[osc] - 4.0 * w0[osc]
+        _, half, kr, _, _, g_r, g_i = _oscillatory_g(w1[osc], dw1[osc], dw0[osc], disc)
+        C[osc, 0] = Cf[osc, 0] = y0  # [[1, 0], [a, b]] C = ics; b = Im(k + A'/A) or k_i > 0
+        C[osc, 1] = (dy0 - g_r * y0) / g_i
+        Cf[osc, 1] = (dy0 - kr * y0) / half
+    if general.any():
+        K = _quadratic_roots(w1[general], w0[general])
+        w1_, dw1_, dw0_ = w1[general, None], dw1[general, None], dw0[general, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kdot = -(dw1_ * K + dw0_) / (2.0 * K + w1_)
+            g = K - 0.5 * (_PSS_QUADRATIC + 0j) * kdot / (2.0 * K + w1_)
+        real = K[:, 0].imag == 0
+        ics = np.broadcast_to(np.asarray(ic, dtype=float), (K.shape[0], 2))[..., None]
+        for out, gg in ((C, g), (Cf, K)):
+            M = np.empty((K.shape[0], 2, 2))
+            M[:, 0] = np.where(real[:, None], 1.0, [1.0, 0.0])
+            M[:, 1, 0] = gg[:, 0].real
+            M[:, 1, 1] = np.where(real, gg[:, 1].real, gg[:, 0].imag)
+            out[general] = np.linalg.solve(M, ics)[..., 0]
+    return C, Cf
 
 
 def _solve_unit_lower(M: np.ndarray, ics) -> np.ndarray:
