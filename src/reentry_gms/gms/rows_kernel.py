@@ -240,7 +240,7 @@ def _spline_slopes_kernel(x, Y, out):
                 S[i, r] = (Y[r0 + r, i + 1] - Y[r0 + r, i]) / dx[i]
         for r in range(nb):
             B[0, r] = ((dx[0] + 2 * d0) * dx[1] * S[0, r] + dx[0] ** 2 * S[1, r]) / d0
-            B[n - 1, r] = (dx[n - 2] ** 2 * S[n - 3, r] + (2 * d1 + dx[n - 2]) * dx[n - 3] * S[n - 2, r]) / d1
+            B[n - 1, r] = (h**2 * S[n - 3, r] + (2 * d1 + h) * dx[n - 3] * S[n - 2, r]) / d1
         for i in range(1, n - 1):
             for r in range(nb):
                 B[i, r] = 3 * (dx[i] * S[i - 1, r] + dx[i - 1] * S[i, r])
