@@ -34,7 +34,9 @@ def test_sigkill_of_the_launcher_takes_its_children_and_the_files_are_finished(t
     from reentry_advisory.rerun_review import rows_per_entity
 
     out, domain = tmp_path / "run", new_domain_id()
-    p = _start_launch(out, domain, "--start-time", "200", "--end-time", "260", "--rtf", "2")
+    p = _start_launch(
+        out, domain, "--start-time", "200", "--end-time", "260", "--rtf", "2", standby=True
+    )
     lines: list[str] = []
     try:
         _wait_output(p, "playing", lines, 300)
@@ -76,7 +78,7 @@ def test_full_out_directory_live_chain_runs_summary_says_where_files_stopped(tmp
     if not _tmpfs(out, "700k"):
         pytest.skip("needs root and mount (a 700 kB tmpfs as the full --out)")
     try:
-        r = _launch(out, *WINDOW)
+        r = _launch(out, *WINDOW, "--no-standby")
         text = r.stdout + r.stderr
         assert r.returncode == 1, text
         assert "Traceback" not in text
@@ -125,7 +127,9 @@ def test_killed_analyzer_then_monitor_answer_again_within_2s_through_the_warm_st
     from reentry_msgs.msg import FlightState, HandlingQualities, StabilityAdvisory
 
     out = tmp_path / "run"
-    p = _start_launch(out, domain_id, "--start-time", "300", "--end-time", "336", "--rtf", "1")
+    p = _start_launch(
+        out, domain_id, "--start-time", "300", "--end-time", "336", "--rtf", "1", standby=True
+    )
     lines: list[str] = []
     killed: dict[str, int] = {}
     try:

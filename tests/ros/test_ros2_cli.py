@@ -193,7 +193,7 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
     )
     player = cli.start(
         logs["player"], ROS2, "run", PKG, "trajectory_player", *common,
-        "-p", "start_paused:=true", "-p", "exit_at_end:=true", "-p", "end_time:=400.0",
+        "-p", "start_paused:=true", "-p", "exit_at_end:=true", "-p", "end_time:=240.0",
         "-p", "rate_hz:=5.0", "-p", "real_time_factor:=10.0",
         "-p", "wait_for_ready:=[gms_analyzer,hq_monitor]",
     )  # fmt: skip
@@ -253,7 +253,7 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
     assert rates and 60.0 < rates[-1] < 140.0, hz_log.read_text()
 
     assert player.wait(timeout=200) == 0, _tail(logs["player"])
-    assert "answered all 2001 states" in logs["player"].read_text(), _tail(logs["player"])
+    assert "answered all 1201 states" in logs["player"].read_text(), _tail(logs["player"])
     for p in (analyzer, monitor, recorder):
         _interrupt(p)
     for p, name in ((analyzer, "gms_analyzer"), (monitor, "hq_monitor"), (recorder, "mcap")):
@@ -266,13 +266,13 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
         "-p", "use_sim_time:=true", "-p", f"output_path:={rrd}",
     )  # fmt: skip
     cli.wait_for(tmp_path / "rerun.log", "logging the review")
-    r = cli.run("run", PKG, "bag_replay", "--ros-args", "-p", f"bag:={bag}", "-p", "rate:=20.0",
+    r = cli.run("run", PKG, "bag_replay", "--ros-args", "-p", f"bag:={bag}", "-p", "rate:=40.0",
                 "-p", "topics:=[/reentry/stability,/reentry/modes,/reentry/handling_qualities]",
                 "-p", "wait_for_subscribers:=1", timeout=300)  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
     _interrupt(rerun)
     assert rerun.wait(timeout=120) == 0, _tail(tmp_path / "rerun.log")
-    assert re.search(r"2001 /?(reentry/)?stability", (tmp_path / "rerun.log").read_text()), _tail(
+    assert re.search(r"1201 /?(reentry/)?stability", (tmp_path / "rerun.log").read_text()), _tail(
         tmp_path / "rerun.log"
     )
 

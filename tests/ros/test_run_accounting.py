@@ -142,7 +142,7 @@ def test_slow_recorders_at_10hz_with_a_busy_core_still_end_complete_just_later(t
     try:
         r = subprocess.run(
             _launch_cmd(
-                out, None, *WINDOW_10HZ, "--rtf", "100",
+                out, None, *WINDOW_10HZ, "--rtf", "100", "--no-standby",
                 "--node-param", "mcap_recorder:test_delay_s:=0.002",
                 "--node-param", "rerun_recorder:test_delay_s:=0.01",
                 "--record-topic", "/parameter_events", "--record-topic", "no/such/topic",
@@ -200,9 +200,10 @@ def _node_pid(exe: str, domain: int, timeout: float = 120.0) -> int:
     raise TimeoutError(f"{exe} on domain {domain} not found")
 
 
-def _start_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
+def _start_launch(out: Path, domain: int, *args: str, standby: bool = False) -> subprocess.Popen:
+    """A launch in the background; without warm standbys unless asked (each costs a start-up)."""
     return subprocess.Popen(
-        _launch_cmd(out, domain, *args),
+        _launch_cmd(out, domain, *args, *(() if standby else ("--no-standby",))),
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

@@ -9,6 +9,25 @@ Imports: the base modules, ``atmosphere`` and ``io``; nothing from ``gms``, ``tr
 ``analysis`` or ``advisory``.
 """
 
-from reentry_gms.stability.model import SampleResult, StabilityModel, TrajectoryAnalysis, load_model
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from reentry_gms.stability.model import (
+        SampleResult,
+        StabilityModel,
+        TrajectoryAnalysis,
+        load_model,
+    )
 
 __all__ = ["SampleResult", "StabilityModel", "TrajectoryAnalysis", "load_model"]
+
+
+def __getattr__(name: str):
+    """The model on first use: a node that needs only a constant of ``modes`` (the player, the
+    recorders) does not pay for the model's scipy imports (~1.5 s of CPU at each start)."""
+    if name in __all__:
+        return getattr(importlib.import_module("reentry_gms.stability.model"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
