@@ -1335,7 +1335,7 @@ class Launcher:
             "cpu_ms_per_state": cpu,
             "options": {
                 "rate_hz": player.get("rate_hz"),
-                "rtf": self.opts.rtf,
+                "rtf": self.opts.rtf or player.get("real_time_factor"),
                 "first_mission_time": player.get("first_mission_time"),
             },  # fmt: skip
         }
@@ -1371,10 +1371,11 @@ class Launcher:
         if not (isinstance(t0, (int, float)) and isinstance(t1, (int, float)) and self.play_s > 0):
             return
         self.effective_rtf = (float(t1) - float(t0)) / self.play_s
-        if self.effective_rtf < 0.9 * self.opts.rtf:
+        asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
+        if isinstance(asked, (int, float)) and self.effective_rtf < 0.9 * asked:
             self.log(
                 f"launch: real-time factor achieved {self.effective_rtf:.1f}, not the requested "
-                f"{self.opts.rtf:g}: this machine did not sustain it (states delayed, not dropped)"
+                f"{asked:g}: this machine did not sustain it (states delayed, not dropped)"
             )
 
     def _cpu_per_state(self) -> dict[str, float]:

@@ -393,6 +393,7 @@ class TrajectoryPlayer(Node):
             "published": self.published_counts(),
             "first_mission_time": self.t_begin,
             "rate_hz": self.rate_hz,
+            "real_time_factor": self.rtf,
             "last_mission_time": self._mission_time(max(self.k - 1, 0)),
             "finished": self.finished,
             "counters": dict(self.diag.counters),
