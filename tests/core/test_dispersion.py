@@ -16,6 +16,8 @@ from reentry_gms.cli import main
 from reentry_gms.dispersion.config import load_config
 from reentry_gms.dispersion.run import run_dispersion
 from reentry_gms.dispersion.sampling import draws
+from reentry_gms.dispersion.summary import gms_percentiles
+from reentry_gms.gms import second_order
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
 from reentry_gms.paths import config_dir, default_trajectory
 from reentry_gms.stability.model import StabilityModel
@@ -116,7 +118,7 @@ def test_zero_width_dispersion_gives_the_nominal_exactly(tmp_path, model, short)
     params["cg_x"] = _param(kind="additive", sd=0.0)
     params["cm_alpha"] = _param("uniform", kind="additive", half_width=0.0)
     cfg = load_config(_write(tmp_path, {"parameters": params}), model.vehicle)
-    r = run_dispersion(short, cfg, 6, seed=3, chunk_size=4, workers=0)
+    r = run_dispersion(short, cfg, 6, seed=3, chunk_size=4, workers=0, gms=True)
     nominal = model.analyze_batch(short)
     assert np.array_equal(r.p, np.broadcast_to(nominal.p.astype(np.float32), r.p.shape))
     i = int(np.nanargmin(nominal.p[0]))
@@ -126,6 +128,18 @@ def test_zero_width_dispersion_gives_the_nominal_exactly(tmp_path, model, short)
     # and P per sample equals the per-sample evaluate() of the nominal model
     s = {c: float(v[40]) for c, v in short.data.items()}
     assert r.p[0, 40] == np.float32(model.evaluate(s).p)
+    # the per-draw GMS solutions (--gms) are the nominal's, and so is their envelope; the
+    # nominal is second_order's solution on the nominal's coefficients
+    g = r.gms_grid
+    assert g.all() and np.isfinite(r.nominal_gms).sum() > 20
+    assert np.array_equal(
+        r.gms_y, np.broadcast_to(r.nominal_gms.astype(np.float32), r.gms_y.shape), equal_nan=True
+    )
+    one = second_order(short.xi, nominal.omega1[0], nominal.omega0[0], 1.0, 0.0)
+    assert np.array_equal(np.isfinite(r.nominal_gms), one.valid)
+    assert np.nanmax(np.abs(r.nominal_gms - one.y)) <= 1e-12 * np.nanmax(np.abs(one.y))
+    for band in gms_percentiles(r).values():
+        assert np.array_equal(band, r.nominal_gms.astype(np.float32), equal_nan=True)
 
 
 def test_linear_case_has_the_analytic_variance(tmp_path, model, short):
@@ -192,11 +206,13 @@ def test_draws_depend_only_on_seed_and_index(model):
 
 def test_results_are_identical_whatever_the_chunk_size(model, short):
     cfg = load_config(CONFIG, model.vehicle)
-    a = run_dispersion(short, cfg, 23, seed=7, chunk_size=23, workers=0)
-    b = run_dispersion(short, cfg, 23, seed=7, chunk_size=4, workers=0)
-    c = run_dispersion(short, cfg, 23, seed=7, chunk_size=1, workers=0)
+    a = run_dispersion(short, cfg, 23, seed=7, chunk_size=23, workers=0, gms=True)
+    b = run_dispersion(short, cfg, 23, seed=7, chunk_size=4, workers=0, gms=True)
+    c = run_dispersion(short, cfg, 23, seed=7, chunk_size=1, workers=0, gms=True)
+    assert np.nanstd(a.gms_y[:, -1]) > 0  # the draws' GMS solutions differ
     for other in (b, c):
         assert np.array_equal(a.p, other.p, equal_nan=True)
+        assert np.array_equal(a.gms_y, other.gms_y, equal_nan=True)
         assert np.array_equal(a.p_min, other.p_min) and np.array_equal(a.values, other.values)
         for k in a.level3_count:
             assert np.array_equal(a.level3_count[k], other.level3_count[k])
@@ -209,6 +225,7 @@ def test_cli_writes_summary_parquet_and_figures(tmp_path, capsys):
     code = main(
         ["dispersion", str(default_trajectory()), "--config", str(CONFIG), "--draws", "40"]
         + ["--out", str(out), "--workers", "0", "--seed", "5", "--chunk", "20", "--no-progress"]
+        + ["--gms"]
     )
     assert code == 0, capsys.readouterr().err
     doc = json.loads((out / "summary.json").read_text())
@@ -227,5 +244,16 @@ def test_cli_writes_summary_parquet_and_figures(tmp_path, capsys):
     assert table.num_rows == 40 and "x_cm_alpha" in table.column_names
     assert table.column("draw").to_pylist() == list(range(40))
     assert np.load(out / "p_draws.npy").shape == (40, len(pct["t_s"]))
-    for f in ("p_band.png", "p_min.png", "level3_probability.png"):
+    for f in ("p_band.png", "p_min.png", "level3_probability.png", "gms_envelope.png"):
         assert (out / f).stat().st_size > 10_000
+    # --gms: the envelope of the draws' alpha-mode GMS solutions
+    env = doc["gms_alpha"]
+    g5, g50, g95 = (np.array(env[k], dtype=float) for k in ("p5", "p50", "p95"))
+    ok = np.isfinite(g5)
+    assert ok.sum() > 100 and np.all(g5[ok] <= g50[ok]) and np.all(g50[ok] <= g95[ok])
+    assert np.nanmax(g95 - g5) > 0.01 and max(env["valid_draws"]) == 40
+    assert env["nominal"][0] == 1.0 and len(env["t_s"]) == len(env["nominal"]) == g5.size
+    y = np.load(out / "gms_draws.npy")
+    assert y.shape == (40, g5.size) and y.dtype == np.float32
+    frac = table.column("gms_valid_fraction").to_numpy()
+    assert np.allclose(frac, np.isfinite(y).mean(axis=1))

@@ -8,7 +8,9 @@ approximation); per draw the P minimum (float64) and its time, and per mode the 
 entry at Level 3 or worse; per sample and mode the NUMBER of the chunk's draws at Level 3 or
 worse (integers: summed in any order, the probability is exact). Levels, roots and modal figures
 of every draw are not gathered unless ``keep_levels`` (then the per-draw overall Level along the
-entry too, int8).
+entry too, int8). With ``gms`` the alpha-mode GMS solution of every draw (Eq. 4.12, cosine-like:
+alpha(xi0) = 1, alpha'(xi0) = 0, on xi over the nominal's valid prefix; ``second_order_rows``)
+as float32 (n_chunk, n_grid), NaN where it is not valid.
 
 Execution: ``workers == 0`` runs the chunks in this process (the reference); otherwise on Dask
 distributed, a ``LocalCluster`` of ``workers`` processes (one thread each) or an existing
@@ -37,11 +39,15 @@ import numpy as np
 
 from reentry_gms.dispersion.config import DispersionConfig
 from reentry_gms.dispersion.sampling import draws
+from reentry_gms.gms.second_order_solution import second_order_rows
 from reentry_gms.io.trajectory_file import Trajectory
 from reentry_gms.stability.model import StabilityModel
 from reentry_gms.stability.modes import MODE_NAMES
 
 LEVEL_SERIES = (*MODE_NAMES, "overall")
+GMS_ICS = (1.0, 0.0)
+"""alpha(xi0), alpha'(xi0) of the per-draw GMS solution: the cosine-like case (Sec. 4.3, Fig.
+4-5), the same for every draw (the sine-like case's alpha'(xi0) = k_i(xi0) differs per draw)."""
 
 
 class SchedulerUnreachable(RuntimeError):
@@ -80,6 +86,7 @@ class ChunkTask:
     indices: tuple[int, ...]
     options: ModelOptions
     keep_levels: bool = False
+    gms_grid: np.ndarray | None = None  # samples of the GMS solution (bool), None: not asked
 
 
 @dataclass
@@ -96,6 +103,7 @@ class ChunkResult:
     valid_count: np.ndarray
     invalid_draw_samples: np.ndarray
     overall_level: np.ndarray | None = None
+    gms_y: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
 
 
@@ -110,6 +118,28 @@ def allocator_for_arrays() -> bool:
         return False
     m_trim_threshold, m_mmap_threshold = -1, -3  # malloc.h
     return bool(mallopt(m_trim_threshold, 256 << 20) and mallopt(m_mmap_threshold, 32 << 20))
+
+
+def gms_grid(valid: np.ndarray) -> np.ndarray:
+    """The samples of the per-draw GMS solution: the nominal's valid prefix (bool, n_samples);
+    ValueError when it has fewer than 3 samples."""
+    ok = np.asarray(valid, dtype=bool)
+    stop = ok.size if ok.all() else int(np.argmin(ok))
+    if stop < 3:
+        raise ValueError("gms: the nominal has fewer than 3 valid samples at the start")
+    return np.arange(ok.size) < stop
+
+
+def gms_alpha(b, grid: np.ndarray) -> np.ndarray:
+    """The alpha-mode GMS solution (Eq. 4.12, ``GMS_ICS``) of each draw of the batch analysis b
+    on the samples ``grid`` (xi [-]): (n_draws, n_grid) float64, NaN where the solution is not
+    valid; a draw whose coefficients are not valid on the whole grid has none (all NaN)."""
+    y = np.full((b.n_draws, int(grid.sum())), np.nan)
+    ok = b.valid[:, grid].all(axis=1)
+    if ok.any():
+        w1, w0 = b.omega1[ok][:, grid], b.omega0[ok][:, grid]
+        y[ok] = second_order_rows(b.xi[grid], w1, w0, *GMS_ICS).y
+    return y
 
 
 def run_chunk(task: ChunkTask, traj: Trajectory) -> ChunkResult:
@@ -140,6 +170,7 @@ def run_chunk(task: ChunkTask, traj: Trajectory) -> ChunkResult:
         valid_count=b.valid.sum(axis=0).astype(np.int64),
         invalid_draw_samples=(~b.valid).sum(axis=1).astype(np.int64),
         overall_level=b.overall_level.copy() if task.keep_levels else None,
+        gms_y=None if task.gms_grid is None else gms_alpha(b, task.gms_grid).astype(np.float32),
     )
 
 
@@ -165,6 +196,9 @@ class DispersionResult:
     nominal_p: np.ndarray
     nominal_level3: dict[str, np.ndarray]
     execution: dict
+    gms_grid: np.ndarray | None = None
+    gms_y: np.ndarray | None = None
+    nominal_gms: np.ndarray | None = None
 
     @property
     def n_draws(self) -> int:
@@ -195,6 +229,7 @@ def _combine(parts: list[ChunkResult]) -> dict:
         "overall_level": (
             cat([r.overall_level for r in parts]) if parts[0].overall_level is not None else None
         ),
+        "gms_y": cat([r.gms_y for r in parts]) if parts[0].gms_y is not None else None,
     }
     if not np.array_equal(out["indices"], np.arange(len(out["indices"]))):
         raise RuntimeError("dispersion: draws missing from the gathered chunks")
@@ -212,15 +247,21 @@ def run_dispersion(
     scheduler: str | None = None,
     options: ModelOptions | None = None,
     keep_levels: bool = False,
+    gms: bool = False,
     progress: Callable[[int], None] | None = None,
     connect_timeout: float = 10.0,
 ) -> DispersionResult:
     """N draws along the whole trajectory; see the module docstring for where they run.
 
+    gms: also the alpha-mode GMS solution of every draw (module docstring).
     progress(n): called with the number of draws of each finished chunk."""
     options = options or ModelOptions()
+    m = _model(options)
+    nominal = m.analyze_batch(traj)
+    grid = gms_grid(nominal.valid[0]) if gms else None
     tasks = [
-        ChunkTask(config, int(seed), c, options, keep_levels) for c in chunks(n_draws, chunk_size)
+        ChunkTask(config, int(seed), c, options, keep_levels, grid)
+        for c in chunks(n_draws, chunk_size)
     ]
     if scheduler is None and workers == 0:
         parts = []
@@ -231,11 +272,9 @@ def run_dispersion(
         execution = {"engine": "in-process", "workers": 0}
     else:
         parts, execution = _run_dask(tasks, traj, workers, scheduler, progress, connect_timeout)
-    m = _model(options)
     settings = {"model": m.model_name, "variant": m.variant, "force_scale": m.force_scale}
     settings.update(a6_cm=m.a6_cm, aero=m.aero_method, vehicle=options.vehicle_path or "GHAME")
     execution.update(chunk_size=chunk_size, tasks=len(tasks), model=settings)
-    nominal = m.analyze_batch(traj)
     combined = _combine(parts)
     return DispersionResult(
         config=config,
@@ -246,6 +285,8 @@ def run_dispersion(
         nominal_p=nominal.p[0],
         nominal_level3={k: nominal.level3_or_worse(k)[0] for k in LEVEL_SERIES},
         execution=execution,
+        gms_grid=grid,
+        nominal_gms=None if grid is None else gms_alpha(nominal, grid)[0],
         **combined,
     )
 

@@ -31,7 +31,17 @@ PERCENTILES = (5.0, 50.0, 95.0)
 def p_percentiles(result: DispersionResult) -> dict[float, np.ndarray]:
     """Per-sample percentiles of P over the valid draws (numpy's default linear method, exact;
     nan where fewer than 2 draws are valid). One sort of the (n_draws, n_samples) array."""
-    s = np.sort(result.p.astype(np.float64), axis=0)  # nan last
+    return _percentiles(result.p)
+
+
+def gms_percentiles(result: DispersionResult) -> dict[float, np.ndarray]:
+    """Per-sample percentiles of the draws' alpha-mode GMS solutions (their envelope) where they
+    are valid, as :func:`p_percentiles`; on the samples ``result.gms_grid``."""
+    return _percentiles(result.gms_y)
+
+
+def _percentiles(values: np.ndarray) -> dict[float, np.ndarray]:
+    s = np.sort(values.astype(np.float64), axis=0)  # nan last
     n = np.isfinite(s).sum(axis=0)
     cols = np.arange(s.shape[1])
     out = {}
@@ -178,6 +188,23 @@ def summary(
         },
         "level3_fraction_per_draw": {k: _stats(result.level3_fraction[k]) for k in LEVEL_SERIES},
         "sensitivity": sensitivity(result),
+        **({} if result.gms_y is None else {"gms_alpha": gms_summary(result)}),
+    }
+
+
+def gms_summary(result: DispersionResult) -> dict:
+    """summary.json's ``gms_alpha``: the envelope of the draws' alpha-mode GMS solutions."""
+    g = result.gms_grid
+    pct = gms_percentiles(result)
+    return {
+        "equation": "Eq. 4.8 on xi, GMS solution Eq. 4.12 (second_order_rows)",
+        "initial_conditions": {"alpha": 1.0, "dalpha_dxi": 0.0},
+        "t_s": result.t[g].tolist(),
+        "xi": result.xi[g].tolist(),
+        **{f"p{int(q)}": [_f(v) for v in pct[q]] for q in PERCENTILES},
+        "valid_draws": np.isfinite(result.gms_y).sum(axis=0).tolist(),
+        "nominal": [_f(v) for v in result.nominal_gms],
+        "units": "alpha relative to its initial perturbation [-]",
     }
 
 
@@ -195,6 +222,11 @@ def write_parquet(result: DispersionResult, path: Path) -> None:
     for k in LEVEL_SERIES:
         cols[f"level3_fraction_{k}"] = pa.array(result.level3_fraction[k])
     cols["invalid_samples"] = pa.array(result.invalid_draw_samples, pa.int64())
+    if result.gms_y is not None:
+        ok = np.isfinite(result.gms_y)
+        cols["gms_valid_fraction"] = pa.array(ok.mean(axis=1))
+        absy = np.where(ok, np.abs(result.gms_y.astype(np.float64)), -np.inf).max(axis=1)
+        cols["gms_max_abs"] = pa.array(np.where(ok.any(axis=1), absy, np.nan))
     meta = {
         b"config": result.config.source.encode(),
         b"seed": str(result.seed).encode(),
@@ -244,6 +276,19 @@ def figures(result: DispersionResult, out: Path) -> list[Path]:
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     paths.append(_save(fig, out / "level3_probability.png"))
+    if result.gms_y is not None:
+        tg = t[result.gms_grid]
+        gp = gms_percentiles(result)
+        fig, ax = plt.subplots(figsize=(9, 4.5))
+        ax.fill_between(tg, gp[5.0], gp[95.0], color="tab:green", alpha=0.3, label="5-95 %")
+        ax.plot(tg, gp[50.0], color="tab:green", lw=0.8, label="median")
+        ax.plot(tg, result.nominal_gms, color="k", lw=0.6, ls="--", label="nominal")
+        ax.set_xlabel("mission time t [s]")
+        ax.set_ylabel("alpha / alpha(0), GMS (Eq. 4.12) [-]")
+        ax.set_title(f"Alpha-mode GMS solutions, cosine-like, {result.n_draws} draws")
+        ax.legend()
+        ax.grid(alpha=0.3)
+        paths.append(_save(fig, out / "gms_envelope.png"))
     return paths
 
 
@@ -265,7 +310,10 @@ OUTPUTS = (
     "p_band.png",
     "p_min.png",
     "level3_probability.png",
+    "gms_draws.npy",
+    "gms_envelope.png",
 )
+"""Every file write_outputs may write (the last two with ``--gms``)."""
 
 
 def write_outputs(
@@ -276,7 +324,8 @@ def write_outputs(
     inputs=(),
     trajectory_digest: str = "",
 ) -> dict:
-    """summary.json, draws.parquet, p_draws.npy (P per draw, float32) and the figures, through
+    """summary.json, draws.parquet, p_draws.npy (P per draw, float32), with --gms gms_draws.npy
+    (the GMS solution per draw, float32) and the figures, through
     safe_paths (no link below ``out`` followed; an output that is one of ``inputs`` refused)."""
     for name in OUTPUTS:
         safe_paths.refuse_same_file(out / name, inputs)
@@ -288,5 +337,8 @@ def write_outputs(
     write_parquet(result, out / "draws.parquet")
     with safe_paths.open_output(out / "p_draws.npy", "wb", root=out) as f:
         np.save(f, result.p)
+    if result.gms_y is not None:
+        with safe_paths.open_output(out / "gms_draws.npy", "wb", root=out) as f:
+            np.save(f, result.gms_y)
     figures(result, out)
     return doc
