@@ -56,14 +56,23 @@ def screenshot_when_stable(
     """Open url in a new page of ``browser``, screenshot every 2 s until ``ready(png_bytes)``
     holds for two consecutive frames (default: two identical frames; the live viewer repaints
     while it follows the time cursor, so its frames need not be identical); returns (png,
-    console messages). The page is closed after."""
+    console messages; the last one: 'timing: ...', seconds to the page's load event, to the
+    visible canvas and to the ready frame). The page is closed after.
+
+    What takes the time: the viewer's index.html keeps its canvas hidden (``visibility:
+    hidden``) until the 43 MB ``re_viewer_bg.wasm`` is fetched, compiled, instantiated and the
+    app started; meanwhile ``#center_text`` says "Loading Application Bundle... NN%". A canvas
+    still hidden at ``timeout`` raises TimeoutError quoting that text."""
     console: list[str] = []
     page = browser.new_page()
+    t0 = time.monotonic()
     try:
         page.on("console", lambda m: console.append(f"{m.type}: {m.text}"))
         page.goto(url, wait_until="load", timeout=timeout * 1000)
-        page.wait_for_selector("canvas", timeout=timeout * 1000)
-        deadline = time.monotonic() + timeout
+        t_load = time.monotonic() - t0
+        deadline = t0 + timeout
+        _wait_for_visible_canvas(page, deadline)
+        t_canvas = time.monotonic() - t0
         previous = b""
         while time.monotonic() < deadline:
             time.sleep(2.0)
@@ -72,12 +81,33 @@ def screenshot_when_stable(
             ok = ready(shot) if ready is not None else shot == previous
             if ok and previous and (ready is None or ready(previous)):
                 out.write_bytes(shot)
+                console.append(
+                    f"timing: load {t_load:.0f} s, canvas visible {t_canvas:.0f} s, "
+                    f"ready frame {time.monotonic() - t0:.0f} s"
+                )
                 return shot, console
             previous = shot
         out.write_bytes(previous)
         raise TimeoutError(f"no stable, ready frame of {url} within {timeout:g} s")
     finally:
         page.close()
+
+
+def _wait_for_visible_canvas(page, deadline: float) -> None:
+    """Until the viewer shows its canvas; TimeoutError with what the page says instead."""
+    said = ""
+    while time.monotonic() < deadline:
+        state = page.evaluate(
+            """() => { const c = document.querySelector('canvas');
+                       const t = document.getElementById('center_text');
+                       return [c !== null && getComputedStyle(c).visibility === 'visible',
+                               t ? t.innerText.replace(/\\s+/g, ' ').trim() : '']; }"""
+        )
+        if state[0]:
+            return
+        said = state[1]
+        time.sleep(2.0)
+    raise TimeoutError(f"the viewer's canvas is still hidden; the page says: {said!r}")
 
 
 def color_count(png: bytes, box: tuple[float, float, float, float], rgb, tol: int = 30) -> int:

@@ -56,11 +56,14 @@ def _page_views(browser, url: str, png: Path) -> tuple[bytes, list[str]]:
     """Screenshot url once every view of the blueprint shows its data, or fail naming those
     that do not."""
     try:
-        return screenshot_when_stable(
+        shot, console = screenshot_when_stable(
             browser, url, png, timeout=400, ready=lambda b: not _missing_views(b)
         )
-    except TimeoutError:
-        pytest.fail(f"views missing in {png}: {_missing_views(png.read_bytes())}")
+    except TimeoutError as exc:
+        missing = _missing_views(png.read_bytes()) if png.is_file() else "all (no frame)"
+        pytest.fail(f"{exc}; views missing in {png}: {missing}")
+    print(console[-1])  # timing: page load, canvas visible, ready frame [s]
+    return shot, console
 
 
 @pytest.mark.slow
