@@ -83,10 +83,10 @@ def run(ctx) -> list[dict]:
             target=">= 1.7x from 1 to 2 workers on the 2 cores (issue 14)",
             worker_cpu_ms_per_draw={"1": cpu1, "2": cpu2},
             notes=(
-                f"{load_before} -> {load_after} (cores shared with other jobs: with L other "
-                "runnable processes 2 workers can get at most 2(L+1)/(L+2) times the CPU of "
-                f"1); worker CPU per draw {cpu1:.1f} ms on 1 worker, {cpu2:.1f} ms on 2 "
-                "(equal: the draws themselves scale; the wall ratio is the machine's)"
+                f"{load_before} -> {load_after} (cores shared with other jobs); worker CPU "
+                f"per draw {cpu1:.1f} ms on 1 worker, {cpu2:.1f} ms on 2 (about equal: the "
+                "draws cost the same in parallel; a wall ratio below 2 is then the CPU share "
+                "the workers got on the shared cores)"
             ),
         ),
     ]

@@ -1,0 +1,109 @@
+"""The issue-11 aero uncertainty band as a dispersion file: ``python -m
+reentry_gms.dispersion.aero_band`` writes config/dispersions/ghame_aero_band.yaml.
+
+The band (``ExtendedGhameAero.coefficients(..., band=True).band``, docs/stability.md
+"Uncertainty band") is the high-alpha method's own uncertainty: per coefficient the largest
+|Q_variant - Q| over the extension's variants (lee-side law x alpha form x Mach form), zero
+inside the tables (alpha <= 21 deg). It is a function of (alpha, Mach); a dispersion file
+scales a magnitude by a table in Mach only (``scale_vs_mach``). Along one entry alpha is a
+function of time, Mach too, so the band along THAT entry is tabulated against Mach: at each
+knot M_k (every ``step`` in Mach) the largest band of the entry's samples with Mach in
+[M_{k-1}, M_{k+1}]. Linear interpolation between two knots is then at least the band of every
+sample between them (both windows contain the interval; tested): the file never narrows the
+band, and widens it where the entry passes the same Mach at different alpha (Mach rises from
+19.9 to 28.5 before it falls on the embedded entry). Each coefficient: uniform, additive,
+half-width 1 x the table (the variants bound the method, they are not a standard deviation),
+fully correlated along the entry (one draw per coefficient: a method error is systematic),
+independent between coefficients (the variants move them together, but no joint law is known:
+stated in the file). The file is for this entry; for another, generate it again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
+from reentry_gms.paths import config_dir, default_trajectory
+from reentry_gms.stability.aero_extension import BAND_FIELDS
+from reentry_gms.stability.model import StabilityModel
+
+OUT = config_dir() / "dispersions" / "ghame_aero_band.yaml"
+STEP = 1.0
+"""[-] Mach spacing of the knots."""
+
+
+def band_along(traj: Trajectory, model: StabilityModel) -> dict[str, np.ndarray]:
+    """The band of each coefficient at the trajectory's samples (SI, per rad)."""
+    c = model.aero.coefficients(
+        np.asarray(traj.data["alpha"], dtype=float),
+        np.asarray(traj.data["mach"], dtype=float),
+        band=True,
+    )
+    return {name: np.asarray(getattr(c.band, name), dtype=float) for name in BAND_FIELDS}
+
+
+def band_vs_mach(mach: np.ndarray, band: np.ndarray, step: float = STEP) -> list[list[float]]:
+    """[[M_k, largest band of the samples with Mach in [M_k - step, M_k + step]], ...]."""
+    lo, hi = math.floor(mach.min() / step) * step, math.ceil(mach.max() / step) * step
+    knots = np.arange(lo, hi + 0.5 * step, step)
+    rows = []
+    for mk in knots:
+        near = np.abs(mach - mk) <= step
+        rows.append([round(float(mk), 6), float(band[near].max()) if near.any() else 0.0])
+    return rows
+
+
+def band_document(traj: Trajectory, model: StabilityModel, trajectory_name: str) -> dict:
+    """The dispersion file's content (see the module docstring)."""
+    mach = np.asarray(traj.data["mach"], dtype=float)
+    band = band_along(traj, model)
+    source = (
+        "issue 11: the high-alpha aero extension's uncertainty band (docs/stability.md, "
+        "'Uncertainty band': max |Q_variant - Q| over lee law x alpha form x Mach form), along "
+        f"{trajectory_name}, largest over Mach windows of +-{STEP:g} (python -m "
+        "reentry_gms.dispersion.aero_band)"
+    )
+    params = {}
+    for name in BAND_FIELDS:
+        params[name] = {
+            "distribution": "uniform",
+            "kind": "additive",
+            "half_width": 1.0,
+            "scale_vs_mach": band_vs_mach(mach, band[name]),
+            "source": source,
+        }
+    return {
+        "description": (
+            "The consistent model's high-alpha method uncertainty (issue 11) as a dispersion: "
+            "per coefficient a uniform additive offset within +- the band, the same fraction "
+            "of the band along the entry; coefficients independent (the variants move them "
+            "together, their joint law is not known). Aero only: for the mass properties and "
+            "the wind-tunnel-to-flight judgement see ghame_aero_mass.yaml. Generated for "
+            f"{trajectory_name}; zero where the entry is inside the tables (alpha <= 21 deg)."
+        ),
+        "parameters": params,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--trajectory", type=Path, default=default_trajectory())
+    ap.add_argument("--out", type=Path, default=OUT)
+    args = ap.parse_args(argv)
+    traj = load_trajectory(args.trajectory)
+    doc = band_document(traj, StabilityModel.default(model="consistent"), args.trajectory.name)
+    args.out.write_text(
+        "# generated by python -m reentry_gms.dispersion.aero_band (do not edit by hand)\n"
+        + yaml.safe_dump(doc, sort_keys=False, width=100, default_flow_style=None)
+    )
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
