@@ -246,17 +246,17 @@ def figures(result: DispersionResult, out: Path) -> list[Path]:
 
     t = result.t
     pct = p_percentiles(result)
-    paths = []
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    ax.fill_between(t, pct[5.0], pct[95.0], color="tab:blue", alpha=0.3, label="5-95 %")
-    ax.plot(t, pct[50.0], color="tab:blue", label="median")
-    ax.plot(t, result.nominal_p, color="k", lw=0.8, ls="--", label="nominal")
-    ax.set_xlabel("mission time t [s]")
-    ax.set_ylabel("stability parameter P (Eq. 4.29) [-]")
-    ax.set_title(f"P along the entry, {result.n_draws} draws")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    paths.append(_save(fig, out / "p_band.png"))
+    paths = [
+        _band_figure(
+            t,
+            pct,
+            result.nominal_p,
+            ("tab:blue", 1.5, 0.8),
+            "stability parameter P (Eq. 4.29) [-]",
+            f"P along the entry, {result.n_draws} draws",
+            out / "p_band.png",
+        )
+    ]
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
     axs[0].hist(result.p_min[np.isfinite(result.p_min)], bins=40, color="tab:blue")
     axs[0].set_xlabel("P minimum over the entry [-]")
@@ -277,19 +277,35 @@ def figures(result: DispersionResult, out: Path) -> list[Path]:
     ax.grid(alpha=0.3)
     paths.append(_save(fig, out / "level3_probability.png"))
     if result.gms_y is not None:
-        tg = t[result.gms_grid]
-        gp = gms_percentiles(result)
-        fig, ax = plt.subplots(figsize=(9, 4.5))
-        ax.fill_between(tg, gp[5.0], gp[95.0], color="tab:green", alpha=0.3, label="5-95 %")
-        ax.plot(tg, gp[50.0], color="tab:green", lw=0.8, label="median")
-        ax.plot(tg, result.nominal_gms, color="k", lw=0.6, ls="--", label="nominal")
-        ax.set_xlabel("mission time t [s]")
-        ax.set_ylabel("alpha / alpha(0), GMS (Eq. 4.12) [-]")
-        ax.set_title(f"Alpha-mode GMS solutions, cosine-like, {result.n_draws} draws")
-        ax.legend()
-        ax.grid(alpha=0.3)
-        paths.append(_save(fig, out / "gms_envelope.png"))
+        fig_path = _band_figure(
+            t[result.gms_grid],
+            gms_percentiles(result),
+            result.nominal_gms,
+            ("tab:green", 0.8, 0.6),
+            "alpha / alpha(0), GMS (Eq. 4.12) [-]",
+            f"Alpha-mode GMS solutions, cosine-like, {result.n_draws} draws",
+            out / "gms_envelope.png",
+        )
+        paths.append(fig_path)
     return paths
+
+
+def _band_figure(t, pct, nominal, style, ylabel: str, title: str, path: Path) -> Path:
+    """A 5-95 % band with its median and the nominal vs mission time; style = (colour, median
+    line width, nominal line width)."""
+    import matplotlib.pyplot as plt
+
+    color, lw_median, lw_nominal = style
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    ax.fill_between(t, pct[5.0], pct[95.0], color=color, alpha=0.3, label="5-95 %")
+    ax.plot(t, pct[50.0], color=color, lw=lw_median, label="median")
+    ax.plot(t, nominal, color="k", lw=lw_nominal, ls="--", label="nominal")
+    ax.set_xlabel("mission time t [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
 
 
 def _save(fig, path: Path) -> Path:

@@ -135,7 +135,8 @@ def _rows_kernel(h6, c1, c2, c3, idx, sign, w1, w0, dw1, dw0, C, Cf, ms, y, dy, 
             eta[r, i] = e
             if e > ms and eta_ok == N:
                 eta_ok = i
-        # the samples the valid prefix can reach, and the one after (Simpson looks ahead)
+        # the valid prefix ends at the first turning point or eta > ms at the latest (the
+        # integrals are taken over the whole row: Simpson's formula looks one sample ahead)
         stop = min(cut, eta_ok)
         last = min(stop + 1, N)
         for m in range(nr):
