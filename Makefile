@@ -22,10 +22,14 @@ run: setup
 	reentry-advisory launch $(RUN_ARGS)
 
 # make test: pytest over tests/ (core unit tests and ROS integration tests). Exit 5 (no tests) fails.
+# Two pytest-xdist workers, a test file each at a time: the ROS tests spend much of their time
+# waiting on their processes, the core tests fill the other core (each worker has its own ROS
+# domains, tests/ros/harness.py). PYTEST_PARALLEL= runs everything in one process.
+PYTEST_PARALLEL ?= -n 2 --dist loadfile
 test: setup
 	$(ENV)
 	cd $(ROOT)
-	rc=0; python -m pytest $(PYTEST_ARGS) || rc=$$?
+	rc=0; python -m pytest $(PYTEST_PARALLEL) $(PYTEST_ARGS) || rc=$$?
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi
 	exit $$rc
 

@@ -23,10 +23,16 @@ INSTALL = ROOT / "ros_ws" / "install"
 EXE_DIR = INSTALL / "reentry_advisory" / "lib" / "reentry_advisory"
 
 # REENTRY_TEST_DOMAINS=FIRST:COUNT confines a test run to domains FIRST..FIRST+COUNT-1, so that
-# several checkouts testing on one machine at once never share a domain.
+# several checkouts testing on one machine at once never share a domain. Under pytest-xdist
+# (make test: two workers) each worker takes its own slice of that window.
 _first, _, _count = os.environ.get("REENTRY_TEST_DOMAINS", "").partition(":")
 _window = (int(_first), int(_count)) if _first and _count else (1, 231)
-_domains = itertools.count(0 if _first else 100 + (os.getpid() % 50) * 2)
+_worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+if _worker.startswith("gw"):
+    _n = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
+    _slice = _window[1] // _n
+    _window = (_window[0] + int(_worker[2:]) % _n * _slice, _slice)
+_domains = itertools.count(0 if _first or _worker else 100 + (os.getpid() % 50) * 2)
 
 
 def new_domain_id() -> int:
