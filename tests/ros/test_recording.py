@@ -6,6 +6,7 @@ read back with two independent readers (mcap_ros2's decoder, rosbags' AnyReader)
 
 from __future__ import annotations
 
+import math
 import signal
 import subprocess
 import time
@@ -547,13 +548,43 @@ def _read_bag(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:
     return out
 
 
+def _fields_differing(a, b, rel: float = 0.0, prefix: str = "") -> list[str]:
+    """The (nested) message fields in which a and b differ, with both values; floats within
+    ``rel`` (relative) count as equal."""
+
+    def same(x, y) -> bool:
+        if isinstance(x, float) and isinstance(y, float):
+            return x == y or math.isclose(x, y, rel_tol=rel, abs_tol=0.0)
+        return x == y
+
+    out = []
+    for name in a.get_fields_and_field_types():
+        x, y = getattr(a, name), getattr(b, name)
+        if hasattr(x, "get_fields_and_field_types"):
+            out += _fields_differing(x, y, rel, f"{prefix}{name}.")
+        elif isinstance(x, list) and x and hasattr(x[0], "get_fields_and_field_types"):
+            if len(x) != len(y):
+                out.append(f"{prefix}{name}: {len(x)} vs {len(y)} items")
+            for k, (u, v) in enumerate(zip(x, y, strict=False)):
+                out += _fields_differing(u, v, rel, f"{prefix}{name}[{k}].")
+        elif hasattr(x, "__len__") and not isinstance(x, str):
+            if len(x) != len(y) or not all(
+                same(float(u), float(v)) for u, v in zip(x, y, strict=True)
+            ):
+                out.append(f"{prefix}{name}: {list(x)!r} vs {list(y)!r}")
+        elif not same(x, y):
+            out.append(f"{prefix}{name}: {x!r} vs {y!r}")
+    return out
+
+
 @pytest.mark.slow
 def test_replay_into_fresh_analyzer_and_monitor_reproduces_recorded_outputs(
     ros, domain_id, tmp_path
 ):
     """Live: player -> gms_analyzer -> hq_monitor, all recorded. Replay the recorded plan, /clock
     and flight states (`reentry-advisory replay`) into a fresh analyzer and monitor running on
-    sim time: their stability, modes and HQ messages equal the recorded ones exactly."""
+    sim time: their stability and HQ messages equal the recorded ones exactly, the modes to 1e-12
+    relative (below)."""
     import subprocess
 
     from std_srvs.srv import Trigger
@@ -647,7 +678,11 @@ def test_replay_into_fresh_analyzer_and_monitor_reproduces_recorded_outputs(
             raise AssertionError(
                 f"{topic}: {len(diff)} of {n} differ (first {diff[:5]}, max |dP| {dp})"
             )
-        assert not diff, f"{topic}: {len(diff)} of {n} messages differ, first at {diff[:5]}"
+        # Modes: the roots of a catch-up batch (StabilityModel.analyze_states) equal a single
+        # evaluate's to 1e-12, not bit for bit, and how states batch depends on the machine's
+        # load (found: 2 of 151 differing by 1e-15 relative when busy); all else exactly.
+        bad = {k: f for k in diff if (f := _fields_differing(a[k], b[k], rel=1e-12))}
+        assert not bad, f"{topic}: {len(bad)} of {len(a)} messages differ: {list(bad.items())[:2]}"
 
 
 def test_one_stop_signal_ends_the_drain_while_diagnostics_keep_coming(ros, domain_id, tmp_path):

@@ -11,7 +11,8 @@ use_sim_time see the recorded mission time; a bag without ``/clock`` gets one ge
 log times (as ``ros2 bag play --clock`` does). Latched topics (offered transient-local, e.g.
 ``/reentry/plan``) are published first, before the timed stream, so a fresh analyzer has the
 plan before the first state; then the node waits for ``wait_for_subscribers`` matched
-subscriptions on every replayed non-clock topic (at most ``wait_timeout`` s) and ``start_delay`` s.
+subscriptions on every replayed non-clock topic, and every /clock reader in the ROS graph matched
+(at most ``wait_timeout`` s), and ``start_delay`` s.
 
 Parameters: bag (folder or .mcap), rate (1.0), topics (empty: all), exclude_topics, loop (false),
 wait_for_subscribers (0), wait_timeout [s] (10), start_delay [s] (0), exit_at_end (true),
@@ -154,7 +155,13 @@ class BagReplay(Node):
         if self.wait_for <= 0:
             return True
         for t, pub in self.pubs.items():
-            if t != "/clock" and pub.get_subscription_count() < self.wait_for:
+            if t == "/clock":
+                # every /clock reader the graph knows (sim-time nodes; there may be none) must be
+                # matched, or the first recorded times go to nobody: a volatile late joiner
+                # (found: 76 of 200 /clock messages arrived when the machine was busy)
+                if pub.get_subscription_count() < self.count_subscribers(pub.topic_name):
+                    return False
+            elif pub.get_subscription_count() < self.wait_for:
                 return False
         return True
 
