@@ -39,12 +39,17 @@ CLOCK = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-# /diagnostics: the usual diagnostic_updater profile.
+# /diagnostics: diagnostic_updater's depth and reliability, but transient-local (as rcl's /rosout):
+# a node's first statuses go out while it may not have discovered the recorders yet, and a
+# volatile writer gives a late-matched reader nothing (found: the player's status #1 missing
+# from the bag, a LOSS line, at load 8-10). A transient-local writer still serves volatile
+# readers (ros2 topic echo, diagnostic_aggregator); a volatile writer elsewhere does not match
+# the suite's transient-local readers.
 DIAGNOSTICS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
 # /rosout: the profile rcl's logger publishes with (rcl_qos_profile_rosout_default: reliable,
