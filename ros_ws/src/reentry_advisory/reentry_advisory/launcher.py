@@ -1281,10 +1281,7 @@ class Launcher:
                 # after a failed write its count is what was confirmed flushed: a partial write of
                 # its buffer (disk full) can leave more complete chunks in the file, never fewer
                 if held != n and not (doc.get("error") and held > n):
-                    self.failures.append(
-                        f"{r} counted {n} {topic} written, the file holds "
-                        f"{fc.counts.get(key.format(topic), 0)}"
-                    )
+                    self.failures.append(f"{r} counted {n} {topic} written, the file holds {held}")
         for r, doc in recorder_docs.items():
             if doc and doc.get("error"):
                 self.failures.append(
@@ -1312,7 +1309,8 @@ class Launcher:
             ]
             self.log("launch: restarts: " + ", ".join(parts))
         self._print_summary()
-        self._print_pace(player)
+        asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
+        self._print_pace(player, asked)
         cpu = self._cpu_per_state()
         self._print_cpu(cpu)
         self.report = {
@@ -1335,7 +1333,7 @@ class Launcher:
             "cpu_ms_per_state": cpu,
             "options": {
                 "rate_hz": player.get("rate_hz"),
-                "rtf": self.opts.rtf or player.get("real_time_factor"),
+                "rtf": asked,
                 "first_mission_time": player.get("first_mission_time"),
             },  # fmt: skip
         }
@@ -1364,14 +1362,13 @@ class Launcher:
             rows.append(acc.Row(topic, bag=in_bag(topic), note=note))
         return rows
 
-    def _print_pace(self, player: dict) -> None:
+    def _print_pace(self, player: dict, asked: float | None) -> None:
         """The real-time factor achieved: when the machine cannot sustain the requested one, the
         player publishes what is due as fast as it can (states delayed, never dropped)."""
         t0, t1 = player.get("first_mission_time"), player.get("last_mission_time")
         if not (isinstance(t0, (int, float)) and isinstance(t1, (int, float)) and self.play_s > 0):
             return
         self.effective_rtf = (float(t1) - float(t0)) / self.play_s
-        asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
         if isinstance(asked, (int, float)) and self.effective_rtf < 0.9 * asked:
             self.log(
                 f"launch: real-time factor achieved {self.effective_rtf:.1f}, not the requested "
