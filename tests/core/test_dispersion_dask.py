@@ -18,7 +18,7 @@ import pytest
 
 from reentry_gms.cli import main
 from reentry_gms.dispersion.config import load_config
-from reentry_gms.dispersion.run import run_dispersion
+from reentry_gms.dispersion.run import QUIET_DASK, local_cluster, run_dispersion
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
 from reentry_gms.paths import config_dir, default_trajectory
 from reentry_gms.stability.model import StabilityModel
@@ -62,6 +62,41 @@ def test_local_cluster_equals_in_process(short, config, reference, workers):
     _assert_equal(r, reference)
 
 
+def _worker_settings() -> dict:
+    import dask
+
+    return {k: dask.config.get(k) for k in QUIET_DASK}
+
+
+def _quiet(settings: dict) -> bool:
+    from dask.utils import parse_timedelta
+
+    def norm(v):
+        return parse_timedelta(v) if isinstance(v, str) else v
+
+    return {k: norm(v) for k, v in settings.items()} == {k: norm(v) for k, v in QUIET_DASK.items()}
+
+
+def test_local_cluster_workers_run_without_the_dashboards_background_work():
+    from distributed import Client
+
+    cluster = local_cluster(2)
+    try:
+        with Client(cluster) as c:
+            settings = c.run(_worker_settings)
+    finally:
+        cluster.close()
+    assert len(settings) == 2 and all(_quiet(v) for v in settings.values()), settings
+
+
+# docs/dispersion.md: the same settings for workers started by hand
+QUIET_ENV = {
+    "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
+    "DASK_DISTRIBUTED__ADMIN__SYSTEM_MONITOR__INTERVAL": "5s",
+    "DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL": "1s",
+}
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -103,7 +138,7 @@ def test_external_scheduler_and_workers_with_a_worker_killed_mid_run(short, conf
             subprocess.Popen(
                 [*dask, "worker", address, "--nthreads", "1", "--no-nanny", "--name", name]
                 + ["--no-dashboard", "--host", "127.0.0.1"],
-                env=_env(),
+                env=_env() | QUIET_ENV,
                 stdout=subprocess.DEVNULL,
                 stderr=subprocess.DEVNULL,
             )
@@ -112,6 +147,8 @@ def test_external_scheduler_and_workers_with_a_worker_killed_mid_run(short, conf
         procs += workers
         with Client(address, timeout=60) as c:
             c.wait_for_workers(2, timeout=120)
+            settings = c.run(_worker_settings)
+        assert len(settings) == 2 and all(_quiet(v) for v in settings.values()), settings
         killed = []
 
         def kill_first_worker_after_the_first_chunk(_n):

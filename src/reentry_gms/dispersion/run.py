@@ -19,6 +19,14 @@ worker died. Each draw's random numbers depend only on (seed, draw index) and th
 same pure function everywhere, so the result does not depend on the number of workers, the chunk
 size or the order of completion (tested).
 
+Dask's background work: by default every Dask server samples its event loop every 20 ms (tick),
+every worker profiles its task thread every 10 ms and every server polls psutil every 0.5 s, all
+for the dashboard, which these clusters do not start. Measured on the 2-core machine, a
+LocalCluster of 2 workers idle used 0.18 of a core that way (client process 77 ms/s, each worker
+50 ms/s) and 0.05 with ``QUIET_DASK``: the draws' CPU share is what the 1 -> 2 worker scaling
+needs. The clusters and clients started here (:func:`local_cluster`, ``_run_dask``) use it; for
+workers started by hand, docs/dispersion.md gives the same settings as environment variables.
+
 Memory allocator in the workers: Dask's nanny starts every worker with MALLOC_TRIM_THRESHOLD_ =
 65536, which also switches off glibc's dynamic mmap threshold, so every large numpy temporary of
 ``analyze_batch`` is a fresh mmap (page faults): measured 40-45 ms of CPU per draw against 22 ms
@@ -48,6 +56,15 @@ LEVEL_SERIES = (*MODE_NAMES, "overall")
 GMS_ICS = (1.0, 0.0)
 """alpha(xi0), alpha'(xi0) of the per-draw GMS solution: the cosine-like case (Sec. 4.3, Fig.
 4-5), the same for every draw (the sine-like case's alpha'(xi0) = k_i(xi0) differs per draw)."""
+
+
+QUIET_DASK = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.admin.tick.interval": "1s",
+}
+"""Dask settings of the clusters and clients started here (module docstring): no profiler,
+psutil every 5 s, the event-loop tick every 1 s."""
 
 
 class SchedulerUnreachable(RuntimeError):
@@ -291,39 +308,52 @@ def run_dispersion(
     )
 
 
+def local_cluster(workers: int):
+    """A Dask LocalCluster of ``workers`` processes of one thread each on 127.0.0.1, no
+    dashboard, with ``QUIET_DASK`` (its nannies pass it on to the worker processes)."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(QUIET_DASK):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+        )
+
+
 def _run_dask(tasks, traj, workers, scheduler, progress, connect_timeout):
-    from distributed import Client, LocalCluster, as_completed
+    import dask
+    from distributed import Client, as_completed
 
     cluster = None
-    try:
-        if scheduler is None:
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                host="127.0.0.1",
-            )
-            client = Client(cluster)
-        else:
-            try:
-                client = Client(scheduler, timeout=connect_timeout)
-            except (OSError, TimeoutError) as exc:
-                raise SchedulerUnreachable(
-                    f"cannot reach the Dask scheduler at {scheduler}: {type(exc).__name__}: {exc}"
-                ) from None
-        with client:
-            n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
-            traj_f = client.scatter(traj, broadcast=True)
-            futures = client.map(run_chunk, tasks, traj=traj_f, pure=False)
-            parts = []
-            for fut in as_completed(futures):
-                part = fut.result()
-                parts.append(part)
-                if progress:
-                    progress(len(part.indices))
-        engine = "dask LocalCluster" if scheduler is None else f"dask scheduler {scheduler}"
-        return parts, {"engine": engine, "workers": n_workers}
-    finally:
-        if cluster is not None:
-            cluster.close()
+    with dask.config.set(QUIET_DASK):
+        try:
+            if scheduler is None:
+                cluster = local_cluster(workers)
+                client = Client(cluster)
+            else:
+                try:
+                    client = Client(scheduler, timeout=connect_timeout)
+                except (OSError, TimeoutError) as exc:
+                    raise SchedulerUnreachable(
+                        f"cannot reach the Dask scheduler at {scheduler}: "
+                        f"{type(exc).__name__}: {exc}"
+                    ) from None
+            with client:
+                n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+                traj_f = client.scatter(traj, broadcast=True)
+                futures = client.map(run_chunk, tasks, traj=traj_f, pure=False)
+                parts = []
+                for fut in as_completed(futures):
+                    part = fut.result()
+                    parts.append(part)
+                    if progress:
+                        progress(len(part.indices))
+            engine = "dask LocalCluster" if scheduler is None else f"dask scheduler {scheduler}"
+            return parts, {"engine": engine, "workers": n_workers}
+        finally:
+            if cluster is not None:
+                cluster.close()
