@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from reentry_gms.cli import main
-from reentry_gms.dispersion.config import load_config
+from reentry_gms.dispersion.config import DispersionFileError, combine, load_config
 from reentry_gms.dispersion.run import run_dispersion
 from reentry_gms.dispersion.sampling import draws
 from reentry_gms.dispersion.summary import gms_percentiles
@@ -23,6 +23,7 @@ from reentry_gms.paths import config_dir, default_trajectory
 from reentry_gms.stability.model import StabilityModel
 
 CONFIG = config_dir() / "dispersions" / "ghame_aero_mass.yaml"
+AERO_BAND = config_dir() / "dispersions" / "ghame_aero_band.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -219,6 +220,71 @@ def test_results_are_identical_whatever_the_chunk_size(model, short):
             assert np.array_equal(a.level3_fraction[k], other.level3_fraction[k])
 
 
+# ---- several files combined --------------------------------------------------------------
+def test_combined_files_apply_each_change_after_the_previous_one(tmp_path, model):
+    """cd in both files: file A multiplicative, file B additive -> cd (1 + xA) + xB; the
+    reverse order -> (cd + xB) (1 + xA); each file's parameters keep their own streams."""
+    a = load_config(
+        _write(tmp_path, {"parameters": {"cd": _param("uniform", half_width=0.1)}}, "a.yaml"),
+        model.vehicle,
+    )
+    b_doc = {
+        "parameters": {
+            "cd": _param(kind="additive", sd=0.01),
+            "cm": _param(kind="additive", sd=0.002),
+        },
+        "correlations": [{"between": ["cd", "cm"], "rho": -0.5, "source": "t"}],
+    }
+    b = load_config(_write(tmp_path, b_doc, "b.yaml"), model.vehicle)
+    ab, ba = combine([a, b], model.vehicle), combine([b, a], model.vehicle)
+    assert ab.names == ("cd@a", "cd@b", "cm")
+    assert ba.names == ("cd@b", "cm", "cd@a")
+    assert np.array_equal(ab.correlation, [[1, 0, 0], [0, 1, -0.5], [0, -0.5, 1]])
+    assert ab.source == f"{a.source} + {b.source}"
+    d = draws(ab, 3, range(200))
+    xa, xb = d.values[:, 0], d.values[:, 1]
+    assert np.array_equal(d.perturbation.factor["cd"], 1 + xa)
+    assert np.array_equal(d.perturbation.offset["cd"], xb)
+    r = draws(ba, 3, range(200))
+    xb, xa = r.values[:, 0], r.values[:, 2]
+    assert np.array_equal(r.perturbation.factor["cd"], 1 + xa)
+    assert np.array_equal(r.perturbation.offset["cd"], xb * (1 + xa))
+    # a file combined with itself: two independent draws of the same parameter
+    twice = draws(combine([a, a], model.vehicle), 3, range(2000)).values
+    assert twice.shape == (2000, 2) and abs(np.corrcoef(twice.T)[0, 1]) < 4 / math.sqrt(2000)
+
+
+def test_combined_files_that_together_reach_a_non_positive_mass_are_refused(tmp_path, model):
+    m = model.vehicle.mass
+    half = {"mass": _param("uniform", kind="additive", half_width=0.6 * m)}
+    a = load_config(_write(tmp_path, {"parameters": half}, "a.yaml"), model.vehicle)
+    b = load_config(_write(tmp_path, {"parameters": half}, "b.yaml"), model.vehicle)
+    with pytest.raises(DispersionFileError, match=r"a\.yaml \+ .*b\.yaml: parameters\.mass: can"):
+        combine([a, b], model.vehicle)
+
+
+def test_the_aero_band_and_the_mass_property_files_combine(model, short):
+    """The shipped files together: the method band (issue 11) after the wind-tunnel-to-flight
+    magnitudes. The first file's draws are those of the file alone (its normals come first in
+    each draw's stream); P is close to additive in the two files' changes (Eq. 4.29 is linear
+    in CL_alpha, CD and Cm_alpha), so with independent files the variances of P add: checked
+    at the median over the entry with 200 draws (sampling sd of a variance 10 %; 30 %)."""
+    one = [load_config(f, model.vehicle) for f in (CONFIG, AERO_BAND)]
+    both = combine(one, model.vehicle)
+    assert len(both.names) == len(set(both.names)) == sum(len(c.names) for c in one)
+    assert "cm_alpha@ghame_aero_band" in both.names and "mass" in both.names
+    var = {}
+    for name, cfg in (("mass", one[0]), ("band", one[1]), ("both", both)):
+        r = run_dispersion(short, cfg, 200, seed=4, chunk_size=100, workers=0)
+        var[name] = np.var(r.p.astype(float), axis=0, ddof=1)
+        if name == "mass":
+            first = r.values
+        if name == "both":
+            assert np.array_equal(r.values[:, : len(one[0].names)], first)
+    ratio = np.nanmedian(var["both"] / (var["mass"] + var["band"]))
+    assert 0.7 < ratio < 1.3, ratio
+
+
 # ---- the command ----------------------------------------------------------------------------
 def test_cli_writes_summary_parquet_and_figures(tmp_path, capsys):
     out = tmp_path / "out"
@@ -257,3 +323,21 @@ def test_cli_writes_summary_parquet_and_figures(tmp_path, capsys):
     assert y.shape == (40, g5.size) and y.dtype == np.float32
     frac = table.column("gms_valid_fraction").to_numpy()
     assert np.allclose(frac, np.isfinite(y).mean(axis=1))
+
+
+def test_cli_combines_repeated_config_files(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(
+        ["dispersion", str(default_trajectory()), "--config", str(CONFIG)]
+        + ["--config", str(AERO_BAND), "--draws", "6", "--out", str(out), "--workers", "0"]
+        + ["--no-progress"]
+    )
+    assert code == 0, capsys.readouterr().err
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["config"] == f"{CONFIG} + {AERO_BAND}"
+    names = [p["name"] for p in doc["parameters"]]
+    assert "cm_alpha@ghame_aero_mass" in names and "cm_alpha@ghame_aero_band" in names
+    assert {p["parameter"] for p in doc["parameters"] if p["name"].startswith("cm_alpha")} == {
+        "cm_alpha"
+    }
+    assert "x_cm_alpha@ghame_aero_band" in pq.read_table(out / "draws.parquet").column_names

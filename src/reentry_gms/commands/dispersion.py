@@ -1,7 +1,8 @@
 """`reentry-gms dispersion TRAJECTORY --config D.yaml --draws N --out DIR`: Monte Carlo
 dispersion of the aerodynamic and mass-property uncertainty along an entry.
 
-N seeded draws of the parameters in D.yaml (config/dispersions/), each analysed along the whole
+N seeded draws of the parameters in D.yaml (config/dispersions/; repeat --config to combine
+files: independent between files, each change after the previous), each analysed along the whole
 trajectory (P of Eq. 4.29, roots, MIL-F-8785C Levels), on Dask distributed: a LocalCluster of
 --workers processes by default, or an existing cluster with --scheduler tcp://HOST:PORT
 (start one with `dask scheduler` and `dask worker tcp://HOST:PORT --nthreads 1`). The results
@@ -23,7 +24,7 @@ import sys
 import time
 from pathlib import Path
 
-from reentry_gms.dispersion.config import load_config
+from reentry_gms.dispersion.config import combine, load_config
 from reentry_gms.dispersion.run import ModelOptions, SchedulerUnreachable, _model, run_dispersion
 from reentry_gms.dispersion.summary import OUTPUTS, write_outputs
 from reentry_gms.errors import InputError
@@ -41,7 +42,14 @@ def add_parser(sub) -> None:
         formatter_class=__import__("argparse").RawDescriptionHelpFormatter,
     )
     p.add_argument("trajectory", type=Path, help="trajectory CSV (reentry-gms format)")
-    p.add_argument("--config", type=Path, required=True, help="dispersion YAML")
+    p.add_argument(
+        "--config",
+        type=Path,
+        required=True,
+        action="append",
+        help="dispersion YAML; repeat to combine files (independent between files, each "
+        "file's change applied after the previous one's; docs/dispersion.md)",
+    )
     p.add_argument("--draws", type=int, required=True, help="number of draws N (>= 1)")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--seed", type=int, default=0, help="seed of the random streams (default 0)")
@@ -101,9 +109,9 @@ def run(args) -> int:
         model = _model(options)
     except OSError as exc:
         raise InputError(f"cannot load the stability model: {exc}") from None
-    config = load_config(args.config, model.vehicle)
+    config = combine([load_config(c, model.vehicle) for c in args.config], model.vehicle)
     for name in OUTPUTS:  # before the run: an output that is an input is refused up front
-        safe_paths.refuse_same_file(args.out / name, (args.trajectory, args.config))
+        safe_paths.refuse_same_file(args.out / name, (args.trajectory, *args.config))
     from tqdm import tqdm
 
     bar = tqdm(total=args.draws, unit="draw", disable=args.no_progress, file=sys.stderr)
@@ -133,7 +141,7 @@ def run(args) -> int:
         args.out,
         traj.source,
         elapsed,
-        inputs=(args.trajectory, args.config),
+        inputs=(args.trajectory, *args.config),
         trajectory_digest=traj.digest(),
     )
     pm = doc["p_min"]

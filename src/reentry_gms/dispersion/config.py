@@ -14,6 +14,11 @@ distribution and the source of its magnitude, and the correlations between them.
     correlations:                     # optional; of the underlying normals (Gaussian copula)
       - {between: [cl_alpha, cd_alpha], rho: 0.6, source: "..."}
 
+Several files combine (:func:`combine`, ``--config A.yaml --config B.yaml``): their parameters
+side by side, independent between files (the correlation matrix block-diagonal), each file's
+change applied after the previous one's (value (1 + x_A) (1 + x_B), value + x_A + x_B, or
+value (1 + x_A) + x_B). A parameter named in more than one file is labelled ``name@file-stem``.
+
 Validation (InputError: one line naming the file and the key, exit code 2): unknown names or
 keys, a missing source, negative widths, |rho| > 1 or a correlation matrix that is not positive
 definite, and any distribution whose support reaches a non-positive mass or inertia (multiplicative:
@@ -22,6 +27,7 @@ definite, and any distribution whose support reaches a non-positive mass or iner
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -66,6 +72,12 @@ class ParameterSpec:
     truncate_sd: float | None
     scale_vs_mach: tuple[tuple[float, float], ...] | None
     source: str
+    label: str = ""  # unique within a combined config (the name if empty)
+
+    @property
+    def key(self) -> str:
+        """The parameter's label in outputs (column names, the sensitivity ranking)."""
+        return self.label or self.name
 
     def support(self) -> tuple[float, float]:
         """(lowest, highest) value of x (infinite for an untruncated normal)."""
@@ -92,7 +104,8 @@ class DispersionConfig:
 
     @property
     def names(self) -> tuple[str, ...]:
-        return tuple(p.name for p in self.parameters)
+        """Each parameter's label (``ParameterSpec.key``), unique."""
+        return tuple(p.key for p in self.parameters)
 
 
 def _number(path: Path, key: str, value, minimum: float | None = None) -> float:
@@ -183,21 +196,72 @@ def _parameter(path: Path, name: str, doc, vehicle: Vehicle) -> ParameterSpec:
         table,
         source.strip(),
     )
-    if name in POSITIVE:
-        lo, _ = spec.support()
-        nominal = getattr(vehicle, name)
-        lowest = nominal * (1.0 + lo) if kind == "multiplicative" else nominal + lo
-        if not lowest > 0:
-            how = (
-                "an untruncated normal"
-                if math.isinf(lo)
-                else f"its lowest value {lowest:.4g} (nominal {nominal:.4g})"
-            )
-            raise DispersionFileError(
-                f"{path}: {where}: can make {name} non-positive ({how}); "
-                "use truncate_sd or a uniform distribution"
-            )
+    _check_positive(path, where, [spec], vehicle)
     return spec
+
+
+def _lowest(specs: list[ParameterSpec], nominal: float) -> float:
+    """The lowest value the specs (applied in order) can give a positive quantity."""
+    value = nominal
+    for spec in specs:
+        lo, _ = spec.support()
+        value = value * (1.0 + lo) if spec.kind == "multiplicative" else value + lo
+    return value
+
+
+def _check_positive(path, where: str, specs: list[ParameterSpec], vehicle: Vehicle) -> None:
+    name = specs[0].name
+    if name not in POSITIVE:
+        return
+    nominal = getattr(vehicle, name)
+    lowest = _lowest(specs, nominal)
+    if not lowest > 0:
+        how = (
+            "an untruncated normal"
+            if math.isinf(lowest)
+            else f"its lowest value {lowest:.4g} (nominal {nominal:.4g})"
+        )
+        raise DispersionFileError(
+            f"{path}: {where}: can make {name} non-positive ({how}); "
+            "use truncate_sd or a uniform distribution"
+        )
+
+
+def combine(configs: list[DispersionConfig], vehicle: Vehicle) -> DispersionConfig:
+    """Several dispersion files as one (module docstring); one file is returned as it is.
+    DispersionFileError when together they can make a mass or an inertia non-positive."""
+    if len(configs) == 1:
+        return configs[0]
+    counts: dict[str, int] = {}
+    for c in configs:
+        for p in c.parameters:
+            counts[p.name] = counts.get(p.name, 0) + 1
+    stems = [Path(c.source).stem for c in configs]
+    if len(set(stems)) < len(stems):
+        stems = [f"{stem}{i + 1}" for i, stem in enumerate(stems)]
+    specs = [
+        dataclasses.replace(p, label=f"{p.name}@{stem}" if counts[p.name] > 1 else "")
+        for c, stem in zip(configs, stems, strict=True)
+        for p in c.parameters
+    ]
+    sources = " + ".join(c.source for c in configs)
+    for name, n in counts.items():
+        if n > 1:
+            _check_positive(
+                sources, f"parameters.{name}", [p for p in specs if p.name == name], vehicle
+            )
+    k = [len(c.parameters) for c in configs]
+    corr = np.zeros((sum(k), sum(k)))
+    for i, c in enumerate(configs):
+        a = sum(k[:i])
+        corr[a : a + k[i], a : a + k[i]] = c.correlation
+    return DispersionConfig(
+        tuple(specs),
+        corr,
+        tuple(s for c in configs for s in c.correlation_sources),
+        " | ".join(c.description.strip() for c in configs if c.description.strip()),
+        sources,
+    )
 
 
 def load_config(path: Path | str, vehicle: Vehicle) -> DispersionConfig:

@@ -80,8 +80,26 @@ def draws(config: DispersionConfig, seed: int, indices, mach: np.ndarray | None 
             m, s = np.array(p.scale_vs_mach).T
             scale = np.interp(mach, m, s)  # held beyond the table's ends
             x = p.mean + (x - p.mean)[:, None] * scale[None, :]
+        # a parameter in several combined files: each file's change after the previous one's,
+        # (value f_A + o_A) f_B = value f_A f_B + o_A f_B
         if p.kind == "multiplicative":
-            factor[p.name] = 1.0 + x
+            f = 1.0 + x
+            factor[p.name] = _product(factor[p.name], f) if p.name in factor else f
+            if p.name in offset:
+                offset[p.name] = _product(offset[p.name], f)
         else:
-            offset[p.name] = x
+            offset[p.name] = _sum(offset[p.name], x) if p.name in offset else x
     return Draws(indices, values, Perturbation(factor, offset))
+
+
+def _rows(a: np.ndarray, like: np.ndarray) -> np.ndarray:
+    """a, (n,) or (n, n_samples), shaped to broadcast against ``like``."""
+    return a[:, None] if a.ndim < like.ndim else a
+
+
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return _rows(a, b) * _rows(b, a)
+
+
+def _sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return _rows(a, b) + _rows(b, a)

@@ -154,7 +154,8 @@ def summary(
         "model": result.execution.get("model", {}),
         "parameters": [
             {
-                "name": p.name,
+                "name": p.key,
+                "parameter": p.name,
                 "distribution": p.distribution,
                 "kind": p.kind,
                 "mean": p.mean,
