@@ -119,13 +119,16 @@ def test_zero_width_dispersion_gives_the_nominal_exactly(tmp_path, model, short)
     params["cg_x"] = _param(kind="additive", sd=0.0)
     params["cm_alpha"] = _param("uniform", kind="additive", half_width=0.0)
     cfg = load_config(_write(tmp_path, {"parameters": params}), model.vehicle)
-    r = run_dispersion(short, cfg, 6, seed=3, chunk_size=4, workers=0, gms=True)
+    r = run_dispersion(short, cfg, 6, seed=3, chunk_size=4, workers=0, gms=True, keep_draws=True)
     nominal = model.analyze_batch(short)
     assert np.array_equal(r.p, np.broadcast_to(nominal.p.astype(np.float32), r.p.shape))
     i = int(np.nanargmin(nominal.p[0]))
     assert np.all(r.p_min == nominal.p[0, i]) and np.all(r.p_min_t == short.data["t"][i])
     for k, count in r.level3_count.items():
         assert np.array_equal(count, 6 * r.nominal_level3[k]), k
+    for band in r.p_hist.percentiles((5, 50, 95)).values():  # all 6 draws in the nominal's bin
+        ok = np.isfinite(nominal.p[0])
+        assert np.all(np.abs(band[ok] - nominal.p[0][ok]) < r.p_hist.width)
     # and P per sample equals the per-sample evaluate() of the nominal model
     s = {c: float(v[40]) for c, v in short.data.items()}
     assert r.p[0, 40] == np.float32(model.evaluate(s).p)
@@ -157,7 +160,7 @@ def test_linear_case_has_the_analytic_variance(tmp_path, model, short):
         "correlations": [{"between": ["cd", "cm_alpha"], "rho": rho, "source": "test"}],
     }
     cfg = load_config(_write(tmp_path, doc), model.vehicle)
-    r = run_dispersion(short, cfg, n, seed=11, chunk_size=100, workers=0)
+    r = run_dispersion(short, cfg, n, seed=11, chunk_size=100, workers=0, keep_draws=True)
     veh = model.vehicle
     b = veh.sigma * veh.chord / veh.length
     var = s1**2 + b**2 * s2**2 + 2 * b * rho * s1 * s2
@@ -207,12 +210,13 @@ def test_draws_depend_only_on_seed_and_index(model):
 
 def test_results_are_identical_whatever_the_chunk_size(model, short):
     cfg = load_config(CONFIG, model.vehicle)
-    a = run_dispersion(short, cfg, 23, seed=7, chunk_size=23, workers=0, gms=True)
-    b = run_dispersion(short, cfg, 23, seed=7, chunk_size=4, workers=0, gms=True)
-    c = run_dispersion(short, cfg, 23, seed=7, chunk_size=1, workers=0, gms=True)
+    a = run_dispersion(short, cfg, 23, seed=7, chunk_size=23, workers=0, gms=True, keep_draws=True)
+    b = run_dispersion(short, cfg, 23, seed=7, chunk_size=4, workers=0, gms=True, keep_draws=True)
+    c = run_dispersion(short, cfg, 23, seed=7, chunk_size=1, workers=0, gms=True, keep_draws=True)
     assert np.nanstd(a.gms_y[:, -1]) > 0  # the draws' GMS solutions differ
     for other in (b, c):
         assert np.array_equal(a.p, other.p, equal_nan=True)
+        assert np.array_equal(a.p_hist.counts, other.p_hist.counts)
         assert np.array_equal(a.gms_y, other.gms_y, equal_nan=True)
         assert np.array_equal(a.p_min, other.p_min) and np.array_equal(a.values, other.values)
         for k in a.level3_count:
@@ -275,7 +279,7 @@ def test_the_aero_band_and_the_mass_property_files_combine(model, short):
     assert "cm_alpha@ghame_aero_band" in both.names and "mass" in both.names
     var = {}
     for name, cfg in (("mass", one[0]), ("band", one[1]), ("both", both)):
-        r = run_dispersion(short, cfg, 200, seed=4, chunk_size=100, workers=0)
+        r = run_dispersion(short, cfg, 200, seed=4, chunk_size=100, workers=0, keep_draws=True)
         var[name] = np.var(r.p.astype(float), axis=0, ddof=1)
         if name == "mass":
             first = r.values
@@ -309,7 +313,9 @@ def test_cli_writes_summary_parquet_and_figures(tmp_path, capsys):
     table = pq.read_table(out / "draws.parquet")
     assert table.num_rows == 40 and "x_cm_alpha" in table.column_names
     assert table.column("draw").to_pylist() == list(range(40))
-    assert np.load(out / "p_draws.npy").shape == (40, len(pct["t_s"]))
+    # the client kept histograms of P, not the draws (--keep-draws not given)
+    assert pct["method"]["name"] == "per-sample histogram" and pct["method"]["bin_width"] == 0.002
+    assert not (out / "p_draws.npy").exists()
     for f in ("p_band.png", "p_min.png", "level3_probability.png", "gms_envelope.png"):
         assert (out / f).stat().st_size > 10_000
     # --gms: the envelope of the draws' alpha-mode GMS solutions
@@ -330,7 +336,7 @@ def test_cli_combines_repeated_config_files(tmp_path, capsys):
     code = main(
         ["dispersion", str(default_trajectory()), "--config", str(CONFIG)]
         + ["--config", str(AERO_BAND), "--draws", "6", "--out", str(out), "--workers", "0"]
-        + ["--no-progress"]
+        + ["--no-progress", "--keep-draws"]
     )
     assert code == 0, capsys.readouterr().err
     doc = json.loads((out / "summary.json").read_text())
@@ -341,3 +347,6 @@ def test_cli_combines_repeated_config_files(tmp_path, capsys):
         "cm_alpha"
     }
     assert "x_cm_alpha@ghame_aero_band" in pq.read_table(out / "draws.parquet").column_names
+    # --keep-draws: every draw's P, and the percentiles are the exact ones
+    assert np.load(out / "p_draws.npy").shape == (6, len(doc["p_percentiles"]["t_s"]))
+    assert doc["p_percentiles"]["method"]["name"].startswith("exact")

@@ -48,7 +48,10 @@ def reference(short, config):
 
 def _assert_equal(a, b):
     assert np.array_equal(a.values, b.values)
-    assert np.array_equal(a.p, b.p, equal_nan=True)
+    assert a.p is None and b.p is None  # only the histograms were gathered
+    assert np.array_equal(a.p_hist.counts, b.p_hist.counts)
+    assert np.array_equal(a.p_hist.below, b.p_hist.below)
+    assert np.array_equal(a.p_hist.above, b.p_hist.above)
     assert np.array_equal(a.p_min, b.p_min) and np.array_equal(a.p_min_t, b.p_min_t)
     for k in a.level3_count:
         assert np.array_equal(a.level3_count[k], b.level3_count[k]), k

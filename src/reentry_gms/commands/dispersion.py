@@ -10,12 +10,13 @@ do not depend on the number of workers or --chunk: draw i uses the random stream
 
 Writes DIR/summary.json (P percentiles 5/50/95 along the entry, the P minimum and its time,
 the probability of Level 3 or worse per mode along the entry, the sensitivity ranking),
-DIR/draws.parquet (one row per draw), DIR/p_draws.npy (P per draw and sample, float32) and the
-figures p_band.png, p_min.png, level3_probability.png. With --gms also the alpha-mode GMS
-solution of every draw (Eq. 4.12 on xi, cosine-like: alpha(xi0) = 1, alpha'(xi0) = 0, over the
-nominal's valid samples; one compiled loop over the draws): its envelope (5/50/95 % per sample
-where valid, the nominal, the number of valid draws) in summary.json's gms_alpha, per draw its
-valid fraction and max |alpha| in draws.parquet, DIR/gms_draws.npy and gms_envelope.png.
+DIR/draws.parquet (one row per draw), with --keep-draws DIR/p_draws.npy (P per draw and sample,
+float32; without it the client keeps per-sample histograms of P, not the draws) and the figures
+p_band.png, p_min.png, level3_probability.png. With --gms also the alpha-mode GMS solution of
+every draw (Eq. 4.12 on xi, cosine-like: alpha(xi0) = 1, alpha'(xi0) = 0, over the nominal's
+valid samples; one compiled loop over the draws): its envelope (5/50/95 % per sample where
+valid, the nominal, the number of valid draws) in summary.json's gms_alpha, per draw its valid
+fraction and max |alpha| in draws.parquet, DIR/gms_draws.npy and gms_envelope.png.
 """
 
 from __future__ import annotations
@@ -86,6 +87,13 @@ def add_parser(sub) -> None:
         action="store_true",
         help="also each draw's alpha-mode GMS solution (cosine-like) and their envelope",
     )
+    p.add_argument(
+        "--keep-draws",
+        action="store_true",
+        help="keep every draw's P along the entry (DIR/p_draws.npy, float32, 7.9 MB per 1000 "
+        "draws of the embedded entry; exact percentiles); default: per-sample histograms in the "
+        "client, percentiles within 0.002",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -127,6 +135,7 @@ def run(args) -> int:
             scheduler=args.scheduler,
             options=options,
             gms=args.gms,
+            keep_draws=args.keep_draws,
             progress=bar.update,
             connect_timeout=args.connect_timeout,
         )

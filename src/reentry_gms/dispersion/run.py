@@ -2,15 +2,19 @@
 :meth:`StabilityModel.analyze_batch`, reduced in the worker to what the summary needs.
 
 What a chunk sends back (:class:`ChunkResult`): its draws' parameter values; P along the entry
-as float32 ((n_chunk, n_samples): 1000 draws x 1966 samples are 7.9 MB, so the client gathers P
-itself and takes EXACT per-sample percentiles of the gathered float32 values, no streaming
-approximation); per draw the P minimum (float64) and its time, and per mode the fraction of the
-entry at Level 3 or worse; per sample and mode the NUMBER of the chunk's draws at Level 3 or
-worse (integers: summed in any order, the probability is exact). Levels, roots and modal figures
-of every draw are not gathered unless ``keep_levels`` (then the per-draw overall Level along the
-entry too, int8). With ``gms`` the alpha-mode GMS solution of every draw (Eq. 4.12, cosine-like:
-alpha(xi0) = 1, alpha'(xi0) = 0, on xi over the nominal's valid prefix; ``second_order_rows``)
-as float32 (n_chunk, n_grid), NaN where it is not valid.
+as float32 (n_chunk, n_samples); per draw the P minimum (float64) and its time, and per mode the
+fraction of the entry at Level 3 or worse; per sample and mode the NUMBER of the chunk's draws at
+Level 3 or worse (integers: summed in any order, the probability is exact). The client reduces
+each chunk as it arrives (:class:`_Gather`): P goes into per-sample histograms
+(:mod:`~reentry_gms.dispersion.quantiles`: fixed size whatever the number of draws, percentiles
+within 0.002 of the exact ones) and is dropped, so the client does not hold every draw's time
+series unless asked: ``keep_draws`` keeps the P table (float32, 7.9 MB per 1,000 draws of the
+embedded entry) and the percentiles are then the exact ones. Levels, roots and modal figures of
+every draw are not gathered unless ``keep_levels`` (then the per-draw overall Level along the
+entry too, int8). With ``gms`` the alpha-mode GMS solution of every draw (Eq. 4.12,
+cosine-like: alpha(xi0) = 1, alpha'(xi0) = 0, on xi over the nominal's valid prefix;
+``second_order_rows``) as float32 (n_chunk, n_grid), NaN where it is not valid: asking for it is
+asking for every draw's solution, so it is kept.
 
 Execution: ``workers == 0`` runs the chunks in this process (the reference); otherwise on Dask
 distributed, a ``LocalCluster`` of ``workers`` processes (one thread each) or an existing
@@ -46,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reentry_gms.dispersion.config import DispersionConfig
+from reentry_gms.dispersion.quantiles import SampleHistogram
 from reentry_gms.dispersion.sampling import draws
 from reentry_gms.gms.second_order_solution import second_order_rows
 from reentry_gms.io.trajectory_file import Trajectory
@@ -193,7 +198,9 @@ def run_chunk(task: ChunkTask, traj: Trajectory) -> ChunkResult:
 
 @dataclass
 class DispersionResult:
-    """All draws, in draw-index order: see ChunkResult; counts summed over the chunks."""
+    """All draws, in draw-index order: see ChunkResult; counts summed over the chunks. p_hist:
+    the per-sample histograms of P; p: the P table (n_draws, n_samples) float32 only when it was
+    kept (``keep_draws``), else None."""
 
     config: DispersionConfig
     seed: int
@@ -202,7 +209,8 @@ class DispersionResult:
     mach: np.ndarray
     indices: np.ndarray
     values: np.ndarray
-    p: np.ndarray
+    p_hist: SampleHistogram
+    p: np.ndarray | None
     p_min: np.ndarray
     p_min_t: np.ndarray
     level3_fraction: dict[str, np.ndarray]
@@ -230,27 +238,69 @@ def chunks(n_draws: int, chunk_size: int) -> list[tuple[int, ...]]:
     return [tuple(range(a, min(a + chunk_size, n_draws))) for a in range(0, n_draws, chunk_size)]
 
 
-def _combine(parts: list[ChunkResult]) -> dict:
-    parts = sorted(parts, key=lambda r: int(r.indices[0]))
-    cat = functools.partial(np.concatenate, axis=0)
-    out = {
-        "indices": cat([r.indices for r in parts]),
-        "values": cat([r.values for r in parts]),
-        "p": cat([r.p for r in parts]),
-        "p_min": cat([r.p_min for r in parts]),
-        "p_min_t": cat([r.p_min_t for r in parts]),
-        "level3_fraction": {k: cat([r.level3_fraction[k] for r in parts]) for k in LEVEL_SERIES},
-        "level3_count": {k: sum(r.level3_count[k] for r in parts) for k in LEVEL_SERIES},
-        "valid_count": sum(r.valid_count for r in parts),
-        "invalid_draw_samples": cat([r.invalid_draw_samples for r in parts]),
-        "overall_level": (
-            cat([r.overall_level for r in parts]) if parts[0].overall_level is not None else None
-        ),
-        "gms_y": cat([r.gms_y for r in parts]) if parts[0].gms_y is not None else None,
-    }
-    if not np.array_equal(out["indices"], np.arange(len(out["indices"]))):
-        raise RuntimeError("dispersion: draws missing from the gathered chunks")
-    return out
+class _Gather:
+    """The client's reduction of the chunks as they arrive, in any order (module docstring):
+    per-draw rows written at the draws' indices, counts summed, P binned (kept if asked)."""
+
+    def __init__(self, n_draws: int, n_samples: int, keep_draws: bool):
+        self.n_draws, self.n_samples, self.keep_draws = n_draws, n_samples, keep_draws
+        self.seen = np.zeros(n_draws, dtype=bool)
+        self.hist = SampleHistogram.empty(n_samples)
+        self.rows: dict[str, np.ndarray] = {}
+        self.sums: dict[str, np.ndarray] = {}
+
+    def _row(self, key: str, idx: np.ndarray, value: np.ndarray) -> None:
+        if key not in self.rows:
+            self.rows[key] = np.empty((self.n_draws, *value.shape[1:]), dtype=value.dtype)
+        self.rows[key][idx] = value
+
+    def _sum(self, key: str, value: np.ndarray) -> None:
+        self.sums[key] = self.sums[key] + value if key in self.sums else value.copy()
+
+    def add(self, part: ChunkResult) -> None:
+        idx = np.asarray(part.indices)
+        if self.seen[idx].any():
+            raise RuntimeError("dispersion: a chunk's draws arrived twice")
+        self.seen[idx] = True
+        self.hist.add(part.p)
+        per_draw = {
+            "values": part.values,
+            "p_min": part.p_min,
+            "p_min_t": part.p_min_t,
+            "invalid_draw_samples": part.invalid_draw_samples,
+            **{f"level3_fraction.{k}": v for k, v in part.level3_fraction.items()},
+        }
+        if self.keep_draws:
+            per_draw["p"] = part.p
+        if part.overall_level is not None:
+            per_draw["overall_level"] = part.overall_level
+        if part.gms_y is not None:
+            per_draw["gms_y"] = part.gms_y
+        for key, value in per_draw.items():
+            self._row(key, idx, value)
+        self._sum("valid_count", part.valid_count)
+        for k, v in part.level3_count.items():
+            self._sum(f"level3_count.{k}", v)
+
+    def result(self) -> dict:
+        if not self.seen.all():
+            missing = int((~self.seen).sum())
+            raise RuntimeError(f"dispersion: {missing} draws missing from the gathered chunks")
+        r, c = self.rows, self.sums
+        return {
+            "indices": np.arange(self.n_draws),
+            "values": r["values"],
+            "p_hist": self.hist,
+            "p": r.get("p"),
+            "p_min": r["p_min"],
+            "p_min_t": r["p_min_t"],
+            "level3_fraction": {k: r[f"level3_fraction.{k}"] for k in LEVEL_SERIES},
+            "level3_count": {k: c[f"level3_count.{k}"] for k in LEVEL_SERIES},
+            "valid_count": c["valid_count"],
+            "invalid_draw_samples": r["invalid_draw_samples"],
+            "overall_level": r.get("overall_level"),
+            "gms_y": r.get("gms_y"),
+        }
 
 
 def run_dispersion(
@@ -264,12 +314,14 @@ def run_dispersion(
     scheduler: str | None = None,
     options: ModelOptions | None = None,
     keep_levels: bool = False,
+    keep_draws: bool = False,
     gms: bool = False,
     progress: Callable[[int], None] | None = None,
     connect_timeout: float = 10.0,
 ) -> DispersionResult:
     """N draws along the whole trajectory; see the module docstring for where they run.
 
+    keep_draws: keep every draw's P along the entry (``DispersionResult.p``; exact percentiles).
     gms: also the alpha-mode GMS solution of every draw (module docstring).
     progress(n): called with the number of draws of each finished chunk."""
     options = options or ModelOptions()
@@ -280,19 +332,22 @@ def run_dispersion(
         ChunkTask(config, int(seed), c, options, keep_levels, grid)
         for c in chunks(n_draws, chunk_size)
     ]
+    gather = _Gather(n_draws, len(traj), keep_draws)
+
+    def done(part: ChunkResult) -> None:
+        gather.add(part)
+        if progress:
+            progress(len(part.indices))
+
     if scheduler is None and workers == 0:
-        parts = []
         for task in tasks:
-            parts.append(run_chunk(task, traj))
-            if progress:
-                progress(len(task.indices))
+            done(run_chunk(task, traj))
         execution = {"engine": "in-process", "workers": 0}
     else:
-        parts, execution = _run_dask(tasks, traj, workers, scheduler, progress, connect_timeout)
+        execution = _run_dask(tasks, traj, workers, scheduler, done, connect_timeout)
     settings = {"model": m.model_name, "variant": m.variant, "force_scale": m.force_scale}
     settings.update(a6_cm=m.a6_cm, aero=m.aero_method, vehicle=options.vehicle_path or "GHAME")
     execution.update(chunk_size=chunk_size, tasks=len(tasks), model=settings)
-    combined = _combine(parts)
     return DispersionResult(
         config=config,
         seed=int(seed),
@@ -304,7 +359,7 @@ def run_dispersion(
         execution=execution,
         gms_grid=grid,
         nominal_gms=None if grid is None else gms_alpha(nominal, grid)[0],
-        **combined,
+        **gather.result(),
     )
 
 
@@ -324,7 +379,8 @@ def local_cluster(workers: int):
         )
 
 
-def _run_dask(tasks, traj, workers, scheduler, progress, connect_timeout):
+def _run_dask(tasks, traj, workers, scheduler, done, connect_timeout) -> dict:
+    """The tasks on Dask; done(part) for each chunk as it finishes; the execution record."""
     import dask
     from distributed import Client, as_completed
 
@@ -346,14 +402,11 @@ def _run_dask(tasks, traj, workers, scheduler, progress, connect_timeout):
                 n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
                 traj_f = client.scatter(traj, broadcast=True)
                 futures = client.map(run_chunk, tasks, traj=traj_f, pure=False)
-                parts = []
                 for fut in as_completed(futures):
-                    part = fut.result()
-                    parts.append(part)
-                    if progress:
-                        progress(len(part.indices))
+                    done(fut.result())
+                    fut.release()  # the chunk is reduced: the cluster need not keep it
             engine = "dask LocalCluster" if scheduler is None else f"dask scheduler {scheduler}"
-            return parts, {"engine": engine, "workers": n_workers}
+            return {"engine": engine, "workers": n_workers}
         finally:
             if cluster is not None:
                 cluster.close()

@@ -29,9 +29,27 @@ PERCENTILES = (5.0, 50.0, 95.0)
 
 
 def p_percentiles(result: DispersionResult) -> dict[float, np.ndarray]:
-    """Per-sample percentiles of P over the valid draws (numpy's default linear method, exact;
-    nan where fewer than 2 draws are valid). One sort of the (n_draws, n_samples) array."""
-    return _percentiles(result.p)
+    """Per-sample percentiles of P over the valid draws (numpy's default linear method; nan
+    where fewer than 2 draws are valid): exact from the P table when it was kept, else from the
+    per-sample histograms (within one bin, 0.002; dispersion.quantiles)."""
+    if result.p is not None:
+        return _percentiles(result.p)
+    return result.p_hist.percentiles(PERCENTILES)
+
+
+def percentile_method(result: DispersionResult) -> dict:
+    """How p_percentiles were computed (summary.json ``p_percentiles.method``)."""
+    h = result.p_hist
+    if result.p is not None:
+        return {"name": "exact (every draw's P kept, float32)", "error_bound": 6e-8}
+    return {
+        "name": "per-sample histogram",
+        "bin_width": h.width,
+        "range": [h.lo, h.lo + h.n_bins * h.width],
+        "error_bound": h.width,
+        "values_below_range": int(h.below.sum()),
+        "values_above_range": int(h.above.sum()),
+    }
 
 
 def gms_percentiles(result: DispersionResult) -> dict[float, np.ndarray]:
@@ -180,6 +198,7 @@ def summary(
             "t_s": t.tolist(),
             **{f"p{int(q)}": [_f(v) for v in pct[q]] for q in PERCENTILES},
             "band_width_max": _f(np.nanmax(pct[95.0] - pct[5.0])),
+            "method": percentile_method(result),
         },
         "probability_level3_or_worse": {
             "t_s": t.tolist(),
@@ -330,7 +349,8 @@ OUTPUTS = (
     "gms_draws.npy",
     "gms_envelope.png",
 )
-"""Every file write_outputs may write (the last two with ``--gms``)."""
+"""Every file write_outputs may write (p_draws.npy with ``--keep-draws``, the last two with
+``--gms``)."""
 
 
 def write_outputs(
@@ -341,8 +361,8 @@ def write_outputs(
     inputs=(),
     trajectory_digest: str = "",
 ) -> dict:
-    """summary.json, draws.parquet, p_draws.npy (P per draw, float32), with --gms gms_draws.npy
-    (the GMS solution per draw, float32) and the figures, through
+    """summary.json, draws.parquet, p_draws.npy (P per draw, float32) if kept, with --gms
+    gms_draws.npy (the GMS solution per draw, float32) and the figures, through
     safe_paths (no link below ``out`` followed; an output that is one of ``inputs`` refused)."""
     for name in OUTPUTS:
         safe_paths.refuse_same_file(out / name, inputs)
@@ -352,8 +372,9 @@ def write_outputs(
         out / "summary.json", json.dumps(doc, indent=1, allow_nan=False), root=out
     )
     write_parquet(result, out / "draws.parquet")
-    with safe_paths.open_output(out / "p_draws.npy", "wb", root=out) as f:
-        np.save(f, result.p)
+    if result.p is not None:
+        with safe_paths.open_output(out / "p_draws.npy", "wb", root=out) as f:
+            np.save(f, result.p)
     if result.gms_y is not None:
         with safe_paths.open_output(out / "gms_draws.npy", "wb", root=out) as f:
             np.save(f, result.gms_y)
