@@ -243,7 +243,7 @@ class _Gather:
     per-draw rows written at the draws' indices, counts summed, P binned (kept if asked)."""
 
     def __init__(self, n_draws: int, n_samples: int, keep_draws: bool):
-        self.n_draws, self.n_samples, self.keep_draws = n_draws, n_samples, keep_draws
+        self.n_draws, self.keep_draws = n_draws, keep_draws
         self.seen = np.zeros(n_draws, dtype=bool)
         self.hist = SampleHistogram.empty(n_samples)
         self.rows: dict[str, np.ndarray] = {}
