@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
+from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, bar_graph  # noqa: E402
 from reentry_gms.analysis import gms_entry as gt  # noqa: E402
 from reentry_gms.analysis import model_comparison  # noqa: E402
 from reentry_gms.analysis import root_paths as rps  # noqa: E402
@@ -50,7 +51,6 @@ BOUND_MODAL_WINDOW = 0.20
 
 COCKPIT_TIMES = (30.0, 200.0, 400.0)  # [s] thesis Figs. 4-17..4-19
 COCKPIT_PAST, COCKPIT_AHEAD = 30.0, 60.0  # [s] the display's window (thesis Sec. 4.5)
-COCKPIT_SCALE = (-0.25, 1.25)  # [-] fixed P scale, as the live review's (rerun_review.py)
 DENSE_CROSSINGS = 40  # more zero crossings than this in a panel (20 cycles): plot its envelope
 
 
@@ -539,36 +539,42 @@ def _trajectory_figure(traj: Trajectory, out: Path, figs: list[Path]) -> None:
 
 def _cockpit_figure(t: np.ndarray, P: np.ndarray, out: Path, figs: list[Path]) -> None:
     """Figs. 4-17..4-19: the cockpit display (thesis Sec. 4.5) at COCKPIT_TIMES: P over the last
-    30 s and the next 60 s at 1 s spacing (P interpolated on the analysed grid), on the fixed
-    scale of the live review, the P = 0 boundary and the window minimum marked."""
-    lo, hi = COCKPIT_SCALE
+    30 s and the next 60 s at 1 s spacing (P interpolated on the analysed grid), drawn as the
+    live cockpit draws it (advisory.bar_graph: bars of P - p_ref from the base p_ref = P_REF,
+    the fixed scale P_RANGE, the band 0 < P < p_ref, the boundary P = 0, the window minimum)."""
+    lo, hi = P_RANGE
+    colors = {"past": "tab:blue", "now": "red", "min": "orange", "ahead": "0.6"}
     fig, axes = plt.subplots(1, len(COCKPIT_TIMES), figsize=(15, 4))
     rel = np.arange(-COCKPIT_PAST, COCKPIT_AHEAD + 1.0)
     for k, (a, now) in enumerate(zip(axes, COCKPIT_TIMES, strict=True)):
         tt = now + rel
         inside = (tt >= t[0]) & (tt <= t[-1])
-        pw = np.where(inside, np.interp(tt, t, P), np.nan)
-        colors = np.where(rel < 0, "tab:blue", np.where(rel > 0, "0.6", "red")).astype(object)
-        if inside.any():
-            i_min = int(np.nanargmin(pw))
-            colors[i_min] = "orange"
-            a.bar(rel[inside], pw[inside], width=0.9, color=list(colors[inside]))
+        g = bar_graph(rel, np.where(inside, np.interp(tt, t, P), np.nan), inside, P_REF)
+        for group, color in colors.items():
+            m = g.members(group) & g.valid
+            a.bar(g.rel[m], g.height[m], bottom=g.p_ref, width=0.9, color=color)
+        if g.i_min >= 0:
+            p_min = g.p_ref + g.height[g.i_min]
             a.annotate(
-                f"min {pw[i_min]:+.3f}", (rel[i_min], pw[i_min]), xytext=(0, 12),
+                f"min {p_min:+.3f}", (g.rel[g.i_min], p_min), xytext=(0, 12),
                 textcoords="offset points", ha="center", fontsize=8, color="darkorange",
             )  # fmt: skip
             state = f"P now = {np.interp(now, t, P):+.3f}" if t[0] <= now <= t[-1] else ""
         else:
             state = "outside the analysed window"
+        a.axhspan(0.0, g.p_ref, color="red", alpha=0.1, lw=0)  # as /cockpit/boundary
         a.axhline(0.0, color="k", lw=1)
+        a.axhline(g.p_ref, color="0.4", lw=0.8, ls=":")
         a.text(-29, 0.03, "P = 0: stability boundary", fontsize=7)
+        a.text(-29, g.p_ref - 0.07, f"bar base p_ref = {g.p_ref:.2f}", fontsize=7, color="0.3")
         a.set_ylim(lo, hi)
         a.set_xlim(-COCKPIT_PAST - 1, COCKPIT_AHEAD + 1)
         a.set_xlabel("time from now [s]")
         a.set_ylabel("P [-] (Eq. 4.29)")
         a.set_title(f"Fig. 4-{17 + k}: ELAPSED TIME: {now:.0f} sec   {state}", fontsize=9)
     fig.suptitle(
-        "Cockpit display: past 30 s (blue), now (red), window minimum (orange), next 60 s (grey)"
+        "Cockpit display: past 30 s (blue), now (red), window minimum (orange), next 60 s (grey);"
+        " bars from the base p_ref, as in the live cockpit"
     )
     _save(fig, out, "fig_4_17_to_4_19_cockpit_display.png", figs)
 
@@ -662,8 +668,10 @@ def _markdown(M, cases, an, c, ok, t, xi, study, levels, tc_roll, t2_spiral, fig
     )
     L.append(
         "Cockpit display (Sec. 4.5, Figs. 4-17..4-19, at the thesis' elapsed times "
-        f"{', '.join(f'{x:.0f}' for x in COCKPIT_TIMES)} s), on the live review's fixed P scale "
-        f"{COCKPIT_SCALE[0]:+.2f}..{COCKPIT_SCALE[1]:+.2f}:\n"
+        f"{', '.join(f'{x:.0f}' for x in COCKPIT_TIMES)} s), drawn as the live cockpit draws "
+        f"them: bars of P - {P_REF:.2f} from the base P = {P_REF:.2f} (a display reference, not "
+        f"a criterion; docs/recording.md), on the fixed P scale "
+        f"{P_RANGE[0]:+.2f}..{P_RANGE[1]:+.2f}:\n"
     )
     L.append("![](fig_4_17_to_4_19_cockpit_display.png)\n")
     L.append("## 3. Short period (Sec. 5.4) and lateral-directional motion (Sec. 6.4)\n")
