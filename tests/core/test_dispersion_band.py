@@ -41,6 +41,24 @@ def test_band_at_bar_times_interpolates_the_summary(summary_path):
     assert np.all(band.p_low[np.isfinite(band.p_low)] <= band.p_high[np.isfinite(band.p_low)])
 
 
+def test_a_bar_from_the_predictor_has_no_band(summary_path):
+    from reentry_gms.advisory.window import (
+        SOURCE_HISTORY,
+        SOURCE_NOW,
+        SOURCE_PLAN,
+        SOURCE_PREDICTOR,
+    )
+
+    band = DispersionBand.load(summary_path)
+    times = 300.0 + np.arange(-2.0, 3.0)
+    source = np.array([SOURCE_HISTORY, SOURCE_HISTORY, SOURCE_NOW, SOURCE_PLAN, SOURCE_PREDICTOR])
+    low, high, ok = band.at_bars(times, source)
+    want_low, want_high, want_ok = band.at(times)
+    assert want_ok.all() and ok.tolist() == [True, True, True, True, False]
+    assert np.array_equal(low[:4], want_low[:4]) and np.array_equal(high[:4], want_high[:4])
+    assert low[4] == high[4] == 0.0
+
+
 def test_level3_ahead_is_the_largest_probability_in_the_look_ahead(summary_path):
     band = DispersionBand.load(summary_path)
     now = float(band.t[300])

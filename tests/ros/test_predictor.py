@@ -72,7 +72,7 @@ def _departing_file(path):
     )
 
 
-def _fly(trajectory_file: str | None) -> dict:
+def _fly(trajectory_file: str | None, dispersion_summary: str | None = None) -> dict:
     """Player + analyzer (look_ahead predictor) as processes; every message collected.
     trajectory_file None: the embedded entry (rcl cannot parse an empty `-p name:=`)."""
     from reentry_advisory import qos
@@ -84,8 +84,9 @@ def _fly(trajectory_file: str | None) -> dict:
     c = suite.collect(ros)
     plans: list = []
     ros.node.create_subscription(TrajectoryPlan, "/reentry/plan", plans.append, qos.LATCHED)
+    band = [] if dispersion_summary is None else [f"dispersion_summary:={dispersion_summary}"]
     analyzer = suite.node(
-        "gms_analyzer", domain_id, "look_ahead:=predictor", f"predictor_period_s:={PERIOD}"
+        "gms_analyzer", domain_id, "look_ahead:=predictor", f"predictor_period_s:={PERIOD}", *band
     )
     file_param = [] if trajectory_file is None else [f"trajectory_file:={trajectory_file}"]
     player = suite.node(
@@ -121,8 +122,23 @@ def _fly(trajectory_file: str | None) -> dict:
 
 @pytest.fixture(scope="module")
 def flights(tmp_path_factory):
-    departing = _departing_file(tmp_path_factory.mktemp("predictor") / "departs.csv")
-    return {"follows": _fly(None), "departs": _fly(str(departing))}
+    from reentry_gms.cli import main
+    from reentry_gms.paths import config_dir, default_trajectory
+
+    tmp = tmp_path_factory.mktemp("predictor")
+    departing = _departing_file(tmp / "departs.csv")
+    # the plan-following flight also carries a dispersion band of its plan (issue 14)
+    code = main(
+        ["dispersion", str(default_trajectory()), "--config"]
+        + [str(config_dir() / "dispersions" / "ghame_aero_mass.yaml"), "--draws", "4"]
+        + ["--out", str(tmp / "disp"), "--workers", "0", "--no-progress"]
+    )
+    assert code == 0
+    summary = tmp / "disp" / "summary.json"
+    return {
+        "follows": _fly(None, str(summary)) | {"summary": summary},
+        "departs": _fly(str(departing)),
+    }
 
 
 class Core:
@@ -277,3 +293,28 @@ def test_departing_flight_bars_are_the_prediction_not_the_plan(flights):
     assert np.all(np.diff(t0) >= PERIOD - 1e-9)
     lag = [m.mission_time - core.states[i].mission_time for m, i in matched]
     assert min(lag) >= 0.0
+
+
+def test_predicted_bars_carry_no_band_of_the_plan(flights):
+    """With a dispersion summary of the plan, the band belongs to the bars from the flown states
+    and the plan; a predicted bar has none (window_band_valid false, 0): the dispersion is of
+    the plan, not of the prediction (DispersionBand.at_bars)."""
+    from reentry_msgs.msg import StabilityAdvisory as SA
+
+    from reentry_gms.advisory.dispersion_band import DispersionBand
+
+    band = DispersionBand.load(flights["follows"]["summary"])
+    predicted = 0
+    for m in flights["follows"]["stability"]:
+        assert m.has_dispersion
+        src = np.asarray(m.window_source)
+        ok = np.asarray(m.window_band_valid)
+        low, high = np.asarray(m.window_p_low), np.asarray(m.window_p_high)
+        pred = src == SA.SOURCE_PREDICTOR
+        predicted += int(pred.sum())
+        assert not ok[pred].any() and not low[pred].any() and not high[pred].any()
+        want_low, want_high, want_ok = band.at(m.mission_time + REL)
+        assert want_ok.all() and ok[~pred].all()
+        assert np.array_equal(low[~pred], want_low[~pred])
+        assert np.array_equal(high[~pred], want_high[~pred])
+    assert predicted > 0.8 * N * 60

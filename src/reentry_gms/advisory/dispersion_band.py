@@ -4,8 +4,10 @@ window's bar times.
 
 The band belongs to the plan's trajectory (a dispersion is of one trajectory): a bar at mission
 time t takes the band at t (linear between the dispersion's samples, valid inside its time span
-where both neighbours are finite). ``level3_ahead`` is the largest probability of overall Level
-3 or worse over [now, now + future]: "how likely is the next minute to be Level 3 or worse".
+where both neighbours are finite); a bar from the predictor has none (``at_bars``).
+``level3_ahead`` is the largest probability of overall Level 3 or worse over [now, now +
+future]: "how likely is the next minute to be Level 3 or worse" (the plan's, whatever the bars'
+source).
 
 The summary names its trajectory by ``trajectory_digest`` (``Trajectory.digest()``):
 ``check_plan`` refuses a plan that is not the trajectory dispersed, ``check_model`` a stability
@@ -22,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from reentry_gms.advisory.window import SOURCE_PREDICTOR
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory
 
@@ -147,6 +150,16 @@ class DispersionBand:
         low, ok_l = self._interp(self.p_low, times)
         high, ok_h = self._interp(self.p_high, times)
         ok = ok_l & ok_h
+        return np.where(ok, low, 0.0), np.where(ok, high, 0.0), ok
+
+    def at_bars(
+        self, times: np.ndarray, source: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`at` for the cockpit's bars, ``source`` per bar (``window.SOURCE_*``): a bar
+        from the predictor (``look_ahead: predictor``) has no band (not valid, 0): the
+        dispersion is of the plan, and a predicted P is not the plan's."""
+        low, high, ok = self.at(times)
+        ok = ok & (np.asarray(source) != SOURCE_PREDICTOR)
         return np.where(ok, low, 0.0), np.where(ok, high, 0.0), ok
 
     def level3_probability(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

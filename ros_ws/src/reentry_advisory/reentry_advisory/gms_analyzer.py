@@ -287,7 +287,7 @@ class GmsAnalyzer(Node):
         adv.window_min_p, adv.window_min_time = bars.min_p, bars.min_time
         band = self.band  # read once (the plan callback may replace it)
         if band is not None:
-            self._add_band(adv, band, now)
+            self._add_band(adv, band, now, bars.source)
         else:  # never empty: rmw_fastrtps sizes an empty float64[] 8 bytes long (rosbags refuses)
             n = len(adv.window_time)
             adv.window_p_low = adv.window_p_high = adv.window_level3_probability = [0.0] * n
@@ -297,10 +297,11 @@ class GmsAnalyzer(Node):
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", now)
 
-    def _add_band(self, adv: StabilityAdvisory, band: DispersionBand, now: float) -> None:
-        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times (issue 14)."""
+    def _add_band(self, adv: StabilityAdvisory, band: DispersionBand, now: float, source) -> None:
+        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times (issue 14); none
+        at a bar from the predictor (DispersionBand.at_bars)."""
         times = now + self.window.rel
-        low, high, ok = band.at(times)
+        low, high, ok = band.at_bars(times, source)
         prob, _ = band.level3_probability(times)
         ahead, ahead_t = band.level3_peak(now, self.window.future_s)
         adv.has_dispersion = True

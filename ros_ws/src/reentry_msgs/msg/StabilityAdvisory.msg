@@ -36,7 +36,7 @@ bool has_dispersion                   # a dispersion summary of this plan is app
 uint32 dispersion_draws               # number of Monte Carlo draws behind the band
 float64[] window_p_low                # [-] 5 % percentile of P over the draws (0 where not covered)
 float64[] window_p_high               # [-] 95 % percentile of P (0 where not covered)
-bool[] window_band_valid              # per bar: the dispersion covers that time
+bool[] window_band_valid              # per bar: the dispersion covers that time (false at a SOURCE_PREDICTOR bar)
 float64[] window_level3_probability   # [-] per bar: fraction of draws with overall Level 3 or worse
 float64 level3_probability_ahead      # [-] largest of those over now .. +window_future_s (0 if none)
 float64 level3_probability_ahead_time # [s] mission time where that largest value is first reached
