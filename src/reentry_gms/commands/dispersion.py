@@ -5,8 +5,9 @@ N seeded draws of the parameters in D.yaml (config/dispersions/; repeat --config
 files: independent between files, each change after the previous), each analysed along the whole
 trajectory (P of Eq. 4.29, roots, MIL-F-8785C Levels), on Dask distributed: a LocalCluster of
 --workers processes by default, or an existing cluster with --scheduler tcp://HOST:PORT
-(start one with `dask scheduler` and `dask worker tcp://HOST:PORT --nthreads 1`). The results
-do not depend on the number of workers or --chunk: draw i uses the random stream (seed, i).
+(start one with `dask scheduler` and `dask worker tcp://HOST:PORT --nthreads 1`; docs/dispersion.md
+gives the environment that keeps Dask's dashboard sampling off the cores). The results do not
+depend on the number of workers or --chunk: draw i uses the random stream (seed, i).
 
 Writes DIR/summary.json (P percentiles 5/50/95 along the entry, the P minimum and its time,
 the probability of Level 3 or worse per mode along the entry, the sensitivity ranking),
