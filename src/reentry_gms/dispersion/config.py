@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from scipy.linalg import block_diag
 
 from reentry_gms.errors import InputError
 from reentry_gms.stability.perturbation import CG_NAME, NAMES, POSITIVE
@@ -250,14 +251,9 @@ def combine(configs: list[DispersionConfig], vehicle: Vehicle) -> DispersionConf
             _check_positive(
                 sources, f"parameters.{name}", [p for p in specs if p.name == name], vehicle
             )
-    k = [len(c.parameters) for c in configs]
-    corr = np.zeros((sum(k), sum(k)))
-    for i, c in enumerate(configs):
-        a = sum(k[:i])
-        corr[a : a + k[i], a : a + k[i]] = c.correlation
     return DispersionConfig(
         tuple(specs),
-        corr,
+        block_diag(*(c.correlation for c in configs)),
         tuple(s for c in configs for s in c.correlation_sources),
         " | ".join(c.description.strip() for c in configs if c.description.strip()),
         sources,
