@@ -199,7 +199,13 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
             HandlingQualities, "/reentry/handling_qualities", qos.STREAM
         ),
     }
+    from rcl_interfaces.msg import Log
+
+    rosout = ros.node.create_publisher(Log, "/rosout", qos.ROSOUT)
     assert ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 20)
+    ros.spin_until(lambda: False, timeout=0.5)
+    # a node's log line before the first advisory: in the text log at the first advisory's time
+    rosout.publish(Log(level=Log.WARN, name="test_source", msg="a warning before the flight"))
     ros.spin_until(lambda: False, timeout=0.5)
     n = 120
     for k in range(n):
@@ -224,6 +230,8 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
                 modes=[ModeLevel(name="roll", level=1 + (k >= 60) * 2, reason="tau_r")],
             )
         )  # fmt: skip
+        if k == 60:
+            rosout.publish(Log(level=Log.INFO, name="test_source", msg="mid-flight"))
         ros.executor.spin_once(timeout_sec=0.005)
     ros.spin_until(lambda: False, timeout=1.5)
     node.proc.send_signal(signal.SIGTERM)  # the launcher's stop signal
@@ -239,6 +247,28 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
     assert rows["/roots/roll"] == n + 1
     assert rows["/hq/roll"] == 1 + 2 and rows["/hq/overall"] == 1 + 2  # static + L1 + L3
     assert rows["/advisory"] >= 2
+    # /rosout: every line logged as "[node] message" at its level, each marked under
+    # /recorder/rosout (what the launcher counts); the early one at the first advisory's time
+    lines = [
+        (x[0], lv[0], t)
+        for ch in RrdReader(str(path)).stream()
+        if ch.entity_path == "/advisory/ros"
+        for x, lv, t in zip(
+            ch.to_record_batch().column("TextLog:text").to_pylist(),
+            ch.to_record_batch().column("TextLog:level").to_pylist(),
+            ch.to_record_batch().column("mission_time").to_pylist(),
+            strict=True,
+        )
+    ]
+    assert ("[test_source] a warning before the flight", "WARN", 0) in [
+        (a, b, c.total_seconds()) for a, b, c in lines
+    ], lines
+    assert any(a.startswith("[rerun_recorder] logging the review") for a, _, _ in lines), lines
+    mid = [
+        c.total_seconds() for a, b, c in lines if a == "[test_source] mid-flight" and b == "INFO"
+    ]
+    assert len(mid) == 1 and 20.0 <= mid[0] <= 40.0, lines  # published with the step at 30 s
+    assert rows["/recorder/rosout"] == len(lines)
     RrdReader(str(path)).store()  # footer present: finished cleanly
 
 

@@ -78,6 +78,7 @@ def assert_complete(r: subprocess.CompletedProcess, out: Path, n_states: int) ->
                 assert row[col] == row["published"], row
     assert rows["/reentry/plan"]["bag"] == 1 and rows["/clock"]["bag"] > 0
     assert rows["/rosout"]["bag"] > 0  # every node's log lines are in the bag
+    assert rows["/rosout"]["rrd"] > 0  # and in the .rrd's text log (/recorder/rosout marks)
     return doc
 
 

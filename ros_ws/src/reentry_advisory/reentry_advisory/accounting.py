@@ -24,6 +24,7 @@ HEADINGS = {
 DIAGNOSTICS_ROW = "/diagnostics (player, analyzer, monitor)"
 COCKPIT_ROW = "cockpit frames"
 UNCOUNTED = "bag only: what its publishers sent is not counted (no loss check)"
+ROSOUT_NOTE = "every node's log lines: what they sent is not counted (no loss check)"
 
 
 @dataclass

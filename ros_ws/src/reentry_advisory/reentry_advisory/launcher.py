@@ -1240,7 +1240,7 @@ class Launcher:
                     bag=in_bag("/reentry/handling_qualities"),
                     rrd=in_rrd("/reentry/handling_qualities"), expected=n_states),
         ]  # fmt: skip
-        rows += self._uncounted_rows(in_bag, {r.topic for r in rows})
+        rows += self._uncounted_rows(in_bag, in_rrd, {r.topic for r in rows})
         diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
         if bag is not None:
             diag_bag = sum(bag.counts.get(f"/diagnostics {n}", 0) for n in PRODUCERS)
@@ -1344,15 +1344,22 @@ class Launcher:
             code = code or 1
         return code
 
-    def _uncounted_rows(self, in_bag, counted: set[str]) -> list:
-        """Rows of /rosout and the --record-topic topics: what the bag holds; nothing counts
-        their publishers (every node logs; an extra topic's are not the suite's), so no LOSS."""
+    def _uncounted_rows(self, in_bag, in_rrd, counted: set[str]) -> list:
+        """Rows of /rosout (what the bag and the .rrd hold) and the --record-topic topics (the
+        bag); nothing counts their publishers (every node logs; an extra topic's are not the
+        suite's), so no LOSS."""
         from reentry_advisory import accounting as acc
 
+        rows = []
+        if in_bag("/rosout") is not None or in_rrd("/rosout") is not None:
+            rows.append(
+                acc.Row(
+                    "/rosout", bag=in_bag("/rosout"), rrd=in_rrd("/rosout"), note=acc.ROSOUT_NOTE
+                )
+            )
         if in_bag("/rosout") is None:
-            return []
+            return rows
         refused = (self._summary("mcap_recorder") or {}).get("not_recorded", {})
-        rows = [acc.Row("/rosout", bag=in_bag("/rosout"), note=acc.UNCOUNTED)]
         for topic in dict.fromkeys(self.opts.record_topics):
             if topic in counted or topic == "/rosout":
                 continue

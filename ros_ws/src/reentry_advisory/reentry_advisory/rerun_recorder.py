@@ -1,7 +1,9 @@
 """rerun_recorder: the suite's topics logged headless into a Rerun recording (.rrd) for review.
 
 Subscribes /reentry/stability, /reentry/modes, /reentry/handling_qualities,
-/reentry/flight_state, /reentry/plan (latched: the planned ground track) and /diagnostics and
+/reentry/flight_state, /reentry/plan (latched: the planned ground track), /diagnostics and
+/rosout (every node's log lines, in the advisory text log as ``[node] message`` at their level,
+at the mission time of the latest advisory; counted under /recorder/rosout like the streams) and
 hands each message, converted, to ``rerun_review.ReviewRecording`` (views and blueprint there),
 with its ROS reception time (rmw ``received_timestamp``, the clock of the bag's log time) for
 the .rrd's ``log_time`` timeline.
@@ -38,6 +40,7 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import Log
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from reentry_msgs.msg import (
@@ -201,6 +204,9 @@ def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
     return frames
 
 
+ROSOUT = "/rosout"
+
+
 def _level(status: DiagnosticStatus) -> int:
     lv = status.level
     return lv[0] if isinstance(lv, bytes | bytearray) else int(lv)
@@ -237,9 +243,13 @@ class RerunRecorder(Node):
         self.logged: Counter[str] = Counter()
         self.malformed: Counter[str] = Counter()
         self.last_problem = ""
-        self._marks: dict[str, tuple[list[float], list[int]]] = {t: ([], []) for t in self.TOPICS}
+        self._marks: dict[str, tuple[list[float], list[int]]] = {
+            t: ([], []) for t in (*self.TOPICS, ROSOUT)
+        }
         self._diag_seen: dict[str, tuple[int, str]] = {}
         self._t = 0.0
+        self._t_known = False  # an advisory step has set _t
+        self._early_logs: list[tuple[str, str, int]] = []
         self.cockpit_period_s = float(self.get_parameter("cockpit_period_s").value)
         p_ref = check_p_ref(self.get_parameter("cockpit_p_ref").value)  # InputError: exit 2
         try:
@@ -270,6 +280,7 @@ class RerunRecorder(Node):
             )
         self.create_subscription(TrajectoryPlan, "reentry/plan", self._on_plan, qos.LATCHED)
         self.create_subscription(DiagnosticArray, "diagnostics", self._on_diag, qos.DIAGNOSTICS)
+        self.create_subscription(Log, ROSOUT, self._on_rosout, qos.ROSOUT)  # global, as rcl's
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", qos.DIAGNOSTICS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(
@@ -326,6 +337,9 @@ class RerunRecorder(Node):
     def _log_stability(self, m: StabilityAdvisory, ns: int | None) -> None:
         self._t = float(m.mission_time)
         self.review.log_advisory(advisory_step(m, ns))
+        if not self._t_known:
+            self._t_known = True
+            self._log_ros_lines()
 
     def _log_modes(self, m: ModalState, ns: int | None) -> None:
         self.review.log_modes(modes_step(m, ns))
@@ -339,6 +353,26 @@ class RerunRecorder(Node):
     def _on_plan(self, m: TrajectoryPlan) -> None:
         if self.review:
             self.review.log_plan(np.asarray(m.latitude), np.asarray(m.longitude))
+
+    def _on_rosout(self, m: Log) -> None:
+        self.received[ROSOUT] += 1
+        if not self.review:
+            return
+        level = m.level[0] if isinstance(m.level, bytes | bytearray) else int(m.level)
+        self._early_logs.append((m.name, m.msg, level))
+        if self._t_known:
+            self._log_ros_lines()
+
+    def _log_ros_lines(self) -> None:
+        """The log lines held so far, at the current mission time (lines from before the first
+        advisory wait for it: mission time 0 would stretch the timeline to T+0)."""
+        ts, seqs = self._marks[ROSOUT]
+        for name, msg, level in self._early_logs:
+            self.review.ros_log(self._t, name, msg, level)
+            self.logged[ROSOUT] += 1
+            ts.append(self._t)
+            seqs.append(self.logged[ROSOUT])
+        self._early_logs.clear()
 
     def _on_diag(self, m: DiagnosticArray) -> None:
         """WARN/ERROR diagnostics of the suite go to the advisory text log when they change."""
@@ -393,6 +427,7 @@ class RerunRecorder(Node):
     def close(self) -> None:
         if self.review is not None:
             try:
+                self._log_ros_lines()  # lines still waiting for a first advisory
                 self._flush()
                 self.review.close()
             except Exception as exc:  # noqa: BLE001 (rerun's I/O errors: report, do not crash)

@@ -76,6 +76,8 @@ PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 1
 MIN_COLOR = (255, 170, 0)
 BOUNDARY_BAND_COLOR = (229, 57, 53, 60)  # the band 0 < P < p_ref of the bar graph
 COCKPIT_SCALE = P_RANGE  # [-] fixed P scale of the bars and the P plot
+ROS_LOG_LEVELS = {10: "DEBUG", 20: "INFO", 30: "WARN", 40: "ERROR", 50: "CRITICAL"}
+"""rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
 WINDOW_SPAN = (-30.5, 60.5)  # [s] the bar graph's x extent (the default 91-bar window)
 ROOT_RE_RANGE = (-0.3, 0.1)  # [1/s] fixed real-axis range of the roots view
 ROOT_IM_RANGE = (0.0, 1.0)  # [1/s] fixed imaginary-axis range: the upper half-plane
@@ -472,6 +474,7 @@ class ReviewRecording:
         else:
             self.rec.save(self.path, default_blueprint=blueprint(self.p_ref))
         self.events = 0
+        self.ros_logs = 0
         self.cockpit_updates = 0
         self._xi = 0.0
         self._log_ns: int | None = None
@@ -581,6 +584,14 @@ class ReviewRecording:
         self._time(mission_time)
         self.rec.log("advisory", rr.TextLog(message, level=level))
         self.events += 1
+
+    def ros_log(self, mission_time: float, node: str, message: str, level: int) -> None:
+        """A node's log line (/rosout, rcl_interfaces/Log ``level``) in the same text log view,
+        entity ``advisory/ros``, at the mission time of the latest advisory step."""
+        self._time(mission_time)
+        text = f"[{node}] {message}"
+        self.rec.log("advisory/ros", rr.TextLog(text, level=ROS_LOG_LEVELS.get(level, "INFO")))
+        self.ros_logs += 1
 
     def flush(self) -> None:
         """Send the buffered per-step rows as columns."""
