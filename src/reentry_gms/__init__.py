@@ -11,8 +11,11 @@ tests/core/test_layering.py enforces it):
 - ``gms``: the GMS theory itself, for any slowly varying linear ODE (Ch. 3)
 - ``trajectory``: the entry trajectory by optimal control (Ch. 2)
 - ``stability``: the GHAME stability model: P, roots, Levels (Ch. 4-7)
-- ``analysis``: GMS applied to the entry, the root-path study, the report
-- ``advisory``: the live cockpit advisory's logic (window, HQ regions, input checks), no ROS
+- ``advisory``: the live cockpit advisory's logic (window, HQ regions, input checks, the bar
+  graph's geometry), no ROS
+- ``analysis``: GMS applied to the entry, the root-path study, the report (its cockpit figures
+  are drawn with the advisory's bar graph, as the live cockpit)
+- ``dispersion``: Monte Carlo of the model's parameters along an entry (on Dask distributed)
 - ``commands``, ``cli``: the ``reentry-gms`` command line
 """
 

@@ -22,7 +22,7 @@ ALLOWED: dict[str, set[str]] = {
     "gms": set(),
     "trajectory": {"io"},
     "stability": {"io"},
-    "analysis": {"io", "gms", "stability"},
+    "analysis": {"io", "gms", "stability", "advisory"},
     "advisory": {"io", "gms", "stability"},
     "dispersion": {"io", "gms", "stability"},
     "commands": {
