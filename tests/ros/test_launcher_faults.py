@@ -137,12 +137,12 @@ def test_killed_analyzer_then_monitor_answer_again_within_2s_through_the_warm_st
         # the standbys are started beside the nodes; this test's node discovers them in its own
         # time (found: _hq_monitor_standby not yet in the graph at "playing" under two workers)
         want = ("gms_analyzer", "_gms_analyzer_standby", "hq_monitor", "_hq_monitor_standby")
-        deadline = time.monotonic() + 20.0
-        while True:
-            names = [n for n, _ in ros.node.get_node_names_and_namespaces()]
-            if all(w in names for w in want) or time.monotonic() > deadline:
-                break
-            time.sleep(0.1)
+
+        def graph() -> list[str]:
+            return [n for n, _ in ros.node.get_node_names_and_namespaces()]
+
+        ros.spin_until(lambda: all(w in graph() for w in want), 20.0)
+        names = graph()
         assert names.count("gms_analyzer") == 1 and "_gms_analyzer_standby" in names, names
         assert names.count("hq_monitor") == 1 and "_hq_monitor_standby" in names, names
         for exe in ("gms_analyzer", "hq_monitor"):

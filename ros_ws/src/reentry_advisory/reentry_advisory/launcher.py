@@ -1351,13 +1351,10 @@ class Launcher:
         from reentry_advisory import accounting as acc
 
         rows = []
-        if in_bag("/rosout") is not None or in_rrd("/rosout") is not None:
-            rows.append(
-                acc.Row(
-                    "/rosout", bag=in_bag("/rosout"), rrd=in_rrd("/rosout"), note=acc.ROSOUT_NOTE
-                )
-            )
-        if in_bag("/rosout") is None:
+        bag, rrd = in_bag("/rosout"), in_rrd("/rosout")
+        if bag is not None or rrd is not None:
+            rows.append(acc.Row("/rosout", bag=bag, rrd=rrd, note=acc.ROSOUT_NOTE))
+        if bag is None:
             return rows
         refused = (self._summary("mcap_recorder") or {}).get("not_recorded", {})
         for topic in dict.fromkeys(self.opts.record_topics):

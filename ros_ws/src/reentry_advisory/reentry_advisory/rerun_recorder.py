@@ -207,9 +207,9 @@ def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
 ROSOUT = "/rosout"
 
 
-def _level(status: DiagnosticStatus) -> int:
-    lv = status.level
-    return lv[0] if isinstance(lv, bytes | bytearray) else int(lv)
+def _octet(value) -> int:
+    """A message's byte field (DiagnosticStatus.level, Log.level) as an int."""
+    return value[0] if isinstance(value, bytes | bytearray) else int(value)
 
 
 class RerunRecorder(Node):
@@ -248,8 +248,7 @@ class RerunRecorder(Node):
         }
         self._diag_seen: dict[str, tuple[int, str]] = {}
         self._t = 0.0
-        self._t_known = False  # an advisory step has set _t
-        self._early_logs: list[tuple[str, str, int]] = []
+        self._early_logs: list[tuple[str, str, int]] = []  # /rosout lines before any advisory
         self.cockpit_period_s = float(self.get_parameter("cockpit_period_s").value)
         p_ref = check_p_ref(self.get_parameter("cockpit_p_ref").value)  # InputError: exit 2
         try:
@@ -337,8 +336,7 @@ class RerunRecorder(Node):
     def _log_stability(self, m: StabilityAdvisory, ns: int | None) -> None:
         self._t = float(m.mission_time)
         self.review.log_advisory(advisory_step(m, ns))
-        if not self._t_known:
-            self._t_known = True
+        if self._early_logs:  # only before the first advisory: later lines are logged at once
             self._log_ros_lines()
 
     def _log_modes(self, m: ModalState, ns: int | None) -> None:
@@ -358,9 +356,8 @@ class RerunRecorder(Node):
         self.received[ROSOUT] += 1
         if not self.review:
             return
-        level = m.level[0] if isinstance(m.level, bytes | bytearray) else int(m.level)
-        self._early_logs.append((m.name, m.msg, level))
-        if self._t_known:
+        self._early_logs.append((m.name, m.msg, _octet(m.level)))
+        if self.logged["/reentry/stability"]:  # _t is an advisory's mission time
             self._log_ros_lines()
 
     def _log_ros_lines(self) -> None:
@@ -379,7 +376,7 @@ class RerunRecorder(Node):
         if not self.review:
             return
         for s in m.status:
-            level = _level(s)
+            level = _octet(s.level)
             if s.name == "reentry_advisory: rerun_recorder":
                 continue
             key = (level, s.message)

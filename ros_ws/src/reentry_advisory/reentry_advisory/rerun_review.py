@@ -474,7 +474,6 @@ class ReviewRecording:
         else:
             self.rec.save(self.path, default_blueprint=blueprint(self.p_ref))
         self.events = 0
-        self.ros_logs = 0
         self.cockpit_updates = 0
         self._xi = 0.0
         self._log_ns: int | None = None
@@ -591,7 +590,6 @@ class ReviewRecording:
         self._time(mission_time)
         text = f"[{node}] {message}"
         self.rec.log("advisory/ros", rr.TextLog(text, level=ROS_LOG_LEVELS.get(level, "INFO")))
-        self.ros_logs += 1
 
     def flush(self) -> None:
         """Send the buffered per-step rows as columns."""
