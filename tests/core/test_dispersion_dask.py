@@ -171,6 +171,8 @@ def test_external_scheduler_and_workers_with_a_worker_killed_mid_run(short, conf
         )
         assert killed and workers[0].wait(10) == -signal.SIGKILL
         assert r.execution["engine"] == f"dask scheduler {address}"
+        assert r.execution["scheduler_address"] == address
+        assert r.execution["dashboard"] is None  # started with --no-dashboard
         assert r.execution["workers"] == 2 and r.execution["tasks"] == N_DRAWS // 2
         _assert_equal(r, reference)
         assert workers[1].poll() is None  # the survivor did the rest
@@ -180,6 +182,30 @@ def test_external_scheduler_and_workers_with_a_worker_killed_mid_run(short, conf
         log = procs[0].stderr.read().decode(errors="replace") if procs[0].stderr else ""
         procs[0].stderr and procs[0].stderr.close()
     assert "Remove worker" in log or "remove worker" in log.lower(), log[-2000:]
+
+
+def test_dashboard_address_is_printed_and_serves(short, config, tmp_path, capsys):
+    import urllib.request
+
+    seen = {}
+
+    def connected(execution):
+        seen.update(execution)
+        with urllib.request.urlopen(execution["dashboard"], timeout=30) as page:
+            seen["status"] = page.status
+
+    run_dispersion(short, config, 2, chunk_size=2, workers=1, dashboard=True, connected=connected)
+    assert seen["dashboard"].startswith("http://127.0.0.1:") and seen["status"] == 200
+    assert seen["scheduler_address"].startswith("tcp://127.0.0.1:")
+
+    code = main(
+        ["dispersion", str(default_trajectory()), "--config", str(CONFIG), "--draws", "2"]
+        + ["--out", str(tmp_path / "o"), "--workers", "1", "--no-progress"]
+    )
+    err = capsys.readouterr().err
+    assert code == 0
+    assert "Dask: dask LocalCluster at tcp://127.0.0.1:" in err
+    assert "dashboard none (the scheduler serves none; --dashboard starts one)" in err
 
 
 def test_unreachable_scheduler_is_one_line_exit_1(tmp_path, capsys):

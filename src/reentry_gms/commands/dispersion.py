@@ -64,6 +64,12 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--scheduler", default=None, help="address of an existing Dask scheduler, tcp://HOST:PORT"
     )
+    p.add_argument(
+        "--dashboard",
+        action="store_true",
+        help="the LocalCluster serves Dask's dashboard on a free 127.0.0.1 port (its address is "
+        "printed; off by default: its sampling costs CPU the draws need)",
+    )
     p.add_argument("--chunk", type=int, default=25, help="draws per task (default 25)")
     p.add_argument(
         "--connect-timeout",
@@ -124,6 +130,15 @@ def run(args) -> int:
     from tqdm import tqdm
 
     bar = tqdm(total=args.draws, unit="draw", disable=args.no_progress, file=sys.stderr)
+
+    def connected(execution: dict) -> None:
+        dash = execution["dashboard"] or "none (the scheduler serves none; --dashboard starts one)"
+        bar.write(
+            f"Dask: {execution['engine']} at {execution['scheduler_address']}, "
+            f"{execution['workers']} workers; dashboard {dash}",
+            file=sys.stderr,
+        )
+
     t0 = time.monotonic()
     try:
         result = run_dispersion(
@@ -139,6 +154,8 @@ def run(args) -> int:
             keep_draws=args.keep_draws,
             progress=bar.update,
             connect_timeout=args.connect_timeout,
+            dashboard=args.dashboard,
+            connected=connected,
         )
     except SchedulerUnreachable as exc:
         bar.close()

@@ -318,12 +318,17 @@ def run_dispersion(
     gms: bool = False,
     progress: Callable[[int], None] | None = None,
     connect_timeout: float = 10.0,
+    dashboard: bool = False,
+    connected: Callable[[dict], None] | None = None,
 ) -> DispersionResult:
     """N draws along the whole trajectory; see the module docstring for where they run.
 
     keep_draws: keep every draw's P along the entry (``DispersionResult.p``; exact percentiles).
     gms: also the alpha-mode GMS solution of every draw (module docstring).
-    progress(n): called with the number of draws of each finished chunk."""
+    progress(n): called with the number of draws of each finished chunk.
+    dashboard: the LocalCluster serves Dask's dashboard on a free 127.0.0.1 port.
+    connected(execution): called once the cluster answers, with its scheduler and dashboard
+    addresses (``dashboard`` None when the scheduler serves none)."""
     options = options or ModelOptions()
     m = _model(options)
     nominal = m.analyze_batch(traj)
@@ -344,7 +349,9 @@ def run_dispersion(
             done(run_chunk(task, traj))
         execution = {"engine": "in-process", "workers": 0}
     else:
-        execution = _run_dask(tasks, traj, workers, scheduler, done, connect_timeout)
+        execution = _run_dask(
+            tasks, traj, workers, scheduler, done, connect_timeout, dashboard, connected
+        )
     settings = {"model": m.model_name, "variant": m.variant, "force_scale": m.force_scale}
     settings.update(a6_cm=m.a6_cm, aero=m.aero_method, vehicle=options.vehicle_path or "GHAME")
     execution.update(chunk_size=chunk_size, tasks=len(tasks), model=settings)
@@ -363,9 +370,10 @@ def run_dispersion(
     )
 
 
-def local_cluster(workers: int):
-    """A Dask LocalCluster of ``workers`` processes of one thread each on 127.0.0.1, no
-    dashboard, with ``QUIET_DASK`` (its nannies pass it on to the worker processes)."""
+def local_cluster(workers: int, dashboard: bool = False):
+    """A Dask LocalCluster of ``workers`` processes of one thread each on 127.0.0.1, with
+    ``QUIET_DASK`` (its nannies pass it on to the worker processes); no dashboard unless asked
+    (then on a free 127.0.0.1 port)."""
     import dask
     from distributed import LocalCluster
 
@@ -374,12 +382,33 @@ def local_cluster(workers: int):
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address="127.0.0.1:0" if dashboard else None,
             host="127.0.0.1",
         )
 
 
-def _run_dask(tasks, traj, workers, scheduler, done, connect_timeout) -> dict:
+def _dashboard_url(client) -> str | None:
+    """The dashboard the client's scheduler serves, or None. The scheduler's ``services`` name a
+    dashboard port even when it runs none (``dask scheduler --no-dashboard`` keeps its HTTP
+    server for /health and answers 404 on /status), so the page itself is asked."""
+    import urllib.error
+    import urllib.request
+
+    port = client.scheduler_info(n_workers=0).get("services", {}).get("dashboard")
+    if port is None:
+        return None
+    host = client.scheduler.address.split("://", 1)[-1].rsplit(":", 1)[0]
+    url = f"http://{host}:{port}/status"
+    try:
+        with urllib.request.urlopen(url, timeout=2) as page:
+            return url if page.status == 200 else None
+    except (urllib.error.URLError, OSError):
+        return None
+
+
+def _run_dask(
+    tasks, traj, workers, scheduler, done, connect_timeout, dashboard=False, connected=None
+) -> dict:
     """The tasks on Dask; done(part) for each chunk as it finishes; the execution record."""
     import dask
     from distributed import Client, as_completed
@@ -388,7 +417,7 @@ def _run_dask(tasks, traj, workers, scheduler, done, connect_timeout) -> dict:
     with dask.config.set(QUIET_DASK):
         try:
             if scheduler is None:
-                cluster = local_cluster(workers)
+                cluster = local_cluster(workers, dashboard)
                 client = Client(cluster)
             else:
                 try:
@@ -400,13 +429,21 @@ def _run_dask(tasks, traj, workers, scheduler, done, connect_timeout) -> dict:
                     ) from None
             with client:
                 n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+                engine = "dask LocalCluster" if scheduler is None else f"dask scheduler {scheduler}"
+                execution = {
+                    "engine": engine,
+                    "workers": n_workers,
+                    "scheduler_address": client.scheduler.address,
+                    "dashboard": _dashboard_url(client),
+                }
+                if connected:
+                    connected(execution)
                 traj_f = client.scatter(traj, broadcast=True)
                 futures = client.map(run_chunk, tasks, traj=traj_f, pure=False)
                 for fut in as_completed(futures):
                     done(fut.result())
                     fut.release()  # the chunk is reduced: the cluster need not keep it
-            engine = "dask LocalCluster" if scheduler is None else f"dask scheduler {scheduler}"
-            return {"engine": engine, "workers": n_workers}
+            return execution
         finally:
             if cluster is not None:
                 cluster.close()
