@@ -105,6 +105,32 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     _docs_copy(live_png, "review_web_live.png")
 
 
+def _time_wait_port() -> int:
+    """A port whose last connection is in TIME_WAIT, left by a listener that set SO_REUSEADDR
+    as the Foxglove (tokio) and Rerun servers do; nothing listens on it any more."""
+    srv = socket.socket()
+    srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    srv.bind((lv.HOST, 0))
+    srv.listen()
+    port = srv.getsockname()[1]
+    client = socket.create_connection((lv.HOST, port))
+    accepted, _ = srv.accept()
+    accepted.close()  # the server side closes first: its socket goes to TIME_WAIT
+    time.sleep(0.1)
+    client.close()
+    srv.close()
+    time.sleep(0.1)
+    return port
+
+
+def test_a_port_in_time_wait_is_free_for_a_relaunch():
+    port = _time_wait_port()
+    with socket.socket() as plain, pytest.raises(OSError):
+        plain.bind((lv.HOST, port))  # what the check did before: "already in use"
+    assert lv.port_free(port)
+    assert lv.choose_port(port, 1, "--foxglove") == port
+
+
 def test_choose_port_rules():
     with socket.socket() as s:
         s.bind((lv.HOST, 0))
@@ -151,13 +177,17 @@ def _ws_messages(ws, until, timeout: float = 30.0):
 def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
     """foxglove_bridge over DDS and a real WebSocket client (the Foxglove protocol): every
     suite topic is advertised with its ros2msg schema, and a subscribed message arrives as the
-    CDR bytes that were published (deserialized back: equal)."""
+    CDR bytes that were published (deserialized back: equal). The server advertises the time
+    capability and broadcasts mission time from /clock (a negative /clock is not used), and
+    logs messages at mission time."""
     import websocket
+    from builtin_interfaces.msg import Time
     from rclpy.serialization import deserialize_message
     from reentry_advisory import qos
     from reentry_advisory.conversions import header
     from reentry_advisory.mcap_recorder import SUITE_TOPICS
     from reentry_msgs.msg import StabilityAdvisory
+    from rosgraph_msgs.msg import Clock
 
     port = lv.free_port()
     node = NodeProcess("foxglove_bridge", "-p", f"port:={port}", domain_id=domain_id)
@@ -175,6 +205,8 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
                 and any(c["topic"] == "/reentry/stability" for c in m["channels"])
             ),
         )
+        info = next(m for m in seen if isinstance(m, dict) and m.get("op") == "serverInfo")
+        assert "time" in info["capabilities"], info
         ads = [m for m in seen if isinstance(m, dict) and m.get("op") == "advertise"]
         channels = {c["topic"]: c for m in ads for c in m["channels"]}
         assert set(SUITE_TOPICS) | {"/rosout"} <= set(channels)
@@ -185,6 +217,21 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
         ws.send(json.dumps({"op": "subscribe",
                             "subscriptions": [{"id": 7, "channelId": adv["id"]}]}))  # fmt: skip
         assert ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30)
+        clock = ros.node.create_publisher(Clock, "/clock", qos.CLOCK)
+        assert ros.spin_until(lambda: clock.get_subscription_count() >= 1, 30)
+        clock.publish(Clock(clock=Time(sec=12, nanosec=500_000_000)))
+        clock.publish(Clock(clock=Time(sec=-1)))  # not a mission time: not broadcast
+        times = []
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and 12_500_000_000 not in times:
+            ws.settimeout(1.0)
+            try:
+                msg = ws.recv()
+            except websocket.WebSocketTimeoutException:
+                continue
+            if isinstance(msg, bytes) and msg[0] == 2:  # Time
+                times.append(struct.unpack_from("<Q", msg, 1)[0])
+        assert times == [12_500_000_000], times
         sent = StabilityAdvisory(
             header=header(12.5), sequence=3, mission_time=12.5, xi=99.0, valid=True, p=0.8125,
             window_time=[0.0, 1.0], window_p=[0.8125, 0.8], window_valid=[True, True],
@@ -201,8 +248,8 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
             except websocket.WebSocketTimeoutException:
                 continue
             if isinstance(msg, bytes) and msg[0] == 1:  # MessageData
-                sub_id, _t_ns = struct.unpack_from("<IQ", msg, 1)
-                assert sub_id == 7
+                sub_id, t_ns = struct.unpack_from("<IQ", msg, 1)
+                assert sub_id == 7 and t_ns == 12_500_000_000  # the latest valid /clock
                 data = msg[13:]
         assert data is not None, "no message data from the bridge"
         got = deserialize_message(data, StabilityAdvisory)
@@ -212,6 +259,7 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
         node.proc.send_signal(15)
         node.proc.wait(timeout=30)
     assert node.proc.returncode == 0, node.output
+    assert "1 invalid /clock not used" in node.output
 
 
 def test_foxglove_layout_is_the_shipped_file_and_uses_suite_topics():
@@ -242,6 +290,16 @@ def test_foxglove_layout_is_the_shipped_file_and_uses_suite_topics():
     maps = [p["config"] for p in panels(doc) if p["panelType"] == "Map"]
     assert maps and all(m["followTopic"] == "/reentry/fix" for m in maps), maps
     assert all("/reentry/fix" in m["topicConfig"] for m in maps), maps
+    plots = [p["config"] for p in panels(doc) if p["panelType"] == "Plot"]
+    # the cockpit window: the latest advisory's bars against their time from now
+    windows = [c for c in plots if c.get("xAxisVal") == "currentCustom"]
+    assert len(windows) == 1, windows
+    assert windows[0]["xAxisPath"]["value"] == "/reentry/stability.window_time[:]"
+    assert [s["value"] for s in windows[0]["paths"]] == ["/reentry/stability.window_p[:]"]
+    # angles are read in degrees
+    angle_paths = [s["value"] for c in plots for s in c["paths"] if ".alpha" in s["value"]
+                   or ".bank" in s["value"]]  # fmt: skip
+    assert angle_paths and all(v.endswith(".degrees()") for v in angle_paths), angle_paths
     kinds = sorted(re.findall(r'"panelType": "(\w+)"', text))
     assert doc["version"] == 1
     assert set(kinds) == {"Plot", "StateTransitions", "Map", "Log", "DiagnosticsSummary",

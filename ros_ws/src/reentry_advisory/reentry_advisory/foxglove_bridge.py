@@ -4,7 +4,11 @@ Raw (serialized CDR) subscriptions to the suite's topics (the mcap_recorder's li
 included for the log panel); every message is forwarded byte for byte on a Foxglove channel of
 the same name, message encoding ``cdr``, schema ``ros2msg`` with the full definition (the text
 rosbag2 stores, ``mcap_bag.message_definition``), so the Foxglove app decodes the suite's own
-types without a ROS install. Log time = rmw reception time. The server binds 127.0.0.1 only;
+types without a ROS install. The server advertises the ``time`` capability and broadcasts
+mission time from /clock, and logs every message at the latest mission time (0 before the first
+/clock), so a client's playhead and plots follow mission time as a replayed bag's do; a /clock
+that is not a valid time (negative, nanoseconds out of range, undecodable) is counted, not used.
+The server binds 127.0.0.1 only;
 open Foxglove, "Open connection", ``ws://127.0.0.1:8765``, and import
 ``config/foxglove/reentry_advisory_layout.json``. The latched plan is sent again to each client
 that subscribes to it (Foxglove channels keep no history).
@@ -20,7 +24,10 @@ import sys
 import time
 
 import foxglove
+from foxglove.websocket import Capability
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
 
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
 from reentry_advisory.mcap_bag import message_definition
@@ -57,9 +64,15 @@ class FoxgloveBridge(Node):
         self.forwarded = 0
         self.channels: dict[str, foxglove.Channel] = {}
         self.latched: dict[str, tuple[bytes, int]] = {}
+        self.mission_ns = 0  # latest valid /clock [ns]: the log time of what is forwarded
+        self.bad_clock = 0
         try:
             self.server = foxglove.start_server(
-                name="reentry_advisory", host=HOST, port=port, server_listener=_Listener(self)
+                name="reentry_advisory",
+                host=HOST,
+                port=port,
+                capabilities=[Capability.Time],
+                server_listener=_Listener(self),
             )
         except Exception as exc:  # noqa: BLE001 (the SDK raises its own error types)
             raise BridgePortError(
@@ -77,7 +90,7 @@ class FoxgloveBridge(Node):
             self.create_subscription(
                 msg_type,
                 topic,
-                lambda data, info, t=topic: self._forward(t, data, info),
+                lambda data, _info, t=topic: self._forward(t, data),
                 recording_qos(profile),
                 raw=True,
             )
@@ -86,18 +99,33 @@ class FoxgloveBridge(Node):
             f"({len(self.channels)} topics)"
         )
 
-    def _forward(self, topic: str, data: bytes, info: dict) -> None:
+    def _mission_clock(self, data: bytes) -> None:
+        try:
+            stamp = deserialize_message(bytes(data), Clock).clock
+            valid = stamp.sec >= 0 and 0 <= stamp.nanosec < 1_000_000_000
+        except Exception:  # noqa: BLE001 (any undecodable bytes are one bad clock)
+            valid = False
+        if not valid:
+            self.bad_clock += 1
+            return
+        self.mission_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        self.server.broadcast_time(self.mission_ns)
+
+    def _forward(self, topic: str, data: bytes) -> None:
         if topic not in CHATTER:  # status and log chatter do not hold a drain up
             self.last_rx = time.monotonic()
-        log_ns = int(info.get("received_timestamp") or 0) or time.time_ns()
-        self.channels[topic].log(bytes(data), log_time=log_ns)
+        if topic == "/clock":
+            self._mission_clock(data)
+        self.channels[topic].log(bytes(data), log_time=self.mission_ns)
         if topic in LATCHED_TOPICS:
-            self.latched[topic] = (bytes(data), log_ns)
+            self.latched[topic] = (bytes(data), self.mission_ns)
         self.forwarded += 1
 
     def close(self) -> None:
         self.server.stop()
-        self.get_logger().info(f"forwarded {self.forwarded} messages")
+        self.get_logger().info(
+            f"forwarded {self.forwarded} messages; {self.bad_clock} invalid /clock not used"
+        )
 
 
 def main(args: list[str] | None = None) -> int:

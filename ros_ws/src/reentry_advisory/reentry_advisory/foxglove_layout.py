@@ -6,11 +6,13 @@ the file equal to ``layout()``). It works on a recorded bag (open the .mcap in F
 the live server of ``reentry-advisory launch --foxglove`` alike (the same topics):
 
 - cockpit: P now and the window minimum (Eq. 4.29, /reentry/stability) with P = 0 marked, an
-  indicator "stable / P <= 0";
+  indicator "stable / P <= 0", and the cockpit window itself: P of the latest advisory's 91 bars
+  against their time relative to now (-30 s .. +60 s), as steps;
 - Levels per mode and overall (/reentry/handling_qualities, 1..3 MIL-F-8785C Level, 4 worse
   than Level 3) as state transitions;
-- flight state (/reentry/flight_state): altitude, speed, Mach, dynamic pressure, alpha, bank,
-  load factor, heat rate (SI, as published);
+- flight state (/reentry/flight_state): altitude, speed, Mach, dynamic pressure, load factor,
+  heat rate (SI, as published), alpha and bank in degrees (FoxQL ``.degrees()`` of the published
+  radians: degrees are what people read angles in);
 - map: /reentry/fix (sensor_msgs/NavSatFix);
 - log (/rosout) and the suite's /diagnostics.
 """
@@ -65,6 +67,26 @@ def layout() -> fl.Layout:
         max_y_value=1.25,
         y_axis_label="P [-]",
     )
+    window = fl.PlotPanel(
+        title="Cockpit window: P [-] of the latest advisory, -30 s .. +60 s from now",
+        config=fl.PlotConfig(
+            paths=[
+                fl.PlotSeries(
+                    value=f"{st}.window_p[:]",
+                    label="P (history, now, plan/predictor)",
+                    line_interpolation="step",
+                    time_range="latest",
+                )
+            ],  # fmt: skip
+            x_axis_val="currentCustom",
+            x_axis_path=fl.PlotXAxisPath(value=f"{st}.window_time[:]"),
+            x_axis_label="time from now [s]",
+            y_axis_label="P [-]",
+            min_x_value=-30.0,
+            max_x_value=60.0,
+            show_legend=True,
+        ),
+    )
     stable = fl.IndicatorPanel(
         title="P now",
         config=fl.IndicatorConfig(
@@ -103,7 +125,8 @@ def layout() -> fl.Layout:
         (
             1,
             _plot(
-                "alpha, bank [rad]", [(f"{fs}.alpha", "alpha [rad]"), (f"{fs}.bank", "bank [rad]")]
+                "alpha, bank [deg]",
+                [(f"{fs}.alpha.degrees()", "alpha [deg]"), (f"{fs}.bank.degrees()", "bank [deg]")],
             ),
         ),
         (1, _plot("load factor [g]", [(f"{fs}.load_factor", "n [g]")])),
@@ -123,6 +146,7 @@ def layout() -> fl.Layout:
     left = _split(
         "column",
         (3, _split("row", (4, cockpit), (1, stable))),
+        (3, window),
         (3, levels),
         (2, _split("row", (1, log), (1, diag))),
     )

@@ -34,8 +34,11 @@ class LivePortError(InputError):
 
 
 def port_free(port: int, host: str = HOST) -> bool:
-    """True when ``host:port`` can be bound now (TCP)."""
+    """True when a server can listen on ``host:port`` now (TCP). SO_REUSEADDR, as the servers
+    themselves bind (tokio, Rerun): a port whose last connections are in TIME_WAIT is free, one
+    that something listens on is not."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, int(port)))
         except OSError:
