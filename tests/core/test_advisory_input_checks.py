@@ -206,3 +206,33 @@ def test_reference_length_is_checked(good, ref, key):
     assert input_problem({**good, "reference_length": ref})[0] == key
     assert input_problem({**good, "reference_length": 0.0}) == ("", "")
     assert input_problem({**good, "reference_length": 71.1}) == ("", "")
+
+
+def test_clock_gate_refuses_negative_malformed_and_out_of_plan_counts_backwards():
+    """A /clock as sec/nanosec (builtin_interfaces/Time): sec < 0 is what killed rclpy's time
+    source; the gate refuses it before any conversion."""
+    from reentry_gms.advisory.input_checks import PLAN_MARGIN_S, ClockGate
+
+    g = ClockGate()
+    assert g.check(-1, 0).key == "rejected_clock_negative"
+    assert g.check(-5000, 999_999_999).key == "rejected_clock_negative"
+    assert g.check(3, 1_000_000_000).key == "rejected_clock_malformed"
+    assert g.latest is None  # nothing refused becomes the clock
+    v = g.check(1_000_000, 0)  # no plan yet: nothing bounds it
+    assert v.accept and v.t == 1e6
+    g.set_plan_span(0.0, 1964.0)
+    for sec in (int(1964 + PLAN_MARGIN_S) + 1, 1_000_000, 2**31 - 1):
+        v = g.check(sec, 0)
+        assert not v.accept and v.key == "rejected_clock_outside_plan", sec
+    v = g.check(300, 500_000_000)
+    assert v.accept and v.t == 300.5 and v.key == "clock_backwards"  # after 1e6: a seek back
+    v = g.check(300, 700_000_000)
+    assert v.accept and v.key == "" and abs(g.latest - 300.7) < 1e-12
+    assert g.check(200, 0).key == "clock_backwards" and g.latest == 200.0
+
+
+def test_negative_stamp_is_rejected_without_a_plan():
+    g = StampGate()
+    v = g.check(-5000.0, 0)
+    assert not v.accept and v.key == "rejected_negative_stamp"
+    assert g.check(0.0, 1).accept

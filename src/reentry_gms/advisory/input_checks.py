@@ -6,6 +6,8 @@
 - ``StampGate``: a state's stamp and sequence against the previous ones: a duplicate or older
   stamp is dropped, a jump in the sequence is a gap (states lost upstream), sequence 0 starts a
   new epoch (player start, seek, loop) in which any stamp is accepted.
+- ``ClockGate``: a received ``/clock`` (sec, nanosec) before it becomes a node's mission time:
+  negative, malformed or outside the plan is rejected, backwards is counted.
 """
 
 from __future__ import annotations
@@ -78,7 +80,7 @@ class Verdict:
     accept: bool
     epoch: bool = False  # sequence 0: a new epoch starts with this state
     key: str = ""  # counter of a refused state (dropped_duplicate, dropped_out_of_order,
-    # rejected_future_stamp, rejected_outside_plan)
+    # rejected_future_stamp, rejected_outside_plan, rejected_negative_stamp)
     reason: str = ""  # what was wrong (refused state or gap), for a diagnostic
     gap: bool = False  # the sequence does not follow the previous one
     missing: int = 0  # states missing before this one (a gap forward), 0 if none
@@ -91,7 +93,8 @@ class StampGate:
     - A stamp that jumps more than CLOCK_TOLERANCE_S ahead of both the latest stamp and the
       mission clock, or lies outside the plan's span by more than PLAN_MARGIN_S, is rejected and
       never becomes the latest (checks apply once the clock / the plan is known: ``clock``
-      argument of check(), ``set_plan_span``).
+      argument of check(), ``set_plan_span``). A negative stamp is rejected always (mission
+      time starts at ROS time 0).
     - A stamp equal to or older than the latest is dropped, unless RESYNC_STATES consecutive
       such states agree with each other (increasing stamps and consecutive sequences): then the
       latest was an outlier and the newest of them is accepted (``resync``). So a bad stamp that
@@ -163,6 +166,8 @@ class StampGate:
                     f"stamp {stamp:.6f} s outside the plan's {t0:g}..{t1:g} s "
                     f"(+-{PLAN_MARGIN_S:g} s)",
                 )
+        if stamp < 0.0:  # mission time starts at ROS time 0 (a trajectory file starts at t >= 0)
+            return "rejected_negative_stamp", f"stamp {stamp:.6f} s < 0"
         return None
 
     def _agrees(self, stamp: float, sequence: int) -> bool:
@@ -197,6 +202,64 @@ class StampGate:
         if d is None:
             return 0, f"after {prev}: sequence jump (not counted as missing)"
         return d - 1, f"after {prev}: {d - 1} missing"
+
+
+NSEC_PER_S = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class ClockVerdict:
+    """The clock gate's answer for one /clock message."""
+
+    accept: bool
+    t: float = math.nan  # [s] the clock's mission time (NaN if malformed)
+    key: str = ""  # counter: rejected_clock_negative, rejected_clock_malformed,
+    # rejected_clock_outside_plan (refused), clock_backwards (accepted: a seek or loop)
+    reason: str = ""
+
+
+class ClockGate:
+    """Judges every received /clock before it becomes a node's mission time (the time rclpy's own
+    time source would have taken unchecked: ``builtin_interfaces/Time`` with ``sec < 0`` raises
+    in ``rclpy.time.Time`` and kills the node).
+
+    - ``sec < 0`` (mission time starts at ROS time 0) or ``nanosec >= 1e9``: rejected.
+    - Once the plan is known (``set_plan_span``): a time more than PLAN_MARGIN_S outside the
+      plan's span is rejected (nothing flies there).
+    - A time older than the latest accepted one is accepted (the player seeks and loops back)
+      and counted as ``clock_backwards``.
+    """
+
+    def __init__(self) -> None:
+        self.latest: float | None = None
+        self.plan_span: tuple[float, float] | None = None
+
+    def set_plan_span(self, t0: float, t_end: float) -> None:
+        """The plan's mission-time span [s]."""
+        self.plan_span = (float(t0), float(t_end))
+
+    def check(self, sec: int, nanosec: int) -> ClockVerdict:
+        """Judge one /clock (``sec`` int32, ``nanosec`` uint32 as in builtin_interfaces/Time)."""
+        if not 0 <= nanosec < NSEC_PER_S:
+            return ClockVerdict(False, key="rejected_clock_malformed", reason=f"nanosec {nanosec}")
+        if sec < 0:
+            return ClockVerdict(
+                False, key="rejected_clock_negative", reason=f"/clock {sec} s {nanosec} ns < 0"
+            )
+        t = sec + nanosec * 1e-9
+        if self.plan_span is not None:
+            t0, t1 = self.plan_span
+            if not t0 - PLAN_MARGIN_S <= t <= t1 + PLAN_MARGIN_S:
+                return ClockVerdict(
+                    False,
+                    t,
+                    "rejected_clock_outside_plan",
+                    f"/clock {t:.6f} s outside the plan's {t0:g}..{t1:g} s (+-{PLAN_MARGIN_S:g} s)",
+                )
+        back = self.latest is not None and t < self.latest
+        reason = f"/clock {t:.6f} s after {self.latest:.6f} s" if back else ""
+        self.latest = t
+        return ClockVerdict(True, t, "clock_backwards" if back else "", reason)
 
 
 MODE_KINDS = (0, 1, 2)  # oscillatory, real, real pair (ModalState Mode.KIND_*)

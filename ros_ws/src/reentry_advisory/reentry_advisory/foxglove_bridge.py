@@ -25,6 +25,7 @@ from rclpy.node import Node
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
 from reentry_advisory.mcap_bag import message_definition
 from reentry_advisory.mcap_recorder import CHATTER, SUITE_TOPICS, recording_qos
+from reentry_advisory.mission_clock import MissionClock
 from reentry_gms.errors import InputError
 
 LATCHED_TOPICS = ("/reentry/plan",)
@@ -49,6 +50,7 @@ class _Listener(foxglove.ServerListener):
 class FoxgloveBridge(Node):
     def __init__(self) -> None:
         super().__init__("foxglove_bridge")
+        self.mission = MissionClock(self)  # the node clock from a validated /clock
         self.declare_parameter("port", DEFAULT_FOXGLOVE_PORT)
         self.declare_parameter("topics", list(SUITE_TOPICS))
         port = int(self.get_parameter("port").value)

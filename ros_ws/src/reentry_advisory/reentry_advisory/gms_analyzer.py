@@ -38,6 +38,7 @@ from reentry_advisory import conversions, parameters, qos, standby
 from reentry_advisory.batching import deep_stream, take_more
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.dispersion import plan_band
+from reentry_advisory.mission_clock import MissionClock
 from reentry_gms.advisory.dispersion_band import DispersionBand
 from reentry_gms.advisory.evaluation import evaluate_samples, prediction_series
 from reentry_gms.advisory.input_checks import StampGate, input_problem
@@ -144,6 +145,7 @@ class GmsAnalyzer(Node):
         self.diag.set("look_ahead", self.look_ahead)
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("plan", "none")
+        self.mission = MissionClock(self, self.diag)  # /clock validated (mission_clock.py)
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.stability_pub = self.create_publisher(
             StabilityAdvisory, "reentry/stability", qos.STREAM
@@ -171,6 +173,7 @@ class GmsAnalyzer(Node):
             self.get_logger().error(f"plan rejected: {exc}")
             return
         self.gate.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
+        self.mission.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
         self.plan = traj
         self.band = plan_band(self, self.band_file, traj)
         self._plan_generation += 1

@@ -44,6 +44,7 @@ from reentry_advisory import conversions, parameters, qos, standby
 from reentry_advisory.batching import deep_stream, take_more
 from reentry_advisory.diagnostics import OK, WARN, NodeDiagnostics, report_summary
 from reentry_advisory.dispersion import plan_band
+from reentry_advisory.mission_clock import MissionClock
 from reentry_gms.advisory.dispersion_band import DispersionBand, level3_ahead_text
 from reentry_gms.advisory.hq_regions import (
     MODE_NAMES,
@@ -127,6 +128,7 @@ class HqMonitor(Node):
 
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.extra = self._verdicts
+        self.mission = MissionClock(self, self.diag)  # /clock validated (mission_clock.py)
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.hq_pub = self.create_publisher(
@@ -153,6 +155,7 @@ class HqMonitor(Node):
             self.get_logger().error(f"plan rejected: {exc}")
             return
         self.gate.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
+        self.mission.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
         self.band = plan_band(self, self.band_file, traj)
         self._plan_generation += 1
         self.diag.count("plans_received")

@@ -57,6 +57,7 @@ from reentry_advisory.batching import take_more
 from reentry_advisory.diagnostics import report_summary
 from reentry_advisory.interface_types import UnknownTypeError, message_class
 from reentry_advisory.mcap_bag import BagWriter
+from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.names import relative_name
 from reentry_gms.errors import InputError
 
@@ -227,6 +228,7 @@ class McapRecorder(Node):
             self._fail(f"cannot open bag {self.output}: {getattr(exc, 'strerror', None) or exc}")
 
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", qos.DIAGNOSTICS)
+        self.mission = MissionClock(self)  # the node clock from a validated /clock
         self.subs = {}
         self.types: dict[str, tuple[str, QoSProfile]] = {}  # topic -> (type name, default QoS)
         self.pending: list[str] = []  # extra topics not in the graph yet
@@ -395,6 +397,7 @@ class McapRecorder(Node):
         status.values += [
             KeyValue(key=f"received {t}", value=str(n)) for t, n in self.received.items()
         ]
+        status.values += [KeyValue(key=k, value=str(n)) for k, n in self.mission.counters.items()]
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [status]
@@ -413,6 +416,7 @@ class McapRecorder(Node):
             },
             "error": self.error,
             "stopped_at": self.stopped_at,
+            "clock": dict(self.mission.counters),
         }
 
     def close(self) -> None:

@@ -55,6 +55,7 @@ from reentry_advisory import qos
 from reentry_advisory.batching import take_more
 from reentry_advisory.diagnostics import report_summary
 from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorder
+from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.names import relative_name
 from reentry_advisory.rerun_review import (
     AdvisoryStep,
@@ -281,6 +282,7 @@ class RerunRecorder(Node):
         self.create_subscription(DiagnosticArray, "diagnostics", self._on_diag, qos.DIAGNOSTICS)
         self.create_subscription(Log, ROSOUT, self._on_rosout, qos.ROSOUT)  # global, as rcl's
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", qos.DIAGNOSTICS)
+        self.mission = MissionClock(self)  # the node clock from a validated /clock
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(
             float(self.get_parameter("diagnostics_period_s").value),
@@ -405,6 +407,7 @@ class RerunRecorder(Node):
         st.values += [
             KeyValue(key=f"malformed {t}", value=str(n)) for t, n in self.malformed.items()
         ]
+        st.values += [KeyValue(key=k, value=str(n)) for k, n in self.mission.counters.items()]
         arr = DiagnosticArray(status=[st])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(arr)
@@ -419,6 +422,7 @@ class RerunRecorder(Node):
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,
             "cockpit_period_s": self.cockpit_period_s,
             "error": self.error,
+            "clock": dict(self.mission.counters),
         }
 
     def close(self) -> None:

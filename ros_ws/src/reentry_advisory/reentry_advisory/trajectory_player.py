@@ -39,6 +39,7 @@ from std_srvs.srv import Trigger
 
 from reentry_advisory import conversions, parameters, qos
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
+from reentry_advisory.mission_clock import MissionClock
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
@@ -161,6 +162,9 @@ class TrajectoryPlayer(Node):
         self.create_service(Seek, "~/seek", self._on_seek)
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.set("trajectory_file", path)
+        # its own clock (diagnostics stamps) from a validated /clock: another publisher's too
+        self.mission = MissionClock(self, self.diag)
+        self.mission.set_plan_span(t_first, t_last)
         if self.wait_ready:
             self.create_subscription(
                 DiagnosticArray, "diagnostics", self._on_diagnostics, qos.DIAGNOSTICS
