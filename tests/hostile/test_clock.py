@@ -8,9 +8,9 @@ backwards one counted; the run's answers stay complete."""
 
 from __future__ import annotations
 
-import subprocess
+import json
 
-from tests.ros.test_run_accounting import _start_launch, _summary, _wait_output, assert_complete
+from tests.ros.test_run_accounting import _start_launch, _summary, _wait_output
 
 # (label, sec, nanosec, the counter it must land in)
 BAD_CLOCKS = [
@@ -22,11 +22,17 @@ BAD_CLOCKS = [
 ROUNDS = 12  # each bad clock this often, 0.25 s apart: a depth-1 reader may miss some
 WINDOW = ("--start-time", "200", "--end-time", "270", "--rtf", "4")  # 351 states, ~18 s
 STATES = 351
+STREAMS = (
+    "/reentry/flight_state",
+    "/reentry/fix",
+    "/reentry/stability",
+    "/reentry/modes",
+    "/reentry/handling_qualities",
+)
 
 
 def _node_counters(out) -> dict[str, dict]:
     """The clock counters every node reported at exit (summaries the launcher collects)."""
-    import json
 
     def read(name):
         return json.loads((out / name).read_text())
@@ -53,7 +59,7 @@ def test_negative_and_absurd_clock_mid_run_are_counted_and_the_run_completes(
     lines: list[str] = []
     sent = 0
     try:
-        _wait_output(p, "started at t =", lines, 400)
+        _wait_output(p, "; playing", lines, 400)
         for _ in range(ROUNDS):
             for _label, sec, nsec, _key in BAD_CLOCKS:
                 pub.publish(Clock(clock=Time(sec=sec, nanosec=nsec)))
@@ -65,17 +71,32 @@ def test_negative_and_absurd_clock_mid_run_are_counted_and_the_run_completes(
             p.kill()
             p.wait()
     text = "".join(lines) + rest
-    r = subprocess.CompletedProcess(p.args, p.returncode, text, "")
     assert "must not be negative" not in text and "Traceback" not in text, text
-    assert_complete(r, out, STATES)  # exit 0, every state answered and recorded
+    assert p.returncode == 0 and "LOSS" not in text and "FAILED" not in text, text
+    doc = _summary(out)
+    assert doc["complete"] and doc["states"] == STATES, doc
+    rows = {row["topic"]: row for row in doc["rows"]}
+    for topic in STREAMS:  # every state answered, every answer recorded in the bag and .rrd
+        row = rows[topic]
+        assert row["published"] == STATES, row
+        assert all(row[c] in (None, STATES) for c in ("analyzer", "monitor", "bag", "rrd")), row
+    # The bag holds what was on /clock, the foreign messages too (the evidence).
+    clock = rows["/clock"]
+    assert clock["published"] <= clock["bag"] <= clock["published"] + sent, clock
     counters = _node_counters(out)
-    print(f"bad /clock messages sent: {sent} ({ROUNDS} x {len(BAD_CLOCKS)})")
+    print(
+        f"bad /clock messages sent: {sent} ({ROUNDS} x {len(BAD_CLOCKS)}); player's "
+        f"{clock['published']}; in the bag {clock['bag']}; states {STATES}: all answered"
+    )
     for node, k in counters.items():
-        got = {key: int(k.get(key, 0)) for key in sorted({b[3] for b in BAD_CLOCKS})}
+        keys = {b[3] for b in BAD_CLOCKS}
+        if node.endswith("_recorder"):  # no plan span: 1e6 s is a clock, then one backwards
+            keys.discard("rejected_clock_outside_plan")
+            assert int(k.get("clock_backwards", 0)) >= 1, (node, k)
+        got = {key: int(k.get(key, 0)) for key in sorted(keys)}
         print(f"{node}: /clock received {k.get('clock_received', '-')}, rejected {got}")
         for key, n in got.items():
             assert 1 <= n <= ROUNDS * sum(b[3] == key for b in BAD_CLOCKS), (node, key, k)
-    assert _summary(out)["complete"]
 
 
 def test_each_node_on_sim_time_survives_a_negative_clock_and_still_answers(ros, domain_id):

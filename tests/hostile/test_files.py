@@ -136,3 +136,99 @@ def test_hostile_problem_yaml_is_one_line_exit_2(tmp_path, capsys, label, conten
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and str(path) in err and words in err, err
     assert not (tmp_path / "o.csv").exists()
+
+
+def _shift_t(offset=0.0, factor=1.0):
+    def edit(d):
+        d["t"] = d["t"] * factor + offset
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    "label,edit,words",
+    [
+        ("shifted by -5000 s", _shift_t(offset=-5000.0), ["column 't'", "negative"]),
+        ("times x1e15", _shift_t(factor=1e15), ["column 't'", "beyond 86400 s"]),
+    ],
+)
+def test_times_the_suite_cannot_fly_are_refused_naming_the_row(
+    tmp_path, capsys, default, label, edit, words
+):
+    """Issue 24 cases 1 and 8: these passed `check` ("OK"), then the shifted file's negative
+    /clock killed the nodes and the rescaled one failed the player in np.arange."""
+    path = _write(tmp_path, default, edit)
+    with pytest.raises(TrajectoryFileError) as err:
+        load_trajectory(path)
+    assert err.value.column == "t" and err.value.line is not None
+    row = err.value.line
+    _exit2(path, capsys, f":{row} ", *words)
+
+
+def test_trajectory_player_refuses_a_negative_time_file_exit_2(tmp_path, default, domain_id):
+    """The loader the player uses is the same: one error line, exit 2, no /clock published."""
+    from tests.ros.harness import NodeProcess
+
+    path = _write(tmp_path, default, _shift_t(offset=-5000.0))
+    p = NodeProcess("trajectory_player", "-p", f"trajectory_file:={path}", domain_id=domain_id)
+    assert p.wait(timeout=120) == 2, p.output
+    errors = [line for line in p.lines if "error" in line.lower()]
+    assert len(errors) == 1 and "negative" in errors[0] and "Traceback" not in p.output, p.output
+
+
+def test_sparse_2_gib_file_is_refused_before_memory_grows(tmp_path, capsys):
+    """Issue 24 case 9: `truncate -s 2G x.csv; reentry-gms trajectory check x.csv` peaked at
+    4.3 GB (one 2 GiB "line" of NUL bytes). Now refused from its size (MAX_FILE_BYTES): Python
+    allocations during the check stay under 1 MiB and it takes well under a second."""
+    import time
+    import tracemalloc
+
+    path = tmp_path / "x.csv"
+    with path.open("wb") as f:
+        f.truncate(2 << 30)  # sparse: no disk used
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    try:
+        err = _exit2(path, capsys, f"larger than {tf.MAX_FILE_BYTES} bytes")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    elapsed = time.perf_counter() - t0
+    print(f"2 GiB sparse file: refused in {elapsed:.3f} s, peak Python allocation {peak} B: {err}")
+    assert peak < 1 << 20 and elapsed < 1.0
+
+
+def test_a_line_without_end_is_read_with_a_limit(tmp_path, capsys, monkeypatch):
+    """Under the size limit, a file of one endless line (no newline) is read at most
+    MAX_FIELD_CHARS + 1 characters at a time: refused at line 1; Python allocations stay under
+    4 MiB for the 32 MiB line (reading it whole would take 32 MiB and more)."""
+    import tracemalloc
+
+    monkeypatch.setattr(tf, "MAX_FILE_BYTES", 64 << 20)
+    path = tmp_path / "one_line.csv"
+    path.write_bytes(b"t," + b"9" * (32 << 20))
+    tracemalloc.start()
+    try:
+        _exit2(path, capsys, ":1:", f"longer than {tf.MAX_FIELD_CHARS}")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 4 << 20, peak
+
+
+def test_utf8_byte_order_mark_is_accepted(tmp_path, capsys, default):
+    """Issue 24 case 10: a UTF-8 BOM (a spreadsheet's export) gave "missing column(s) t, xi,
+    ..."; it is accepted and the file reads exactly as without it."""
+    plain = save_trajectory(default, tmp_path / "plain.csv")
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    assert main(["trajectory", "check", str(bom)]) == 0, capsys.readouterr().err
+    a, b = load_trajectory(plain), load_trajectory(bom)
+    assert a.digest() == b.digest()
+    # A BOM in front of a header line (no comments): the first column is still "t".
+    text = plain.read_text().splitlines()
+    h = next(i for i, s in enumerate(text) if s.startswith("t,"))
+    bare = tmp_path / "bare_bom.csv"
+    bare.write_bytes(b"\xef\xbb\xbf" + "\n".join(text[h:]).encode() + b"\n")
+    assert load_trajectory(bare).digest() == load_trajectory(bare).digest()
+    assert np.array_equal(load_trajectory(bare).t, a.t)

@@ -101,7 +101,12 @@ GAMMA_RATE_TOLERANCE = (200.0, 4.0)
 REFERENCE_LENGTH_RANGE_M = (1.0, 1000.0)  # GHAME 71.1 m, Orbiter 32.8 m
 MAX_ROWS = 1_000_000  # samples per file (an entry at 100 Hz for 2 h 45 min); fail fast beyond
 MAX_OTHER_LINES = 10_000  # comment, header and blank lines allowed on top of MAX_ROWS
-MAX_FIELD_CHARS = 131_072  # the csv module's field limit (128 KiB)
+MAX_FIELD_CHARS = 131_072  # the csv module's field limit (128 KiB); a line's limit too
+# 1e6 rows of 15 repr() floats (at most 24 characters each) fit; refused from stat, unread
+MAX_FILE_BYTES = 512 << 20
+# Mission time: from entry interface (t = 0) to at most a day (an entry lasts under an hour); a
+# negative time or one beyond this is a shifted or rescaled column, not a trajectory to fly.
+MAX_TIME_S = 86_400.0
 
 
 class TrajectoryFileError(InputError):
@@ -181,21 +186,36 @@ def xi_from_speed(t: np.ndarray, speed: np.ndarray, reference_length: float) -> 
 def load_trajectory(path: Path | str) -> Trajectory:
     """Read and validate a trajectory CSV. Raises TrajectoryFileError naming file, line and column.
 
-    Checked: every column in COLUMNS present; every value a finite number; t strictly increasing;
-    speed and density >= 0; |gamma| <= 90 deg, |alpha|, |bank| <= 180 deg; altitude and speed
-    plausible in metres (a file written in feet is caught by the MAX_* limits)."""
+    Checked: every column in COLUMNS present; every value a finite number; t strictly increasing
+    within [0, MAX_TIME_S]; speed and density >= 0; |gamma| <= 90 deg, |alpha|, |bank| <= 180
+    deg; altitude and speed plausible in metres (a file written in feet is caught by the MAX_*
+    limits).
+
+    Bounded before memory grows: the file's size (MAX_FILE_BYTES, from stat), its line count
+    (MAX_ROWS + MAX_OTHER_LINES, counted in binary chunks) and each line's length
+    (MAX_FIELD_CHARS, read with a limit); rows are parsed one at a time into a preallocated array
+    (no list of the file's text). UTF-8, with or without a byte-order mark."""
     path = Path(path)
     if not path.is_file():
         raise TrajectoryFileError(path, "no such file" if not path.exists() else "not a file")
-    _check_line_count(path)
+    _check_size(path)
+    n_lines = _check_line_count(path)
     meta: dict[str, str] = {}
-    rows: list[list[str]] = []
     header: list[str] | None = None
     header_line = 0
-    line_numbers: list[int] = []
+    index: dict[str, int] = {}
+    values = np.empty((n_lines + 1, len(COLUMNS)))  # at most one row per line
+    line_numbers = np.empty(n_lines + 1, dtype=np.int64)
+    n = 0
+    lineno = 0
     try:
-        with path.open(newline="") as f:
-            for lineno, raw in enumerate(f, start=1):
+        with path.open(encoding="utf-8-sig", newline="") as f:
+            while raw := f.readline(MAX_FIELD_CHARS + 1):
+                lineno += 1
+                if len(raw) > MAX_FIELD_CHARS and not raw.endswith("\n"):
+                    raise TrajectoryFileError(
+                        path, f"line longer than {MAX_FIELD_CHARS} characters", lineno
+                    )
                 s = raw.strip()
                 if not s:
                     continue
@@ -207,11 +227,13 @@ def load_trajectory(path: Path | str) -> Trajectory:
                 cells = next(csv.reader([s]))
                 if header is None:
                     header, header_line = [c.strip() for c in cells], lineno
+                    index = _column_index(path, header, header_line)
                     continue
-                if len(rows) >= MAX_ROWS:
+                if n >= MAX_ROWS:
                     raise TrajectoryFileError(path, f"more than {MAX_ROWS} samples", lineno)
-                rows.append(cells)
-                line_numbers.append(lineno)
+                values[n] = _parse_row(path, cells, len(header), index, lineno)
+                line_numbers[n] = lineno
+                n += 1
     except UnicodeDecodeError as exc:
         raise TrajectoryFileError(path, f"not a text CSV file ({exc.reason})") from None
     except csv.Error as exc:
@@ -224,31 +246,10 @@ def load_trajectory(path: Path | str) -> Trajectory:
         raise TrajectoryFileError(path, f"cannot read: {exc.strerror or exc}") from None
     if header is None:
         raise TrajectoryFileError(path, "empty file: no header row")
-    missing = [c for c in COLUMNS if c not in header]
-    if missing:
-        raise TrajectoryFileError(
-            path, f"missing column(s) {', '.join(missing)}", header_line, missing[0]
-        )
-    if len(rows) < 2:
-        raise TrajectoryFileError(path, f"needs at least 2 samples, found {len(rows)}")
-    index = {name: header.index(name) for name in COLUMNS}
-    values = np.empty((len(rows), len(COLUMNS)))
-    for r, (cells, lineno) in enumerate(zip(rows, line_numbers, strict=True)):
-        if len(cells) != len(header):
-            raise TrajectoryFileError(
-                path, f"{len(cells)} fields, header has {len(header)}", lineno
-            )
-        for c, name in enumerate(COLUMNS):
-            text = cells[index[name]].strip()
-            try:
-                v = float(text)
-            except ValueError:
-                raise TrajectoryFileError(path, f"not a number: {text!r}", lineno, name) from None
-            if not math.isfinite(v):
-                raise TrajectoryFileError(path, f"not a finite number: {text!r}", lineno, name)
-            values[r, c] = v
-    data = {name: values[:, c].copy() for c, name in enumerate(COLUMNS)}
-    _validate(path, data, line_numbers)
+    if n < 2:
+        raise TrajectoryFileError(path, f"needs at least 2 samples, found {n}")
+    data = {name: values[:n, c].copy() for c, name in enumerate(COLUMNS)}
+    _validate(path, data, line_numbers[:n].tolist())
     if "reference_length_m" in meta:
         try:
             ref = float(meta["reference_length_m"])
@@ -267,9 +268,47 @@ def load_trajectory(path: Path | str) -> Trajectory:
     return Trajectory(data, ref, source=str(path), meta=meta)
 
 
-def _check_line_count(path: Path) -> None:
-    """Fail fast on a runaway file: count lines in binary chunks (a 10M-row file in about a
-    second) before anything is parsed."""
+def _column_index(path: Path, header: list[str], line: int) -> dict[str, int]:
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise TrajectoryFileError(path, f"missing column(s) {', '.join(missing)}", line, missing[0])
+    return {name: header.index(name) for name in COLUMNS}
+
+
+def _parse_row(
+    path: Path, cells: list[str], n_header: int, index: dict[str, int], lineno: int
+) -> list[float]:
+    if len(cells) != n_header:
+        raise TrajectoryFileError(path, f"{len(cells)} fields, header has {n_header}", lineno)
+    row = []
+    for name in COLUMNS:
+        text = cells[index[name]].strip()
+        try:
+            v = float(text)
+        except ValueError:
+            raise TrajectoryFileError(path, f"not a number: {text!r}", lineno, name) from None
+        if not math.isfinite(v):
+            raise TrajectoryFileError(path, f"not a finite number: {text!r}", lineno, name)
+        row.append(v)
+    return row
+
+
+def _check_size(path: Path) -> None:
+    """Refuse a file larger than MAX_FILE_BYTES from its size alone (a sparse 2 GiB file costs
+    nothing to refuse)."""
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise TrajectoryFileError(path, f"cannot read: {exc.strerror or exc}") from None
+    if size > MAX_FILE_BYTES:
+        raise TrajectoryFileError(
+            path, f"{size} bytes: larger than {MAX_FILE_BYTES} bytes (at most {MAX_ROWS} samples)"
+        )
+
+
+def _check_line_count(path: Path) -> int:
+    """The number of lines; fail fast on a runaway file: count lines in binary chunks (a 10M-row
+    file in about a second) before anything is parsed."""
     limit = MAX_ROWS + MAX_OTHER_LINES
     lines = 0
     try:
@@ -282,6 +321,7 @@ def _check_line_count(path: Path) -> None:
                     )
     except OSError as exc:
         raise TrajectoryFileError(path, f"cannot read: {exc.strerror or exc}") from None
+    return lines
 
 
 def check_reference_length(where: Path | str, ref: float, line: int | None = None) -> None:
@@ -322,6 +362,14 @@ def _validate(path: Path | str, data: dict[str, np.ndarray], lines: list[int]) -
             i = int(bad[0])
             raise TrajectoryFileError(path, message.format(v=data[column][i]), lines[i], column)
 
+    first_bad(
+        data["t"] < 0, "t", "time {v} s is negative (mission time starts at entry interface, 0)"
+    )
+    first_bad(
+        data["t"] > MAX_TIME_S,
+        "t",
+        f"time {{v}} s is beyond {MAX_TIME_S:g} s (a day; times in ms or rescaled?)",
+    )
     dt = np.diff(data["t"])
     bad = np.flatnonzero(dt <= 0)
     if bad.size:

@@ -76,6 +76,8 @@ class MissionClock:
         if v.key:
             self.counters[v.key] += 1
             self.last_problem = v.reason
+        if self._diag is not None:
+            self._diag.count("clock_received")
         if self._diag is not None and v.key:
             if v.accept:
                 self._diag.count(v.key)
