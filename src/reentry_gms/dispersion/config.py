@@ -33,10 +33,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 from scipy.linalg import block_diag
 
 from reentry_gms.errors import InputError
+from reentry_gms.io.yaml_file import YamlFileError, read_yaml
 from reentry_gms.stability.perturbation import CG_NAME, NAMES, POSITIVE
 from reentry_gms.stability.vehicle import Vehicle
 
@@ -265,11 +265,10 @@ def load_config(path: Path | str, vehicle: Vehicle) -> DispersionConfig:
     path = Path(path)
     if not path.is_file():
         raise DispersionFileError(f"{path}: no such dispersion file")
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise DispersionFileError(f"{path}: not valid YAML ({first})") from None
+    try:  # size, nesting and alias expansion bounded (yaml_file.py)
+        doc = read_yaml(path)
+    except YamlFileError as exc:
+        raise DispersionFileError(str(exc)) from None
     if not isinstance(doc, dict):
         raise DispersionFileError(f"{path}: expected a mapping at top level")
     extra = sorted(set(doc) - {"description", "parameters", "correlations"})

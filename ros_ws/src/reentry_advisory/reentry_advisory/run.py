@@ -42,21 +42,6 @@ def params_files(argv: list[str]) -> list[str]:
 
 MAX_PARAMS_BYTES = 1 << 20  # a params file larger than 1 MiB is refused (ours is 3 KiB)
 MAX_PARAMS_KEYS = 10_000  # parameters in one params file (200k delayed a start by minutes)
-MAX_PARAMS_DEPTH = 32  # nesting of mappings/lists
-
-
-def _depth_and_keys(doc) -> tuple[int, int]:
-    """Deepest nesting and the number of mapping keys, without recursion."""
-    depth, keys, stack = 0, 0, [(doc, 1)]
-    while stack:
-        node, d = stack.pop()
-        depth = max(depth, d)
-        if isinstance(node, dict):
-            keys += len(node)
-            stack += [(v, d + 1) for v in node.values()]
-        elif isinstance(node, list):
-            stack += [(v, d + 1) for v in node]
-    return depth, keys
 
 
 def _params_loader():
@@ -77,35 +62,13 @@ def check_params_file(path: str) -> dict:
     """The params file as a dict; ParamsFileError naming the file (and line) unless it is a YAML
     mapping of node names to {ros__parameters: {...}} within the size, key and nesting bounds
     (rcl's own parser only says "Couldn't parse params file")."""
-    import yaml
+    from reentry_gms.io.yaml_file import YamlFileError, read_yaml
 
-    try:
-        with open(path, "rb") as f:
-            raw = f.read(MAX_PARAMS_BYTES + 1)
-    except FileNotFoundError:
-        raise ParamsFileError(f"{path}: params file: no such file") from None
-    except OSError as exc:
-        raise ParamsFileError(f"{path}: params file: {exc.strerror or exc}") from None
-    if len(raw) > MAX_PARAMS_BYTES:
-        raise ParamsFileError(f"{path}: params file larger than {MAX_PARAMS_BYTES} bytes")
-    try:
-        doc = yaml.load(raw.decode("utf-8"), Loader=_params_loader())  # noqa: S506 (SafeLoader)
-    except UnicodeDecodeError:
-        raise ParamsFileError(f"{path}: params file is not UTF-8 text") from None
-    except RecursionError:
-        raise ParamsFileError(
-            f"{path}: params file nested deeper than {MAX_PARAMS_DEPTH} levels"
-        ) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f":{mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ParamsFileError(f"{path}{where}: params file is not valid YAML ({problem})") from None
-    depth, keys = _depth_and_keys(doc)
-    if depth > MAX_PARAMS_DEPTH:
-        raise ParamsFileError(f"{path}: params file nested deeper than {MAX_PARAMS_DEPTH} levels")
-    if keys > MAX_PARAMS_KEYS:
-        raise ParamsFileError(f"{path}: params file has {keys} keys, at most {MAX_PARAMS_KEYS}")
+    try:  # size, nesting, aliases and keys bounded before anything is built (yaml_file.py)
+        doc = read_yaml(path, MAX_PARAMS_BYTES, _params_loader(), max_keys=MAX_PARAMS_KEYS)
+    except YamlFileError as exc:
+        where = f"{path}:{exc.line}" if exc.line is not None else path
+        raise ParamsFileError(f"{where}: params file: {exc.problem}") from None
     if not isinstance(doc, dict) or not all(isinstance(v, dict) for v in doc.values()):
         raise ParamsFileError(
             f"{path}: params file must map node names to {{ros__parameters: ...}}"
