@@ -22,6 +22,7 @@ TOL = 1e-12
 # roots |k| (they are differences of root components: ill-conditioned relative to themselves
 # where Re k << |k|, e.g. the consistent model's phugoid, Re k = -2e-7, |k| = 1.7e-3 1/s)
 FIGURES = ("zeta", "omega_n", "zeta_omega_n", "time_constant", "time_to_double", "separation")
+LONGITUDINAL = ("short_period", "phugoid")  # roots of the longitudinal quartic; the rest lateral
 
 
 @pytest.fixture(scope="module", params=MODELS)
@@ -42,6 +43,55 @@ def _close(x: float, y: float, scale: float) -> bool:
     if math.isnan(y):
         return math.isnan(x)
     return abs(x - y) <= TOL * max(abs(y), scale)
+
+
+def root_slack(w: np.ndarray, ref: tuple, roots) -> float:
+    """[1/s] How far the roots of the quartic ``w`` may lie from those of ``ref`` (both [w3..w0]
+    of s^4 + w3 s^3 + ... + w0) because the coefficients differ, to first order (Wilkinson):
+    sum_j |w_j - ref_j| |k|^(3-j) / |p'(k)| at each reference root k, the largest; 0 for equal
+    coefficients. The two paths form the coefficients in a different order (the batch: arrays;
+    evaluate: one sample): w0 = det A carries cancellation (3e-12 relative at t = 968 s of the
+    consistent entry on an AMD EPYC, 0 elsewhere), and 1/|p'(k)| is a root's sensitivity to it
+    (large near a double root). This is the part of a root's difference its conditioning
+    explains; whatever else differs must stay within TOL of the roots' own scale."""
+    a = np.r_[1.0, np.asarray(ref, dtype=float)]
+    dw = np.abs(np.asarray(w, dtype=float) - a[1:])
+    if not dw.any():
+        return 0.0
+    out = 0.0
+    for k in roots:
+        dp = abs(np.polyval(np.polyder(a), k))
+        out = max(out, float(np.sum(dw * np.abs(k) ** np.arange(3, -1, -1))) / dp)
+    return out
+
+
+def figure_allowance(f: str, slack: float, scale: float, omega_n: float) -> float:
+    """What a root slack [1/s] allows a mode figure to differ by (first order in the roots):
+    Re k (zeta*omega_n, 1/time constants) by the slack, omega_n by slack*|k|/omega_n, zeta by
+    2*slack*|k|/omega_n^2, the dimensionless separation by 4*slack/|k|."""
+    w = omega_n if math.isfinite(omega_n) and omega_n > 0 else scale
+    return {
+        "zeta": 2 * slack * scale / w**2,
+        "omega_n": slack * scale / w,
+        "separation": 4 * slack / scale,
+    }.get(f, slack)
+
+
+def _same_roots(roots, ref_roots, scale: float, slack: float) -> bool:
+    """Each root equal to TOL of the mode's scale, plus what the coefficients' difference moves it
+    by (root_slack, twice the first-order bound: second-order terms near a double root)."""
+    tol = TOL * scale + 2 * slack
+    return all(abs(x - y) <= tol for x, y in zip(roots, ref_roots, strict=True))
+
+
+def _same_figure(f: str, x: float, y: float, scale: float, slack: float, omega_n: float) -> bool:
+    if f in ("time_constant", "time_to_double"):  # 1/Re k: compare Re k on |k|'s scale
+        x, y, s = 1.0 / x, 1.0 / y, scale
+    else:  # zeta, separation: dimensionless O(1); zeta*omega_n: on |k|'s scale
+        s = {"zeta": 1.0, "separation": 1.0, "zeta_omega_n": scale}.get(f, 0.0)
+    if math.isnan(y):
+        return math.isnan(x)
+    return abs(x - y) <= TOL * max(abs(y), s) + 2 * figure_allowance(f, slack, scale, omega_n)
 
 
 def _assert_same(b, d: int, i: int, r) -> None:
@@ -65,19 +115,13 @@ def _assert_same(b, d: int, i: int, r) -> None:
         scale = max(abs(k) for k in m.roots)
         assert a.kind[d, i] == KIND_CODES[m.kind], (where, name)
         roots = a.roots[d, i, : len(m.roots)]
-        assert all(abs(x - y) <= TOL * scale for x, y in zip(roots, m.roots, strict=True)), (
-            where,
-            name,
-            roots,
-            m.roots,
-        )
+        lon = name in LONGITUDINAL
+        w, ref = (b.w_lon, r.longitudinal_polynomial) if lon else (b.w_lat, r.lateral_polynomial)
+        slack = root_slack(w[d, i], ref, m.roots)
+        assert _same_roots(roots, m.roots, scale, slack), (where, name, roots, m.roots, slack)
         for f in FIGURES:
             x, y = float(getattr(a, f)[d, i]), float(getattr(m, f))
-            if f in ("time_constant", "time_to_double"):  # 1/Re k: compare Re k on |k|'s scale
-                x, y, s = 1.0 / x, 1.0 / y, scale
-            else:  # zeta, separation: dimensionless O(1); zeta*omega_n: on |k|'s scale
-                s = {"zeta": 1.0, "separation": 1.0, "zeta_omega_n": scale}.get(f, 0.0)
-            assert _close(x, y, s), (where, name, f, x, y)
+            assert _same_figure(f, x, y, scale, slack, m.omega_n), (where, name, f, x, y)
         assert bool(a.near_turning_point[d, i]) == m.near_turning_point, (where, name)
         assert b.levels[name][d, i] == m.level, (where, name, m.reason)
     assert b.overall_level[d, i] == r.overall_level, where
@@ -205,14 +249,17 @@ def assert_same_result(a, r) -> None:
         x = a.modes[name]
         scale = max(abs(k) for k in m.roots)
         assert (x.name, x.kind, len(x.roots)) == (m.name, m.kind, len(m.roots)), (where, name)
-        assert all(abs(p - q) <= TOL * scale for p, q in zip(x.roots, m.roots, strict=True))
+        lon = name in LONGITUDINAL
+        w, ref = (
+            (a.longitudinal_polynomial, r.longitudinal_polynomial)
+            if lon
+            else (a.lateral_polynomial, r.lateral_polynomial)
+        )
+        slack = root_slack(np.asarray(w), ref, m.roots)
+        assert _same_roots(x.roots, m.roots, scale, slack), (where, name, x.roots, m.roots)
         for f in FIGURES:
             p, q = float(getattr(x, f)), float(getattr(m, f))
-            if f in ("time_constant", "time_to_double"):
-                p, q, s = 1.0 / p, 1.0 / q, scale
-            else:
-                s = {"zeta": 1.0, "separation": 1.0, "zeta_omega_n": scale}.get(f, 0.0)
-            assert _close(p, q, s), (where, name, f, p, q)
+            assert _same_figure(f, p, q, scale, slack, m.omega_n), (where, name, f, p, q)
         assert x.near_turning_point == m.near_turning_point and x.level == m.level, (where, name)
     assert a.overall_level == r.overall_level and a.turning_point == r.turning_point, where
     assert a.aero_extrapolated == r.aero_extrapolated, where
@@ -229,3 +276,40 @@ def test_analyze_states_equals_evaluate_at_every_sample(model, entry):
     assert len(got) == len(entry) and not got[7].valid and not got[9].valid
     for a, s in zip(got, _samples(traj), strict=True):
         assert_same_result(a, model.evaluate(s, entry.reference_length))
+
+
+def test_root_tolerance_follows_conditioning_at_the_sample_that_failed_on_epyc(entry):
+    """t = 968 s of the consistent entry: on an AMD EPYC the batch's w0 (det A, by cancellation)
+    differed from evaluate()'s by 3.05e-12 relative and the phugoid roots by 1.74e-12 of |k|,
+    beyond TOL * |k|. Reconstructed here on any machine from evaluate()'s polynomial with that
+    w0: the old bound rejects it, the conditioned one accepts it (the difference is what w0's
+    difference explains); a root error the coefficients do not explain and a perturbed
+    coefficient are still rejected."""
+    model = StabilityModel.default(model="consistent")
+    i = int(np.flatnonzero(entry.t == 968.0)[0])
+    r = model.evaluate(_samples(entry)[i])
+    ref = np.asarray(r.longitudinal_polynomial)
+    phugoid = r.modes["phugoid"].roots
+    scale = max(abs(k) for k in phugoid)
+
+    w = ref.copy()
+    w[3] *= 1 + 3.05e-12  # what the EPYC's batch computed
+    four = quartic_roots(w)
+    got = np.array([four[np.argmin(np.abs(four - k))] for k in phugoid])  # the phugoid pair
+    diff = max(abs(x - y) for x, y in zip(got, phugoid, strict=True)) / scale
+    slack = root_slack(w, tuple(ref), phugoid)
+    print(f"t = 968 s: phugoid difference {diff:.3g} of |k|; slack {slack / scale:.3g} of |k|")
+    assert 1e-12 < diff < 3e-12  # the finding, reproduced: beyond TOL * |k|
+    assert not _same_roots(got, phugoid, scale, 0.0)  # the old bound
+    assert _same_roots(got, phugoid, scale, slack)  # the conditioned one
+    assert all(_close(w[j], ref[j], max(abs(ref))) for j in range(4))  # w passes as it did
+
+    # A root error the coefficients do not explain: rejected.
+    off = np.array(phugoid) * (1 + 1e-10)
+    assert not _same_roots(off, phugoid, scale, root_slack(ref, tuple(ref), phugoid))
+    assert not _same_roots(got * (1 + 1e-10), phugoid, scale, slack)
+    # A perturbed coefficient (1e-9 of w2): its roots move consistently, the coefficient
+    # comparison rejects it.
+    bad = ref.copy()
+    bad[1] *= 1 + 1e-9
+    assert not all(_close(bad[j], ref[j], max(abs(ref))) for j in range(4))
