@@ -4,6 +4,7 @@ fields and the stamp/sequence gate."""
 from __future__ import annotations
 
 import math
+import numpy as np
 
 import pytest
 
@@ -236,3 +237,55 @@ def test_negative_stamp_is_rejected_without_a_plan():
     v = g.check(-5000.0, 0)
     assert not v.accept and v.key == "rejected_negative_stamp"
     assert g.check(0.0, 1).accept
+
+
+def test_hq_problem_names_levels_and_regions():
+    from reentry_gms.advisory.input_checks import hq_problem
+
+    levels = [{"name": "phugoid", "level": 1}, {"name": "dutch_roll", "level": 4}]
+    region = {"mode": "overall", "level": 3, "start_time": 10.0, "end_time": 20.0}
+    assert hq_problem(5.0, 4, levels, [region]) == ""
+    cases = [
+        ((5.0, 4, [{"name": "bogus", "level": 1}], []), "unknown"),
+        ((5.0, 4, levels + [{"name": "phugoid", "level": 1}], []), "repeated"),
+        ((5.0, 4, [{"name": "roll", "level": 5}], []), "outside 0..4"),
+        ((5.0, -3, levels, []), "overall level"),
+        ((float("nan"), 4, levels, []), "mission_time"),
+        ((5.0, 4, levels, [{**region, "mode": "bogus"}]), "unknown mode"),
+        ((5.0, 4, levels, [{**region, "level": 9}]), "outside 0..4"),
+        ((5.0, 4, levels, [{**region, "start_time": float("nan")}]), "start"),
+        ((5.0, 4, levels, [{**region, "start_time": 30.0}]), "start"),
+    ]
+    for args, words in cases:
+        assert words in hq_problem(*args), args
+
+
+def test_advisory_problem_lengths_and_finite_values():
+    from reentry_gms.advisory.input_checks import advisory_problem
+
+    n = 91
+    w = {
+        "window_time": np.arange(n) - 30.0,
+        "window_p": np.full(n, 0.8),
+        "window_valid": [True] * n,
+    }
+    assert advisory_problem(1.0, 2.0, True, 0.8, w) == ""
+    assert "unequal" in advisory_problem(1.0, 2.0, True, 0.8, {**w, "window_valid": [True] * 5})
+    band = {
+        "window_p_low": np.zeros(n),
+        "window_p_high": np.zeros(n),
+        "window_band_valid": [True] * n,
+    }
+    assert advisory_problem(1.0, 2.0, True, 0.8, {**w, **band}) == ""
+    low = np.zeros(n)
+    low[3] = np.nan
+    assert "window_p_low" in advisory_problem(
+        1.0, 2.0, True, 0.8, {**w, **band, "window_p_low": low}
+    )
+    flags = [True] * n
+    flags[3] = False  # a NaN where the band is not valid is not used
+    ok = {**w, **band, "window_p_low": low, "window_band_valid": flags}
+    assert advisory_problem(1.0, 2.0, True, 0.8, ok) == ""
+    assert "valid P" in advisory_problem(1.0, 2.0, True, float("inf"), w)
+    assert advisory_problem(1.0, 2.0, False, float("inf"), w) == ""
+    assert "xi" in advisory_problem(1.0, float("nan"), True, 0.8, w)

@@ -149,3 +149,151 @@ def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id
     finally:
         analyzer.stop()
         monitor.stop()
+
+
+def _hq(seq, **edit):
+    from reentry_msgs.msg import HandlingQualities, HqRegion, ModeLevel
+
+    m = HandlingQualities(sequence=seq, mission_time=200.0 + 0.2 * seq, overall_level=1)
+    m.modes = [ModeLevel(name=n, level=1) for n in ("short_period", "phugoid", "dutch_roll")]
+    m.predicted = [HqRegion(mode="dutch_roll", level=3, start_time=210.0, end_time=220.0)]
+    for k, v in edit.items():
+        if k == "mode_name":
+            m.modes[0].name = v
+        elif k == "mode_level":
+            m.modes[1].level = v
+        elif k.startswith("region_"):
+            setattr(m.predicted[0], k[len("region_") :], v)
+        else:
+            setattr(m, k, v)
+    return m
+
+
+def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_id, tmp_path):
+    """Issue 24 case 5: one HandlingQualities with a mode named "bogus" killed the rerun_recorder
+    (KeyError in rerun_review.log_hq, exit 1). Every field the recorder uses is checked by the
+    core (input_checks: names, Levels, array lengths, finite numbers): bad messages on every
+    topic are counted per topic and skipped, the good ones around them are in the .rrd."""
+    from reentry_advisory import conversions, qos
+    from reentry_advisory.rerun_review import rows_per_entity
+    from reentry_msgs.msg import (
+        FlightState,
+        HandlingQualities,
+        ModalState,
+        StabilityAdvisory,
+        TrajectoryPlan,
+    )
+
+    from reentry_gms.io.trajectory_file import load_trajectory
+    from reentry_gms.paths import default_trajectory
+    from tests.ros.harness import NodeProcess
+
+    path = tmp_path / "bad.rrd"
+    node = NodeProcess(
+        "rerun_recorder", "-p", f"output_path:={path}", "-p", "diagnostics_period_s:=0.2",
+        domain_id=domain_id,
+    )  # fmt: skip
+    try:
+        node.wait_for_line(lambda ln: "logging the review" in ln, timeout=60)
+        c = suite.collect(ros)
+        n = ros.node
+        pubs = {
+            "/reentry/handling_qualities": n.create_publisher(
+                HandlingQualities, "/reentry/handling_qualities", qos.STREAM
+            ),
+            "/reentry/modes": n.create_publisher(ModalState, "/reentry/modes", qos.STREAM),
+            "/reentry/stability": n.create_publisher(
+                StabilityAdvisory, "/reentry/stability", qos.STREAM
+            ),
+            "/reentry/flight_state": n.create_publisher(
+                FlightState, "/reentry/flight_state", qos.STREAM
+            ),
+            "/reentry/plan": n.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED),
+        }
+        assert ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 30)
+        traj = load_trajectory(default_trajectory())
+
+        def adv(k, **kw):
+            m = StabilityAdvisory(
+                sequence=k, mission_time=200.0 + k, xi=10.0 * k, valid=True, p=0.8,
+                window_time=np.arange(-30.0, 61.0), window_p=np.full(91, 0.8),
+                window_valid=[True] * 91, window_source=[0] * 91,
+            )  # fmt: skip
+            for key, v in kw.items():
+                setattr(m, key, v)
+            return m
+
+        def state(k, **kw):
+            m = conversions.flight_state_msg(traj.at(200.0 + k), traj.reference_length, k)
+            for key, v in kw.items():
+                setattr(m, key, v)
+            return m
+
+        plan = conversions.plan_msg(traj)
+        short_lat = conversions.plan_msg(traj)
+        short_lat.latitude = np.asarray(short_lat.latitude)[:10]
+        sent = {  # topic -> (messages in order, how many are bad)
+            "/reentry/handling_qualities": [
+                _hq(0),
+                _hq(1, mode_name="bogus"),  # the finding
+                _hq(2, mode_level=9),
+                _hq(3, overall_level=-3),
+                _hq(4, region_mode="bogus"),
+                _hq(5, region_start_time=math.nan),
+                _hq(6, mission_time=math.inf),
+                _hq(7),
+            ],
+            "/reentry/modes": [
+                _modes(0, 200.0),
+                _modes(1, 200.2, name="bogus"),
+                _modes(2, 200.4, level=7),
+                _modes(3, 200.6, roots_real=[-0.1, -0.2]),
+                _modes(4, 200.8),
+            ],
+            "/reentry/stability": [
+                adv(0),
+                adv(
+                    1,
+                    has_dispersion=True,
+                    window_p_low=np.zeros(3),
+                    window_p_high=np.zeros(91),
+                    window_band_valid=[True] * 91,
+                ),  # fmt: skip
+                adv(2, window_valid=[True] * 90),
+                adv(3),
+            ],
+            "/reentry/flight_state": [state(0), state(1, latitude=math.nan), state(2)],
+            "/reentry/plan": [short_lat, plan],
+        }
+        bad = {"/reentry/handling_qualities": 6, "/reentry/modes": 3, "/reentry/stability": 2}
+        bad |= {"/reentry/flight_state": 1, "/reentry/plan": 1}
+        for topic, msgs in sent.items():
+            for m in msgs:
+                pubs[topic].publish(m)
+                suite.spin_for(ros, 0.05)
+        name = "reentry_advisory: rerun_recorder"
+
+        def done():
+            k = suite.counters(c, name)
+            return all(k.get(f"received {t}") == str(len(sent[t])) for t in sent)
+
+        assert ros.spin_until(done, 30), suite.counters(c, name)
+        suite.spin_for(ros, 0.5)
+        k = suite.counters(c, name)
+        for topic in sent:
+            print(
+                f"{topic}: sent {len(sent[topic])}, bad {bad[topic]}: received "
+                f"{k.get(f'received {topic}')}, malformed {k.get(f'malformed {topic}')}, "
+                f"logged {k.get(f'logged {topic}', '-')}"
+            )
+            assert k.get(f"malformed {topic}") == str(bad[topic]), (topic, k)
+            if topic != "/reentry/plan":
+                assert k.get(f"logged {topic}") == str(len(sent[topic]) - bad[topic]), (topic, k)
+        assert node.proc.poll() is None, node.output  # still running
+    finally:
+        rc = node.stop(timeout=20)
+    assert rc == 0 and "Traceback" not in node.output, node.output
+    rows = rows_per_entity(path)
+    for topic in ("/reentry/handling_qualities", "/reentry/modes", "/reentry/stability"):
+        assert rows[f"/recorder{topic}"] == len(sent[topic]) - bad[topic], (topic, rows)
+    assert not any("bogus" in e for e in rows), rows

@@ -8,6 +8,9 @@
   new epoch (player start, seek, loop) in which any stamp is accepted.
 - ``ClockGate``: a received ``/clock`` (sec, nanosec) before it becomes a node's mission time:
   negative, malformed or outside the plan is rejected, backwards is counted.
+- ``advisory_problem``, ``hq_problem``: a received StabilityAdvisory / HandlingQualities (as
+  plain values) before a consumer (the recorders, a display) uses a field: names known, enums in
+  range, array lengths equal, numbers finite.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from reentry_gms.advisory.hq_regions import OVERALL
 from reentry_gms.io.trajectory_file import (
     COLUMNS,
     MAX_ABS_ANGLE_RAD,
@@ -24,6 +28,7 @@ from reentry_gms.io.trajectory_file import (
     MIN_ALTITUDE_M,
     REFERENCE_LENGTH_RANGE_M,
 )
+from reentry_gms.stability.handling_qualities import NOT_ASSESSED, WORSE_THAN_3
 from reentry_gms.stability.modes import MODE_NAMES
 
 
@@ -263,6 +268,7 @@ class ClockGate:
 
 
 MODE_KINDS = (0, 1, 2)  # oscillatory, real, real pair (ModalState Mode.KIND_*)
+LEVELS = range(NOT_ASSESSED, WORSE_THAN_3 + 1)  # 0 not assessed, 1..3, 4 worse than Level 3
 MODE_FIGURES = ("zeta", "omega_n", "zeta_omega_n", "time_constant", "time_to_double")
 MAX_ROOTS = 4  # per mode (the lateral-directional quartic)
 
@@ -286,8 +292,8 @@ def modes_problem(mission_time: float, xi: float, modes: Sequence[Mapping]) -> s
         seen.add(name)
         if m["kind"] not in MODE_KINDS:
             return f"{name}: kind {m['kind']} not one of {MODE_KINDS}"
-        if not 0 <= m["level"] <= 4:
-            return f"{name}: level {m['level']} outside 0..4"
+        if m["level"] not in LEVELS:
+            return f"{name}: level {m['level']} outside {LEVELS[0]}..{LEVELS[-1]}"
         for f in MODE_FIGURES:
             if not math.isfinite(m[f]):
                 return f"{name}: {f} is {m[f]}"
@@ -296,4 +302,76 @@ def modes_problem(mission_time: float, xi: float, modes: Sequence[Mapping]) -> s
             return f"{name}: {len(re)} real and {len(im)} imaginary root parts"
         if not all(math.isfinite(x) for x in (*re, *im)):
             return f"{name}: a root is not finite"
+    return ""
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(float(v)) for v in values)
+
+
+def advisory_problem(
+    mission_time: float,
+    xi: float,
+    valid: bool,
+    p: float,
+    window: Mapping[str, Sequence],
+) -> str:
+    """'' for a usable StabilityAdvisory, else the reason. ``window`` maps the message's window
+    arrays by field name: window_time, window_p, window_valid (required) and, with a dispersion,
+    window_p_low, window_p_high, window_band_valid. Checked: mission time and xi finite, P
+    finite when valid, every window array as long as window_time, the times finite and every
+    value flagged valid finite."""
+    if not _finite(mission_time, xi):
+        return f"mission_time {mission_time} / xi {xi} not finite"
+    if valid and not _finite(p):
+        return f"valid P = {p}"
+    n = len(window["window_time"])
+    lengths = {k: len(v) for k, v in window.items()}
+    if any(m != n for m in lengths.values()):
+        return "window arrays of unequal length: " + ", ".join(
+            f"{k} {m}" for k, m in lengths.items()
+        )
+    if not _finite(*window["window_time"]):
+        return "non-finite window time"
+    pairs = [("window_p", "window_valid"), ("window_p_low", "window_band_valid")]
+    pairs.append(("window_p_high", "window_band_valid"))
+    for values, flags in pairs:
+        if values in window and not _finite(
+            *(v for v, ok in zip(window[values], window[flags], strict=True) if ok)
+        ):
+            return f"non-finite valid {values}"
+    return ""
+
+
+def hq_problem(
+    mission_time: float,
+    overall_level: int,
+    levels: Sequence[Mapping],
+    predicted: Sequence[Mapping],
+) -> str:
+    """'' for a usable HandlingQualities, else the reason. ``levels``: per ModeLevel its name and
+    level; ``predicted``: per HqRegion its mode, level, start_time and end_time. Checked: mission
+    time finite; every mode named once among MODE_NAMES; every Level (the overall one too) in
+    LEVELS; every region of a known mode (or OVERALL) with a Level in LEVELS and finite
+    start <= end."""
+    if not _finite(mission_time):
+        return f"mission_time {mission_time} not finite"
+    if overall_level not in LEVELS:
+        return f"overall level {overall_level} outside {LEVELS[0]}..{LEVELS[-1]}"
+    seen: set[str] = set()
+    for m in levels:
+        name = m["name"]
+        if name not in MODE_NAMES or name in seen:
+            return f"mode {name!r:.40} unknown or repeated"
+        seen.add(name)
+        if m["level"] not in LEVELS:
+            return f"{name}: level {m['level']} outside {LEVELS[0]}..{LEVELS[-1]}"
+    for r in predicted:
+        mode = r["mode"]
+        if mode not in MODE_NAMES and mode != OVERALL:
+            return f"predicted region of unknown mode {mode!r:.40}"
+        if r["level"] not in LEVELS:
+            return f"predicted {mode}: level {r['level']} outside {LEVELS[0]}..{LEVELS[-1]}"
+        if not (_finite(r["start_time"], r["end_time"]) and r["start_time"] <= r["end_time"]):
+            return f"predicted {mode}: start {r['start_time']}, end {r['end_time']}"
     return ""

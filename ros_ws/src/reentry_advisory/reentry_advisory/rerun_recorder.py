@@ -51,7 +51,7 @@ from reentry_msgs.msg import (
     TrajectoryPlan,
 )
 
-from reentry_advisory import qos
+from reentry_advisory import conversions, qos
 from reentry_advisory.batching import take_more
 from reentry_advisory.diagnostics import report_summary
 from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorder
@@ -66,7 +66,10 @@ from reentry_advisory.rerun_review import (
     ModesStep,
     ReviewRecording,
 )
+from reentry_gms.advisory import input_checks as checks
 from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
+from reentry_gms.errors import InputError
+from reentry_gms.io.trajectory_file import check_trajectory
 
 DIAG_LEVEL = {0: "INFO", 1: "WARN", 2: "ERROR", 3: "WARN"}
 
@@ -155,41 +158,43 @@ def flight_step(m: FlightState, log_time_ns: int | None = None) -> FlightStep:
     )
 
 
-def _finite(*values: float) -> bool:
-    return all(math.isfinite(float(v)) for v in values)
+WINDOW_FIELDS = ("window_time", "window_p", "window_valid")
+BAND_FIELDS = ("window_p_low", "window_p_high", "window_band_valid")
 
 
 def advisory_problem(m: StabilityAdvisory) -> str:
-    """Why a StabilityAdvisory cannot be logged ('' if it can)."""
-    if not _finite(m.mission_time, m.xi):
-        return f"mission_time {m.mission_time} / xi {m.xi} not finite"
-    if m.valid and not _finite(m.p):
-        return f"valid P = {m.p}"
-    n = len(m.window_time)
-    if len(m.window_p) != n or len(m.window_valid) != n:
-        return f"window of {n} times, {len(m.window_p)} values, {len(m.window_valid)} valid flags"
-    wt, wp = np.asarray(m.window_time, float), np.asarray(m.window_p, float)
-    if not np.isfinite(wt).all() or not np.isfinite(wp[np.asarray(m.window_valid, bool)]).all():
-        return "non-finite window time or valid window value"
-    return ""
+    """Why a StabilityAdvisory cannot be logged ('' if it can): the core's checks."""
+    fields = WINDOW_FIELDS + (BAND_FIELDS if m.has_dispersion else ())
+    window = {f: np.asarray(getattr(m, f)) for f in fields}
+    return checks.advisory_problem(m.mission_time, m.xi, m.valid, m.p, window)
 
 
 def modes_problem(m: ModalState) -> str:
-    if not _finite(m.mission_time, m.xi):
-        return f"mission_time {m.mission_time} / xi {m.xi} not finite"
-    for mode in m.modes:
-        re_, im = np.asarray(mode.roots_real, float), np.asarray(mode.roots_imag, float)
-        if re_.shape != im.shape or not (np.isfinite(re_).all() and np.isfinite(im).all()):
-            return f"{mode.name}: roots not finite or of unequal length"
-    return ""
+    return checks.modes_problem(m.mission_time, m.xi, [conversions.mode_dict(x) for x in m.modes])
 
 
 def hq_problem(m: HandlingQualities) -> str:
-    return "" if _finite(m.mission_time) else f"mission_time {m.mission_time} not finite"
+    levels = [{"name": x.name, "level": int(x.level)} for x in m.modes]
+    predicted = [
+        {"mode": r.mode, "level": int(r.level), "start_time": r.start_time, "end_time": r.end_time}
+        for r in m.predicted
+    ]
+    return checks.hq_problem(m.mission_time, int(m.overall_level), levels, predicted)
 
 
 def flight_problem(m: FlightState) -> str:
-    return "" if _finite(m.mission_time, m.xi) else f"mission_time / xi of state {m.sequence}"
+    used = [getattr(m, f) for f in FlightStep.__dataclass_fields__ if f != "log_time_ns"]
+    return "" if all(math.isfinite(float(v)) for v in used) else "a field is not finite"
+
+
+def plan_problem(m: TrajectoryPlan) -> str:
+    """The nodes' plan checks (lengths, finite, plausible): the ground track is drawn from it."""
+    try:
+        traj = conversions.plan_trajectory(m)
+        check_trajectory("/reentry/plan", traj.data, traj.reference_length)
+    except InputError as exc:
+        return str(exc)
+    return ""
 
 
 def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
@@ -351,6 +356,13 @@ class RerunRecorder(Node):
         self.review.log_flight(flight_step(m, ns))
 
     def _on_plan(self, m: TrajectoryPlan) -> None:
+        topic = "/reentry/plan"
+        self.received[topic] += 1
+        problem = plan_problem(m)
+        if problem:
+            self.malformed[topic] += 1
+            self.last_problem = f"{topic}: {problem}"
+            return
         if self.review:
             self.review.log_plan(np.asarray(m.latitude), np.asarray(m.longitude))
 
