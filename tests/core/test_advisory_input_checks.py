@@ -4,8 +4,8 @@ fields and the stamp/sequence gate."""
 from __future__ import annotations
 
 import math
-import numpy as np
 
+import numpy as np
 import pytest
 
 from reentry_gms.advisory.input_checks import StampGate, input_problem
