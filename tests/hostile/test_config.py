@@ -23,6 +23,16 @@ BAD_PARAMS = [  # (exe, parameter YAML, words the one error line must hold)
     ("trajectory_player", "rate_hz: .inf", ["rate_hz", "1000"]),
     ("trajectory_player", "rate_hz: 1.0e6", ["rate_hz", "1000"]),
     ("trajectory_player", "real_time_factor: 0", ["real_time_factor"]),
+    # issue 24 cases 8 and 10: nan was a ValueError traceback, 5000 and 400..300 one state, exit 0
+    ("trajectory_player", "start_time: .nan", ["start_time", "[0, 1964.26] s"]),
+    ("trajectory_player", "start_time: 5000.0", ["start_time", "[0, 1964.26] s"]),
+    ("trajectory_player", "start_time: -5.0", ["start_time", "[0, 1964.26] s"]),
+    (
+        "trajectory_player",
+        "start_time: 400.0\n    end_time: 300.0",
+        ["end_time", ">= the start 400"],
+    ),
+    ("trajectory_player", "end_time: .nan", ["end_time"]),
     ("hq_monitor", "debounce_s: -2.0", ["debounce_s"]),
     ("gms_analyzer", "queue_depth: 0", ["queue_depth", "Max: 1000000"]),
     ("gms_analyzer", "max_batch: 1000000000", ["max_batch", "Max: 100000"]),

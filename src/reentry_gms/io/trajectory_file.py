@@ -324,6 +324,29 @@ def _check_line_count(path: Path) -> int:
     return lines
 
 
+def check_play_window(
+    t_first: float, t_last: float, start: float, end: float
+) -> tuple[float, float]:
+    """The mission times [s] to play from a trajectory spanning t_first..t_last: ``start``
+    (below t_first: t_first) to ``end`` (-1 or beyond t_last: t_last). InputError naming the
+    parameter for a start that is not finite, negative or beyond t_last, an end that is not
+    finite or before the start (either would play nothing, or one state, without a word)."""
+    if not (math.isfinite(start) and 0.0 <= start <= t_last):
+        raise InputError(
+            f"parameter start_time {start}: must be a mission time in [0, {t_last:g}] s "
+            f"(the trajectory spans {t_first:g}..{t_last:g} s)"
+        )
+    begin = max(start, t_first)
+    if end == -1.0:
+        return begin, t_last
+    if not (math.isfinite(end) and end >= begin):
+        raise InputError(
+            f"parameter end_time {end}: must be -1 (the end) or a mission time >= the start "
+            f"{begin:g} s"
+        )
+    return begin, min(end, t_last)
+
+
 def check_reference_length(where: Path | str, ref: float, line: int | None = None) -> None:
     """TrajectoryFileError unless ref [m] is finite and within REFERENCE_LENGTH_RANGE_M."""
     lo, hi = REFERENCE_LENGTH_RANGE_M

@@ -41,7 +41,7 @@ from reentry_advisory import conversions, parameters, qos
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.mission_clock import MissionClock
 from reentry_gms.errors import InputError
-from reentry_gms.io.trajectory_file import load_trajectory
+from reentry_gms.io.trajectory_file import check_play_window, load_trajectory
 from reentry_gms.paths import default_trajectory
 
 # Relative names: a namespaced suite (__ns:=/vehicle1) has its own topics. The clock too, so two
@@ -123,9 +123,9 @@ class TrajectoryPlayer(Node):
         self.rate_hz = parameters.check_rate("parameter rate_hz", p["rate_hz"])
         self.rtf = parameters.check_rtf("parameter real_time_factor", p["real_time_factor"])
         t_first, t_last = float(self.traj.t[0]), float(self.traj.t[-1])
-        end = p["end_time"]
-        self.t_end = t_last if end < 0 else min(end, t_last)
-        self.t_begin = min(max(p["start_time"], t_first), self.t_end)
+        self.t_begin, self.t_end = check_play_window(  # InputError: one line, exit 2
+            t_first, t_last, p["start_time"], p["end_time"]
+        )
         self.loop = p["loop"]
         self.exit_at_end = p["exit_at_end"]
         self.paused = p["start_paused"]
