@@ -289,3 +289,30 @@ def test_advisory_problem_lengths_and_finite_values():
     assert "valid P" in advisory_problem(1.0, 2.0, True, float("inf"), w)
     assert advisory_problem(1.0, 2.0, False, float("inf"), w) == ""
     assert "xi" in advisory_problem(1.0, float("nan"), True, 0.8, w)
+
+
+def test_clock_tolerance_follows_the_clock_cadence():
+    """A stamp 9.5 s ahead of /clock passed the fixed 10 s; with the player's /clock every 0.2 s
+    (5x, one per state) the tolerance is 1 s, at 1 s steps (100x) 2 s; a seek resets it."""
+    from reentry_gms.advisory.input_checks import (
+        CLOCK_TOLERANCE_S,
+        MIN_CLOCK_TOLERANCE_S,
+        ClockGate,
+    )
+
+    c = ClockGate()
+    assert c.tolerance == CLOCK_TOLERANCE_S
+    for k in range(20):
+        c.check(300 + k // 5, (k % 5) * 200_000_000)  # every 0.2 s
+    assert c.tolerance == MIN_CLOCK_TOLERANCE_S
+    g = StampGate()
+    for k in range(10):
+        assert g.check(300.0 + 0.2 * k, k, 300.0 + 0.2 * k, c.tolerance).accept
+    v = g.check(301.8 + 9.5, 10, 301.8, c.tolerance)
+    assert not v.accept and v.key == "rejected_future_stamp"
+    assert g.check(302.0, 10, 302.0, c.tolerance).accept  # the next real state: not lost
+    for t in range(310, 320):
+        c.check(t, 0)
+    assert c.tolerance == 2.0
+    c.check(100, 0)  # seek back
+    assert c.tolerance == CLOCK_TOLERANCE_S

@@ -30,8 +30,10 @@ def _wait_analyzer(ros, pub, analyzer):
 
 
 def test_far_future_stamp_in_a_live_run_costs_only_itself(ros, domain_id):
-    """Player at 1x with /clock and the plan; the test injects one state stamped 1e6 s (and one
-    10 min ahead, inside no plan) between the player's. Every player state is answered."""
+    """Player at 5x with /clock and the plan; the test injects one state stamped 1e6 s, one
+    10 min ahead (inside the plan) and one 9.5 s ahead (inside the old fixed 10 s tolerance;
+    the clock's cadence, 0.2 s here, makes it 1 s) between the player's. Every player state is
+    answered, none of the three."""
     from reentry_advisory import conversions
     from std_srvs.srv import Trigger
 
@@ -52,7 +54,7 @@ def test_far_future_stamp_in_a_live_run_costs_only_itself(ros, domain_id):
         assert ros.spin_until(lambda: len(c.states) >= 20, 30)
         last = c.states[-1]
         bad = []
-        for stamp in (1e6, last.mission_time + 600.0):
+        for stamp in (1e6, last.mission_time + 600.0, last.mission_time + 9.5):
             m = conversions.flight_state_msg(
                 {f: getattr(last, conversions.FIELD[f]) for f in conversions.FIELD},
                 last.reference_length,
@@ -81,7 +83,7 @@ def test_far_future_stamp_in_a_live_run_costs_only_itself(ros, domain_id):
             f"sent {len(sent)} player states + {len(bad)} bad; answered {len(c.stability)}; "
             f"rejected {rejected}; unanswered player states {unanswered}"
         )
-        assert rejected == 2, k
+        assert rejected == 3, k
         assert unanswered == []
         assert all(m.mission_time < 1e5 for m in c.stability)
         assert all(math.isfinite(m.p) for m in c.stability)

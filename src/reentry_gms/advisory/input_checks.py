@@ -71,6 +71,12 @@ def input_problem(state: Mapping[str, float]) -> tuple[str, str]:
 # a corrupt or hostile stamp, not jitter (at 100x the player's /clock comes every 1 s of mission
 # time and may arrive after the state it goes with).
 CLOCK_TOLERANCE_S = 10.0  # a stamp more than this ahead of the latest /clock is rejected
+# Once the clock's cadence is known (ClockGate.tolerance): ahead by more than twice the largest of
+# its recent steps, at least MIN_CLOCK_TOLERANCE_S (a state's /clock may arrive after the state,
+# never more than one clock step late). At the 100x default the player's /clock steps 1 s of
+# mission time (clock_max_hz 100): 2 s; at 5x with a /clock per state (0.2 s): 1 s.
+MIN_CLOCK_TOLERANCE_S = 1.0
+CLOCK_STEPS = 8  # recent forward /clock steps that set the cadence
 PLAN_MARGIN_S = 60.0  # a stamp more than this outside the plan's [t0, t_end] is rejected
 RESYNC_STATES = 3  # this many consecutive states older than the latest, consistent among
 # themselves (stamps and sequences increasing), replace the latest: the latest was the outlier
@@ -95,9 +101,10 @@ class Verdict:
 class StampGate:
     """Orders the states of one stream by stamp [s] and sequence (uint32).
 
-    - A stamp that jumps more than CLOCK_TOLERANCE_S ahead of both the latest stamp and the
-      mission clock, or lies outside the plan's span by more than PLAN_MARGIN_S, is rejected and
-      never becomes the latest (checks apply once the clock / the plan is known: ``clock``
+    - A stamp that jumps more than the clock tolerance (CLOCK_TOLERANCE_S, or the clock's own
+      cadence: ClockGate.tolerance) ahead of both the latest stamp and the mission clock, or
+      lies outside the plan's span by more than PLAN_MARGIN_S, is rejected and never becomes
+      the latest (checks apply once the clock / the plan is known: ``clock``
       argument of check(), ``set_plan_span``). A negative stamp is rejected always (mission
       time starts at ROS time 0).
     - A stamp equal to or older than the latest is dropped, unless RESYNC_STATES consecutive
@@ -120,10 +127,17 @@ class StampGate:
         """The plan's mission-time span [s] (None-equivalent: not called)."""
         self.plan_span = (float(t0), float(t_end))
 
-    def check(self, stamp: float, sequence: int, clock: float | None = None) -> Verdict:
-        """Judge one state (``clock``: the latest mission clock [s], None if unknown); an accepted
-        state becomes the latest."""
-        limit = self._limit_problem(stamp, clock)
+    def check(
+        self,
+        stamp: float,
+        sequence: int,
+        clock: float | None = None,
+        tolerance: float = CLOCK_TOLERANCE_S,
+    ) -> Verdict:
+        """Judge one state (``clock``: the latest mission clock [s], None if unknown;
+        ``tolerance`` [s]: how far ahead of it a stamp may jump, ClockGate.tolerance); an
+        accepted state becomes the latest."""
+        limit = self._limit_problem(stamp, clock, tolerance)
         if limit:
             self._saw_sequence(sequence)
             return Verdict(False, key=limit[0], reason=limit[1])
@@ -151,17 +165,18 @@ class StampGate:
             True, epoch=epoch, reason=reason, gap=bool(gap), missing=missing, resync=resync
         )
 
-    def _limit_problem(self, stamp: float, clock: float | None) -> tuple[str, str] | None:
+    def _limit_problem(
+        self, stamp: float, clock: float | None, tol: float
+    ) -> tuple[str, str] | None:
         if not math.isfinite(stamp):
             return "rejected_outside_plan", f"stamp {stamp}"
         # Against the clock only a stamp that jumps ahead of the latest: a reader that fell behind
         # takes queued states ahead of the /clock messages still queued behind them.
-        jumps = self.last_stamp is None or stamp > self.last_stamp + CLOCK_TOLERANCE_S
-        if clock is not None and jumps and stamp > clock + CLOCK_TOLERANCE_S:
+        jumps = self.last_stamp is None or stamp > self.last_stamp + tol
+        if clock is not None and jumps and stamp > clock + tol:
             return (
                 "rejected_future_stamp",
-                f"stamp {stamp:.6f} s ahead of /clock {clock:.6f} s by more than "
-                f"{CLOCK_TOLERANCE_S:g} s",
+                f"stamp {stamp:.6f} s ahead of /clock {clock:.6f} s by more than {tol:g} s",
             )
         if self.plan_span is not None:
             t0, t1 = self.plan_span
@@ -238,10 +253,20 @@ class ClockGate:
     def __init__(self) -> None:
         self.latest: float | None = None
         self.plan_span: tuple[float, float] | None = None
+        self.steps: list[float] = []  # the last CLOCK_STEPS forward steps [s]
 
     def set_plan_span(self, t0: float, t_end: float) -> None:
         """The plan's mission-time span [s]."""
         self.plan_span = (float(t0), float(t_end))
+
+    @property
+    def tolerance(self) -> float:
+        """[s] How far a flight state's stamp may lie ahead of the latest /clock (StampGate):
+        twice the largest recent forward step of the clock, at least MIN_CLOCK_TOLERANCE_S;
+        CLOCK_TOLERANCE_S until two clocks have been seen."""
+        if not self.steps:
+            return CLOCK_TOLERANCE_S
+        return max(MIN_CLOCK_TOLERANCE_S, 2.0 * max(self.steps))
 
     def check(self, sec: int, nanosec: int) -> ClockVerdict:
         """Judge one /clock (``sec`` int32, ``nanosec`` uint32 as in builtin_interfaces/Time)."""
@@ -263,6 +288,10 @@ class ClockGate:
                 )
         back = self.latest is not None and t < self.latest
         reason = f"/clock {t:.6f} s after {self.latest:.6f} s" if back else ""
+        if back:  # a seek or loop: a new cadence
+            self.steps.clear()
+        elif self.latest is not None and t > self.latest:
+            self.steps = [*self.steps[-(CLOCK_STEPS - 1) :], t - self.latest]
         self.latest = t
         return ClockVerdict(True, t, "clock_backwards" if back else "", reason)
 

@@ -211,7 +211,8 @@ class GmsAnalyzer(Node):
         accepted: list[tuple[FlightState, bool, str]] = []  # (state, new epoch, input problem)
         clock = conversions.mission_clock(self)
         for msg in msgs:
-            verdict = self.gate.check(conversions.seconds(msg.header.stamp), msg.sequence, clock)
+            stamp = conversions.seconds(msg.header.stamp)
+            verdict = self.gate.check(stamp, msg.sequence, clock, self.mission.tolerance)
             if not verdict.accept:
                 self.diag.problem(verdict.key, f"state {msg.sequence}: {verdict.reason}")
                 continue

@@ -192,7 +192,8 @@ class HqMonitor(Node):
             return
         first = self.gate.last_stamp is None
         clock = conversions.mission_clock(self)
-        verdict = self.gate.check(conversions.seconds(msg.header.stamp), msg.sequence, clock)
+        stamp = conversions.seconds(msg.header.stamp)
+        verdict = self.gate.check(stamp, msg.sequence, clock, self.mission.tolerance)
         if not verdict.accept:
             self.diag.problem(verdict.key, f"modes {msg.sequence}: {verdict.reason}")
             return

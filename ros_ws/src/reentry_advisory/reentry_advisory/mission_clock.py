@@ -67,6 +67,11 @@ class MissionClock:
         """[s] the latest accepted /clock (None before the first)."""
         return self.gate.latest
 
+    @property
+    def tolerance(self) -> float:
+        """[s] How far a stamp may lie ahead of this clock (ClockGate.tolerance)."""
+        return self.gate.tolerance
+
     def set_plan_span(self, t0: float, t_end: float) -> None:
         self.gate.set_plan_span(t0, t_end)
 
