@@ -548,13 +548,29 @@ def _read_bag(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:
     return out
 
 
+# Mode fields that are components (or reciprocals) of the roots: compared on the mode's root
+# scale |k|, not relative to themselves (Re k of the consistent phugoid is ~1e-4 of |k|: a
+# round-off of |k| is ~1e-4 relative of Re k; tests/core/test_stability_batch.py does the same).
+ROOT_SCALED = ("roots_real", "roots_imag", "zeta_omega_n")
+RECIPROCAL = ("time_constant", "time_to_double")
+
+
 def _fields_differing(a, b, rel: float = 0.0, prefix: str = "") -> list[str]:
     """The (nested) message fields in which a and b differ, with both values; floats within
-    ``rel`` (relative) count as equal."""
+    ``rel`` (relative; a Mode's root components on the scale of its roots) count as equal."""
+    scale = 0.0
+    if hasattr(a, "roots_real") and hasattr(a, "roots_imag"):  # reentry_msgs/Mode
+        scale = max((math.hypot(u, v) for u, v in zip(a.roots_real, a.roots_imag, strict=False)),
+                    default=0.0)  # fmt: skip
 
-    def same(x, y) -> bool:
+    def same(x, y, name: str = "") -> bool:
         if isinstance(x, float) and isinstance(y, float):
-            return x == y or math.isclose(x, y, rel_tol=rel, abs_tol=0.0)
+            if x == y:
+                return True
+            if scale and name in RECIPROCAL and x and y:
+                x, y = 1.0 / x, 1.0 / y
+            abs_tol = rel * scale if name in ROOT_SCALED + RECIPROCAL else 0.0
+            return math.isclose(x, y, rel_tol=rel, abs_tol=abs_tol)
         return x == y
 
     out = []
@@ -569,10 +585,10 @@ def _fields_differing(a, b, rel: float = 0.0, prefix: str = "") -> list[str]:
                 out += _fields_differing(u, v, rel, f"{prefix}{name}[{k}].")
         elif hasattr(x, "__len__") and not isinstance(x, str):
             if len(x) != len(y) or not all(
-                same(float(u), float(v)) for u, v in zip(x, y, strict=True)
+                same(float(u), float(v), name) for u, v in zip(x, y, strict=True)
             ):
                 out.append(f"{prefix}{name}: {list(x)!r} vs {list(y)!r}")
-        elif not same(x, y):
+        elif not same(x, y, name):
             out.append(f"{prefix}{name}: {x!r} vs {y!r}")
     return out
 
