@@ -149,7 +149,7 @@ def _shift_t(offset=0.0, factor=1.0):
     "label,edit,words",
     [
         ("shifted by -5000 s", _shift_t(offset=-5000.0), ["column 't'", "negative"]),
-        ("times x1e15", _shift_t(factor=1e15), ["column 't'", "beyond 86400 s"]),
+        ("times x1e15", _shift_t(factor=1e15), ["column 't'", "beyond 10000 s"]),
     ],
 )
 def test_times_the_suite_cannot_fly_are_refused_naming_the_row(

@@ -104,9 +104,10 @@ MAX_OTHER_LINES = 10_000  # comment, header and blank lines allowed on top of MA
 MAX_FIELD_CHARS = 131_072  # the csv module's field limit (128 KiB); a line's limit too
 # 1e6 rows of 15 repr() floats (at most 24 characters each) fit; refused from stat, unread
 MAX_FILE_BYTES = 512 << 20
-# Mission time: from entry interface (t = 0) to at most a day (an entry lasts under an hour); a
+# Mission time: from entry interface (t = 0) to at most 10,000 s (an entry lasts under an hour;
+# MAX_ROWS at 100 Hz spans 10,000 s; the player interpolates the whole window at rate_hz); a
 # negative time or one beyond this is a shifted or rescaled column, not a trajectory to fly.
-MAX_TIME_S = 86_400.0
+MAX_TIME_S = 10_000.0
 
 
 class TrajectoryFileError(InputError):
@@ -391,7 +392,7 @@ def _validate(path: Path | str, data: dict[str, np.ndarray], lines: list[int]) -
     first_bad(
         data["t"] > MAX_TIME_S,
         "t",
-        f"time {{v}} s is beyond {MAX_TIME_S:g} s (a day; times in ms or rescaled?)",
+        f"time {{v}} s is beyond {MAX_TIME_S:g} s (times in ms or rescaled?)",
     )
     dt = np.diff(data["t"])
     bad = np.flatnonzero(dt <= 0)
