@@ -102,3 +102,65 @@ def test_negative_and_absurd_clock_mid_run_are_counted_and_the_run_completes(
             counted[key] += n
         assert got["rejected_clock_negative"] >= 1, (node, k)  # what killed it before
     assert all(counted.values()), counted  # each kind reached some node
+
+
+def test_each_node_on_sim_time_survives_a_negative_clock_and_still_answers(ros, domain_id):
+    """gms_analyzer and hq_monitor alone (use_sim_time, params file): one good /clock, then the
+    bad ones, then a flight state: both still run, count each bad clock on /diagnostics, answer
+    the state, and ``use_sim_time`` still reads true (rclpy's TimeSource keeps the parameter)."""
+    from builtin_interfaces.msg import Time
+    from rcl_interfaces.srv import GetParameters
+    from reentry_advisory import conversions, qos
+    from reentry_msgs.msg import FlightState
+    from rosgraph_msgs.msg import Clock
+
+    from reentry_gms.io.trajectory_file import load_trajectory
+    from reentry_gms.paths import default_trajectory
+    from tests.ros import suite
+
+    c = suite.collect(ros)
+    analyzer = suite.node("gms_analyzer", domain_id, "diagnostics_period_s:=0.2")
+    monitor = suite.node("hq_monitor", domain_id, "diagnostics_period_s:=0.2")
+    try:
+        n = ros.node
+        clock_pub = n.create_publisher(Clock, "/clock", qos.CLOCK)
+        state_pub = n.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+        assert ros.spin_until(
+            lambda: (
+                clock_pub.get_subscription_count() >= 2
+                and state_pub.get_subscription_count() >= 1
+                and n.count_publishers("/reentry/handling_qualities") > 0
+            ),
+            60,
+        ), analyzer.output + monitor.output
+        clock_pub.publish(Clock(clock=conversions.stamp(500.0)))
+        suite.spin_for(ros, 0.3)
+        for _label, sec, nsec, _key in BAD_CLOCKS:
+            clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nsec)))
+            suite.spin_for(ros, 0.3)  # one at a time: the depth-1 reader takes each
+        traj = load_trajectory(default_trajectory())
+        state_pub.publish(conversions.flight_state_msg(traj.at(500.0), traj.reference_length, 0))
+        assert ros.spin_until(lambda: c.stability and c.hq, 30), analyzer.output + monitor.output
+        want = {"rejected_clock_negative": 2, "rejected_clock_malformed": 1}  # no plan: no span
+
+        def counted(name):
+            k = suite.counters(c, name)
+            return all(int(k.get(key, 0)) == v for key, v in want.items())
+
+        assert ros.spin_until(lambda: counted("gms_analyzer") and counted("hq_monitor"), 20), (
+            suite.counters(c, "gms_analyzer"),
+            suite.counters(c, "hq_monitor"),
+        )
+        assert analyzer.proc.poll() is None and monitor.proc.poll() is None
+        assert "must not be negative" not in analyzer.output + monitor.output
+        assert c.stability[0].valid and c.stability[0].mission_time == 500.0
+        req = GetParameters.Request(names=["use_sim_time"])
+        res = suite.call(ros, GetParameters, "/gms_analyzer/get_parameters", req)
+        assert res.values[0].bool_value is True
+        print(
+            f"sent 1 good + {len(BAD_CLOCKS)} bad /clock, 1 state; analyzer "
+            f"{suite.counters(c, 'gms_analyzer')}"
+        )
+    finally:
+        analyzer.stop()
+        monitor.stop()
