@@ -316,3 +316,20 @@ def test_clock_tolerance_follows_the_clock_cadence():
     assert c.tolerance == 2.0
     c.check(100, 0)  # seek back
     assert c.tolerance == CLOCK_TOLERANCE_S
+
+
+def test_header_stamp_must_be_the_mission_time():
+    """The gate judges a message's header stamp, the analysis its mission_time: a state whose
+    two disagree (or whose mission time no trajectory file could hold) is answered invalid."""
+    from reentry_gms.advisory.input_checks import modes_problem, stamp_problem
+
+    traj = load_trajectory(default_trajectory())
+    good = {k: float(v[500]) for k, v in traj.data.items()}
+    t = good["t"]
+    assert input_problem({**good, "stamp": t + 4e-10}) == ("", "")  # conversions.stamp: 1 ns
+    key, reason = input_problem({**good, "stamp": t - 1.0})
+    assert key == "invalid_absurd" and "header stamp" in reason
+    assert "outside [0, 10000]" in stamp_problem(-5.0, -5.0)
+    assert "outside [0, 10000]" in stamp_problem(2e4, 2e4)
+    assert modes_problem(5000.0, 1.0, [], stamp=101.3).startswith("header stamp")
+    assert modes_problem(101.3, 1.0, [], stamp=101.3) == ""

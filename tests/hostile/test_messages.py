@@ -111,12 +111,13 @@ def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id
             _modes(5, 100.8, roots_real=[-0.1, -0.2]),
             _modes(6, 101.0, zeta=math.nan),
             _modes(7, 101.2, kind=9),
+            _modes(8, 101.3, mission_time=5000.0),  # stamp 101.3 s, mission time 5000 s
         ]
-        for m in [_modes(0, 99.8), *bad_modes, _modes(8, 101.4)]:
+        for m in [_modes(0, 99.8), *bad_modes, _modes(9, 101.4)]:
             modes_pub.publish(m)
         assert ros.spin_until(lambda: len(c.hq) >= 2, 20), monitor.output
         suite.spin_for(ros, 1.5)
-        assert [m.sequence for m in c.hq] == [0, 8]
+        assert [m.sequence for m in c.hq] == [0, 9]
         hq_direct = len(c.hq)
 
         # Flight states with a bad reference length: answered invalid, P = 0, never NaN.
@@ -124,10 +125,16 @@ def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id
         refs = [traj.reference_length, math.inf, math.nan, 1e9, -3.0, traj.reference_length]
         for k, ref in enumerate(refs):
             state_pub.publish(conversions.flight_state_msg(traj.at(500.0 + k), ref, k + 10))
+        # a stamp that is not its mission time (the gate reads one, the analysis the other)
+        odd = conversions.flight_state_msg(traj.at(510.0), traj.reference_length, 16)
+        odd.mission_time = 1500.0
+        state_pub.publish(odd)
+        refs.append(traj.reference_length)
         assert ros.spin_until(lambda: len(c.stability) >= len(refs), 20), analyzer.output
         suite.spin_for(ros, 1.5)
-        assert [m.valid for m in c.stability] == [True, False, False, False, False, True]
+        assert [m.valid for m in c.stability] == [True, False, False, False, False, True, False]
         assert all("reference_length" in m.invalid_reason for m in c.stability[1:5])
+        assert "header stamp" in c.stability[6].invalid_reason
         for m in c.stability:
             assert all(math.isfinite(x) for x in (m.p, m.mission_time, *m.window_p))
         for h in c.hq:
@@ -143,8 +150,9 @@ def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id
         )
         assert ka.get("plans_rejected") == km.get("plans_rejected") == str(len(bad_plans))
         assert ka.get("plans_received") == km.get("plans_received") == "1"
-        assert km.get("dropped_malformed") == str(len(bad_modes))
-        assert ka.get("invalid_nonfinite") == "2" and ka.get("invalid_absurd") == "2"
+        # + the analyzer's answer to the odd state (its stamp and mission time disagree too)
+        assert km.get("dropped_malformed") == str(len(bad_modes) + 1)
+        assert ka.get("invalid_nonfinite") == "2" and ka.get("invalid_absurd") == "3"
         assert analyzer.proc.poll() is None and monitor.proc.poll() is None
     finally:
         analyzer.stop()

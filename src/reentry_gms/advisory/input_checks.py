@@ -25,6 +25,7 @@ from reentry_gms.io.trajectory_file import (
     MAX_ABS_ANGLE_RAD,
     MAX_ALTITUDE_M,
     MAX_SPEED_M_S,
+    MAX_TIME_S,
     MIN_ALTITUDE_M,
     REFERENCE_LENGTH_RANGE_M,
 )
@@ -35,13 +36,17 @@ from reentry_gms.stability.modes import MODE_NAMES
 def input_problem(state: Mapping[str, float]) -> tuple[str, str]:
     """('', '') for a usable flight state, else (counter key, reason); ``state`` maps each
     trajectory column (t [s], altitude [m], speed [m/s], angles [rad], density [kg/m^3], ...) to
-    its value, and optionally ``reference_length`` [m] (0: the vehicle's own). Keys:
+    its value, optionally ``reference_length`` [m] (0: the vehicle's own) and ``stamp`` [s] (the
+    message's header stamp, which must be its mission time t within STAMP_MATCH_S). Keys:
     ``invalid_nonfinite`` (a NaN/inf field), ``invalid_absurd`` (a value outside the plausible
     range: a unit mistake or a corrupt message)."""
     for column in COLUMNS:
         v = state[column]
         if not math.isfinite(v):
             return "invalid_nonfinite", f"{column} is {v}"
+    problem = stamp_problem(state.get("stamp", state["t"]), state["t"])
+    if problem:
+        return "invalid_absurd", problem
     speed = state["speed"]
     if not speed > 0 or speed > MAX_SPEED_M_S:
         return "invalid_absurd", f"speed {speed} m/s outside (0, {MAX_SPEED_M_S}]"
@@ -64,6 +69,20 @@ def input_problem(state: Mapping[str, float]) -> tuple[str, str]:
     if ref != 0.0 and not lo <= ref <= hi:
         return "invalid_absurd", f"reference_length {ref} m outside [{lo:g}, {hi:g}] (0: default)"
     return "", ""
+
+
+STAMP_MATCH_S = 1e-6  # [s] header stamp against mission_time (conversions.stamp: 1 ns)
+
+
+def stamp_problem(stamp: float, mission_time: float) -> str:
+    """'' if a message's mission time [s] lies in the trajectory loader's range [0, MAX_TIME_S]
+    and its header stamp [s] is that mission time (within STAMP_MATCH_S), else the reason: the
+    stamp gate judges the stamp, the analysis uses the mission time, so they must agree."""
+    if not 0.0 <= mission_time <= MAX_TIME_S:
+        return f"mission_time {mission_time} s outside [0, {MAX_TIME_S:g}] s"
+    if not abs(stamp - mission_time) <= STAMP_MATCH_S:
+        return f"header stamp {stamp:.9f} s is not the mission_time {mission_time:.9f} s"
+    return ""
 
 
 # Stamp limits (mission seconds). A state is judged against the mission clock (the latest /clock)
@@ -302,15 +321,20 @@ MODE_FIGURES = ("zeta", "omega_n", "zeta_omega_n", "time_constant", "time_to_dou
 MAX_ROOTS = 4  # per mode (the lateral-directional quartic)
 
 
-def modes_problem(mission_time: float, xi: float, modes: Sequence[Mapping]) -> str:
+def modes_problem(
+    mission_time: float, xi: float, modes: Sequence[Mapping], stamp: float | None = None
+) -> str:
     """'' for a usable modes message (ModalState as mappings: per mode name, kind, level,
     roots_real, roots_imag and the MODE_FIGURES), else the reason. Checked: mission time and xi
-    finite;
+    finite; with ``stamp`` (the header's [s]) the mission time in range and equal to it
+    (stamp_problem);
     each mode named once among MODE_NAMES, a known kind, Level 0..4, figures finite, as many
     imaginary as real root parts (at most MAX_ROOTS), all finite."""
     for name, v in (("mission_time", mission_time), ("xi", xi)):
         if not math.isfinite(v):
             return f"{name} is {v}"
+    if stamp is not None and (problem := stamp_problem(stamp, mission_time)):
+        return problem
     if len(modes) > len(MODE_NAMES):
         return f"{len(modes)} modes, at most {len(MODE_NAMES)}"
     seen: set[str] = set()

@@ -223,7 +223,9 @@ class GmsAnalyzer(Node):
                 self.diag.count("states_missing", verdict.missing)
             epoch = verdict.epoch
             sample = conversions.flight_state_dict(msg)
-            key, reason = input_problem({**sample, "reference_length": msg.reference_length})
+            key, reason = input_problem(
+                {**sample, "reference_length": msg.reference_length, "stamp": stamp}
+            )
             if key:
                 self.diag.problem(key, f"state {msg.sequence}: {reason}")
             accepted.append((msg, epoch, reason))

@@ -186,13 +186,13 @@ class HqMonitor(Node):
     def _handle_modes(self, msg: ModalState) -> None:
         self.diag.count("modes_received")
         modes = [conversions.mode_dict(m) for m in msg.modes]
-        problem = modes_problem(msg.mission_time, msg.xi, modes)
+        stamp = conversions.seconds(msg.header.stamp)
+        problem = modes_problem(msg.mission_time, msg.xi, modes, stamp)
         if problem:  # malformed: counted and dropped, nothing published
             self.diag.problem("dropped_malformed", f"modes {msg.sequence}: {problem}")
             return
         first = self.gate.last_stamp is None
         clock = conversions.mission_clock(self)
-        stamp = conversions.seconds(msg.header.stamp)
         verdict = self.gate.check(stamp, msg.sequence, clock, self.mission.tolerance)
         if not verdict.accept:
             self.diag.problem(verdict.key, f"modes {msg.sequence}: {verdict.reason}")
