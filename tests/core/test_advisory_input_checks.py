@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from reentry_gms.advisory.input_checks import StampGate, input_problem
@@ -206,3 +207,129 @@ def test_reference_length_is_checked(good, ref, key):
     assert input_problem({**good, "reference_length": ref})[0] == key
     assert input_problem({**good, "reference_length": 0.0}) == ("", "")
     assert input_problem({**good, "reference_length": 71.1}) == ("", "")
+
+
+def test_clock_gate_refuses_negative_malformed_and_out_of_plan_counts_backwards():
+    """A /clock as sec/nanosec (builtin_interfaces/Time): sec < 0 is what killed rclpy's time
+    source; the gate refuses it before any conversion."""
+    from reentry_gms.advisory.input_checks import PLAN_MARGIN_S, ClockGate
+
+    g = ClockGate()
+    assert g.check(-1, 0).key == "rejected_clock_negative"
+    assert g.check(-5000, 999_999_999).key == "rejected_clock_negative"
+    assert g.check(3, 1_000_000_000).key == "rejected_clock_malformed"
+    assert g.latest is None  # nothing refused becomes the clock
+    v = g.check(1_000_000, 0)  # no plan yet: nothing bounds it
+    assert v.accept and v.t == 1e6
+    g.set_plan_span(0.0, 1964.0)
+    for sec in (int(1964 + PLAN_MARGIN_S) + 1, 1_000_000, 2**31 - 1):
+        v = g.check(sec, 0)
+        assert not v.accept and v.key == "rejected_clock_outside_plan", sec
+    v = g.check(300, 500_000_000)
+    assert v.accept and v.t == 300.5 and v.key == "clock_backwards"  # after 1e6: a seek back
+    v = g.check(300, 700_000_000)
+    assert v.accept and v.key == "" and abs(g.latest - 300.7) < 1e-12
+    assert g.check(200, 0).key == "clock_backwards" and g.latest == 200.0
+
+
+def test_negative_stamp_is_rejected_without_a_plan():
+    g = StampGate()
+    v = g.check(-5000.0, 0)
+    assert not v.accept and v.key == "rejected_negative_stamp"
+    assert g.check(0.0, 1).accept
+
+
+def test_hq_problem_names_levels_and_regions():
+    from reentry_gms.advisory.input_checks import hq_problem
+
+    levels = [{"name": "phugoid", "level": 1}, {"name": "dutch_roll", "level": 4}]
+    region = {"mode": "overall", "level": 3, "start_time": 10.0, "end_time": 20.0}
+    assert hq_problem(5.0, 4, levels, [region]) == ""
+    cases = [
+        ((5.0, 4, [{"name": "bogus", "level": 1}], []), "unknown"),
+        ((5.0, 4, levels + [{"name": "phugoid", "level": 1}], []), "repeated"),
+        ((5.0, 4, [{"name": "roll", "level": 5}], []), "outside 0..4"),
+        ((5.0, -3, levels, []), "overall level"),
+        ((float("nan"), 4, levels, []), "mission_time"),
+        ((5.0, 4, levels, [{**region, "mode": "bogus"}]), "unknown mode"),
+        ((5.0, 4, levels, [{**region, "level": 9}]), "outside 0..4"),
+        ((5.0, 4, levels, [{**region, "start_time": float("nan")}]), "start"),
+        ((5.0, 4, levels, [{**region, "start_time": 30.0}]), "start"),
+    ]
+    for args, words in cases:
+        assert words in hq_problem(*args), args
+
+
+def test_advisory_problem_lengths_and_finite_values():
+    from reentry_gms.advisory.input_checks import advisory_problem
+
+    n = 91
+    w = {
+        "window_time": np.arange(n) - 30.0,
+        "window_p": np.full(n, 0.8),
+        "window_valid": [True] * n,
+    }
+    assert advisory_problem(1.0, 2.0, True, 0.8, w) == ""
+    assert "unequal" in advisory_problem(1.0, 2.0, True, 0.8, {**w, "window_valid": [True] * 5})
+    band = {
+        "window_p_low": np.zeros(n),
+        "window_p_high": np.zeros(n),
+        "window_band_valid": [True] * n,
+    }
+    assert advisory_problem(1.0, 2.0, True, 0.8, {**w, **band}) == ""
+    low = np.zeros(n)
+    low[3] = np.nan
+    assert "window_p_low" in advisory_problem(
+        1.0, 2.0, True, 0.8, {**w, **band, "window_p_low": low}
+    )
+    flags = [True] * n
+    flags[3] = False  # a NaN where the band is not valid is not used
+    ok = {**w, **band, "window_p_low": low, "window_band_valid": flags}
+    assert advisory_problem(1.0, 2.0, True, 0.8, ok) == ""
+    assert "valid P" in advisory_problem(1.0, 2.0, True, float("inf"), w)
+    assert advisory_problem(1.0, 2.0, False, float("inf"), w) == ""
+    assert "xi" in advisory_problem(1.0, float("nan"), True, 0.8, w)
+
+
+def test_clock_tolerance_follows_the_clock_cadence():
+    """A stamp 9.5 s ahead of /clock passed the fixed 10 s; with the player's /clock every 0.2 s
+    (5x, one per state) the tolerance is 1 s, at 1 s steps (100x) 2 s; a seek resets it."""
+    from reentry_gms.advisory.input_checks import (
+        CLOCK_TOLERANCE_S,
+        MIN_CLOCK_TOLERANCE_S,
+        ClockGate,
+    )
+
+    c = ClockGate()
+    assert c.tolerance == CLOCK_TOLERANCE_S
+    for k in range(20):
+        c.check(300 + k // 5, (k % 5) * 200_000_000)  # every 0.2 s
+    assert c.tolerance == MIN_CLOCK_TOLERANCE_S
+    g = StampGate()
+    for k in range(10):
+        assert g.check(300.0 + 0.2 * k, k, 300.0 + 0.2 * k, c.tolerance).accept
+    v = g.check(301.8 + 9.5, 10, 301.8, c.tolerance)
+    assert not v.accept and v.key == "rejected_future_stamp"
+    assert g.check(302.0, 10, 302.0, c.tolerance).accept  # the next real state: not lost
+    for t in range(310, 320):
+        c.check(t, 0)
+    assert c.tolerance == 2.0
+    c.check(100, 0)  # seek back
+    assert c.tolerance == CLOCK_TOLERANCE_S
+
+
+def test_header_stamp_must_be_the_mission_time():
+    """The gate judges a message's header stamp, the analysis its mission_time: a state whose
+    two disagree (or whose mission time no trajectory file could hold) is answered invalid."""
+    from reentry_gms.advisory.input_checks import modes_problem, stamp_problem
+
+    traj = load_trajectory(default_trajectory())
+    good = {k: float(v[500]) for k, v in traj.data.items()}
+    t = good["t"]
+    assert input_problem({**good, "stamp": t + 4e-10}) == ("", "")  # conversions.stamp: 1 ns
+    key, reason = input_problem({**good, "stamp": t - 1.0})
+    assert key == "invalid_absurd" and "header stamp" in reason
+    assert "outside [0, 10000]" in stamp_problem(-5.0, -5.0)
+    assert "outside [0, 10000]" in stamp_problem(2e4, 2e4)
+    assert modes_problem(5000.0, 1.0, [], stamp=101.3).startswith("header stamp")
+    assert modes_problem(101.3, 1.0, [], stamp=101.3) == ""
