@@ -218,20 +218,30 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
                             "subscriptions": [{"id": 7, "channelId": adv["id"]}]}))  # fmt: skip
         assert ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30)
         clock = ros.node.create_publisher(Clock, "/clock", qos.CLOCK)
-        assert ros.spin_until(lambda: clock.get_subscription_count() >= 1, 30)
-        clock.publish(Clock(clock=Time(sec=12, nanosec=500_000_000)))
-        clock.publish(Clock(clock=Time(sec=-1)))  # not a mission time: not broadcast
+        # the forwarding (raw) subscription and the bridge's MissionClock
+        assert ros.spin_until(lambda: clock.get_subscription_count() >= 2, 30)
         times = []
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and 12_500_000_000 not in times:
-            ws.settimeout(1.0)
-            try:
-                msg = ws.recv()
-            except websocket.WebSocketTimeoutException:
-                continue
-            if isinstance(msg, bytes) and msg[0] == 2:  # Time
-                times.append(struct.unpack_from("<Q", msg, 1)[0])
-        assert times == [12_500_000_000], times
+
+        def read_times(until: int) -> None:
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline and until not in times:
+                ws.settimeout(1.0)
+                try:
+                    msg = ws.recv()
+                except websocket.WebSocketTimeoutException:
+                    continue
+                if isinstance(msg, bytes) and msg[0] == 2:  # Time
+                    times.append(struct.unpack_from("<Q", msg, 1)[0])
+
+        # one at a time: the clock subscription keeps only the latest (depth 1, as rclpy's)
+        for sec, nanosec, broadcast in ((10, 0, 10_000_000_000), (-1, 0, None),
+                                        (12, 500_000_000, 12_500_000_000)):  # fmt: skip
+            clock.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
+            if broadcast is None:
+                time.sleep(1.0)  # a negative /clock: not used, not broadcast
+            else:
+                read_times(broadcast)
+        assert times == [10_000_000_000, 12_500_000_000], times
         sent = StabilityAdvisory(
             header=header(12.5), sequence=3, mission_time=12.5, xi=99.0, valid=True, p=0.8125,
             window_time=[0.0, 1.0], window_p=[0.8125, 0.8], window_valid=[True, True],

@@ -7,7 +7,7 @@ rosbag2 stores, ``mcap_bag.message_definition``), so the Foxglove app decodes th
 types without a ROS install. The server advertises the ``time`` capability and broadcasts
 mission time from /clock, and logs every message at the latest mission time (0 before the first
 /clock), so a client's playhead and plots follow mission time as a replayed bag's do; a /clock
-that is not a valid time (negative, nanoseconds out of range, undecodable) is counted, not used.
+that the suite's clock check refuses (``mission_clock.MissionClock``) is counted, not used.
 The server binds 127.0.0.1 only;
 open Foxglove, "Open connection", ``ws://127.0.0.1:8765``, and import
 ``config/foxglove/reentry_advisory_layout.json``. The latched plan is sent again to each client
@@ -26,8 +26,6 @@ import time
 import foxglove
 from foxglove.websocket import Capability
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
-from rosgraph_msgs.msg import Clock
 
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
 from reentry_advisory.mcap_bag import message_definition
@@ -57,7 +55,8 @@ class _Listener(foxglove.ServerListener):
 class FoxgloveBridge(Node):
     def __init__(self) -> None:
         super().__init__("foxglove_bridge")
-        self.mission = MissionClock(self)  # the node clock from a validated /clock
+        # the node clock and the server's time from a validated /clock
+        self.mission = MissionClock(self, on_accept=self._mission_time)
         self.declare_parameter("port", DEFAULT_FOXGLOVE_PORT)
         self.declare_parameter("topics", list(SUITE_TOPICS))
         port = int(self.get_parameter("port").value)
@@ -67,7 +66,6 @@ class FoxgloveBridge(Node):
         self.channels: dict[str, foxglove.Channel] = {}
         self.latched: dict[str, tuple[bytes, int]] = {}
         self.mission_ns = 0  # latest valid /clock [ns]: the log time of what is forwarded
-        self.bad_clock = 0
         try:
             self.server = foxglove.start_server(
                 name="reentry_advisory",
@@ -101,23 +99,13 @@ class FoxgloveBridge(Node):
             f"({len(self.channels)} topics)"
         )
 
-    def _mission_clock(self, data: bytes) -> None:
-        try:
-            stamp = deserialize_message(bytes(data), Clock).clock
-            valid = stamp.sec >= 0 and 0 <= stamp.nanosec < 1_000_000_000
-        except Exception:  # noqa: BLE001 (any undecodable bytes are one bad clock)
-            valid = False
-        if not valid:
-            self.bad_clock += 1
-            return
-        self.mission_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
-        self.server.broadcast_time(self.mission_ns)
+    def _mission_time(self, ns: int) -> None:
+        self.mission_ns = ns
+        self.server.broadcast_time(ns)
 
     def _forward(self, topic: str, data: bytes) -> None:
         if topic not in CHATTER:  # status and log chatter do not hold a drain up
             self.last_rx = time.monotonic()
-        if topic == "/clock":
-            self._mission_clock(data)
         self.channels[topic].log(bytes(data), log_time=self.mission_ns)
         if topic in LATCHED_TOPICS:
             self.latched[topic] = (bytes(data), self.mission_ns)
@@ -126,7 +114,7 @@ class FoxgloveBridge(Node):
     def close(self) -> None:
         self.server.stop()
         self.get_logger().info(
-            f"forwarded {self.forwarded} messages; {self.bad_clock} invalid /clock not used"
+            f"forwarded {self.forwarded} messages; {self.mission.rejected} invalid /clock not used"
         )
 
 

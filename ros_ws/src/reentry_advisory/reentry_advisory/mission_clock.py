@@ -14,11 +14,13 @@ Usage in a node (after ``super().__init__``)::
     self.mission = MissionClock(self, self.diag)  # refused: diag.problem; backwards: diag.count
     self.mission.set_plan_span(t0, t_end)    # when a plan arrives
     self.mission.counters                    # for a node's own diagnostics (the recorders)
+    MissionClock(self, on_accept=f)          # f(ns) with every accepted /clock [ns]
 """
 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -52,13 +54,16 @@ def detach_rclpy_time_source(node: Node) -> None:
 class MissionClock:
     """A node's validated /clock: counters of what was refused, the latest accepted time."""
 
-    def __init__(self, node: Node, diag=None) -> None:
+    def __init__(
+        self, node: Node, diag=None, on_accept: Callable[[int], None] | None = None
+    ) -> None:
         detach_rclpy_time_source(node)
         self.node = node
         self.gate = ClockGate()
         self.counters: Counter[str] = Counter()
         self.last_problem = ""
         self._diag = diag  # NodeDiagnostics, or None (a recorder reports self.counters itself)
+        self._on_accept = on_accept
         self._clock = node.get_clock()
         self.sub = node.create_subscription(ClockMsg, CLOCK_TOPIC, self._on_clock, CLOCK_QOS)
 
@@ -93,3 +98,10 @@ class MissionClock:
             self._clock.set_ros_time_override(
                 Time(nanoseconds=ns, clock_type=self._clock.clock_type)
             )
+            if self._on_accept is not None:
+                self._on_accept(ns)
+
+    @property
+    def rejected(self) -> int:
+        """How many /clock messages were refused."""
+        return sum(n for k, n in self.counters.items() if k.startswith("rejected_"))
