@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -57,6 +57,9 @@ from reentry_gms.stability.modes import (
     turning_point_events,
 )
 from reentry_gms.stability.perturbation import NOMINAL, Perturbation
+from reentry_gms.stability.rigid_body import REFERENCE_FIELDS as REFERENCE_COLUMNS
+from reentry_gms.stability.rigid_body import RigidBody
+from reentry_gms.stability.sixdof_modes import identify as identify_sixdof
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
 
 __all__ = [
@@ -67,6 +70,7 @@ __all__ = [
     "StabilityCoefficients",
     "QuarticCoefficients",
     "TurningPointEvent",
+    "SixDofResult",
 ]
 
 NAN = math.nan
@@ -84,7 +88,25 @@ _SAFE = {
     "alpha": 0.6,
     "mach": 20.0,
     "density": 3e-4,
+    "bank": 0.0,
 }
+
+
+@dataclass(frozen=True)
+class SixDofResult:
+    """What ``model: sixdof`` adds to a SampleResult (stability/rigid_body.py): trim
+    ("trimmed" | "untrimmable" | "impossible") and trim_reason; controls and controls_needed
+    (delta_e, delta_a, delta_r) [rad] (held at the limits / before them); qbar [Pa]; the
+    height mode (ModeResult, not rated); eigenvalues (9) [1/s] and the mode of each."""
+
+    trim: str
+    trim_reason: str
+    controls: tuple[float, float, float]
+    controls_needed: tuple[float, float, float]
+    qbar: float
+    height: ModeResult
+    eigenvalues: tuple[complex, ...]
+    mode_of_eigenvalue: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -117,6 +139,7 @@ class SampleResult:
     derivatives: dict[str, float] = field(default_factory=dict)
     n_alpha: float = NAN
     aero_outside_validity: bool = False
+    sixdof: SixDofResult | None = None
 
 
 @dataclass(frozen=True)
@@ -168,7 +191,9 @@ def _companion_roots(w: np.ndarray) -> np.ndarray:
     return np.linalg.eigvals(c)
 
 
-MODELS = ("thesis", "consistent")
+MODELS = ("thesis", "consistent", "sixdof")
+#: the models that take the deck extended by impact theory and the actual dynamic pressure
+ACTUAL_QBAR_MODELS = ("consistent", "sixdof")
 
 
 class ModelChoiceError(InputError, ValueError):
@@ -211,7 +236,7 @@ class StabilityModel:
         if model not in MODELS:
             raise ModelChoiceError(f"model {model!r}: must be one of {', '.join(MODELS)}")
         self.model_name = model
-        if model == "consistent":
+        if model in ACTUAL_QBAR_MODELS:
             force_scale, a6_cm = "dynamic_pressure", "trim"
         if variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}")
@@ -243,6 +268,9 @@ class StabilityModel:
         opts = vehicle.aero_options
         self.alpha_valid = np.radians(opts.get("alpha_valid_deg", [-10.0, 60.0]))
         self.mach_valid = tuple(float(x) for x in opts.get("mach_valid", [0.2, 40.0]))
+        self.rigid_body = (
+            RigidBody(vehicle, aero, atmosphere=atmosphere) if model == "sixdof" else None
+        )
 
     @classmethod
     def default(cls, **kwargs) -> StabilityModel:
@@ -250,7 +278,7 @@ class StabilityModel:
         vehicle = load_vehicle(kwargs.pop("vehicle_path", None))
         fit = vehicle.aero_options.get("fit_degree")
         aero_variant = kwargs.pop("aero_variant", None)
-        if kwargs.get("model", "thesis") == "consistent":
+        if kwargs.get("model", "thesis") in ACTUAL_QBAR_MODELS:
             from reentry_gms.stability.aero_extension import PRIMARY, ExtendedGhameAero
 
             aero = ExtendedGhameAero(vehicle.aero_deck, aero_variant or PRIMARY, fit)
@@ -354,7 +382,7 @@ class StabilityModel:
                 x["alpha"],
                 self.variant,
             )
-            cons = self.model_name == "consistent"
+            cons = self.model_name in ACTUAL_QBAR_MODELS
             ld = longitudinal_derivatives(
                 veh,
                 aero,
@@ -384,6 +412,8 @@ class StabilityModel:
         reference_length: float | None,
         partials: bool = True,
     ) -> tuple[list[SampleResult], StabilityCoefficients]:
+        if self.model_name == "sixdof":
+            return self._core_sixdof(cols, missing, reference_length)
         n = len(cols["t"])
         d = self._derived(cols, missing, reference_length, self.perturbation)
         reasons, xi, aero, so, ld, latd = d.reasons, d.xi, d.aero, d.so, d.ld, d.latd
@@ -420,6 +450,94 @@ class StabilityModel:
         ]
         return results, coeffs
 
+    def _core_sixdof(
+        self, cols: dict[str, np.ndarray], missing: list[str], reference_length: float | None
+    ) -> tuple[list[SampleResult], StabilityCoefficients]:
+        """model: sixdof. P and the second-order coefficients as the consistent model; the
+        modes from the eigenvectors of the rigid body's Jacobian about the trimmed reference
+        (rigid_body.py, sixdof_modes.py); no Level where the reference cannot be trimmed."""
+        n = len(cols["t"])
+        bank = cols.get("bank")
+        d = self._derived(cols, missing, reference_length, self.perturbation)
+        with np.errstate(all="ignore"):
+            self._result_reasons(d)
+        if bank is None:
+            for r in d.reasons:
+                r.append("missing field 'bank'")
+            bank = np.full(n, NAN)
+        else:
+            bad = ~np.isfinite(bank) | (np.abs(bank) > math.pi)
+            for i in np.flatnonzero(bad):
+                d.reasons[i].append(f"bank is not finite or |bank| > 180 deg ({bank[i]})")
+        idx = np.array([i for i in range(n) if not d.reasons[i]], dtype=int)
+        w_lon = np.full((n, 4), NAN)
+        w_lat = np.full((n, 4), NAN)
+        r_lon = np.full((n, 4), complex(NAN, NAN))
+        r_lat = np.full((n, 4), complex(NAN, NAN))
+        six: dict[int, tuple] = {}
+        if idx.size:
+            sub = {k: np.asarray(cols[k], dtype=float)[idx] for k in REFERENCE_COLUMNS}
+            sub["bank"] = np.asarray(bank, dtype=float)[idx]
+            with np.errstate(all="ignore"):
+                la = self.rigid_body.linearise_arrays(sub)
+            ref = la.reference
+            for k, i in enumerate(idx.tolist()):
+                lam = la.eigenvalues[k]
+                if not (np.isfinite(lam).all() and np.isfinite(la.participation[k]).all()):
+                    d.reasons[i].append("non-finite 6-DOF linear model")
+                    continue
+                modes, names = identify_sixdof(lam, la.participation[k], self.tp_tol)
+                lon = [*modes["short_period"].roots, *modes["phugoid"].roots]
+                lat = [*modes["dutch_roll"].roots, *modes["roll"].roots]
+                lat += [] if len(modes["roll"].roots) == 2 else list(modes["spiral"].roots)
+                r_lon[i], r_lat[i] = lon, lat
+                w_lon[i], w_lat[i] = np.poly(lon)[1:].real, np.poly(lat)[1:].real
+                result = SixDofResult(
+                    trim=str(ref.trim[k]),
+                    trim_reason=ref.trim_reason[k],
+                    controls=tuple(float(c) for c in ref.controls[k]),
+                    controls_needed=tuple(float(c) for c in ref.controls_needed[k]),
+                    qbar=float(ref.qbar[k]),
+                    height=modes.pop("height"),
+                    eigenvalues=tuple(complex(x) for x in lam),
+                    mode_of_eigenvalue=names,
+                )
+                six[i] = (modes, result)
+        ok = np.array([not r for r in d.reasons])
+        coeffs = StabilityCoefficients(
+            t=np.asarray(cols["t"], dtype=float),
+            xi=np.where(ok, d.xi, NAN),
+            speed=np.asarray(cols["speed"], dtype=float),
+            reference_length=self.vehicle.length,
+            second_order=d.so,
+            longitudinal=QuarticCoefficients(w_lon, r_lon, {}, d.ld),
+            lateral=QuarticCoefficients(w_lat, r_lat, {}, d.latd),
+            aero=d.aero,
+            valid=ok,
+        )
+        results = []
+        for i in range(n):
+            modes, result = six.get(i, (None, None))
+            results.append(
+                self._sample(
+                    i,
+                    cols,
+                    d.xi,
+                    d.so,
+                    d.ld,
+                    d.latd,
+                    w_lon,
+                    w_lat,
+                    r_lon,
+                    r_lat,
+                    d.aero,
+                    d.reasons[i],
+                    modes=modes,
+                    sixdof=result,
+                )  # fmt: skip
+            )
+        return results, coeffs
+
     def _result_reasons(self, d: DerivedArrays) -> None:
         """Adds to d.reasons (one parameter set) what makes a plausible state invalid: App.
         A's g/CL below CL_MIN_1G (thesis_1g), a non-finite result."""
@@ -439,7 +557,7 @@ class StabilityModel:
                     d.reasons[i].append("non-finite stability result")
 
     def _lon_partials(self, ld, cols, aero) -> dict[str, np.ndarray]:
-        if self.model_name == "consistent":
+        if self.model_name in ACTUAL_QBAR_MODELS:
             v, rho = cols["speed"], cols["density"]
             lift = consistent.lift_acceleration(self.vehicle, rho, v, aero.cl)
             return consistent.longitudinal_polynomial_partials(
@@ -447,14 +565,25 @@ class StabilityModel:
             )
         return longitudinal_polynomial_partials(ld)
 
-    def _sample(self, i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, reasons):
+    def _sample(
+        self, i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, reasons,
+        modes: dict[str, ModeResult] | None = None, sixdof: SixDofResult | None = None,
+    ):  # fmt: skip
+        """One SampleResult; modes (sixdof: named from the eigenvectors) are identified from
+        the quartics' roots when not given; a sixdof reference that is not trimmed is not
+        rated (every Level 0, the trim reason in each mode's reason)."""
         t = float(cols["t"][i]) if math.isfinite(cols["t"][i]) else NAN
         if reasons:
             return _invalid(t, tuple(reasons))
-        modes = identify_longitudinal(r_lon[i], self.tp_tol)
-        modes.update(identify_lateral(r_lat[i], self.tp_tol))
+        if modes is None:
+            modes = identify_longitudinal(r_lon[i], self.tp_tol)
+            modes.update(identify_lateral(r_lat[i], self.tp_tol))
         n_alpha = float(_g(ld.n_alpha, i))
-        modes = hq.rate_modes({k: modes[k] for k in MODE_NAMES}, n_alpha, self.spec)
+        if sixdof is not None and sixdof.trim != "trimmed":
+            why = f"not assessed: {sixdof.trim_reason}"
+            modes = {k: replace(modes[k], level=hq.NOT_ASSESSED, reason=why) for k in MODE_NAMES}
+        else:
+            modes = hq.rate_modes({k: modes[k] for k in MODE_NAMES}, n_alpha, self.spec)
         k1, k2 = complex(_g(so.k1, i)), complex(_g(so.k2, i))
         clock_tp = abs(separation(k1, k2)) < self.tp_tol
         derivs = {name: float(_g(getattr(ld, name), i)) for name in LONGITUDINAL_DERIVATIVES}
@@ -479,6 +608,7 @@ class StabilityModel:
             derivatives=derivs,
             n_alpha=n_alpha,
             aero_outside_validity=bool(_g(aero.outside_validity, i)),
+            sixdof=sixdof,
         )
 
     # ------------------------------------------------------------------------------------------
@@ -501,6 +631,12 @@ class StabilityModel:
                     cols[name] = np.array([float(v)])
                 except (TypeError, ValueError):
                     cols[name] = np.array([NAN])
+            bank = sample.get("bank") if hasattr(sample, "get") else None
+            if bank is not None and self.rigid_body is not None:
+                try:
+                    cols["bank"] = np.array([float(bank)])
+                except (TypeError, ValueError):
+                    cols["bank"] = np.array([NAN])
             return self._core(cols, missing, reference_length, partials=False)[0][0]
         except Exception as exc:  # the live API must never raise
             t = NAN
@@ -512,14 +648,24 @@ class StabilityModel:
 
     def analyze(self, traj: Trajectory) -> TrajectoryAnalysis:
         """Every sample of a Trajectory, vectorised; numbers identical to evaluate() per sample."""
-        cols = {name: np.asarray(traj.data[name], dtype=float) for name in INPUT_FIELDS}
+        cols = self._columns(traj)
         results, coeffs = self._core(cols, [], traj.reference_length)
         return TrajectoryAnalysis(results, coeffs, self)
+
+    def _columns(self, traj: Trajectory) -> dict[str, np.ndarray]:
+        cols = {name: np.asarray(traj.data[name], dtype=float) for name in INPUT_FIELDS}
+        if self.rigid_body is not None and "bank" in traj.data:
+            cols["bank"] = np.asarray(traj.data["bank"], dtype=float)
+        return cols
 
     def analyze_batch(self, traj: Trajectory, params: Perturbation | None = None) -> BatchAnalysis:
         """Every sample of a Trajectory under every parameter set of ``params`` (arrays of shape
         (n_draws,) or (n_draws, n_samples); None: this model's own, one draw), array-at-a-time:
         results (n_draws, n_samples), equal to evaluate() per sample and draw (tested)."""
+        if self.rigid_body is not None:
+            raise ModelChoiceError(
+                "model sixdof: no batch (dispersion) path; the dispersion runs model consistent"
+            )
         params = self.perturbation if params is None else params
         cols = {name: np.asarray(traj.data[name], dtype=float) for name in INPUT_FIELDS}
         d = self._derived(cols, [], traj.reference_length, params)
@@ -532,7 +678,10 @@ class StabilityModel:
         analyze_batch (quartic roots in closed form, modes and Levels elementwise) instead of
         analyze()'s per-sample identification and rating: the live analyzer's catch-up batches.
         Equal to evaluate() per sample (tests/core/test_stability_batch.py, 1e-12), except that
-        ModeResult.reason and .criteria (the per-criterion texts) are left empty."""
+        ModeResult.reason and .criteria (the per-criterion texts) are left empty.
+        model sixdof: analyze()'s results (its modes come from eigenvectors, per sample)."""
+        if self.rigid_body is not None:
+            return self.analyze(traj).results
         cols = {name: np.asarray(traj.data[name], dtype=float) for name in INPUT_FIELDS}
         n = len(cols["t"])
         d = self._derived(cols, [], traj.reference_length, self.perturbation)

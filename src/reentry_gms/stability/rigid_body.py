@@ -60,21 +60,25 @@ the needed control derivative gives ``impossible`` (controls 0, the whole moment
 translational states are not in equilibrium (the entry decelerates and turns): the Jacobian is
 the frozen-coefficient linear model of the motion about that moving reference.
 
-**Jacobian**: complex step through the same equations (:func:`equations`), with the aerodynamic
-coefficients and the atmosphere replaced by their first-order expansions about the reference
-(values and slopes of the deck's interpolant: exact to rounding for a first derivative). The
-alpha and Mach slopes of CL, CD, Cm are the interpolant's own (GhameAero); those of the damping
-derivatives (they multiply the reference rates, ~1e-6 of the total) by central differences.
+**Jacobian**: CasADi, symbolically, of the same equations (:func:`equations`, written once for
+numpy arrays, Python numbers and CasADi symbols), with the aerodynamic coefficients and the
+atmosphere replaced by their first-order expansions about the reference (values and slopes of
+the deck's interpolant: exact for a first derivative). The alpha and Mach slopes of CL, CD, Cm are
+the interpolant's own (GhameAero); those of the damping derivatives (they multiply the reference
+rates, ~1e-6 of the total) by central differences of the interpolant. The trim (fixed-point
+iterations with the limits, closed form in each step) is part of the same CasADi function.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
+import casadi as ca
 import numpy as np
 
 from reentry_gms.atmosphere import get_atmosphere
@@ -90,12 +94,20 @@ N_STATES = 9
 #: github.com/ThomasHaraldMueller/Hypersonic_Simulation_GHAME, Initialize_Simulation.m)
 ELEVON_LIMIT = math.radians(20.0)
 CONTROL_TABLES = ("CLDE", "CMDE", "CYDA", "CYDR", "CLLDA", "CLLDR", "CNDA", "CNDR")
-#: the deck quantities the equations use besides the controls (GhameAero field names)
+TOTAL_FIELDS = ("cl", "cd", "cm")
 DAMPING_FIELDS = ("cm_q", "cl_p", "cl_r", "cn_p", "cn_r")
 STATIC_FIELDS = ("cy_beta", "cl_beta", "cn_beta")
-COMPLEX_STEP = 1e-30
-TRIM_ITERATIONS = 6
+DECK_FIELDS = TOTAL_FIELDS + STATIC_FIELDS + DAMPING_FIELDS
+COEFFICIENT_NAMES = DECK_FIELDS + CONTROL_TABLES
+TRIM_ITERATIONS = 4
 TRIM_STATES = ("trimmed", "untrimmable", "impossible")
+#: central-difference steps for the damping derivatives' slopes [rad], [-]
+SLOPE_STEP_ALPHA, SLOPE_STEP_MACH = 1e-4, 1e-3
+#: the trajectory columns a reference needs (bank: 0 when absent)
+REFERENCE_FIELDS = ("speed", "flight_path_angle", "altitude", "alpha", "density", "mach")
+
+NP = SimpleNamespace(sin=np.sin, cos=np.cos, tan=np.tan, exp=np.exp, fmin=np.fmin, fmax=np.fmax)
+CA = SimpleNamespace(sin=ca.sin, cos=ca.cos, tan=ca.tan, exp=ca.exp, fmin=ca.fmin, fmax=ca.fmax)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -117,7 +129,8 @@ class ControlTables:
         }
         self.available = frozenset(self.values)
 
-    def _cell(self, grid: np.ndarray, x: np.ndarray):
+    @staticmethod
+    def _cell(grid: np.ndarray, x: np.ndarray):
         xc = np.clip(x, grid[0], grid[-1])
         i = np.clip(np.searchsorted(grid, xc, side="right") - 1, 0, grid.size - 2)
         w = (xc - grid[i]) / (grid[i + 1] - grid[i])
@@ -125,94 +138,175 @@ class ControlTables:
         return i, w, inside, grid[i + 1] - grid[i]
 
     def evaluate(self, alpha, mach) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """name -> (value, d/dalpha [per rad], d/dMach) at alpha [rad], Mach (arrays)."""
+        """name -> (value, d/dalpha [per rad], d/dMach) at alpha [rad], Mach (arrays); the
+        tables the deck lacks give zeros."""
         ad = np.asarray(alpha, dtype=float) * DEG_PER_RAD
         m = np.asarray(mach, dtype=float)
         ia, wa, in_a, da = self._cell(self.alpha_deg, ad)
         im, wm, in_m, dm = self._cell(self.mach, m)
+        zero = np.zeros(np.broadcast(ad, m).shape)
         out = {}
-        for k, t in self.values.items():
+        for k in CONTROL_TABLES:
+            t = self.values.get(k)
+            if t is None:
+                out[k] = (zero, zero, zero)
+                continue
             c00, c10 = t[ia, im], t[ia + 1, im]
             c01, c11 = t[ia, im + 1], t[ia + 1, im + 1]
             lo = c00 + wa * (c10 - c00)
             hi = c01 + wa * (c11 - c01)
-            val = lo + wm * (hi - lo)
             d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
-            d_m = (hi - lo) / dm
-            out[k] = (val, np.where(in_a, d_a, 0.0), np.where(in_m, d_m, 0.0))
+            out[k] = (
+                lo + wm * (hi - lo),
+                np.where(in_a, d_a, 0.0),
+                np.where(in_m, (hi - lo) / dm, 0.0),
+            )
         return out
 
 
 # ----------------------------------------------------------------------------------------------
-# the equations of motion, written once (real for simulation, complex for the Jacobian)
+# the equations of motion, written once: numpy arrays, Python numbers or CasADi symbols
+# (vectors are 3-tuples of components, so that every backend runs the same lines)
 # ----------------------------------------------------------------------------------------------
+def _r2(c, s, v):  # frame rotation about y (components in the new frame)
+    return (c * v[0] - s * v[2], v[1], s * v[0] + c * v[2])
+
+
+def _r2t(c, s, v):
+    return (c * v[0] + s * v[2], v[1], -s * v[0] + c * v[2])
+
+
+def _r1(c, s, v):
+    return (v[0], c * v[1] + s * v[2], -s * v[1] + c * v[2])
+
+
+def _r1t(c, s, v):
+    return (v[0], c * v[1] - s * v[2], s * v[1] + c * v[2])
+
+
+def _r3(c, s, v):
+    return (c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2])
+
+
+def _r3t(c, s, v):
+    return (c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
+
+
 @dataclass(frozen=True)
-class Coefficients:
-    """What the equations need from the deck at (alpha, Mach): totals cl, cd, cm; cy_beta,
-    cl_beta, cn_beta [1/rad]; damping cm_q, cl_p, cl_r, cn_p, cn_r; control derivatives by deck
-    name [1/rad] (0 where the deck has none)."""
-
-    cl: np.ndarray
-    cd: np.ndarray
-    cm: np.ndarray
-    cy_beta: np.ndarray
-    cl_beta: np.ndarray
-    cn_beta: np.ndarray
-    cm_q: np.ndarray
-    cl_p: np.ndarray
-    cl_r: np.ndarray
-    cn_p: np.ndarray
-    cn_r: np.ndarray
-    control: dict[str, np.ndarray]
+class _Trig:
+    ca: object
+    sa: object
+    cb: object
+    sb: object
+    cm: object
+    sm: object
+    cg: object
+    sg: object
 
 
-def _rotation(rows):
-    """(..., 3, 3) from three rows of three broadcastable arrays."""
-    return np.stack([np.stack(np.broadcast_arrays(*row), -1) for row in rows], -2)
+def _trig(x, xp) -> _Trig:
+    _, gam, _, alpha, beta, mu = x[:6]
+    return _Trig(
+        xp.cos(alpha), xp.sin(alpha), xp.cos(beta), xp.sin(beta),
+        xp.cos(mu), xp.sin(mu), xp.cos(gam), xp.sin(gam),
+    )  # fmt: skip
 
 
-def _r2(a):
-    """Frame rotation about y by a (components in the new frame = R @ old)."""
-    c, s = np.cos(a), np.sin(a)
-    z, o = np.zeros_like(c), np.ones_like(c)
-    return _rotation(((c, z, -s), (z, o, z), (s, z, c)))
+def body_from_path(tr: _Trig, v):
+    """C_BV v: path-frame components -> body (bank mu, then -beta about z, then alpha)."""
+    return _r2(tr.ca, tr.sa, _r3(tr.cb, -tr.sb, _r1(tr.cm, tr.sm, v)))
 
 
-def _r1(a):
-    """Frame rotation about x by a."""
-    c, s = np.cos(a), np.sin(a)
-    z, o = np.zeros_like(c), np.ones_like(c)
-    return _rotation(((o, z, z), (z, c, s), (z, -s, c)))
-
-
-def _r3(a):
-    """Frame rotation about z by a."""
-    c, s = np.cos(a), np.sin(a)
-    z, o = np.zeros_like(c), np.ones_like(c)
-    return _rotation(((c, s, z), (-s, c, z), (z, z, o)))
-
-
-def _mv(m, v):
-    return np.einsum("...ij,...j->...i", m, v)
-
-
-def _mtv(m, v):
-    return np.einsum("...ji,...j->...i", m, v)
+def path_from_body(tr: _Trig, v):
+    """C_BV^T v: body components -> path frame."""
+    return _r1t(tr.cm, tr.sm, _r3t(tr.cb, -tr.sb, _r2t(tr.ca, tr.sa, v)))
 
 
 @dataclass(frozen=True)
 class Forces:
-    """Intermediate results of :func:`equations` (arrays): qbar [Pa], the aerodynamic force in
-    the path frame f_v (..., 3) [N], the body moment (..., 3) [N m], gamma_dot [rad/s] and the
-    turn rate of the ground-track frame about the vertical omega_z [rad/s]."""
+    """What :func:`forces` computes: qbar [Pa], the aerodynamic force in the path frame f_v
+    (3-tuple) [N], the body moment (3-tuple) [N m], gamma_dot [rad/s], omega_z [rad/s] (turn
+    rate of the ground-track frame about the local vertical) and the steady body rates
+    (3-tuple) [rad/s] that hold alpha, beta, mu at these forces."""
 
-    qbar: np.ndarray
-    f_v: np.ndarray
-    moment: np.ndarray
-    gamma_dot: np.ndarray
-    omega_z: np.ndarray
-    c_bv: np.ndarray
-    c_bg: np.ndarray
+    qbar: object
+    f_v: tuple
+    moment: tuple
+    gamma_dot: object
+    omega_z: object
+    steady_rates: tuple
+
+
+def forces(
+    x, controls, coeffs_fn: Callable, atmosphere_fn: Callable, vehicle: Vehicle, xp, tr=None
+):
+    """Aerodynamics and path kinematics at the states x (9 components, any backend).
+
+    controls (delta_e, delta_a, delta_r) [rad]; coeffs_fn(alpha, mach) -> mapping of
+    COEFFICIENT_NAMES [per rad]; atmosphere_fn(h) -> (rho [kg/m^3], speed of sound [m/s])."""
+    v, gam, h, alpha, beta, mu, p, q, r = x
+    de, da, dr = controls
+    tr = tr or _trig(x, xp)
+    rho, a_sound = atmosphere_fn(h)
+    c = coeffs_fn(alpha, v / a_sound)
+    qbar = 0.5 * rho * v * v
+    b, cbar, s_ref, m = vehicle.span, vehicle.chord, vehicle.reference_area, vehicle.mass
+    ph, qh, rh = p * b / (2.0 * v), q * cbar / (2.0 * v), r * b / (2.0 * v)
+    cl_t = c["cl"] + c["CLDE"] * de
+    cd_t = c["cd"]  # the deck has no CDDE
+    cy = c["cy_beta"] * beta + c["CYDA"] * da + c["CYDR"] * dr
+    roll = c["cl_beta"] * beta + c["CLLDA"] * da + c["CLLDR"] * dr + c["cl_p"] * ph + c["cl_r"] * rh
+    pitch = c["cm"] + c["CMDE"] * de + c["cm_q"] * qh
+    yaw = c["cn_beta"] * beta + c["CNDA"] * da + c["CNDR"] * dr + c["cn_p"] * ph + c["cn_r"] * rh
+    k = qbar * s_ref
+    f_b = (k * (-cd_t * tr.ca + cl_t * tr.sa), k * cy, k * (-cd_t * tr.sa - cl_t * tr.ca))
+    moment = (k * b * roll, k * cbar * pitch, k * b * yaw)
+    f_v = path_from_body(tr, f_b)
+    rad = EARTH_RADIUS + h
+    g = EARTH_MU / (rad * rad)
+    gamma_dot = (-f_v[2] / m - g * tr.cg) / v + v * tr.cg / rad
+    omega_z = f_v[1] / (m * v * tr.cg)
+    # the ground-track frame turns at (0, -V cos(gamma)/r, omega_z); the path frame adds gamma_dot
+    w_v = (-tr.sg * omega_z, -v * tr.cg / rad + gamma_dot, tr.cg * omega_z)
+    return Forces(qbar, f_v, moment, gamma_dot, omega_z, body_from_path(tr, w_v))
+
+
+def euler_rates(w, moment, vehicle: Vehicle):
+    """J w' = M - w x J w solved for w' (3-tuple), J of inertia_tensor()."""
+    p, q, r = w
+    ixx, iyy, izz, ixz = vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz
+    h = (ixx * p - ixz * r, iyy * q, izz * r - ixz * p)
+    rx = moment[0] - (q * h[2] - r * h[1])
+    ry = moment[1] - (r * h[0] - p * h[2])
+    rz = moment[2] - (p * h[1] - q * h[0])
+    det = ixx * izz - ixz * ixz
+    return ((izz * rx + ixz * rz) / det, ry / iyy, (ixz * rx + ixx * rz) / det)
+
+
+def gyroscopic(w, vehicle: Vehicle):
+    """w x J w (3-tuple) [N m]: the moment a steady rotation at w needs."""
+    p, q, r = w
+    ixx, iyy, izz, ixz = vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz
+    h = (ixx * p - ixz * r, iyy * q, izz * r - ixz * p)
+    return (q * h[2] - r * h[1], r * h[0] - p * h[2], p * h[1] - q * h[0])
+
+
+def equations(x, controls, moment_rcs, coeffs_fn, atmosphere_fn, vehicle: Vehicle, xp=NP):
+    """dx/dt (9-tuple) of the rigid body; moment_rcs (3-tuple) [N m] a constant body moment
+    (the reaction control of an untrimmable reference; 0 when trimmed)."""
+    v, gam, h, alpha, beta, mu, p, q, r = x
+    tr = _trig(x, xp)
+    fr = forces(x, controls, coeffs_fn, atmosphere_fn, vehicle, xp, tr)
+    rad = EARTH_RADIUS + h
+    v_dot = fr.f_v[0] / vehicle.mass - EARTH_MU / (rad * rad) * tr.sg
+    moment = tuple(fr.moment[i] + moment_rcs[i] for i in range(3))
+    w_dot = euler_rates((p, q, r), moment, vehicle)
+    # alpha, beta, mu move with the body rate the frames' own rotation does not explain
+    res = (p - fr.steady_rates[0], q - fr.steady_rates[1], r - fr.steady_rates[2])
+    bx, by, bz = _r2t(tr.ca, tr.sa, res)
+    mu_dot = bx / tr.cb
+    alpha_dot = by - bx * xp.tan(beta)
+    return (v_dot, fr.gamma_dot, v * tr.sg, alpha_dot, -bz, mu_dot, *w_dot)
 
 
 def inertia_tensor(vehicle: Vehicle) -> np.ndarray:
@@ -226,86 +320,120 @@ def inertia_tensor(vehicle: Vehicle) -> np.ndarray:
     )
 
 
-def forces(x, controls, coeffs_fn, atmosphere_fn, vehicle: Vehicle) -> Forces:
-    """Aerodynamic force and moment, gamma_dot and the frame's turn rate at the states x
-    (sequence of 9 arrays, broadcastable, real or complex); controls (delta_e, delta_a, delta_r)
-    [rad]; coeffs_fn(alpha, mach) -> Coefficients; atmosphere_fn(h) -> (rho, speed of sound)."""
-    v, gam, h, alpha, beta, mu, p, q, r = x
-    de, da, dr = controls
-    rho, a_sound = atmosphere_fn(h)
-    mach = v / a_sound
-    c = coeffs_fn(alpha, mach)
-    ctl = c.control
-    qbar = 0.5 * rho * v * v
+# ----------------------------------------------------------------------------------------------
+# trim and Jacobian: one CasADi function of the reference, its atmosphere and its coefficients
+# ----------------------------------------------------------------------------------------------
+N_REF, N_ATM, N_COEF = 5, 4, 3 * len(COEFFICIENT_NAMES)
+
+
+def _local_models(ref, atm, coef, xp):
+    """coeffs_fn and atmosphere_fn: first-order expansions about the reference (any backend).
+    ref = (V, gamma, h, alpha, mu); atm = (rho, a, dln rho/dh, dln a/dh); coef = per name in
+    COEFFICIENT_NAMES (value, d/dalpha, d/dMach)."""
+    h0, alpha0 = ref[2], ref[3]
+    mach0 = ref[0] / atm[1]
+
+    def coeffs_fn(alpha, mach):
+        da, dm = alpha - alpha0, mach - mach0
+        return {
+            n: coef[3 * k] + coef[3 * k + 1] * da + coef[3 * k + 2] * dm
+            for k, n in enumerate(COEFFICIENT_NAMES)
+        }
+
+    def atmosphere_fn(h):
+        dh = h - h0
+        return atm[0] * xp.exp(atm[2] * dh), atm[1] * (1.0 + atm[3] * dh)
+
+    return coeffs_fn, atmosphere_fn
+
+
+def trim(
+    ref, coeffs_fn, atmosphere_fn, vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool, xp
+):
+    """The reference as flown (module docstring): steady body rates and the controls that
+    balance the moments, the surfaces clipped at +-limit. Returns (x0 9-tuple, controls,
+    needed, moment_rcs, qbar); needed = the unclipped deflections [rad]."""
+    v, gam, h, alpha, mu = ref
+    zero = 0.0 * v
+    w = (zero, zero, zero)
+    ctl = (zero, zero, zero)
+    needed = ctl
     b, cbar, s_ref = vehicle.span, vehicle.chord, vehicle.reference_area
-    ph, qh, rh = p * b / (2.0 * v), q * cbar / (2.0 * v), r * b / (2.0 * v)
-    cl_t = c.cl + ctl["CLDE"] * de
-    cd_t = c.cd
-    cy = c.cy_beta * beta + ctl["CYDA"] * da + ctl["CYDR"] * dr
-    roll = c.cl_beta * beta + ctl["CLLDA"] * da + ctl["CLLDR"] * dr + c.cl_p * ph + c.cl_r * rh
-    pitch = c.cm + ctl["CMDE"] * de + c.cm_q * qh
-    yaw = c.cn_beta * beta + ctl["CNDA"] * da + ctl["CNDR"] * dr + c.cn_p * ph + c.cn_r * rh
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    f_b = (
-        qbar[..., None]
-        * s_ref
-        * np.stack(np.broadcast_arrays(-cd_t * ca + cl_t * sa, cy, -cd_t * sa - cl_t * ca), -1)
+    c = coeffs_fn(alpha, v / atmosphere_fn(h)[1])
+    for _ in range(TRIM_ITERATIONS):
+        w = forces(
+            (v, gam, h, alpha, zero, mu, *w), ctl, coeffs_fn, atmosphere_fn, vehicle, xp
+        ).steady_rates
+        x = (v, gam, h, alpha, zero, mu, *w)
+        fr0 = forces(x, (zero, zero, zero), coeffs_fn, atmosphere_fn, vehicle, xp)
+        gy = gyroscopic(w, vehicle)
+        m_req = tuple(gy[i] - fr0.moment[i] for i in range(3))
+        k = fr0.qbar * s_ref
+        de = m_req[1] / (k * cbar * c["CMDE"]) if lon_ok else zero
+        if lat_ok:
+            m11, m12 = k * b * c["CLLDA"], k * b * c["CLLDR"]
+            m21, m22 = k * b * c["CNDA"], k * b * c["CNDR"]
+            det = m11 * m22 - m12 * m21
+            da = (m22 * m_req[0] - m12 * m_req[2]) / det
+            dr = (-m21 * m_req[0] + m11 * m_req[2]) / det
+        else:
+            da = dr = zero
+        needed = (de, da, dr)
+        ctl = tuple(xp.fmin(xp.fmax(d, -limit), limit) for d in needed)
+    for _ in range(2):
+        x = (v, gam, h, alpha, zero, mu, *w)
+        fr = forces(x, ctl, coeffs_fn, atmosphere_fn, vehicle, xp)
+        w = fr.steady_rates
+    x = (v, gam, h, alpha, zero, mu, *w)
+    fr = forces(x, ctl, coeffs_fn, atmosphere_fn, vehicle, xp)
+    gy = gyroscopic(w, vehicle)
+    moment_rcs = tuple(gy[i] - fr.moment[i] for i in range(3))
+    return x, ctl, needed, moment_rcs, fr.qbar
+
+
+_SYMBOLIC: dict[tuple, ca.Function] = {}
+
+
+def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.Function:
+    """CasADi function (ref, atm, coef) -> (x0, controls, needed, moment_rcs, qbar, A), built
+    once per vehicle data and trim options (~0.3 s)."""
+    key = (
+        vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
+        vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
+    )  # fmt: skip
+    if key not in _SYMBOLIC:
+        _SYMBOLIC[key] = _build_symbolic(vehicle, limit, lon_ok, lat_ok)
+    return _SYMBOLIC[key]
+
+
+def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.Function:
+    ref = ca.SX.sym("ref", N_REF)
+    atm = ca.SX.sym("atm", N_ATM)
+    coef = ca.SX.sym("coef", N_COEF)
+    r = [ref[i] for i in range(N_REF)]
+    cf, af = _local_models(r, [atm[i] for i in range(N_ATM)], [coef[i] for i in range(N_COEF)], CA)
+    x0, ctl, needed, m_rcs, qbar = trim(r, cf, af, vehicle, limit, lon_ok, lat_ok, CA)
+    xs = ca.SX.sym("x", N_STATES)
+    us = ca.SX.sym("u", 3)
+    ms = ca.SX.sym("m", 3)
+    f = equations(
+        [xs[i] for i in range(N_STATES)],
+        [us[i] for i in range(3)],
+        [ms[i] for i in range(3)],
+        cf,
+        af,
+        vehicle,
+        CA,
     )
-    m_b = (
-        qbar[..., None] * s_ref * np.stack(np.broadcast_arrays(b * roll, cbar * pitch, b * yaw), -1)
-    )
-    c_bw = _r2(alpha) @ _r3(-beta)
-    c_bv = c_bw @ _r1(mu)
-    c_bg = c_bv @ _r2(gam)
-    f_v = _mtv(c_bv, f_b)
-    m = vehicle.mass
-    rad = EARTH_RADIUS + h
-    g = EARTH_MU / rad**2
-    gamma_dot = (-f_v[..., 2] / m - g * np.cos(gam)) / v + v * np.cos(gam) / rad
-    omega_z = f_v[..., 1] / (m * v * np.cos(gam))
-    return Forces(qbar, f_v, m_b, gamma_dot, omega_z, c_bv, c_bg)
-
-
-def steady_rates(x, fr: Forces) -> np.ndarray:
-    """(..., 3) body rates [rad/s] that hold alpha, beta, mu steady at x (given the forces)."""
-    v, gam, h = x[0], x[1], x[2]
-    z = np.zeros_like(fr.gamma_dot)
-    w_gi = np.stack(np.broadcast_arrays(z, -v * np.cos(gam) / (EARTH_RADIUS + h), fr.omega_z), -1)
-    w_gam = np.stack(np.broadcast_arrays(z, fr.gamma_dot, z), -1)
-    return _mv(fr.c_bg, w_gi) + _mv(fr.c_bv, w_gam)
-
-
-def equations(x, controls, moment_rcs, coeffs_fn, atmosphere_fn, vehicle: Vehicle, j_inv):
-    """dx/dt (tuple of 9 arrays) of the rigid body; moment_rcs (..., 3) [N m] a constant body
-    moment (the reaction control of an untrimmable reference; 0 when trimmed); j_inv = J^-1."""
-    v, gam, h, alpha, beta, mu, p, q, r = x
-    fr = forces(x, controls, coeffs_fn, atmosphere_fn, vehicle)
-    m = vehicle.mass
-    g = EARTH_MU / (EARTH_RADIUS + h) ** 2
-    v_dot = fr.f_v[..., 0] / m - g * np.sin(gam)
-    h_dot = v * np.sin(gam)
-    w = np.stack(np.broadcast_arrays(p, q, r), -1)
-    jt = inertia_tensor(vehicle)
-    w_dot = _mv(j_inv, fr.moment + moment_rcs - np.cross(w, _mv(jt, w)))
-    # rates of alpha, beta, mu: the body rate not explained by the frames' own rotation
-    b_res = w - steady_rates(x, fr)
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    bx = ca * b_res[..., 0] + sa * b_res[..., 2]
-    by = b_res[..., 1]
-    bz = -sa * b_res[..., 0] + ca * b_res[..., 2]
-    mu_dot = bx / np.cos(beta)
-    alpha_dot = by - bx * np.tan(beta)
-    beta_dot = -bz
-    return (
-        v_dot,
-        fr.gamma_dot,
-        h_dot,
-        alpha_dot,
-        beta_dot,
-        mu_dot,
-        w_dot[..., 0],
-        w_dot[..., 1],
-        w_dot[..., 2],
+    jac = ca.Function("sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)])
+    x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
+    a = jac(x0v, uv, mv, ref, atm, coef)
+    return ca.Function(
+        "sixdof_linearisation",
+        [ref, atm, coef],
+        [x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES * N_STATES, 1)],
+        ["ref", "atm", "coef"],
+        ["x0", "controls", "needed", "moment_rcs", "qbar", "a"],
     )
 
 
@@ -314,12 +442,12 @@ def equations(x, controls, moment_rcs, coeffs_fn, atmosphere_fn, vehicle: Vehicl
 # ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Reference:
-    """The trimmed reference (arrays over samples, or one sample): x0 (..., 9) in STATE_NAMES
-    order; controls (..., 3) = (delta_e, delta_a, delta_r) [rad]; controls_needed (..., 3) [rad]
-    (before the limits); moment_rcs (..., 3) [N m] the constant moment an untrimmable reference
-    needs; trim (array of str, TRIM_STATES); trim_reason (str per sample, "" when trimmed);
-    qbar [Pa]; mach [-]; rho [kg/m^3] and the local expansions dlnrho_dh, dlna_dh [1/m] the
-    Jacobian used."""
+    """The trimmed reference (arrays over N samples; one sample: (9,), (3,), scalars):
+    x0 (..., 9) in STATE_NAMES order; controls (..., 3) = (delta_e, delta_a, delta_r) [rad];
+    controls_needed (..., 3) [rad] (before the limits); moment_rcs (..., 3) [N m] the constant
+    body moment an untrimmable reference needs; trim (str per sample, TRIM_STATES);
+    trim_reason (str per sample, "" when trimmed); qbar [Pa]; mach [-]; rho [kg/m^3];
+    speed_of_sound [m/s]; dlnrho_dh, dlna_dh [1/m] (the atmosphere's local expansion)."""
 
     x0: np.ndarray
     controls: np.ndarray
@@ -335,7 +463,7 @@ class Reference:
     dlna_dh: np.ndarray
 
     def sample(self, i: int) -> Reference:
-        """One sample's reference (scalars / 1-d rows)."""
+        """One sample's reference."""
         return Reference(
             self.x0[i],
             self.controls[i],
@@ -356,7 +484,8 @@ class Reference:
 class Linearisation:
     """The linear model at one reference: a (9, 9) [SI, STATE_NAMES order]; eigenvalues (9,)
     [1/s]; right eigenvectors (9, 9) (columns); participation (9 states, 9 eigenvalues) [-],
-    each column summing to 1; modes: name -> ModeResult (sixdof_modes.py); reference."""
+    each column summing to 1; modes: name -> ModeResult (sixdof_modes.py); reference;
+    mode_of_eigenvalue: the mode name of each eigenvalue."""
 
     a: np.ndarray
     eigenvalues: np.ndarray
@@ -379,13 +508,12 @@ class LinearisationArrays:
     reference: Reference
 
 
-def participation_factors(right: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(left eigenvectors as rows of right^-1, participation |l_ik r_ki| normalised per
-    eigenvalue) for (..., 9, 9) right eigenvectors (columns): scale-invariant in the states."""
+def participation_factors(right: np.ndarray) -> np.ndarray:
+    """Participation |l_ik r_ki| (left eigenvectors = rows of right^-1), normalised to sum 1
+    over the states, for (..., 9, 9) right eigenvectors (columns): scale-invariant."""
     left = np.linalg.inv(right)
     part = np.abs(np.swapaxes(left, -1, -2) * right)
-    part /= part.sum(axis=-2, keepdims=True)
-    return left, part
+    return part / part.sum(axis=-2, keepdims=True)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -394,7 +522,7 @@ class RigidBody:
 
     vehicle: SI vehicle data; aero: the coefficient interpolant (GhameAero API); controls:
     ControlTables of the same deck; control_limit [rad]; atmosphere: its name (density gradient
-    and speed of sound of the reference's local expansion and of the simulation)."""
+    and speed of sound of the local expansion, and the simulation's atmosphere)."""
 
     def __init__(
         self,
@@ -409,18 +537,27 @@ class RigidBody:
         self.controls = controls if controls is not None else ControlTables(vehicle.aero_deck)
         self.control_limit = float(control_limit)
         self.atmosphere = get_atmosphere(atmosphere)
-        self.j = inertia_tensor(vehicle)
-        self.j_inv = np.linalg.inv(self.j)
+        have = self.controls.available
+        self.lon_trim = "CMDE" in have
+        self.lat_trim = {"CLLDA", "CLLDR", "CNDA", "CNDR"} <= have
+        missing = [
+            n
+            for n, ok in (("CMDE", self.lon_trim), ("CLLDA, CLLDR, CNDA, CNDR", self.lat_trim))
+            if not ok
+        ]
+        self.trim_impossible_reason = (
+            f"trim impossible: the deck has no {' or '.join(missing)}" if missing else ""
+        )
+        self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
+        self._maps: dict[int, ca.Function] = {}
         grid = np.concatenate(
             [np.arange(-1_000.0, 200_000.0, 50.0), np.arange(200_000.0, 1_000_001.0, 1_000.0)]
         )
         st = self.atmosphere(grid)
         self._h_grid = grid
         self._dlnrho = st.density_gradient / st.density
-        # speed of sound: central differences of the model's (piecewise-linear T) profile
-        a = st.speed_of_sound
-        self._a_grid = a
-        self._dlna = np.gradient(np.log(a), grid)
+        self._a_grid = st.speed_of_sound
+        self._dlna = np.gradient(np.log(st.speed_of_sound), grid)
 
     @classmethod
     def default(cls, vehicle_path: Path | str | None = None, **kwargs) -> RigidBody:
@@ -433,209 +570,143 @@ class RigidBody:
         return cls(vehicle, aero, **kwargs)
 
     # ------------------------------------------------------------------------------------------
-    def _deck(self, alpha, mach) -> tuple[Coefficients, dict[str, tuple], AeroCoefficients]:
-        """Nonlinear coefficients (real arrays), the control tables' (value, slopes) and the
-        deck interpolant's own result (with the slopes of the totals)."""
+    def deck(self, alpha, mach) -> dict[str, np.ndarray]:
+        """Nonlinear coefficients (COEFFICIENT_NAMES [per rad]) at alpha [rad], Mach: the
+        full deck, for the simulation."""
         ac = self.aero.coefficients(np.asarray(alpha, float), np.asarray(mach, float))
+        out = {f: getattr(ac, f) for f in DECK_FIELDS}
+        out.update({k: v[0] for k, v in self.controls.evaluate(alpha, mach).items()})
+        return out
+
+    def coefficient_matrix(
+        self, alpha: np.ndarray, mach: np.ndarray
+    ) -> tuple[np.ndarray, AeroCoefficients]:
+        """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module docstring)
+        and the deck's AeroCoefficients at (alpha, mach)."""
+        n = alpha.size
+        da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
+        a4 = np.concatenate([alpha, alpha + da, alpha - da, alpha, alpha])
+        m4 = np.concatenate([mach, mach, mach, mach + dm, np.maximum(mach - dm, 0.0)])
+        ac = self.aero.coefficients(a4, m4)
+        dmm = mach + dm - np.maximum(mach - dm, 0.0)
+        rows = []
+        for f in DECK_FIELDS:
+            val = np.asarray(getattr(ac, f))
+            v0 = val[:n]
+            if f in TOTAL_FIELDS:
+                rows += [
+                    v0,
+                    np.asarray(getattr(ac, f + "_alpha"))[:n],
+                    np.asarray(getattr(ac, f + "_mach"))[:n],
+                ]
+            else:
+                rows += [
+                    v0,
+                    (val[n : 2 * n] - val[2 * n : 3 * n]) / (2 * da),
+                    (val[3 * n : 4 * n] - val[4 * n :]) / dmm,
+                ]
         ctl = self.controls.evaluate(alpha, mach)
-        zero = np.zeros_like(np.asarray(ac.cl, dtype=float))
-        control = {k: ctl[k][0] if k in ctl else zero for k in CONTROL_TABLES}
-        coeffs = Coefficients(
-            ac.cl,
-            ac.cd,
-            ac.cm,
-            ac.cy_beta,
-            ac.cl_beta,
-            ac.cn_beta,
-            ac.cm_q,
-            ac.cl_p,
-            ac.cl_r,
-            ac.cn_p,
-            ac.cn_r,
-            control,
+        for name in CONTROL_TABLES:
+            rows += list(np.broadcast_arrays(*ctl[name], alpha)[:3])
+        first = AeroCoefficients(
+            **{
+                k: (np.asarray(v)[:n] if np.ndim(v) else v)
+                for k, v in ac.__dict__.items()
+                if k != "band"
+            }
         )
-        return coeffs, ctl, ac
+        return np.vstack(rows), first
 
-    def coefficients_fn(self):
-        """coeffs_fn for :func:`equations`: the full (nonlinear) deck."""
-        return lambda alpha, mach: self._deck(alpha, mach)[0]
-
-    def atmosphere_fn(self, reference: Reference | None = None):
-        """atmosphere_fn for :func:`equations`: the model's density and speed of sound, scaled
-        so that they equal the reference sample's own values at its altitude."""
-        atm = self.atmosphere
-        k_rho, k_a = 1.0, 1.0
-        if reference is not None:
-            h0 = float(np.asarray(reference.x0)[2])
-            k_rho = float(reference.rho) / float(atm.density(h0))
-            k_a = float(reference.speed_of_sound) / float(np.interp(h0, self._h_grid, self._a_grid))
-
-        def fn(h):
-            return k_rho * atm.density(h), k_a * np.interp(h, self._h_grid, self._a_grid)
-
-        return fn
-
-    def _local(self, alpha0, mach0, h0, rho0, a0, dlnrho, dlna):
-        """First-order expansions about (alpha0, Mach0, h0) (complex-capable): coeffs_fn and
-        atmosphere_fn of the Jacobian. Arrays (N,) broadcast against (N, 9) perturbations."""
-        coeffs, ctl, ac = self._deck(alpha0, mach0)
-        da, dm = 1e-4, 1e-3  # central differences for the damping/static derivatives' slopes
-        plus_a = self.aero.coefficients(alpha0 + da, mach0)
-        minus_a = self.aero.coefficients(alpha0 - da, mach0)
-        plus_m = self.aero.coefficients(alpha0, mach0 + dm)
-        minus_m = self.aero.coefficients(np.asarray(alpha0), np.maximum(mach0 - dm, 0.0))
-        dmm = mach0 + dm - np.maximum(mach0 - dm, 0.0)
-
-        def col(x):
-            return np.asarray(x, dtype=float)[..., None]
-
-        lin = {
-            "cl": (ac.cl, ac.cl_alpha, ac.cl_mach),
-            "cd": (ac.cd, ac.cd_alpha, ac.cd_mach),
-            "cm": (ac.cm, ac.cm_alpha, ac.cm_mach),
-        }
-        for f in DAMPING_FIELDS + STATIC_FIELDS:
-            lin[f] = (
-                getattr(ac, f),
-                (getattr(plus_a, f) - getattr(minus_a, f)) / (2.0 * da),
-                (getattr(plus_m, f) - getattr(minus_m, f)) / dmm,
-            )
-        zero = np.zeros_like(np.asarray(ac.cl, dtype=float))
-        lin_ctl = {k: ctl.get(k, (zero, zero, zero)) for k in CONTROL_TABLES}
-        a0c, m0c = col(alpha0), col(mach0)
-
-        def expand(v, sa, sm, alpha, mach):
-            return col(v) + col(sa) * (alpha - a0c) + col(sm) * (mach - m0c)
-
-        def coeffs_fn(alpha, mach):
-            vals = {k: expand(*t, alpha, mach) for k, t in lin.items()}
-            control = {k: expand(*t, alpha, mach) for k, t in lin_ctl.items()}
-            return Coefficients(**vals, control=control)
-
-        rho0c, a0cc, h0c = col(rho0), col(a0), col(h0)
-
-        def atmosphere_fn(h):
-            dh = h - h0c
-            return rho0c * np.exp(col(dlnrho) * dh), a0cc * (1.0 + col(dlna) * dh)
-
-        return coeffs_fn, atmosphere_fn
-
-    # ------------------------------------------------------------------------------------------
-    def reference(self, cols: Mapping[str, np.ndarray]) -> Reference:
-        """The trimmed reference of each sample (module docstring). cols: trajectory columns
-        (arrays, SI): speed, flight_path_angle, altitude, alpha, bank, density, mach."""
+    def reference_inputs(self, cols: Mapping[str, np.ndarray]):
+        """(ref (5, N), atm (4, N), coef (57, N), deck AeroCoefficients) of the trajectory
+        columns (arrays, SI; bank 0 when absent)."""
         v = np.atleast_1d(np.asarray(cols["speed"], dtype=float))
-        gam = np.atleast_1d(np.asarray(cols["flight_path_angle"], dtype=float))
+        mu = cols.get("bank")
+        mu = np.zeros_like(v) if mu is None else np.atleast_1d(np.asarray(mu, dtype=float))
         h = np.atleast_1d(np.asarray(cols["altitude"], dtype=float))
         alpha = np.atleast_1d(np.asarray(cols["alpha"], dtype=float))
-        mu = np.atleast_1d(np.asarray(cols.get("bank", np.zeros_like(v)), dtype=float))
-        rho = np.atleast_1d(np.asarray(cols["density"], dtype=float))
         mach = np.atleast_1d(np.asarray(cols["mach"], dtype=float))
-        n = v.size
-        a_sound = v / mach
-        veh = self.vehicle
-        zero = np.zeros(n)
-        coeffs, ctl, _ = self._deck(alpha, mach)
-
-        def cfn(_a, _m):
-            return coeffs
-
-        def afn(_h):
-            return rho, a_sound
-
-        have = self.controls.available
-        lon_ok = {"CMDE"} <= have
-        lat_ok = {"CLLDA", "CLLDR", "CNDA", "CNDR"} <= have
-        controls = np.zeros((n, 3))
-        needed = np.zeros((n, 3))
-        w = np.zeros((n, 3))
-        qbar = 0.5 * rho * v * v
-        s_ref, b, cbar = veh.reference_area, veh.span, veh.chord
-        lim = self.control_limit
-        for _ in range(TRIM_ITERATIONS):
-            x = (v, gam, h, alpha, zero, mu, w[:, 0], w[:, 1], w[:, 2])
-            fr = forces(x, controls.T, cfn, afn, veh)
-            w = steady_rates(x, fr)
-            x = (v, gam, h, alpha, zero, mu, w[:, 0], w[:, 1], w[:, 2])
-            # moment without the controls
-            fr0 = forces(x, (zero, zero, zero), cfn, afn, veh)
-            m_req = np.cross(w, w @ self.j.T) - fr0.moment  # J w' = 0
-            k = qbar * s_ref
-            if lon_ok:
-                needed[:, 0] = m_req[:, 1] / (k * cbar * coeffs.control["CMDE"])
-            if lat_ok:
-                c = coeffs.control
-                m11, m12 = k * b * c["CLLDA"], k * b * c["CLLDR"]
-                m21, m22 = k * b * c["CNDA"], k * b * c["CNDR"]
-                det = m11 * m22 - m12 * m21
-                needed[:, 1] = (m22 * m_req[:, 0] - m12 * m_req[:, 2]) / det
-                needed[:, 2] = (-m21 * m_req[:, 0] + m11 * m_req[:, 2]) / det
-            controls = np.clip(needed, -lim, lim)
-        x = (v, gam, h, alpha, zero, mu, w[:, 0], w[:, 1], w[:, 2])
-        fr = forces(x, controls.T, cfn, afn, veh)
-        w = steady_rates(x, fr)
-        x = (v, gam, h, alpha, zero, mu, w[:, 0], w[:, 1], w[:, 2])
-        fr = forces(x, controls.T, cfn, afn, veh)
-        moment_rcs = np.cross(w, w @ self.j.T) - fr.moment
-        trim = np.full(n, "trimmed", dtype=object)
-        reasons = [""] * n
-        over = (np.abs(needed) > lim).any(axis=1) | ~np.isfinite(needed).all(axis=1)
-        names = ("delta_e", "delta_a", "delta_r")
-        for i in np.flatnonzero(over):
-            trim[i] = "untrimmable"
-            worst = int(np.nanargmax(np.abs(np.nan_to_num(needed[i], nan=np.inf))))
-            reasons[i] = (
-                f"untrimmable: {names[worst]} {math.degrees(needed[i, worst]):.1f} deg needed, "
-                f"limits +-{math.degrees(lim):.0f} deg"
-            )
-        missing = [t for t, ok in (("CMDE", lon_ok), ("CLLDA/CLLDR/CNDA/CNDR", lat_ok)) if not ok]
-        if missing:
-            trim[:] = "impossible"
-            reasons = [f"trim impossible: the deck has no {', '.join(missing)}"] * n
-        dlnrho = np.interp(h, self._h_grid, self._dlnrho)
-        dlna = np.interp(h, self._h_grid, self._dlna)
-        x0 = np.stack([v, gam, h, alpha, zero, mu, w[:, 0], w[:, 1], w[:, 2]], axis=-1)
-        return Reference(
-            x0, controls, needed, moment_rcs, trim, reasons, qbar, mach, rho, a_sound, dlnrho, dlna
+        gam = np.atleast_1d(np.asarray(cols["flight_path_angle"], dtype=float))
+        rho = np.atleast_1d(np.asarray(cols["density"], dtype=float))
+        ref = np.vstack(np.broadcast_arrays(v, gam, h, alpha, mu))
+        atm = np.vstack(
+            [
+                rho,
+                v / mach,
+                np.interp(h, self._h_grid, self._dlnrho),
+                np.interp(h, self._h_grid, self._dlna),
+            ]
         )
+        coef, ac = self.coefficient_matrix(alpha, mach)
+        return ref, atm, coef, ac
 
-    def jacobian(self, ref: Reference) -> np.ndarray:
-        """(N, 9, 9) A = df/dx at the references (complex step, module docstring)."""
-        x0 = np.atleast_2d(ref.x0)
-        n = x0.shape[0]
-        alpha0, mach0 = x0[:, 3], np.atleast_1d(ref.mach)
-        coeffs_fn, atm_fn = self._local(
-            alpha0,
-            mach0,
-            x0[:, 2],
-            np.atleast_1d(ref.rho),
-            np.atleast_1d(ref.speed_of_sound),
-            np.atleast_1d(ref.dlnrho_dh),
-            np.atleast_1d(ref.dlna_dh),
-        )
-        eye = np.eye(N_STATES) * (1j * COMPLEX_STEP)
-        x = tuple(x0[:, k][:, None] + eye[k][None, :] for k in range(N_STATES))  # (N, 9) each
-        controls = tuple(np.atleast_2d(ref.controls)[:, k][:, None] for k in range(3))
-        m_rcs = np.atleast_2d(ref.moment_rcs)[:, None, :]
-        f = equations(x, controls, m_rcs, coeffs_fn, atm_fn, self.vehicle, self.j_inv)
-        a = np.empty((n, N_STATES, N_STATES))
-        for k in range(N_STATES):
-            a[:, k, :] = np.broadcast_to(f[k], (n, N_STATES)).imag / COMPLEX_STEP
-        return a
+    def _call(self, ref, atm, coef) -> dict[str, np.ndarray]:
+        n = ref.shape[1]
+        fn = self._fn if n == 1 else self._maps.get(n)
+        if fn is None:
+            fn = self._maps[n] = self._fn.map(n)
+        out = fn.call([ref, atm, coef])
+        return {k: v.full() for k, v in zip(fn.name_out(), out, strict=True)}
 
     def linearise_arrays(self, cols: Mapping[str, np.ndarray]) -> LinearisationArrays:
-        """References, Jacobians, eigen-decompositions and participation factors of N samples."""
-        ref = self.reference(cols)
-        a = self.jacobian(ref)
+        """References, Jacobians, eigen-decompositions and participation factors of N samples
+        (trajectory columns, SI)."""
+        ref, atm, coef, _ = self.reference_inputs(cols)
+        return self.linearise_inputs(ref, atm, coef)
+
+    def linearise_inputs(self, ref, atm, coef) -> LinearisationArrays:
+        """linearise_arrays from reference_inputs()."""
+        out = self._call(ref, atm, coef)
+        n = ref.shape[1]
+        a = out["a"].T.reshape(n, N_STATES, N_STATES)
         lam, right = np.linalg.eig(a)
-        _, part = participation_factors(right)
-        return LinearisationArrays(a, lam, right, part, ref)
+        return LinearisationArrays(
+            a, lam, right, participation_factors(right), self._reference(out, ref, atm)
+        )
+
+    def _reference(self, out, ref, atm) -> Reference:
+        needed = out["needed"].T
+        lim = self.control_limit
+        n = needed.shape[0]
+        trim = np.full(n, "trimmed", dtype=object)
+        reasons = [""] * n
+        names = ("delta_e", "delta_a", "delta_r")
+        if self.trim_impossible_reason:
+            trim[:] = "impossible"
+            reasons = [self.trim_impossible_reason] * n
+        else:
+            over = ~(np.abs(needed) <= lim).all(axis=1)
+            for i in np.flatnonzero(over):
+                trim[i] = "untrimmable"
+                worst = int(np.argmax(np.where(np.isfinite(needed[i]), np.abs(needed[i]), np.inf)))
+                reasons[i] = (
+                    f"untrimmable: {names[worst]} {math.degrees(needed[i, worst]):.1f} deg "
+                    f"needed, limits +-{math.degrees(lim):.0f} deg"
+                )
+        return Reference(
+            x0=out["x0"].T,
+            controls=out["controls"].T,
+            controls_needed=needed,
+            moment_rcs=out["moment_rcs"].T,
+            trim=trim,
+            trim_reason=reasons,
+            qbar=out["qbar"].ravel(),
+            mach=ref[0] / atm[1],
+            rho=atm[0],
+            speed_of_sound=atm[1],
+            dlnrho_dh=atm[2],
+            dlna_dh=atm[3],
+        )
+
+    def reference(self, cols: Mapping[str, np.ndarray]) -> Reference:
+        """The trimmed references of N samples (trajectory columns, SI)."""
+        return self.linearise_arrays(cols).reference
 
     def linearise(self, sample: Mapping[str, float]) -> Linearisation:
         """The linear model of one flight state (trajectory column names, SI, incl. bank)."""
         from reentry_gms.stability.sixdof_modes import identify
 
-        cols = {k: np.atleast_1d(np.asarray(sample[k], dtype=float)) for k in _REF_FIELDS}
+        cols = {k: np.atleast_1d(np.asarray(sample[k], dtype=float)) for k in REFERENCE_FIELDS}
         if "bank" in sample:
             cols["bank"] = np.atleast_1d(np.asarray(sample["bank"], dtype=float))
         la = self.linearise_arrays(cols)
@@ -650,21 +721,33 @@ class RigidBody:
             names,
         )
 
+    # ------------------------------------------------------------------------------------------
+    def atmosphere_fn(self, reference: Reference | None = None):
+        """atmosphere_fn of the simulation: the model's density and speed of sound, scaled to
+        the reference sample's own values at its altitude."""
+        atm = self.atmosphere
+        k_rho = k_a = 1.0
+        if reference is not None:
+            h0 = float(np.asarray(reference.x0)[2])
+            k_rho = float(reference.rho) / float(atm.density(h0))
+            k_a = float(reference.speed_of_sound) / float(np.interp(h0, self._h_grid, self._a_grid))
+
+        def fn(h):
+            return k_rho * atm.density(h), k_a * np.interp(h, self._h_grid, self._a_grid)
+
+        return fn
+
     def rhs(self, t: float, x: np.ndarray, reference: Reference) -> np.ndarray:
-        """Nonlinear dx/dt at state x (9,) with the reference's controls and constant moment
-        (the full deck, the model atmosphere through the reference's density): solve_ivp's f."""
-        xs = tuple(np.asarray([xi]) for xi in x)
-        ctl = tuple(np.asarray([c]) for c in np.ravel(reference.controls))
+        """Nonlinear dx/dt at state x (9,) [STATE_NAMES] with the reference's controls and
+        constant moment, the full deck and the model atmosphere: solve_ivp's f(t, x)."""
+        xs = tuple(np.asarray([xi], dtype=float) for xi in x)
         f = equations(
             xs,
-            ctl,
-            np.atleast_2d(reference.moment_rcs),
-            self.coefficients_fn(),
+            tuple(np.ravel(reference.controls)),
+            tuple(np.ravel(reference.moment_rcs)),
+            self.deck,
             self.atmosphere_fn(reference),
             self.vehicle,
-            self.j_inv,
+            NP,
         )
-        return np.array([float(np.real(fi[0])) for fi in f])
-
-
-_REF_FIELDS = ("speed", "flight_path_angle", "altitude", "alpha", "density", "mach")
+        return np.array([float(fi[0]) for fi in f])
