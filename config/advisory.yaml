@@ -18,13 +18,13 @@
 
 /**/gms_analyzer:
   ros__parameters:
-    # Stability model (docs/stability.md "Model variants"): consistent = actual dynamic pressure,
-    # trimmed Cm, V^2/r, Ixz, CAP with one scaling, the deck extended by hypersonic impact theory;
-    # thesis = the thesis' App. A as printed (1-g scaling, untrimmed Cm, least-squares fits), kept
-    # for the reproduction. consistent is the default: the thesis' 1-g scaling inflates the
-    # short-period frequency ~60x and CAP by W/L early in the entry (spurious CAP Levels 1-2 from
-    # 52 s to 784 s), and its fits set P beyond 21 deg. The hq_monitor must use the same model.
-    model: consistent
+    # Stability model (docs/stability.md "Model variants"): sixdof (default) = the modes of the
+    # Jacobian of GHAME's nonlinear 6-DOF rigid body about the trimmed, banked reference, altitude
+    # a state; no Level where the elevon cannot trim (reported "untrimmable"). consistent = the
+    # old 4-state models (actual dynamic pressure, Cm = 0 by decree, V^2/r, Ixz, no altitude, no
+    # bank); thesis = the thesis' App. A as printed, kept for the reproduction. The hq_monitor
+    # must use the same model.
+    model: sixdof
     look_ahead: plan             # plan (the thesis' assumption) | predictor (3-DOF from the current state)
     window_past_s: 30.0          # [s] the bar graph's past (thesis Sec. 4.5)
     window_future_s: 60.0        # [s] the bar graph's future
@@ -39,7 +39,7 @@
 
 /**/hq_monitor:
   ros__parameters:
-    model: consistent            # thesis | consistent: as gms_analyzer (the plan's predicted regions)
+    model: sixdof                # sixdof | consistent | thesis: as gms_analyzer (the plan's predicted regions)
     debounce_s: 1.0              # [s] a Level-3-or-worse state change needs this long on consecutive samples
     look_ahead_s: 60.0           # [s] predicted regions from the plan within this horizon
     summary_file: ""             # JSON summary written at exit ("" = none; the launcher sets one)

@@ -33,6 +33,10 @@ class DispersionSummaryError(InputError):
     """A dispersion summary that cannot be used; str() names the file and the key."""
 
 
+#: the dispersion models a node's stability model accepts
+ACCEPTED_DISPERSION = {"sixdof": ("sixdof", "consistent")}
+
+
 @dataclass(frozen=True)
 class DispersionBand:
     """t [s] mission time of the dispersion's samples; p_low, p_high [-] the 5 % and 95 % P;
@@ -128,9 +132,11 @@ class DispersionBand:
 
     def check_model(self, model_name: str) -> None:
         """DispersionSummaryError unless the dispersion ran the stability model ``model_name``
-        ("thesis" | "consistent"; a summary that does not say is accepted)."""
+        ("thesis" | "consistent"; a summary that does not say is accepted). A ``sixdof`` node
+        takes a ``consistent`` dispersion: the dispersion has no 6-DOF batch path, and its P
+        band is the same Eq. 4.29 (describe() names the model the band came from)."""
         ran = self.model.get("model")
-        if ran is not None and ran != model_name:
+        if ran is not None and ran not in ACCEPTED_DISPERSION.get(model_name, (model_name,)):
             raise DispersionSummaryError(
                 f"{self.source}: model.model: the dispersion ran the {ran!r} model, "
                 f"this node runs {model_name!r}"

@@ -55,6 +55,11 @@ BASE_COLUMNS = (
     ("overall_level", "-", "worst assessed Level (phugoid excluded by default)"),
     ("n_alpha", "g/rad", "normal load factor per radian of alpha (CAP)"),
     ("sp_cap", "1/(g s^2)", "short-period CAP = omega_n^2/(n/alpha)"),
+    ("trim", "-", "model sixdof: trimmed | untrimmable | impossible (no Level unless trimmed)"),
+    ("delta_e", "rad", "model sixdof: elevon of the reference (held at the limit if untrimmable)"),
+    ("delta_e_needed", "rad", "model sixdof: elevon for Cm = 0 before the limits"),
+    ("qbar", "Pa", "model sixdof: dynamic pressure of the reference"),
+    ("height_root", "1/s", "model sixdof: the height (altitude) mode's real root"),
     ("lon_w3", "1/s", "longitudinal quartic s^4 + w3 s^3 + w2 s^2 + w1 s + w0"),
     ("lon_w2", "1/s^2", ""),
     ("lon_w1", "1/s^3", ""),
@@ -80,9 +85,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--model",
         choices=MODELS,
-        default="consistent",
-        help="consistent (default: actual dynamic pressure, trim, V^2/r, Ixz, CAP with g0, deck "
-        "extended by hypersonic impact theory) or thesis (App. A as printed, the thesis' fits); "
+        default="sixdof",
+        help="sixdof (default: modes from the Jacobian of the nonlinear 6-DOF rigid body about "
+        "the trimmed, banked reference), consistent (the 4-state models with the actual dynamic "
+        "pressure, trim by decree, V^2/r, Ixz) or thesis (App. A as printed, the thesis' fits); "
         "docs/stability.md",
     )
     p.add_argument(
@@ -143,6 +149,12 @@ def rows(analysis: TrajectoryAnalysis):
         }
         sp = r.modes.get("short_period")
         row["sp_cap"] = sp.criteria.get("cap", math.nan) if sp else math.nan
+        six = r.sixdof
+        row["trim"] = six.trim if six else ""
+        row["delta_e"] = six.controls[0] if six else math.nan
+        row["delta_e_needed"] = six.controls_needed[0] if six else math.nan
+        row["qbar"] = six.qbar if six else math.nan
+        row["height_root"] = six.height.roots[0].real if six else math.nan
         for k, v in zip(("w3", "w2", "w1", "w0"), r.longitudinal_polynomial, strict=True):
             row[f"lon_{k}"] = v
         for k, v in zip(("w3", "w2", "w1", "w0"), r.lateral_polynomial, strict=True):
@@ -175,6 +187,14 @@ def rows(analysis: TrajectoryAnalysis):
         yield row
 
 
+def trim_counts(analysis: TrajectoryAnalysis) -> dict[str, int] | None:
+    """model sixdof: valid samples per trim state (trimmed, untrimmable, impossible)."""
+    six = [r.sixdof for r in analysis.results if r.valid and r.sixdof is not None]
+    if not six:
+        return None
+    return {k: sum(1 for x in six if x.trim == k) for k in ("trimmed", "untrimmable", "impossible")}
+
+
 def summary(analysis: TrajectoryAnalysis, source: str) -> dict:
     """The summary JSON document."""
     model = analysis.model
@@ -197,6 +217,7 @@ def summary(analysis: TrajectoryAnalysis, source: str) -> dict:
         "trajectory": source,
         "samples": len(analysis),
         "valid_samples": int(valid.sum()),
+        "trim": trim_counts(analysis),
         "t_range_s": [float(analysis.t[0]), float(analysis.t[-1])],
         "model": {
             "model": model.model_name,

@@ -491,7 +491,7 @@ class StabilityModel:
                 lat = [*modes["dutch_roll"].roots, *modes["roll"].roots]
                 lat += [] if len(modes["roll"].roots) == 2 else list(modes["spiral"].roots)
                 r_lon[i], r_lat[i] = lon, lat
-                w_lon[i], w_lat[i] = np.poly(lon)[1:].real, np.poly(lat)[1:].real
+                w_lon[i], w_lat[i] = _monic(lon), _monic(lat)
                 result = SixDofResult(
                     trim=str(ref.trim[k]),
                     trim_reason=ref.trim_reason[k],
@@ -742,6 +742,14 @@ class StabilityModel:
     def coefficients(self, traj: Trajectory) -> StabilityCoefficients:
         """The coefficient arrays (omega1/omega0 with partials, quartics with partials) only."""
         return self.analyze(traj).coefficients
+
+
+def _monic(roots: list[complex]) -> list[float]:
+    """[w3, w2, w1, w0] of prod (s - k) over four roots (conjugate pairs: real)."""
+    c = [1.0 + 0j]
+    for k in roots:
+        c = [a - k * b for a, b in zip(c + [0j], [0j] + c, strict=True)]
+    return [x.real for x in c[1:]]
 
 
 def _g(x, i: int):

@@ -71,6 +71,7 @@ iterations with the limits, closed form in each step) is part of the same CasADi
 
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -136,6 +137,33 @@ class ControlTables:
         w = (xc - grid[i]) / (grid[i + 1] - grid[i])
         inside = (x >= grid[0]) & (x <= grid[-1])
         return i, w, inside, grid[i + 1] - grid[i]
+
+    def evaluate_scalar(self, alpha: float, mach: float) -> dict[str, tuple[float, float, float]]:
+        """evaluate() for one (alpha [rad], Mach): Python floats, the same formulas."""
+        if not hasattr(self, "_lists"):
+            self._lists = (self.alpha_deg.tolist(), self.mach.tolist())
+            self._tables = {k: t.tolist() for k, t in self.values.items()}
+        ga, gm = self._lists
+        out = {}
+        cells = []
+        for grid, x in ((ga, alpha * DEG_PER_RAD), (gm, mach)):
+            xc = min(max(x, grid[0]), grid[-1])
+            i = min(max(bisect.bisect_right(grid, xc) - 1, 0), len(grid) - 2)
+            d = grid[i + 1] - grid[i]
+            cells.append((i, (xc - grid[i]) / d, grid[0] <= x <= grid[-1], d))
+        (ia, wa, in_a, da), (im, wm, in_m, dm) = cells
+        for k in CONTROL_TABLES:
+            t = self._tables.get(k)
+            if t is None:
+                out[k] = (0.0, 0.0, 0.0)
+                continue
+            c00, c10 = t[ia][im], t[ia + 1][im]
+            c01, c11 = t[ia][im + 1], t[ia + 1][im + 1]
+            lo = c00 + wa * (c10 - c00)
+            hi = c01 + wa * (c11 - c01)
+            d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
+            out[k] = (lo + wm * (hi - lo), d_a if in_a else 0.0, (hi - lo) / dm if in_m else 0.0)
+        return out
 
     def evaluate(self, alpha, mach) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """name -> (value, d/dalpha [per rad], d/dMach) at alpha [rad], Mach (arrays); the
@@ -425,7 +453,9 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) 
         vehicle,
         CA,
     )
-    jac = ca.Function("sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)])
+    jac = ca.Function(
+        "sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)]
+    )
     x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
     a = jac(x0v, uv, mv, ref, atm, coef)
     return ca.Function(
@@ -585,6 +615,8 @@ class RigidBody:
         and the deck's AeroCoefficients at (alpha, mach)."""
         n = alpha.size
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
+        if n == 1:
+            return self._coefficient_column(float(alpha[0]), float(mach[0]))
         a4 = np.concatenate([alpha, alpha + da, alpha - da, alpha, alpha])
         m4 = np.concatenate([mach, mach, mach, mach + dm, np.maximum(mach - dm, 0.0)])
         ac = self.aero.coefficients(a4, m4)
@@ -616,6 +648,29 @@ class RigidBody:
             }
         )
         return np.vstack(rows), first
+
+    def _coefficient_column(self, alpha: float, mach: float):
+        """coefficient_matrix of one state through the Python-float paths of the deck."""
+        da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
+        aero = self.aero.coefficients
+        ac = aero(alpha, mach)
+        pa, ma = aero(alpha + da, mach), aero(alpha - da, mach)
+        m_lo = max(mach - dm, 0.0)
+        pm, mm = aero(alpha, mach + dm), aero(alpha, m_lo)
+        rows = []
+        for f in DECK_FIELDS:
+            if f in TOTAL_FIELDS:
+                rows += [getattr(ac, f), getattr(ac, f + "_alpha"), getattr(ac, f + "_mach")]
+            else:
+                rows += [
+                    getattr(ac, f),
+                    (getattr(pa, f) - getattr(ma, f)) / (2 * da),
+                    (getattr(pm, f) - getattr(mm, f)) / (mach + dm - m_lo),
+                ]
+        ctl = self.controls.evaluate_scalar(alpha, mach)
+        for name in CONTROL_TABLES:
+            rows += ctl[name]
+        return np.array(rows, dtype=float)[:, None], ac
 
     def reference_inputs(self, cols: Mapping[str, np.ndarray]):
         """(ref (5, N), atm (4, N), coef (57, N), deck AeroCoefficients) of the trajectory

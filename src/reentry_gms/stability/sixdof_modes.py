@@ -21,6 +21,7 @@ turning points come from each pair's separation (modes.py), continuous along the
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -38,10 +39,16 @@ SIGNATURE = {
     "spiral": (5,),
 }
 SIXDOF_MODE_NAMES = ("short_period", "phugoid", "height", "roll", "spiral", "dutch_roll")
+_SCORED = ("short_period", "phugoid", "height", "dutch_roll", "roll", "spiral", "lateral")
+#: (7, 9) state weights: each mode's signature states, and all lateral states (last row)
+_WEIGHTS = np.zeros((len(_SCORED), 9))
+for _k, _name in enumerate(_SCORED[:-1]):
+    _WEIGHTS[_k, list(SIGNATURE[_name])] = 1.0
+_WEIGHTS[-1, list(LATERAL_STATES)] = 1.0
 TURNING_POINT_TOLERANCE = 0.01
 
 
-def _units(idx: list[int], lam: np.ndarray) -> list[tuple[int, ...]]:
+def _units(idx: list[int], lam: list[complex]) -> list[tuple[int, ...]]:
     """Group eigenvalue indices into conjugate pairs (i, j) and single real roots (i,)."""
     out, used = [], set()
     for i in idx:
@@ -49,7 +56,8 @@ def _units(idx: list[int], lam: np.ndarray) -> list[tuple[int, ...]]:
             continue
         if lam[i].imag != 0.0:
             cands = [j for j in idx if j not in used and j != i and lam[j].imag != 0.0]
-            j = min(cands, key=lambda j: abs(lam[j] - lam[i].conjugate()))
+            ci = lam[i].conjugate()
+            j = min(cands, key=lambda j: abs(lam[j] - ci))
             out.append((i, j))
             used.update((i, j))
         else:
@@ -89,44 +97,41 @@ def _pairings(units: list[tuple[int, ...]], n_pairs: int, n_single: int):
                 yield pair_slots, [(i,) for i in perm]
 
 
-def _assign(idx, lam, part, pair_names, single_names):
-    units = _units(idx, lam)
-    best, best_score = None, -np.inf
+def _assign(units, score, pair_names, single_names):
+    """The best-scoring assignment of units (conjugate pairs, real roots); score[name][i]:
+    participation of the mode's states in eigenvalue i."""
+    best, best_score = None, -math.inf
     for pair_slots, single_slots in _pairings(units, len(pair_names), len(single_names)):
-        score = 0.0
+        total = 0.0
         for name, u in zip(pair_names, pair_slots, strict=True):
-            score += sum(part[list(SIGNATURE[name]), i].sum() for i in u)
+            sc = score[name]
+            total += sc[u[0]] + sc[u[1]]
         if len(single_slots) == 1 and len(single_names) == 2:  # coupled pair for both
             u = single_slots[0]
-            rows = [k for n in single_names for k in SIGNATURE[n]]
-            score += sum(part[rows, i].sum() for i in u)
+            total += sum(score[n][i] for n in single_names for i in u)
         else:
             for name, u in zip(single_names, single_slots, strict=True):
-                score += part[list(SIGNATURE[name]), u[0]].sum()
-        if score > best_score:
-            best, best_score = (pair_slots, single_slots), score
+                total += score[name][u[0]]
+        if total > best_score:
+            best, best_score = (pair_slots, single_slots), total
     return best
 
 
-def _split(lam: np.ndarray, part: np.ndarray) -> tuple[list[int], list[int]]:
-    """Five longitudinal and four lateral eigenvalue indices, conjugate pairs kept together:
+def _split(units: list[tuple[int, ...]], lat_share: list[float]):
+    """Five longitudinal and four lateral eigenvalues (as units), conjugate pairs together:
     of the ways to make four roots from k conjugate pairs and 4 - 2k real roots, the one with
     the largest lateral participation (the most lateral pairs and real roots of each kind)."""
-    lat_share = part[list(LATERAL_STATES), :].sum(axis=0)
-    units = _units(list(range(lam.size)), lam)
-    pairs = sorted((u for u in units if len(u) == 2), key=lambda u: -lat_share[list(u)].sum())
+    pairs = sorted((u for u in units if len(u) == 2), key=lambda u: -sum(lat_share[i] for i in u))
     reals = sorted((u for u in units if len(u) == 1), key=lambda u: -lat_share[u[0]])
     best, best_share = None, -1.0
     for k in range(3):
         if k > len(pairs) or 4 - 2 * k > len(reals):
             continue
-        pick = [i for u in pairs[:k] + reals[: 4 - 2 * k] for i in u]
-        share = float(lat_share[pick].sum())
+        pick = pairs[:k] + reals[: 4 - 2 * k]
+        share = sum(lat_share[i] for u in pick for i in u)
         if share > best_share:
             best, best_share = pick, share
-    lat = best
-    lon = [i for i in range(lam.size) if i not in lat]
-    return lon, lat
+    return [u for u in units if u not in best], best
 
 
 def identify(
@@ -134,15 +139,16 @@ def identify(
 ) -> tuple[dict[str, ModeResult], tuple[str, ...]]:
     """Modes of one linear model (module docstring): name -> ModeResult, and the mode name of
     each eigenvalue (in the order given)."""
-    lam = np.asarray(eigenvalues, dtype=complex)
-    part = np.asarray(participation, dtype=float)
-    lon, lat = _split(lam, part)
-    names = [""] * lam.size
+    lam = [complex(x) for x in np.asarray(eigenvalues).tolist()]
+    rows = (_WEIGHTS @ np.asarray(participation, dtype=float)).tolist()
+    score = dict(zip(_SCORED, rows, strict=True))
+    lon, lat = _split(_units(list(range(len(lam))), lam), score["lateral"])
+    names = [""] * len(lam)
     modes: dict[str, ModeResult] = {}
-    lon_pairs, lon_single = _assign(lon, lam, part, ("short_period", "phugoid"), ("height",))
-    lat_pairs, lat_single = _assign(lat, lam, part, ("dutch_roll",), ("roll", "spiral"))
+    lon_pairs, lon_single = _assign(lon, score, ("short_period", "phugoid"), ("height",))
+    lat_pairs, lat_single = _assign(lat, score, ("dutch_roll",), ("roll", "spiral"))
     for name, u in zip(("short_period", "phugoid"), lon_pairs, strict=True):
-        modes[name] = pair_figures(name, complex(lam[u[0]]), complex(lam[u[1]]), tol)
+        modes[name] = pair_figures(name, lam[u[0]], lam[u[1]], tol)
         for i in u:
             names[i] = name
     (dr,) = lat_pairs
@@ -150,7 +156,7 @@ def identify(
     for i in dr:
         names[i] = "dutch_roll"
     h = lon_single[0][0]
-    modes["height"] = single_figures("height", complex(lam[h].real), False, np.nan)
+    modes["height"] = single_figures("height", complex(lam[h].real), False, math.nan)
     names[h] = "height"
     if len(lat_single) == 1:  # a coupled roll-spiral oscillation
         u = lat_single[0]

@@ -98,7 +98,7 @@ class GmsAnalyzer(Node):
                 "queue_depth": 10000,
                 "summary_file": "",
                 "diagnostics_period_s": 1.0,
-                "model": "consistent",  # thesis | consistent (docs/stability.md)
+                "model": "sixdof",  # sixdof | consistent | thesis (docs/stability.md)
                 "dispersion_summary": "",  # summary.json of `reentry-gms dispersion` of the plan
             },
             ABOUT,

@@ -897,7 +897,7 @@ class Launcher:
         traj_path = Path(self.opts.trajectory) if self.opts.trajectory else default_trajectory()
         traj = load_trajectory(traj_path)
         for node, value in files.items():
-            model = self._param(params_doc, node, "model") or "consistent"
+            model = self._param(params_doc, node, "model") or "sixdof"
             band = DispersionBand.for_model(value, model)
             band.check_plan(traj, f"the trajectory {traj_path}")
         return [f"dispersion_summary:={given.resolve()}"] if given else []
