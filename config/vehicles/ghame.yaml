@@ -15,7 +15,8 @@ inertia_slug_ft2:
   ixx: 0.87e6
   iyy: 14.2e6
   izz: 14.9e6
-  ixz: 0.28e6                 # not used by the thesis' Eq. 6.7 (no product-of-inertia coupling)
+  ixz: 0.28e6                 # Ixz = integral x z dm (Etkin; body x fwd, z down), tensor entry -Ixz: stability/vehicle.py.
+                              # Not used by the thesis' Eq. 6.7; used by models consistent and sixdof
 aero:
   deck: ../aero/ghame_aero_tables.json   # relative to this file
   # Least-squares extrapolation in alpha beyond the tabulated -3..21 deg (thesis Sec. 4.3):

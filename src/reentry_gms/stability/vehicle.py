@@ -2,6 +2,16 @@
 
 The YAML holds the thesis' imperial numbers; they are converted here, once, with the named
 constants of :mod:`reentry_gms.units` (ft -> m, lbm -> kg, slug ft^2 -> kg m^2).
+
+**Inertia** (stated once, here): body axes x forward, y right, z down, about the c.g.;
+Ixx, Iyy, Izz the moments and ``ixz`` = Ixz = integral of x z dm, Etkin's product of inertia,
+so the tensor is J = [[Ixx, 0, -Ixz], [0, Iyy, 0], [-Ixz, 0, Izz]] (Ixy = Iyz = 0: the vehicle is
+symmetric about its x-z plane). GHAME: Ixz = +0.28e6 slug ft^2, thesis Table 2.1, whose Eqs.
+6.2-6.3 (Ixx p' - Ixz r' and Izz r' - Ixz p') use Etkin's sign. (Zipfel's GHAME6 stores +0.38e6 /
++0.24e6 kg m^2 in its tensor's x-z entry, full fuel / burn-out; if that entry is J's, its Ixz
+is of the opposite sign. The thesis' value equals the full-fuel one, 0.38e6 kg m^2: facts note
+sec. 9. docs/stability.md gives the roots with both signs.) The tensor must be positive
+definite (Ixx Izz > Ixz^2); a file that is not is refused, naming the field.
 """
 
 from __future__ import annotations
@@ -25,7 +35,8 @@ class Vehicle:
     """Rigid-body reference data, SI.
 
     length [m] (l of xi and of Eqs. 4.7-4.11), reference_area [m^2] (S), span [m] (b),
-    chord [m] (c), mass [kg], ixx/iyy/izz/ixz [kg m^2] (body axes)."""
+    chord [m] (c), mass [kg], ixx/iyy/izz/ixz [kg m^2] (body axes; ixz = integral x z dm,
+    module docstring)."""
 
     name: str
     length: float
@@ -97,6 +108,14 @@ def load_vehicle(path: Path | str | None = None) -> Vehicle:
     inertia = doc.get("inertia_slug_ft2")
     if not isinstance(inertia, dict):
         raise VehicleFileError(f"{path}: missing mapping 'inertia_slug_ft2'")
+    ixx, iyy, izz, ixz = (
+        num(inertia, k, "inertia_slug_ft2.") for k in ("ixx", "iyy", "izz", "ixz")
+    )
+    if not ixx * izz > ixz * ixz:
+        raise VehicleFileError(
+            f"{path}: 'inertia_slug_ft2.ixz' = {ixz:g}: the inertia tensor is not positive "
+            f"definite (Ixx Izz = {ixx * izz:.4g} <= Ixz^2 = {ixz * ixz:.4g})"
+        )
     aero = doc.get("aero") or {}
     deck = aero.get("deck", "../aero/ghame_aero_tables.json")
     return Vehicle(
@@ -106,10 +125,10 @@ def load_vehicle(path: Path | str | None = None) -> Vehicle:
         span=num(doc, "span_ft", "") * FT,
         chord=num(doc, "chord_ft", "") * FT,
         mass=num(doc, "mass_lbm", "") * LBM,
-        ixx=num(inertia, "ixx", "inertia_slug_ft2.") * SLUG_FT2,
-        iyy=num(inertia, "iyy", "inertia_slug_ft2.") * SLUG_FT2,
-        izz=num(inertia, "izz", "inertia_slug_ft2.") * SLUG_FT2,
-        ixz=num(inertia, "ixz", "inertia_slug_ft2.") * SLUG_FT2,
+        ixx=ixx * SLUG_FT2,
+        iyy=iyy * SLUG_FT2,
+        izz=izz * SLUG_FT2,
+        ixz=ixz * SLUG_FT2,
         aero_deck=(path.parent / deck).resolve(),
         aero_options={k: v for k, v in aero.items() if k != "deck"},
         source=str(doc.get("source", "")),

@@ -1,0 +1,173 @@
+"""model: sixdof in StabilityModel and the CLI: the issue's findings 1-4 reproduced against the
+old 4-state model, trim flagged and counted, no Level where untrimmed, bad vehicle files."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from reentry_gms.cli import main
+from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
+from reentry_gms.paths import config_dir
+from reentry_gms.stability.longitudinal import gravity
+from reentry_gms.stability.model import ModelChoiceError, StabilityModel
+from reentry_gms.stability.modes import MODE_NAMES
+from reentry_gms.stability.rigid_body import ControlTables, RigidBody
+
+
+@pytest.fixture(scope="module")
+def traj():
+    return load_trajectory(config_dir() / "trajectories" / "orbiter049_min_heat.csv")
+
+
+@pytest.fixture(scope="module")
+def sixdof():
+    return StabilityModel.default(model="sixdof")
+
+
+@pytest.fixture(scope="module")
+def consistent():
+    return StabilityModel.default(model="consistent")
+
+
+def sample_at(traj, t: float) -> dict[str, float]:
+    i = int(np.argmin(np.abs(np.asarray(traj.data["t"]) - t)))
+    return {k: float(np.asarray(v)[i]) for k, v in traj.data.items()}
+
+
+def test_phugoid_has_the_altitude_state(traj, sixdof, consistent):
+    """Finding 2: with h a state the density gradient sets the phugoid, omega_n =
+    sqrt(L cos(mu)/(m H) + 2 (g/V)^2) (H = -1/(d ln rho/dh)); measured: 0.4 % at 1700 s, 2.0 % at
+    1800 s (the approximation neglects the drag and Mach terms); the 4-state model is ~10x low."""
+    for t in (1700.0, 1800.0):
+        s = sample_at(traj, t)
+        r = sixdof.evaluate(s)
+        assert r.sixdof.trim == "trimmed"
+        rb = sixdof.rigid_body
+        lin = rb.linearise(s)
+        ref = lin.reference
+        cl = rb.deck(np.array([s["alpha"]]), np.array([s["mach"]]))
+        lift = ref.qbar * rb.vehicle.reference_area / rb.vehicle.mass
+        lift *= float(cl["cl"][0] + cl["CLDE"][0] * ref.controls[0])
+        g, v = float(gravity(s["altitude"])), s["speed"]
+        approx = math.sqrt(lift * math.cos(s["bank"]) * -ref.dlnrho_dh + 2.0 * (g / v) ** 2)
+        assert r.modes["phugoid"].omega_n == pytest.approx(approx, rel=0.03)
+        assert consistent.evaluate(s).modes["phugoid"].omega_n < 0.2 * approx
+
+
+def test_bank_couples_longitudinal_and_lateral(traj, sixdof):
+    """Finding 3: L cos(mu) in the path equation: the banked reference's phugoid differs from the
+    wings-level one by more than 5 % at 1200 s (bank -45 deg), and lateral states participate in
+    the longitudinal modes."""
+    s = sample_at(traj, 1200.0)
+    assert abs(math.degrees(s["bank"])) > 40.0
+    rb = sixdof.rigid_body
+    banked, level = rb.linearise(s), rb.linearise(dict(s, bank=0.0))
+    w_b, w_l = banked.modes["phugoid"].omega_n, level.modes["phugoid"].omega_n
+    assert abs(w_b / w_l - 1.0) > 0.05
+    ph = [i for i, n in enumerate(banked.mode_of_eigenvalue) if n == "phugoid"]
+    lateral = banked.participation[[4, 5, 6, 8]][:, ph].sum(axis=0)
+    assert (lateral > 1e-3).all()
+    ph_level = [i for i, n in enumerate(level.mode_of_eigenvalue) if n == "phugoid"]
+    assert (level.participation[[4, 5, 6, 8]][:, ph_level].sum(axis=0) < 1e-9).all()
+
+
+def test_trim_is_modelled_and_untrimmable_samples_are_not_rated(traj, sixdof):
+    """Finding 4: the elevon trims Cm (with its CL increment) where it can within +-20 deg; the
+    rest is flagged, counted and gets no Level."""
+    sub = Trajectory({k: np.asarray(v)[::15] for k, v in traj.data.items()}, traj.reference_length)
+    a = sixdof.analyze(sub)
+    trims = [r.sixdof.trim for r in a.results]
+    assert "trimmed" in trims and "untrimmable" in trims
+    for r in a.results:
+        if r.sixdof.trim == "trimmed":
+            assert abs(r.sixdof.controls_needed[0]) <= math.radians(20.0)
+            assert r.sixdof.controls == pytest.approx(r.sixdof.controls_needed, abs=1e-12)
+        else:
+            assert r.overall_level == 0
+            assert all(r.modes[m].level == 0 for m in MODE_NAMES)
+            assert all("untrimmable" in r.modes[m].reason for m in MODE_NAMES)
+            assert abs(r.sixdof.controls[0]) == pytest.approx(math.radians(20.0))
+            assert r.sixdof.trim_reason.startswith("untrimmable: delta_e")
+
+
+def test_a_deck_without_cmde_reports_trim_impossible(tmp_path, traj, sixdof):
+    doc = json.loads((config_dir() / "aero" / "ghame_aero_tables.json").read_text())
+    del doc["tables"]["CMDE"]
+    deck = tmp_path / "deck.json"
+    deck.write_text(json.dumps(doc))
+    rb = RigidBody(sixdof.vehicle, sixdof.aero, ControlTables(deck))
+    lin = rb.linearise(sample_at(traj, 1700.0))
+    assert str(lin.reference.trim) == "impossible"
+    assert "CMDE" in lin.reference.trim_reason[0]
+    assert lin.reference.controls[0] == 0.0
+    assert np.isfinite(lin.eigenvalues).all()
+
+
+def test_sixdof_has_no_batch_path(traj, sixdof):
+    with pytest.raises(ModelChoiceError, match="dispersion runs model consistent"):
+        sixdof.analyze_batch(traj)
+
+
+def test_evaluate_equals_analyze(traj, sixdof):
+    sub = Trajectory({k: np.asarray(v)[::97] for k, v in traj.data.items()}, traj.reference_length)
+    a = sixdof.analyze(sub)
+    for i, r in enumerate(a.results):
+        e = sixdof.evaluate({k: float(np.asarray(v)[i]) for k, v in sub.data.items()})
+        assert e.valid == r.valid
+        for m in MODE_NAMES:
+            np.testing.assert_allclose(e.modes[m].roots, r.modes[m].roots, rtol=1e-9, atol=1e-12)
+            assert e.modes[m].level == r.modes[m].level
+        assert e.p == pytest.approx(r.p, rel=1e-12)
+
+
+def test_missing_bank_is_a_reason_not_a_crash(traj, sixdof):
+    s = sample_at(traj, 1700.0)
+    del s["bank"]
+    r = sixdof.evaluate(s)
+    assert not r.valid and "missing field 'bank'" in r.reasons
+
+
+def _vehicle_file(tmp_path, **inertia) -> str:
+    src = (config_dir() / "vehicles" / "ghame.yaml").read_text()
+    deck = (config_dir() / "aero" / "ghame_aero_tables.json").resolve()
+    lines = []
+    for line in src.splitlines():
+        key = line.strip().split(":")[0]
+        if key in inertia:
+            if inertia[key] is not None:
+                lines.append(f"  {key}: {inertia[key]}")
+            continue
+        if line.strip().startswith("deck:"):
+            line = f"  deck: {deck}"
+        lines.append(line)
+    path = tmp_path / "vehicle.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("inertia", "field"),
+    [({"ixz": None}, "inertia_slug_ft2.ixz"), ({"ixz": "4.0e6"}, "inertia_slug_ft2.ixz")],
+)
+def test_bad_inertia_exit_2(tmp_path, synthetic_trajectory_csv, capsys, inertia, field):
+    """A vehicle file without Ixz, or with a tensor that is not positive definite (Ixx Izz <
+    Ixz^2): one line naming the file and the field, exit code 2."""
+    vehicle = _vehicle_file(tmp_path, **inertia)
+    code = main(
+        [
+            "analyze",
+            str(synthetic_trajectory_csv),
+            "--out",
+            str(tmp_path / "o"),
+            "--vehicle",
+            vehicle,
+        ]
+    )
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1
+    assert "vehicle.yaml" in err and field in err
