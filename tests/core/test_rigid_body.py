@@ -75,8 +75,9 @@ def test_reference_is_a_rotational_equilibrium(traj, rb, t):
     their limits plus a constant moment when untrimmable); V, gamma, h move as the entry."""
     lin = rb.linearise(sample_at(traj, t))
     f = rb.rhs(0.0, np.asarray(lin.reference.x0), lin.reference)
-    assert np.abs(f[3:6]).max() < 1e-12
-    assert np.abs(f[6:]).max() < 1e-12
+    # rounding: 1e-11 rad/s (rad/s^2) is 1e-8 of the reference rates (~1e-3 rad/s)
+    assert np.abs(f[3:6]).max() < 1e-11
+    assert np.abs(f[6:]).max() < 1e-11
     assert str(lin.reference.trim) in ("trimmed", "untrimmable")
     if str(lin.reference.trim) == "trimmed":
         assert np.abs(lin.reference.moment_rcs).max() < 1e-6 * lin.reference.qbar

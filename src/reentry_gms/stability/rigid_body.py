@@ -108,6 +108,7 @@ SLOPE_STEP_ALPHA, SLOPE_STEP_MACH = 1e-4, 1e-3
 REFERENCE_FIELDS = ("speed", "flight_path_angle", "altitude", "alpha", "density", "mach")
 
 NP = SimpleNamespace(sin=np.sin, cos=np.cos, tan=np.tan, exp=np.exp, fmin=np.fmin, fmax=np.fmax)
+PY = SimpleNamespace(sin=math.sin, cos=math.cos, tan=math.tan, exp=math.exp, fmin=min, fmax=max)
 CA = SimpleNamespace(sin=ca.sin, cos=ca.cos, tan=ca.tan, exp=ca.exp, fmin=ca.fmin, fmax=ca.fmax)
 
 
@@ -419,12 +420,13 @@ def trim(
     return x, ctl, needed, moment_rcs, fr.qbar
 
 
-_SYMBOLIC: dict[tuple, ca.Function] = {}
+_SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function]] = {}
 
 
-def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.Function:
-    """CasADi function (ref, atm, coef) -> (x0, controls, needed, moment_rcs, qbar, A), built
-    once per vehicle data and trim options (~0.3 s)."""
+def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
+    """CasADi functions (x, u, m, ref, atm, coef) -> A (the Jacobian at any state with the
+    expansions about ref) and (ref, atm, coef) -> (x0, controls, needed, moment_rcs, qbar, A) at
+    the trimmed reference; built once per vehicle data and trim options (~0.3 s)."""
     key = (
         vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
         vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
@@ -434,7 +436,7 @@ def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.
     return _SYMBOLIC[key]
 
 
-def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.Function:
+def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     ref = ca.SX.sym("ref", N_REF)
     atm = ca.SX.sym("atm", N_ATM)
     coef = ca.SX.sym("coef", N_COEF)
@@ -458,7 +460,7 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) 
     )
     x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
     a = jac(x0v, uv, mv, ref, atm, coef)
-    return ca.Function(
+    return jac, ca.Function(
         "sixdof_linearisation",
         [ref, atm, coef],
         [x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES * N_STATES, 1)],
@@ -578,7 +580,7 @@ class RigidBody:
         self.trim_impossible_reason = (
             f"trim impossible: the deck has no {' or '.join(missing)}" if missing else ""
         )
-        self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
+        self._jac, self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
         self._maps: dict[int, ca.Function] = {}
         grid = np.concatenate(
             [np.arange(-1_000.0, 200_000.0, 50.0), np.arange(200_000.0, 1_000_001.0, 1_000.0)]
@@ -587,6 +589,7 @@ class RigidBody:
         self._h_grid = grid
         self._dlnrho = st.density_gradient / st.density
         self._a_grid = st.speed_of_sound
+        self._lnrho_grid = np.log(st.density)
         self._dlna = np.gradient(np.log(st.speed_of_sound), grid)
 
     @classmethod
@@ -792,17 +795,61 @@ class RigidBody:
 
         return fn
 
+    def deck_scalar(self, alpha: float, mach: float) -> dict[str, float]:
+        """deck() for one state, Python floats (the simulation's fast path)."""
+        ac = self.aero.coefficients(float(alpha), float(mach))
+        out = {f: float(getattr(ac, f)) for f in DECK_FIELDS}
+        out.update({k: v[0] for k, v in self.controls.evaluate_scalar(alpha, mach).items()})
+        return out
+
+    def _atmosphere_scalar(self, reference: Reference):
+        h0 = float(np.asarray(reference.x0)[2])
+        lnrho = self._lnrho_grid
+        k_rho = float(reference.rho) / math.exp(float(np.interp(h0, self._h_grid, lnrho)))
+        k_a = float(reference.speed_of_sound) / float(np.interp(h0, self._h_grid, self._a_grid))
+
+        def fn(h):
+            rho = k_rho * math.exp(float(np.interp(h, self._h_grid, lnrho)))
+            return rho, k_a * float(np.interp(h, self._h_grid, self._a_grid))
+
+        return fn, k_rho, k_a
+
     def rhs(self, t: float, x: np.ndarray, reference: Reference) -> np.ndarray:
         """Nonlinear dx/dt at state x (9,) [STATE_NAMES] with the reference's controls and
-        constant moment, the full deck and the model atmosphere: solve_ivp's f(t, x)."""
-        xs = tuple(np.asarray([xi], dtype=float) for xi in x)
+        constant moment, the full deck and the model atmosphere (ln rho and the speed of sound
+        interpolated on the 50 m grid, scaled to the reference sample's values): solve_ivp's
+        f(t, x)."""
+        if getattr(self, "_sim_ref", None) is not reference:
+            self._sim_ref, self._sim_atm = reference, self._atmosphere_scalar(reference)[0]
         f = equations(
-            xs,
-            tuple(np.ravel(reference.controls)),
-            tuple(np.ravel(reference.moment_rcs)),
-            self.deck,
-            self.atmosphere_fn(reference),
+            tuple(float(xi) for xi in x),
+            tuple(float(c) for c in np.ravel(reference.controls)),
+            tuple(float(m) for m in np.ravel(reference.moment_rcs)),
+            self.deck_scalar,
+            self._sim_atm,
             self.vehicle,
-            NP,
+            PY,
         )
-        return np.array([float(fi[0]) for fi in f])
+        return np.array(f, dtype=float)
+
+    def jacobian_at(self, x: np.ndarray, reference: Reference) -> np.ndarray:
+        """(9, 9) df/dx at any state x with the reference's controls and constant moment (the
+        linear time-varying model along a simulated path; same atmosphere as rhs())."""
+        _, k_rho, k_a = self._atmosphere_scalar(reference)
+        x = np.asarray(x, dtype=float)
+        v, h, alpha = x[0], x[2], x[3]
+        a_sound = k_a * float(np.interp(h, self._h_grid, self._a_grid))
+        rho = k_rho * math.exp(float(np.interp(h, self._h_grid, self._lnrho_grid)))
+        ref = np.array([v, x[1], h, alpha, x[5]])
+        atm = np.array(
+            [
+                rho,
+                a_sound,
+                float(np.interp(h, self._h_grid, self._dlnrho)),
+                float(np.interp(h, self._h_grid, self._dlna)),
+            ]
+        )
+        coef, _ = self._coefficient_column(float(alpha), float(v / a_sound))
+        ctl = np.ravel(reference.controls)
+        m = np.ravel(reference.moment_rcs)
+        return self._jac(x, ctl, m, ref, atm, coef).full()
