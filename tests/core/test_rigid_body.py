@@ -92,3 +92,71 @@ def test_every_eigenvalue_is_named_once(traj, rb):
         assert counts.get("short_period") == counts.get("phugoid") == 2
         assert counts.get("height") == 1
         assert len(STATE_NAMES) == N_STATES == len(lin.eigenvalues)
+
+
+def _r2t(a: float) -> np.ndarray:
+    """R2(a)^T: body components -> stability axes (C_BS = R2(alpha))."""
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def stability_axis_rhs(rb: RigidBody, ref):
+    """The same vehicle written in stability axes (x along the velocity's projection on the
+    plane of symmetry): rates w_s = R^T w_b, inertia J_s = R^T J R, moments M_s = R^T M_b, and
+    Euler's equation in the frame S, which turns with w - alpha' y relative to the air:
+    J_s w_s' = M_s - (w_s - alpha' e_y) x J_s w_s - (dJ_s/dalpha) alpha' w_s."""
+    from reentry_gms.stability.rigid_body import PY, forces, inertia_tensor
+
+    j_b = inertia_tensor(rb.vehicle)
+    ctl = tuple(float(c) for c in np.ravel(ref.controls))
+    m_rcs = np.ravel(ref.moment_rcs)
+    atm = rb._atmosphere_scalar(ref)[0]
+
+    def f(_t, xs):
+        alpha = xs[3]
+        rt = _r2t(alpha)
+        w_s = xs[6:]
+        x = np.concatenate([xs[:6], rt.T @ w_s])
+        base = rb.rhs(0.0, x, ref)  # translational and attitude kinematics (frame-free)
+        alpha_dot = base[3]
+        fr = forces(tuple(x), ctl, rb.deck_scalar, atm, rb.vehicle, PY)
+        m_s = rt @ (np.asarray(fr.moment) + m_rcs)
+        j_s = rt @ j_b @ rt.T
+        h = 1e-7
+        dj = (
+            _r2t(alpha + h) @ j_b @ _r2t(alpha + h).T - _r2t(alpha - h) @ j_b @ _r2t(alpha - h).T
+        ) / (2 * h)
+        w_frame = w_s - alpha_dot * np.array([0.0, 1.0, 0.0])
+        rhs = m_s - np.cross(w_frame, j_s @ w_s) - dj @ w_s * alpha_dot
+        return np.concatenate([base[:6], np.linalg.solve(j_s, rhs)])
+
+    return f
+
+
+@pytest.mark.parametrize("t", (1000.0, 1200.0, 1700.0))
+def test_eigenvalues_do_not_depend_on_the_axes(traj, rb, t):
+    """Body axes (rigid_body.py) and stability axes (rotated rates, inertia and moments, Euler's
+    equation in the turning frame) give the same eigenvalues: 1e-6 relative or the condition
+    bound (finite-difference Jacobians of both). The issue's defect, body-axis inertia or
+    moments with stability-axis rates, fails this test (checked by editing either line)."""
+    lin = rb.linearise(sample_at(traj, t))
+    ref = lin.reference
+    x0 = np.asarray(ref.x0)
+    xs0 = np.concatenate([x0[:6], _r2t(x0[3]) @ x0[6:]])
+    f = stability_axis_rhs(rb, ref)
+    assert np.abs(f(0.0, xs0)[3:]).max() < 1e-10  # the same equilibrium
+    scale = np.array([x0[0], 1e-2, 1e3, 1e-2, 1e-2, 1e-2, 1e-3, 1e-3, 1e-3])
+    a_s = np.zeros((N_STATES, N_STATES))
+    for j in range(N_STATES):
+        e = np.zeros(N_STATES)
+        e[j] = 1e-5 * scale[j]
+        a_s[:, j] = (f(0.0, xs0 + e) - f(0.0, xs0 - e)) / (2.0 * e[j])
+    lam, cond = eigenvalue_condition(lin.a)
+    lam_s = np.linalg.eigvals(a_s)
+    # a_s ~ T A T^-1 (+ FD error): the eigenvalues move by at most cond * ||dA|| of the FD error
+    d_a = 1e-8 * np.abs(lin.a).max() * N_STATES
+    for k in range(N_STATES):
+        err = np.abs(lam_s - lam[k]).min()
+        assert err <= max(1e-6 * abs(lam[k]), 4.0 * cond[k] * d_a), (t, k, lam[k], err)
+    # and the rates really are different numbers in the two axes (alpha 21-45 deg)
+    assert np.abs(xs0[6:] - x0[6:]).max() > 0.1 * np.abs(x0[6:]).max()
