@@ -2,7 +2,9 @@
 analyze() over the whole reference trajectory, and the array-at-a-time analyze_batch() of many
 dispersed parameter sets (cost per sample and draw), measured side by side in one run (the batch
 repetitions are interleaved with blocks of evaluate() calls, so both see the same machine load),
-and the live analyzer's catch-up batches: analyze_states (the array path) against analyze()."""
+and the live analyzer's catch-up batches: analyze_states (the array path) against analyze().
+The three models (thesis, consistent, sixdof) side by side: evaluate() on the same samples
+round-robin and analyze() alternated, so that every model sees the same machine load."""
 
 from __future__ import annotations
 
@@ -18,6 +20,48 @@ from reentry_gms.stability.perturbation import Perturbation
 
 BATCH_DRAWS = 20  # parameter sets per analyze_batch call (20 x 1966 states)
 CATCH_UP = 100  # states per catch-up batch of the live analyzer (its max_batch)
+
+
+SIDE_BY_SIDE = ("thesis", "consistent", "sixdof")
+
+
+def models_side_by_side(ctx, traj, samples) -> list[dict]:
+    """evaluate() and analyze() per sample of each model, interleaved; ratios to thesis and
+    consistent (sixdof: the default of analyze and the advisory)."""
+    models = {name: StabilityModel.default(model=name) for name in SIDE_BY_SIDE}
+    n = len(traj)
+    ev = {name: [] for name in models}
+    an = {name: [] for name in models}
+    stride = 8 if ctx.quick else 2
+    for k, s in enumerate(samples[::stride]):
+        order = SIDE_BY_SIDE[k % 3 :] + SIDE_BY_SIDE[: k % 3]
+        for name in order:
+            t0 = time.perf_counter()
+            models[name].evaluate(s)
+            ev[name].append((time.perf_counter() - t0) * 1e6)
+    for k in range(2 if ctx.quick else 4):
+        order = SIDE_BY_SIDE[k % 3 :] + SIDE_BY_SIDE[: k % 3]
+        for name in order:
+            t0 = time.perf_counter()
+            models[name].analyze(traj)
+            an[name].append((time.perf_counter() - t0) / n * 1e6)
+    out = []
+    for what, data in (("evaluate", ev), ("analyze", an)):
+        med = {name: float(np.median(v)) for name, v in data.items()}
+        for name in SIDE_BY_SIDE:
+            out.append(
+                summarize(
+                    data[name],
+                    "us",
+                    f"stability.{what} per sample, model {name}",
+                    reference={"name": f"model thesis, {what} per sample", "median": med["thesis"]},
+                    ratio=med[name] / med["thesis"],
+                    ratio_definition=f"median {name} / median thesis ({what}, interleaved)",
+                    ratio_to_consistent=med[name] / med["consistent"],
+                    notes=f"{len(data[name])} measurements, models interleaved",
+                )
+            )
+    return out
 
 
 def run(ctx) -> list[dict]:
@@ -66,7 +110,7 @@ def run(ctx) -> list[dict]:
             t0 = time.perf_counter()
             path(window)
             out.append((time.perf_counter() - t0) / CATCH_UP * 1e6)
-    return [
+    return models_side_by_side(ctx, traj, samples) + [
         summarize(
             states_us,
             "us",

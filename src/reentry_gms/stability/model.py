@@ -395,14 +395,17 @@ class StabilityModel:
                 consistent.G0 if cons else None,
             )
             latd = lateral_derivatives(veh, aero, x["speed"], x["density"], h, self.force_scale)
-            if cons:
+            if self.rigid_body is not None:  # sixdof: the roots come from the rigid body
+                w_lon = w_lat = np.zeros(4) if scalar else np.zeros(np.shape(so.p) + (4,))
+            elif cons:
                 gam = x["flight_path_angle"]
                 latd = consistent.primed_lateral(latd, veh, gam)
                 lift = consistent.lift_acceleration(veh, x["density"], x["speed"], aero.cl)
                 w_lon = consistent.longitudinal_polynomial(ld, x["speed"], h, gam, lift)
             else:
                 w_lon = longitudinal_polynomial(ld)
-            w_lat = lateral_polynomial(latd)
+            if self.rigid_body is None:
+                w_lat = lateral_polynomial(latd)
         return DerivedArrays(reasons, bad, x["xi"] * lscale, aero, so, ld, latd, w_lon, w_lat)
 
     def _core(
@@ -479,7 +482,8 @@ class StabilityModel:
             sub = {k: np.asarray(cols[k], dtype=float)[idx] for k in REFERENCE_COLUMNS}
             sub["bank"] = np.asarray(bank, dtype=float)[idx]
             with np.errstate(all="ignore"):
-                la = self.rigid_body.linearise_arrays(sub)
+                known = idx.size == n and n == 1 and self.perturbation is NOMINAL
+                la = self.rigid_body.linearise_arrays(sub, d.aero if known else None)
             ref = la.reference
             for k, i in enumerate(idx.tolist()):
                 lam = la.eigenvalues[k]

@@ -612,14 +612,14 @@ class RigidBody:
         return out
 
     def coefficient_matrix(
-        self, alpha: np.ndarray, mach: np.ndarray
+        self, alpha: np.ndarray, mach: np.ndarray, aero: AeroCoefficients | None = None
     ) -> tuple[np.ndarray, AeroCoefficients]:
         """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module docstring)
-        and the deck's AeroCoefficients at (alpha, mach)."""
+        and the deck's AeroCoefficients at (alpha, mach) (aero: that result, when known)."""
         n = alpha.size
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
         if n == 1:
-            return self._coefficient_column(float(alpha[0]), float(mach[0]))
+            return self._coefficient_column(float(alpha[0]), float(mach[0]), aero)
         a4 = np.concatenate([alpha, alpha + da, alpha - da, alpha, alpha])
         m4 = np.concatenate([mach, mach, mach, mach + dm, np.maximum(mach - dm, 0.0)])
         ac = self.aero.coefficients(a4, m4)
@@ -652,11 +652,11 @@ class RigidBody:
         )
         return np.vstack(rows), first
 
-    def _coefficient_column(self, alpha: float, mach: float):
+    def _coefficient_column(self, alpha: float, mach: float, ac: AeroCoefficients | None = None):
         """coefficient_matrix of one state through the Python-float paths of the deck."""
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
         aero = self.aero.coefficients
-        ac = aero(alpha, mach)
+        ac = aero(alpha, mach) if ac is None else ac
         pa, ma = aero(alpha + da, mach), aero(alpha - da, mach)
         m_lo = max(mach - dm, 0.0)
         pm, mm = aero(alpha, mach + dm), aero(alpha, m_lo)
@@ -675,7 +675,9 @@ class RigidBody:
             rows += ctl[name]
         return np.array(rows, dtype=float)[:, None], ac
 
-    def reference_inputs(self, cols: Mapping[str, np.ndarray]):
+    def reference_inputs(
+        self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
+    ):
         """(ref (5, N), atm (4, N), coef (57, N), deck AeroCoefficients) of the trajectory
         columns (arrays, SI; bank 0 when absent)."""
         v = np.atleast_1d(np.asarray(cols["speed"], dtype=float))
@@ -695,7 +697,7 @@ class RigidBody:
                 np.interp(h, self._h_grid, self._dlna),
             ]
         )
-        coef, ac = self.coefficient_matrix(alpha, mach)
+        coef, ac = self.coefficient_matrix(alpha, mach, aero)
         return ref, atm, coef, ac
 
     def _call(self, ref, atm, coef) -> dict[str, np.ndarray]:
@@ -706,10 +708,12 @@ class RigidBody:
         out = fn.call([ref, atm, coef])
         return {k: v.full() for k, v in zip(fn.name_out(), out, strict=True)}
 
-    def linearise_arrays(self, cols: Mapping[str, np.ndarray]) -> LinearisationArrays:
+    def linearise_arrays(
+        self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
+    ) -> LinearisationArrays:
         """References, Jacobians, eigen-decompositions and participation factors of N samples
-        (trajectory columns, SI)."""
-        ref, atm, coef, _ = self.reference_inputs(cols)
+        (trajectory columns, SI; aero: the deck at their alpha and Mach, when known)."""
+        ref, atm, coef, _ = self.reference_inputs(cols, aero)
         return self.linearise_inputs(ref, atm, coef)
 
     def linearise_inputs(self, ref, atm, coef) -> LinearisationArrays:
