@@ -152,7 +152,11 @@ def main(argv: list[str] | None = None) -> int:
         i = int(np.argmin(np.abs(t_all - t0)))
         sample = {c: float(np.asarray(v)[i]) for c, v in traj.data.items()}
         for state in PERTURBATIONS:
-            r = check(rb, sample, state, window=args.window)
+            try:
+                r = check(rb, sample, state, window=args.window)
+            except RuntimeError as exc:  # a divergent mode leaves the linear range
+                print(f"| {t0:.0f} | | {state} | {args.window:.0f} | not run: {exc} | | | |")
+                continue
             print(
                 f"| {r.t0:.0f} | {r.trim} | {state} ({r.size:g}) | {r.window:.0f} | "
                 f"{r.error_frozen:.2e} | {r.error_along:.2e} | {r.linearity:.2e} | "
