@@ -425,8 +425,9 @@ _SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function]] = {}
 
 def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     """CasADi functions (x, u, m, ref, atm, coef) -> A (the Jacobian at any state with the
-    expansions about ref) and (ref, atm, coef) -> (x0, controls, needed, moment_rcs, qbar, A) at
-    the trimmed reference; built once per vehicle data and trim options (~0.3 s)."""
+    expansions about ref) and (ref, atm, coef) -> one column of (x0, controls, needed,
+    moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference; built once per vehicle data and
+    trim options (~0.3 s)."""
     key = (
         vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
         vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
@@ -460,13 +461,21 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     )
     x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
     a = jac(x0v, uv, mv, ref, atm, coef)
-    return jac, ca.Function(
+    out = ca.vertcat(x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES**2, 1))
+    full = ca.Function("sixdof_linearisation_parts", [ref, atm, coef], [out])
+    x = ca.SX.sym("inp", N_REF + N_ATM + N_COEF)  # one input column: one numpy -> DM conversion
+    one = ca.Function(
         "sixdof_linearisation",
-        [ref, atm, coef],
-        [x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES * N_STATES, 1)],
-        ["ref", "atm", "coef"],
-        ["x0", "controls", "needed", "moment_rcs", "qbar", "a"],
+        [x],
+        [full(x[:N_REF], x[N_REF : N_REF + N_ATM], x[N_REF + N_ATM :])],
+        ["inp"],
+        ["out"],
     )
+    return jac, one
+
+
+#: the rows of the linearisation function's single output
+OUTPUT_ROWS = {"x0": 9, "controls": 3, "needed": 3, "moment_rcs": 3, "qbar": 1, "a": 81}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -540,10 +549,29 @@ class LinearisationArrays:
     reference: Reference
 
 
+try:  # the gufuncs behind np.linalg.eig / inv (same LAPACK, same numbers) without the
+    # wrappers' per-call checks, which cost more than a 9x9 eigenproblem
+    from numpy.linalg._umath_linalg import eig as _geev
+    from numpy.linalg._umath_linalg import inv as _inv
+except ImportError:  # pragma: no cover - a numpy without them: the public functions
+    _geev = _inv = None
+
+
+def eig(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (..., 9) and right eigenvectors (..., 9, 9) (columns), complex."""
+    if _geev is not None:
+        lam, right = _geev(a, signature="d->DD")
+        if np.isfinite(lam).all():
+            return lam, right
+    lam, right = np.linalg.eig(a)
+    return lam.astype(complex), right.astype(complex)
+
+
 def participation_factors(right: np.ndarray) -> np.ndarray:
     """Participation |l_ik r_ki| (left eigenvectors = rows of right^-1), normalised to sum 1
     over the states, for (..., 9, 9) right eigenvectors (columns): scale-invariant."""
-    left = np.linalg.inv(right)
+    right = np.asarray(right, dtype=complex)
+    left = _inv(right, signature="D->D") if _inv is not None else np.linalg.inv(right)
     part = np.abs(np.swapaxes(left, -1, -2) * right)
     return part / part.sum(axis=-2, keepdims=True)
 
@@ -705,8 +733,12 @@ class RigidBody:
         fn = self._fn if n == 1 else self._maps.get(n)
         if fn is None:
             fn = self._maps[n] = self._fn.map(n)
-        out = fn.call([ref, atm, coef])
-        return {k: v.full() for k, v in zip(fn.name_out(), out, strict=True)}
+        out = fn.call([np.vstack([ref, atm, coef])])[0].full()
+        parts, k = {}, 0
+        for name, rows in OUTPUT_ROWS.items():
+            parts[name] = out[k : k + rows]
+            k += rows
+        return parts
 
     def linearise_arrays(
         self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
@@ -721,7 +753,7 @@ class RigidBody:
         out = self._call(ref, atm, coef)
         n = ref.shape[1]
         a = out["a"].T.reshape(n, N_STATES, N_STATES)
-        lam, right = np.linalg.eig(a)
+        lam, right = eig(a)
         return LinearisationArrays(
             a, lam, right, participation_factors(right), self._reference(out, ref, atm)
         )

@@ -97,11 +97,28 @@ def _pairings(units: list[tuple[int, ...]], n_pairs: int, n_single: int):
                 yield pair_slots, [(i,) for i in perm]
 
 
+def _candidates(units, pair_names, single_names):
+    """The assignments to score: the two common structures written out (two conjugate pairs
+    and one real root, longitudinal; one pair and two real roots, lateral), else every one."""
+    pairs = [u for u in units if len(u) == 2]
+    reals = [u for u in units if len(u) == 1]
+    if len(pair_names) == 2 and len(single_names) == 1 and len(pairs) == 2 and len(reals) == 1:
+        return [((pairs[0], pairs[1]), reals), ((pairs[1], pairs[0]), reals)]
+    if len(pair_names) == 1 and len(single_names) == 2 and len(pairs) == 1 and len(reals) == 2:
+        r2 = (reals[0][0], reals[1][0])
+        return [
+            ((pairs[0],), [reals[0], reals[1]]),
+            ((pairs[0],), [reals[1], reals[0]]),
+            ((r2,), [pairs[0]]),
+        ]
+    return _pairings(units, len(pair_names), len(single_names))
+
+
 def _assign(units, score, pair_names, single_names):
     """The best-scoring assignment of units (conjugate pairs, real roots); score[name][i]:
     participation of the mode's states in eigenvalue i."""
     best, best_score = None, -math.inf
-    for pair_slots, single_slots in _pairings(units, len(pair_names), len(single_names)):
+    for pair_slots, single_slots in _candidates(units, pair_names, single_names):
         total = 0.0
         for name, u in zip(pair_names, pair_slots, strict=True):
             sc = score[name]
