@@ -171,3 +171,14 @@ def test_bad_inertia_exit_2(tmp_path, synthetic_trajectory_csv, capsys, inertia,
     assert code == 2
     assert len(err.splitlines()) == 1
     assert "vehicle.yaml" in err and field in err
+
+
+def test_report_section_has_the_sixdof_column(traj):
+    from reentry_gms.analysis import model_comparison
+
+    comp = model_comparison.compare(traj.window(1650.0, 1700.0))
+    text = model_comparison.section(comp)
+    assert "sixdof (6-DOF Jacobian)" in text and "untrimmable, no Level" in text
+    s = model_comparison.summary(comp)
+    assert s["sixdof"]["model"] == "sixdof"
+    assert 0.0 <= s["sixdof"]["untrimmable_share"] < 1.0

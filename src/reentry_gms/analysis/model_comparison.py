@@ -1,6 +1,7 @@
 """model: thesis vs model: consistent along an entry, with the consistent model run once per aero
-extension variant (the band): P, modal roots and Levels side by side (issue 11; report section
-and docs/stability.md "Model variants").
+extension variant (the band), and model: sixdof (the 6-DOF Jacobian, the advisory's default): P,
+modal roots and Levels side by side (issues 11, 21; report section and docs/stability.md "Model
+variants", "Model sixdof").
 
     python -m reentry_gms.analysis.model_comparison [TRAJECTORY.csv]   # the numbers as JSON
 """
@@ -29,6 +30,7 @@ class Comparison:
 
     thesis: TrajectoryAnalysis
     runs: dict[str, TrajectoryAnalysis]
+    sixdof: TrajectoryAnalysis | None = None
 
     @property
     def consistent(self) -> TrajectoryAnalysis:
@@ -47,7 +49,8 @@ def compare(traj: Trajectory) -> Comparison:
         name: StabilityModel.default(model="consistent", aero_variant=v).analyze(traj)
         for name, v in REPORT_VARIANTS.items()
     }
-    return Comparison(thesis, runs)
+    sixdof = StabilityModel.default(model="sixdof").analyze(traj)
+    return Comparison(thesis, runs, sixdof)
 
 
 def _share(levels: np.ndarray, valid: np.ndarray) -> dict[str, float]:
@@ -95,6 +98,11 @@ def figures_of_merit(a: TrajectoryAnalysis) -> dict:
             "overall": _share(a.overall_level, ok),
         },
         "aero_outside_validity_share": float(a.aero_outside_validity[ok].mean()),
+        "untrimmable_share": float(
+            np.mean([r.sixdof.trim != "trimmed" for r in a.results if r.valid])
+            if a.model.model_name == "sixdof"
+            else 0.0
+        ),
     }
 
 
@@ -104,6 +112,7 @@ def summary(comp: Comparison) -> dict:
     return {
         "thesis": figures_of_merit(comp.thesis),
         "consistent": {name: figures_of_merit(a) for name, a in comp.runs.items()},
+        **({"sixdof": figures_of_merit(comp.sixdof)} if comp.sixdof is not None else {}),
         "p_band_max_width": float(np.nanmax(hi - lo)),
         "p_band_at_entry": [float(lo[0]), float(hi[0])],
     }
@@ -155,11 +164,14 @@ def section(comp: Comparison) -> str:
     """The report's markdown section (numbers from summary())."""
     s = summary(comp)
 
+    six = [s["sixdof"]] if "sixdof" in s else []
+
     def row(label, f):
-        cells = [f(s["thesis"])] + [f(v) for v in s["consistent"].values()]
+        cells = [f(s["thesis"])] + [f(v) for v in six] + [f(v) for v in s["consistent"].values()]
         return f"| {label} | " + " | ".join(cells) + " |"
 
     names = list(s["consistent"])
+    six_head = ["sixdof (6-DOF Jacobian)"] if six else []
     lines = [
         "\n## Model variants: thesis vs consistent (issue 11)\n",
         "Consistent model (actual qbar, trimmed Cm, V^2/r, Ixz, CAP with g0) with each aero "
@@ -168,13 +180,14 @@ def section(comp: Comparison) -> str:
         f"Models: thesis = `{s['thesis']['aero_method']}`; "
         + "; ".join(f"{n} = `{v['aero_method']}`" for n, v in s["consistent"].items())
         + "\n",
-        "| | thesis | " + " | ".join(f"consistent: {n}" for n in names) + " |",
-        "|---|---|" + "---|" * len(names),
+        "| | thesis | " + " | ".join(six_head + [f"consistent: {n}" for n in names]) + " |",
+        "|---|---|" + "---|" * (len(names) + len(six)),
         row("P min (t)", lambda v: f"{v['p_min']:.3f} ({v['p_min_t_s']:.0f} s)"),
         row("P at entry", lambda v: f"{v['p_entry']:.3f}"),
         row("CAP at entry", lambda v: f"{v['cap_entry']:.3g}"),
         row("roll T_R [s]", lambda v: "{:.3g}..{:.3g}".format(*v["roll_time_constant_s"])),
         row("spiral T2 [s]", lambda v: "{:.3g}..{:.3g}".format(*v["spiral_time_to_double_s"])),
+        row("untrimmable, no Level", lambda v: f"{100 * v['untrimmable_share']:.0f} %"),
     ]
     for mode in (*MODE_NAMES, "overall"):
         lines.append(
