@@ -24,7 +24,8 @@ these nine equations depends on them (the rotation of the local vertical frame a
 heading and body yaw together; the transport rate about the horizontal is V cos(gamma)/r).
 
 **Earth**: spherical (Betts' radius, the trajectory's), gravity mu/r^2, NOT rotating (Coriolis and
-centrifugal terms of the Earth's rotation are left out; the trajectory generator does the same).
+centrifugal terms of the Earth's rotation are left out, as in Betts' entry problem the trajectory
+was generated with: shared/reference/shuttle-entry-problem.md).
 
 **Frames** (all right-handed): G = local ground-track frame (x along the horizontal velocity, z
 down), V = path frame (G turned by gamma about y), W = wind frame (V turned by the bank mu about
@@ -816,21 +817,6 @@ class RigidBody:
         )
 
     # ------------------------------------------------------------------------------------------
-    def atmosphere_fn(self, reference: Reference | None = None):
-        """atmosphere_fn of the simulation: the model's density and speed of sound, scaled to
-        the reference sample's own values at its altitude."""
-        atm = self.atmosphere
-        k_rho = k_a = 1.0
-        if reference is not None:
-            h0 = float(np.asarray(reference.x0)[2])
-            k_rho = float(reference.rho) / float(atm.density(h0))
-            k_a = float(reference.speed_of_sound) / float(np.interp(h0, self._h_grid, self._a_grid))
-
-        def fn(h):
-            return k_rho * atm.density(h), k_a * np.interp(h, self._h_grid, self._a_grid)
-
-        return fn
-
     def deck_scalar(self, alpha: float, mach: float) -> dict[str, float]:
         """deck() for one state, Python floats (the simulation's fast path)."""
         ac = self.aero.coefficients(float(alpha), float(mach))
