@@ -182,3 +182,12 @@ def test_report_section_has_the_sixdof_column(traj):
     s = model_comparison.summary(comp)
     assert s["sixdof"]["model"] == "sixdof"
     assert 0.0 <= s["sixdof"]["untrimmable_share"] < 1.0
+
+
+def test_analyze_defaults_to_sixdof(synthetic_trajectory_csv, tmp_path):
+    assert main(["analyze", str(synthetic_trajectory_csv), "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["model"]["model"] == "sixdof"
+    assert sum(doc["trim"].values()) == doc["valid_samples"]
+    header = (tmp_path / "stability.csv").read_text().splitlines()
+    assert any(line.startswith("# model: sixdof") for line in header)
