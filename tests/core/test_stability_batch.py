@@ -13,7 +13,7 @@ import pytest
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
 from reentry_gms.paths import default_trajectory
 from reentry_gms.stability.mode_arrays import KIND_CODES
-from reentry_gms.stability.model import MODELS, StabilityModel
+from reentry_gms.stability.model import BATCH_MODELS, StabilityModel
 from reentry_gms.stability.perturbation import Perturbation
 from reentry_gms.stability.quartic import quartic_roots
 
@@ -24,7 +24,7 @@ TOL = 1e-12
 FIGURES = ("zeta", "omega_n", "zeta_omega_n", "time_constant", "time_to_double", "separation")
 
 
-@pytest.fixture(scope="module", params=MODELS)
+@pytest.fixture(scope="module", params=BATCH_MODELS)
 def model(request):
     return StabilityModel.default(model=request.param)
 

@@ -33,7 +33,7 @@ from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.stability.longitudinal import FORCE_SCALES, VARIANTS
-from reentry_gms.stability.model import MODELS
+from reentry_gms.stability.model import BATCH_MODELS
 
 
 def add_parser(sub) -> None:
@@ -73,9 +73,10 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--model",
-        choices=MODELS,
+        choices=BATCH_MODELS,
         default="consistent",
-        help="stability model: consistent (default, as analyze) or thesis (App. A as printed)",
+        help="stability model: consistent (default) or thesis (App. A as printed); sixdof, the "
+        "default of analyze and the advisory, has no batch path (docs/stability.md)",
     )
     p.add_argument("--variant", choices=VARIANTS, default="derived", help="second-order variant")
     p.add_argument(

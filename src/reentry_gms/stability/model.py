@@ -192,6 +192,8 @@ def _companion_roots(w: np.ndarray) -> np.ndarray:
 
 
 MODELS = ("thesis", "consistent", "sixdof")
+#: the models with an array-at-a-time path (analyze_batch: the dispersion)
+BATCH_MODELS = ("thesis", "consistent")
 #: the models that take the deck extended by impact theory and the actual dynamic pressure
 ACTUAL_QBAR_MODELS = ("consistent", "sixdof")
 
