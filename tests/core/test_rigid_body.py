@@ -160,3 +160,16 @@ def test_eigenvalues_do_not_depend_on_the_axes(traj, rb, t):
         assert err <= max(1e-6 * abs(lam[k]), 4.0 * cond[k] * d_a), (t, k, lam[k], err)
     # and the rates really are different numbers in the two axes (alpha 21-45 deg)
     assert np.abs(xs0[6:] - x0[6:]).max() > 0.1 * np.abs(x0[6:]).max()
+
+
+@pytest.mark.parametrize("t", (715.0, 1200.0, 1700.0))
+def test_mirror_bank_gives_the_same_eigenvalues(traj, rb, t):
+    """GHAME is symmetric about its x-z plane: banked left or right, the same eigenvalues, and
+    the lateral trim controls change sign (the elevon does not)."""
+    s = sample_at(traj, t)
+    a, b = rb.linearise(s), rb.linearise(dict(s, bank=-s["bank"]))
+    for lam in a.eigenvalues:
+        assert np.abs(b.eigenvalues - lam).min() <= 1e-9 * abs(lam)
+    ca, cb = np.asarray(a.reference.controls), np.asarray(b.reference.controls)
+    assert cb[0] == pytest.approx(ca[0], rel=1e-12)
+    np.testing.assert_allclose(cb[1:], -ca[1:], rtol=1e-9)
