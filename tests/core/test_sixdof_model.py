@@ -191,3 +191,18 @@ def test_analyze_defaults_to_sixdof(synthetic_trajectory_csv, tmp_path):
     assert sum(doc["trim"].values()) == doc["valid_samples"]
     header = (tmp_path / "stability.csv").read_text().splitlines()
     assert any(line.startswith("# model: sixdof") for line in header)
+
+
+@pytest.mark.parametrize(
+    "change",
+    [{"density": 0.0}, {"bank": float("nan")}, {"bank": "x"}, {"speed": 1e-3}, {"density": 10.0}],
+)
+def test_hostile_states_give_a_reason_or_finite_roots(traj, sixdof, change):
+    r = sixdof.evaluate(dict(sample_at(traj, 1700.0), **change))
+    if not r.valid:
+        assert r.reasons and r.modes == {}
+        return
+    assert all(np.isfinite(z) for m in r.modes.values() for z in m.roots)
+    assert all(np.isfinite(z) for z in r.sixdof.eigenvalues)
+    if r.sixdof.trim != "trimmed":
+        assert r.overall_level == 0
