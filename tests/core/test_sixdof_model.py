@@ -206,3 +206,13 @@ def test_hostile_states_give_a_reason_or_finite_roots(traj, sixdof, change):
     assert all(np.isfinite(z) for z in r.sixdof.eigenvalues)
     if r.sixdof.trim != "trimmed":
         assert r.overall_level == 0
+
+
+@pytest.mark.parametrize("name", ["thesis", "consistent", "sixdof"])
+def test_p_along_equals_analyze(traj, name):
+    """The predictor's P-only path gives analyze()'s P and validity (every model)."""
+    sub = Trajectory({k: np.asarray(v)[::25] for k, v in traj.data.items()}, traj.reference_length)
+    model = StabilityModel.default(model=name)
+    a, pa = model.analyze(sub), model.p_along(sub)
+    np.testing.assert_array_equal(pa.valid, a.valid)
+    np.testing.assert_array_equal(pa.p[a.valid], a.p[a.valid])

@@ -45,7 +45,8 @@ def prediction_series(
 ) -> SeriesP:
     """P along ``predict(sample, ...)`` (reentry_gms.trajectory.dynamics.predict: 3-DOF from the
     current state) flown for ``horizon`` [s] every ``dt`` [s] with the plan's alpha and bank
-    schedule (linear in mission time), analysed by the model."""
+    schedule (linear in mission time), analysed by the model (P only: ``model.p_along``, the
+    numbers of analyze().p and .valid without the modes)."""
     pt, alpha, bank = plan.t, plan.data["alpha"], plan.data["bank"]
     traj = predict(
         dict(sample),
@@ -55,4 +56,4 @@ def prediction_series(
         bank_of_t=lambda t: float(np.interp(t, pt, bank)),
         reference_length=float(plan.reference_length) or 1.0,
     )
-    return SeriesP.from_analysis(model.analyze(traj))
+    return SeriesP.from_analysis(model.p_along(traj))

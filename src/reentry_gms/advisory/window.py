@@ -37,7 +37,7 @@ class SeriesP:
 
     @classmethod
     def from_analysis(cls, analysis) -> SeriesP:
-        """From a StabilityModel.analyze() result (fields t, p, valid)."""
+        """From a StabilityModel.analyze() or .p_along() result (fields t, p, valid)."""
         t = np.asarray(analysis.t, dtype=float)
         valid = np.asarray(analysis.valid, dtype=bool) & np.isfinite(np.asarray(analysis.p, float))
         return cls(t, np.where(valid, np.asarray(analysis.p, float), 0.0), valid)

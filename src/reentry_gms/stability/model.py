@@ -664,6 +664,23 @@ class StabilityModel:
             cols["bank"] = np.asarray(traj.data["bank"], dtype=float)
         return cols
 
+    def p_along(self, traj: Trajectory) -> PAlong:
+        """P (Eq. 4.29) and its validity along a Trajectory without the modes: the numbers of
+        analyze().p and .valid (the same input checks and formulas; model sixdof: its bank
+        check too, not the rigid body, which gives the modes). The predictor's bars need P only."""
+        cols = self._columns(traj)
+        d = self._derived(cols, [], traj.reference_length, self.perturbation)
+        with np.errstate(all="ignore"):
+            self._result_reasons(d)
+        if self.rigid_body is not None:
+            bank = cols.get("bank")
+            for i in range(len(d.reasons)):
+                if bank is None or not (math.isfinite(bank[i]) and abs(bank[i]) <= math.pi):
+                    d.reasons[i].append("bank")
+        valid = np.array([not r for r in d.reasons], dtype=bool)
+        p = np.broadcast_to(np.asarray(d.so.p, dtype=float), valid.shape)
+        return PAlong(np.asarray(cols["t"], dtype=float), np.where(valid, p, NAN), valid)
+
     def analyze_batch(self, traj: Trajectory, params: Perturbation | None = None) -> BatchAnalysis:
         """Every sample of a Trajectory under every parameter set of ``params`` (arrays of shape
         (n_draws,) or (n_draws, n_samples); None: this model's own, one draw), array-at-a-time:
@@ -813,6 +830,15 @@ def _invalid(t: float, reasons: tuple[str, ...]) -> SampleResult:
         longitudinal_polynomial=(NAN, NAN, NAN, NAN),
         lateral_polynomial=(NAN, NAN, NAN, NAN),
     )
+
+
+@dataclass(frozen=True)
+class PAlong:
+    """StabilityModel.p_along: t [s], p [-] (nan where not valid), valid (bool), per sample."""
+
+    t: np.ndarray
+    p: np.ndarray
+    valid: np.ndarray
 
 
 class TrajectoryAnalysis:
