@@ -10,6 +10,20 @@ spec: MIL-F-8785C
 aircraft_class: III
 flight_phase_category: B
 
+# Where the criteria apply (the Level of a mode needs aerodynamic flight): below this dynamic
+# pressure an entry vehicle is flown on its reaction-control jets, not by its aerodynamic
+# surfaces, so the open-loop airframe modes are not what the crew flies and MIL-F-8785C (written
+# for aerodynamically controlled aircraft) does not apply: no mode gets a Level there
+# ("not assessed: reaction-control regime"). 10 psf (478.8 Pa) is where the Space Shuttle
+# Orbiter's entry flight control turns its roll jets off and rolls on the elevons alone (elevon
+# trim from 0.5 psf, primary roll and pitch from 2 psf, pitch jets off at 20-40 psf, yaw jets
+# until Mach 1; Shuttle Crew Operations Manual, entry DAP, as summarised in
+# space.stackexchange.com/questions/50371). Not in shared/reference (GHAME has no RCS data).
+# Imperial as the source states it; converted once (units.PSF). 0 rates every sample.
+applicability:
+  source: "Orbiter entry DAP: roll jets off at qbar = 10 psf [SCOM, via space.stackexchange 50371]"
+  min_dynamic_pressure_psf: 10.0
+
 short_period:
   # facts note section 1 (8785C 3.2.2.1.2): Cat B damping ratio; MW, CEA, REG agree.
   # Conflict noted there: REG uses 0.10 for Level 3; we follow MW and CEA (0.15).

@@ -13,6 +13,7 @@ import pytest
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
 from reentry_gms.paths import config_dir
 from reentry_gms.stability import consistent
+from reentry_gms.stability import handling_qualities as hq
 from reentry_gms.stability.ghame_aero import GhameAero
 from reentry_gms.stability.model import StabilityModel
 from reentry_gms.stability.modes import MODE_NAMES
@@ -47,6 +48,13 @@ def cons_thesis_aero(traj):
     return m.analyze(traj)
 
 
+def _rated_everywhere(**kw) -> StabilityModel:
+    """The thesis model as printed, rating every sample as the thesis does (Sec. 7.2): the
+    outputs captured before issue 11 had no handling-quality applicability limit."""
+    base = StabilityModel.default(model="thesis", **kw)
+    return StabilityModel(base.vehicle, base.aero, hq.rating_everywhere(base.spec), **kw)
+
+
 def _outputs(a):
     c = a.coefficients
     out = {k: getattr(a, k) for k in ("p", "p_damping", "omega1", "omega0", "n_alpha")}
@@ -65,7 +73,7 @@ def _outputs(a):
     [("default", {}), ("dp_trim", {"force_scale": "dynamic_pressure", "a6_cm": "trim"})],
 )
 def test_thesis_model_equals_outputs_before_issue_11(traj, name, kw):
-    a = StabilityModel.default(model="thesis", **kw).analyze(traj)
+    a = _rated_everywhere(**kw).analyze(traj)
     gold = GOLDEN[name]
     for key, val in _outputs(a).items():
         np.testing.assert_allclose(
@@ -79,6 +87,29 @@ def test_thesis_model_equals_outputs_before_issue_11(traj, name, kw):
     for key, vals in gold["derivatives"].items():
         ours = [r.derivatives[key] for r in a.results]
         np.testing.assert_allclose(ours, vals, rtol=1e-12, atol=0, err_msg=key)
+
+
+@pytest.mark.parametrize(
+    "name,kw",
+    [("default", {}), ("dp_trim", {"force_scale": "dynamic_pressure", "a6_cm": "trim"})],
+)
+def test_thesis_model_levels_only_in_aerodynamic_flight(traj, name, kw):
+    # the same Levels as before issue 11 where qbar >= 10 psf; below it none (reaction control)
+    a = StabilityModel.default(model="thesis", **kw).analyze(traj)
+    gold = GOLDEN[name]
+    qbar = 0.5 * traj.data["density"] * traj.data["speed"] ** 2
+    aero_flight = qbar >= 10.0 * 47.880258980
+    assert 0 < aero_flight.sum() < len(qbar)
+    for mode in MODE_NAMES:
+        lv = a.mode_array(mode, "level")
+        assert (lv[~aero_flight] == 0).all(), mode
+        np.testing.assert_array_equal(
+            lv[aero_flight], np.asarray(gold[f"{mode}_level"])[aero_flight]
+        )
+    assert (a.overall_level[~aero_flight] == 0).all()
+    np.testing.assert_array_equal(
+        a.overall_level[aero_flight], np.asarray(gold["overall_level"])[aero_flight]
+    )
 
 
 def test_consistent_roots_are_eigenvalues_of_its_state_matrices(traj, cons):
@@ -156,8 +187,9 @@ def test_issue_v2_over_r_relief_at_entry(traj):
 
 def test_issue_trimmed_cm_makes_the_phugoid_level_1(traj):
     # issue: the phugoid Level depends on the untrimmed deck Cm in A.6; trimmed, Level 1 everywhere
-    deck = StabilityModel.default().analyze(traj)
-    trim = StabilityModel.default(a6_cm="trim").analyze(traj)
+    # (rated at every sample, as the thesis does)
+    deck = _rated_everywhere().analyze(traj)
+    trim = _rated_everywhere(a6_cm="trim").analyze(traj)
     assert (deck.mode_array("phugoid", "level") >= 3).mean() > 0.9
     assert (trim.mode_array("phugoid", "level") == 1).all()
 

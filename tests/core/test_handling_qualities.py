@@ -105,7 +105,7 @@ def test_overall_is_worst_and_phugoid_excluded_by_default(spec):
         "spiral": single_figures("spiral", -0.01, False, 1.0),
         "dutch_roll": pair_figures("dutch_roll", -0.1 + 1j, -0.1 - 1j, 0.01),
     }
-    rated = hq.rate_modes(modes, 20.0, spec)  # CAP 1.25/20 = 0.0625 -> SP L2
+    rated = hq.rate_modes(modes, 20.0, spec, 5e3)  # CAP 1.25/20 = 0.0625 -> SP L2
     assert rated["short_period"].level == 2
     assert rated["phugoid"].level == 4
     assert rated["roll"].level == 1 and rated["spiral"].level == 1

@@ -27,7 +27,8 @@ NAN = np.nan
 class DerivedArrays:
     """The model's intermediate results for a set of states (StabilityModel._derived):
     reasons (per sample, input checks), bad (per sample), xi [-], aero, second order, App. A
-    derivatives, the quartic coefficients w_lon, w_lat (..., 4) [1/s^k]."""
+    derivatives, the quartic coefficients w_lon, w_lat (..., 4) [1/s^k], dynamic_pressure [Pa]
+    (per sample: where the handling-quality criteria apply)."""
 
     reasons: list[list[str]]
     bad: np.ndarray
@@ -38,6 +39,7 @@ class DerivedArrays:
     latd: LateralDerivatives
     w_lon: np.ndarray
     w_lat: np.ndarray
+    dynamic_pressure: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,7 @@ class BatchAnalysis:
     4.9-4.10, per xi); clock_roots (..., 2) [1/s] (k1, k2 per second); n_alpha [g/rad];
     w_lon, w_lat (..., 4) and roots_lon, roots_lat (..., 4) [1/s]; modes: name -> ModeArrays;
     levels: name -> int8 (1, 2, 3, 4 = worse than Level 3, 0 = not assessed); overall_level;
+    hq_assessed (the criteria apply: qbar >= the spec's minimum, else every Level 0);
     turning_point (any pair or the clock roots near one); aero_extrapolated (n_samples,).
     Where not valid: floats nan, levels 0."""
 
@@ -67,6 +70,7 @@ class BatchAnalysis:
     modes: dict[str, ModeArrays]
     levels: dict[str, np.ndarray]
     overall_level: np.ndarray
+    hq_assessed: np.ndarray
     turning_point: np.ndarray
     aero_extrapolated: np.ndarray
 
@@ -110,7 +114,8 @@ def assemble(
         roots_lon, roots_lat = roots[..., 0, :], roots[..., 1, :]
         modes = identify(roots_lon, roots_lat, tol)
         n_alpha = full(d.ld.n_alpha)
-        levels = level_arrays.rate_modes(modes, n_alpha, spec)
+        qbar = full(d.dynamic_pressure)
+        levels = level_arrays.rate_modes(modes, n_alpha, spec, qbar)
         overall = level_arrays.overall_level(levels, spec)
         k1 = np.broadcast_to(so.k1_per_s, shape)
         k2 = np.broadcast_to(so.k2_per_s, shape)
@@ -140,6 +145,7 @@ def assemble(
         modes={k: _mask_mode(m, ok) for k, m in modes.items()},
         levels={k: np.where(ok, lv, 0).astype(np.int8) for k, lv in levels.items()},
         overall_level=np.where(ok, overall, 0).astype(np.int8),
+        hq_assessed=ok & level_arrays.assessed(qbar, spec),
         turning_point=tp & ok,
         aero_extrapolated=np.asarray(aero.extrapolated, dtype=bool),
     )

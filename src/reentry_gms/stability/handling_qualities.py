@@ -3,6 +3,10 @@ config/handling_qualities/mil_f_8785c.yaml (each number sourced in that file).
 
 Levels: 1, 2, 3, and 4 = "worse than Level 3" (a distinct result, not Level 3); 0 = not assessed.
 Limits are inclusive: a value equal to a Level's minimum (or maximum) meets that Level.
+
+Applicability: below the spec's minimum dynamic pressure (``applicability`` in the spec file,
+10 psf = 478.8 Pa) the vehicle flies on reaction control and no mode gets a Level
+(:func:`assessment`): every mode is LEVEL_NOT_ASSESSED with REACTION_CONTROL_REASON.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from reentry_gms import units
 from reentry_gms.errors import InputError
 from reentry_gms.io.yaml_file import YamlFileError, read_yaml
 from reentry_gms.paths import config_dir
@@ -19,6 +24,8 @@ from reentry_gms.stability.modes import ModeResult
 
 WORSE_THAN_3 = 4
 NOT_ASSESSED = 0
+LEVEL_NOT_ASSESSED = NOT_ASSESSED  # the messages' Mode.LEVEL_NOT_ASSESSED
+REACTION_CONTROL_REASON = "not assessed: reaction-control regime"
 LEVEL_TEXT = {0: "not assessed", 1: "Level 1", 2: "Level 2", 3: "Level 3", 4: "worse than Level 3"}
 
 
@@ -36,6 +43,33 @@ class HqSpec:
     def __getitem__(self, key: str) -> Any:
         return self.doc[key]
 
+    @property
+    def min_dynamic_pressure(self) -> float:
+        """[Pa] the dynamic pressure below which no mode is rated (applicability section)."""
+        return float(self.doc["applicability"]["min_dynamic_pressure_psf"]) * units.PSF
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """Whether the criteria apply at a flight state: assessed (bool), reason ("" when assessed,
+    else REACTION_CONTROL_REASON with the numbers), dynamic_pressure and threshold [Pa]."""
+
+    assessed: bool
+    reason: str
+    dynamic_pressure: float
+    threshold: float
+
+
+def assessment(dynamic_pressure: float, spec: HqSpec) -> Assessment:
+    """The criteria apply where qbar [Pa] >= the spec's minimum (aerodynamic flight)."""
+    q, q_min = float(dynamic_pressure), spec.min_dynamic_pressure
+    if q >= q_min:
+        return Assessment(True, "", q, q_min)
+    why = (
+        f"{REACTION_CONTROL_REASON} (qbar {q:.4g} Pa < {q_min:.4g} Pa = {q_min / units.PSF:g} psf)"
+    )
+    return Assessment(False, why, q, q_min)
+
 
 def default_spec_path() -> Path:
     return config_dir() / "handling_qualities" / "mil_f_8785c.yaml"
@@ -49,9 +83,14 @@ def load_spec(path: Path | str | None = None) -> HqSpec:
         doc = read_yaml(path)
     except YamlFileError as exc:
         raise HandlingQualitiesSpecError(str(exc)) from None
-    for key in ("short_period", "dutch_roll", "roll", "spiral", "phugoid"):
+    for key in ("applicability", "short_period", "dutch_roll", "roll", "spiral", "phugoid"):
         if not isinstance(doc, dict) or key not in doc:
             raise HandlingQualitiesSpecError(f"{path}: missing section '{key}'")
+    q_min = (doc["applicability"] or {}).get("min_dynamic_pressure_psf")
+    if isinstance(q_min, bool) or not isinstance(q_min, int | float) or not q_min >= 0:
+        raise HandlingQualitiesSpecError(
+            f"{path}: applicability.min_dynamic_pressure_psf must be a number >= 0 (got {q_min!r})"
+        )
     return HqSpec(doc, str(path))
 
 
@@ -155,9 +194,16 @@ def phugoid_level(mode: ModeResult, spec: HqSpec) -> tuple:
     )
 
 
-def rate_modes(modes: dict[str, ModeResult], n_alpha: float, spec: HqSpec) -> dict[str, ModeResult]:
-    """Each mode with its level, reason and criteria filled in (in place; returned as a dict)."""
+def rate_modes(
+    modes: dict[str, ModeResult], n_alpha: float, spec: HqSpec, dynamic_pressure: float
+) -> dict[str, ModeResult]:
+    """Each mode with its level, reason and criteria filled in (in place; returned as a dict).
+
+    dynamic_pressure [Pa]: below the spec's minimum every mode is LEVEL_NOT_ASSESSED with the
+    reaction-control reason (:func:`assessment`); its criteria still hold the figures and the
+    per-criterion levels (what each number would meet), for analysis, never as its Level."""
     out: dict[str, ModeResult] = {}
+    applies = assessment(dynamic_pressure, spec)
     for name, m in modes.items():
         if name in ("roll", "spiral") and m.kind != "real":
             m.level, m.reason = NOT_ASSESSED, "coupled roll-spiral oscillation"
@@ -175,9 +221,19 @@ def rate_modes(modes: dict[str, ModeResult], n_alpha: float, spec: HqSpec) -> di
             level, crit, why = phugoid_level(m, spec)
         else:
             level, crit, why = NOT_ASSESSED, {}, "no requirement"
+        if not applies.assessed:
+            level, why = LEVEL_NOT_ASSESSED, applies.reason
         m.level, m.reason, m.criteria = level, why, crit
         out[name] = m
     return out
+
+
+def rating_everywhere(spec: HqSpec) -> HqSpec:
+    """The spec with no applicability limit (min_dynamic_pressure_psf 0): every sample rated,
+    as the thesis does (Sec. 7.2); for reproducing the thesis' findings, not for the cockpit."""
+    doc = dict(spec.doc)
+    doc["applicability"] = {**(doc.get("applicability") or {}), "min_dynamic_pressure_psf": 0.0}
+    return HqSpec(doc, f"{spec.source} (applicability off)")
 
 
 def include_phugoid_in_overall(spec: HqSpec) -> bool:

@@ -7,7 +7,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from reentry_gms.stability.handling_qualities import NOT_ASSESSED, WORSE_THAN_3, HqSpec
+from reentry_gms.stability.handling_qualities import (
+    LEVEL_NOT_ASSESSED,
+    NOT_ASSESSED,
+    WORSE_THAN_3,
+    HqSpec,
+)
 from reentry_gms.stability.mode_arrays import KIND_CODES, ModeArrays
 from reentry_gms.stability.modes import LN2
 
@@ -94,8 +99,18 @@ def phugoid_level(m: ModeArrays, spec: HqSpec) -> np.ndarray:
     return np.where(growth <= 0, stable, divergent).astype(np.int8)
 
 
-def rate_modes(modes: dict[str, ModeArrays], n_alpha: np.ndarray, spec: HqSpec) -> dict:
-    """name -> Level array (int8) for each mode (handling_qualities.rate_modes elementwise)."""
+def assessed(dynamic_pressure: np.ndarray, spec: HqSpec) -> np.ndarray:
+    """Where the criteria apply: qbar [Pa] >= the spec's minimum (handling_qualities.assessment)."""
+    with np.errstate(invalid="ignore"):
+        return np.asarray(dynamic_pressure) >= spec.min_dynamic_pressure
+
+
+def rate_modes(
+    modes: dict[str, ModeArrays], n_alpha: np.ndarray, spec: HqSpec, dynamic_pressure: np.ndarray
+) -> dict:
+    """name -> Level array (int8) for each mode (handling_qualities.rate_modes elementwise;
+    LEVEL_NOT_ASSESSED where the dynamic pressure [Pa] is below the spec's minimum)."""
+    applies = assessed(dynamic_pressure, spec)
     out = {}
     for name, m in modes.items():
         if name == "short_period":
@@ -112,7 +127,7 @@ def rate_modes(modes: dict[str, ModeArrays], n_alpha: np.ndarray, spec: HqSpec) 
             level = np.full(m.kind.shape, NOT_ASSESSED)
         if name in ("roll", "spiral"):
             level = np.where(m.kind == KIND_CODES["real"], level, NOT_ASSESSED)
-        out[name] = np.asarray(level, dtype=np.int8)
+        out[name] = np.where(applies, level, LEVEL_NOT_ASSESSED).astype(np.int8)
     return out
 
 

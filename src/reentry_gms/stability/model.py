@@ -58,6 +58,7 @@ from reentry_gms.stability.modes import (
 )
 from reentry_gms.stability.perturbation import NOMINAL, Perturbation
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
+from reentry_gms.stability.verdict import StabilityVerdict, verdict_of_modes
 
 __all__ = [
     "StabilityModel",
@@ -96,7 +97,10 @@ class SampleResult:
     clock_roots_per_s [1/s]; aero_extrapolated; turning_point (any mode near one); modes
     (short_period, phugoid, roll, spiral, dutch_roll); overall_level (worst assessed; 4 = worse
     than Level 3, 0 = none assessed); longitudinal_polynomial, lateral_polynomial (w3, w2, w1, w0);
-    derivatives: name -> value (App. A, SI); n_alpha [g/rad]. Every float is nan when not valid."""
+    derivatives: name -> value (App. A, SI); n_alpha [g/rad]; dynamic_pressure [Pa];
+    hq_assessed: the handling-quality criteria apply (qbar >= the spec's minimum; else every
+    Level is 0 with hq_reason); verdict: the stability verdict from the roots (verdict.py).
+    Every float is nan when not valid."""
 
     valid: bool
     reasons: tuple[str, ...]
@@ -117,6 +121,14 @@ class SampleResult:
     derivatives: dict[str, float] = field(default_factory=dict)
     n_alpha: float = NAN
     aero_outside_validity: bool = False
+    dynamic_pressure: float = NAN
+    hq_assessed: bool = False
+    hq_reason: str = ""
+
+    @property
+    def verdict(self) -> StabilityVerdict:
+        """Unstable wherever any root has Re > 0, with the mode and its time to double."""
+        return verdict_of_modes(self.modes)
 
 
 @dataclass(frozen=True)
@@ -375,7 +387,8 @@ class StabilityModel:
             else:
                 w_lon = longitudinal_polynomial(ld)
             w_lat = lateral_polynomial(latd)
-        return DerivedArrays(reasons, bad, x["xi"] * lscale, aero, so, ld, latd, w_lon, w_lat)
+            qbar = 0.5 * x["density"] * x["speed"] ** 2
+        return DerivedArrays(reasons, bad, x["xi"] * lscale, aero, so, ld, latd, w_lon, w_lat, qbar)
 
     def _core(
         self,
@@ -387,6 +400,7 @@ class StabilityModel:
         n = len(cols["t"])
         d = self._derived(cols, missing, reference_length, self.perturbation)
         reasons, xi, aero, so, ld, latd = d.reasons, d.xi, d.aero, d.so, d.ld, d.latd
+        qbar = d.dynamic_pressure
         with np.errstate(all="ignore"):
             self._result_reasons(d)
             w_lon = np.atleast_2d(d.w_lon)
@@ -415,7 +429,9 @@ class StabilityModel:
             valid=ok,
         )
         results = [
-            self._sample(i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, reasons[i])
+            self._sample(
+                i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, qbar, reasons[i]
+            )
             for i in range(n)
         ]
         return results, coeffs
@@ -447,14 +463,16 @@ class StabilityModel:
             )
         return longitudinal_polynomial_partials(ld)
 
-    def _sample(self, i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, reasons):
+    def _sample(self, i, cols, xi, so, ld, latd, w_lon, w_lat, r_lon, r_lat, aero, qbar, reasons):
         t = float(cols["t"][i]) if math.isfinite(cols["t"][i]) else NAN
         if reasons:
             return _invalid(t, tuple(reasons))
         modes = identify_longitudinal(r_lon[i], self.tp_tol)
         modes.update(identify_lateral(r_lat[i], self.tp_tol))
         n_alpha = float(_g(ld.n_alpha, i))
-        modes = hq.rate_modes({k: modes[k] for k in MODE_NAMES}, n_alpha, self.spec)
+        qbar = float(_g(qbar, i))
+        modes = hq.rate_modes({k: modes[k] for k in MODE_NAMES}, n_alpha, self.spec, qbar)
+        applies = hq.assessment(qbar, self.spec)
         k1, k2 = complex(_g(so.k1, i)), complex(_g(so.k2, i))
         clock_tp = abs(separation(k1, k2)) < self.tp_tol
         derivs = {name: float(_g(getattr(ld, name), i)) for name in LONGITUDINAL_DERIVATIVES}
@@ -479,6 +497,9 @@ class StabilityModel:
             derivatives=derivs,
             n_alpha=n_alpha,
             aero_outside_validity=bool(_g(aero.outside_validity, i)),
+            dynamic_pressure=qbar,
+            hq_assessed=applies.assessed,
+            hq_reason=applies.reason,
         )
 
     # ------------------------------------------------------------------------------------------
@@ -554,6 +575,7 @@ class StabilityModel:
             for f in ("p", "p_damping", "omega1", "omega0", "n_alpha", "overall_level")
         }
         tp, xi = b.turning_point[0].tolist(), per_sample(d.xi)
+        qbar = per_sample(d.dynamic_pressure)
         extrapolated = per_sample(b.aero_extrapolated)
         outside = per_sample(d.aero.outside_validity)
         out = []
@@ -586,6 +608,8 @@ class StabilityModel:
                     },
                     n_alpha=row["n_alpha"][i],
                     aero_outside_validity=bool(outside[i]),
+                    dynamic_pressure=qbar[i],
+                    **_assessment_fields(hq.assessment(qbar[i], self.spec)),
                 )
             )
         return out
@@ -593,6 +617,10 @@ class StabilityModel:
     def coefficients(self, traj: Trajectory) -> StabilityCoefficients:
         """The coefficient arrays (omega1/omega0 with partials, quartics with partials) only."""
         return self.analyze(traj).coefficients
+
+
+def _assessment_fields(a: hq.Assessment) -> dict:
+    return {"hq_assessed": a.assessed, "hq_reason": a.reason}
 
 
 def _g(x, i: int):

@@ -1,0 +1,64 @@
+"""The stability verdict comes from the roots, never from P: any root with Re > 0 makes the
+state "unstable", naming the mode and its time to double."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reentry_gms.io.trajectory_file import load_trajectory
+from reentry_gms.paths import default_trajectory
+from reentry_gms.stability.model import StabilityModel
+from reentry_gms.stability.verdict import stability_verdict
+
+
+def test_a_divergent_root_is_unstable_with_its_mode_and_time_to_double():
+    v = stability_verdict(
+        {
+            "short_period": [complex(0.02, 0.1), complex(0.02, -0.1)],
+            "phugoid": [complex(-0.001, 0.01)],
+            "spiral": [complex(0.001, 0.0)],
+        }
+    )
+    assert v.unstable
+    assert [d.mode for d in v.divergences] == ["short_period", "spiral"]  # fastest first
+    assert v.fastest.time_to_double == pytest.approx(math.log(2) / 0.02)
+    assert v.text == (
+        "unstable: 2 modes diverge (time to double: short period 34.7 s, spiral 693 s)"
+    )
+
+
+def test_all_roots_in_the_left_half_plane_is_stable():
+    v = stability_verdict({"short_period": [complex(-0.1, 1.0)], "roll": [complex(-1.0)]})
+    assert not v.unstable and v.fastest is None and v.text.startswith("stable")
+
+
+def test_a_coupled_roll_spiral_pair_is_one_divergence():
+    pair = [complex(0.01, 0.05), complex(0.01, -0.05)]
+    v = stability_verdict({"roll": pair, "spiral": pair})
+    assert [d.mode for d in v.divergences] == ["roll_spiral"]
+    assert v.text == "unstable: roll-spiral oscillation diverges (time to double 69.3 s)"
+
+
+def test_p_positive_while_the_short_period_diverges_is_unstable():
+    # issue: at 1837-1864 s and 1961-1964 s (Cm_alpha > 0 inside the tables) P = 0.84-0.94
+    # while the consistent model's short-period root diverges (time to double 14-77 s)
+    entry = load_trajectory(default_trajectory())
+    a = StabilityModel.default(model="consistent").analyze(entry)
+    sp_growth = np.nanmax(a.mode_roots("short_period").real, axis=1)
+    div = sp_growth > 0
+    t = a.t[div]
+    assert t.min() == 1837.0 and 1864.0 in t and t.max() > 1961.0 and div.sum() == 33
+    assert (a.p[div] > 0.8).all()
+    for i in np.flatnonzero(div):
+        v = a.results[i].verdict
+        assert v.unstable
+        sp = next(d for d in v.divergences if d.mode == "short_period")
+        assert sp.time_to_double == pytest.approx(a.results[i].modes["short_period"].time_to_double)
+        assert 10.0 < sp.time_to_double < 80.0
+        assert "short period" in v.text and "unstable" in v.text
+    # where no root diverges the verdict is stable, whatever P: on this entry the spiral
+    # diverges at every sample, so every valid sample is unstable
+    assert all(r.verdict.unstable for r in a.results if r.valid)
