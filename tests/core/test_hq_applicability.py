@@ -110,3 +110,16 @@ def test_spec_without_the_threshold_is_one_clear_error(tmp_path):
     (tmp_path / "none.yaml").write_text(text[:start] + text[end:])
     with pytest.raises(hq.HandlingQualitiesSpecError, match="applicability"):
         hq.load_spec(tmp_path / "none.yaml")
+
+
+def test_analyze_csv_rows_say_not_assessed_and_the_verdict(analysis):
+    from reentry_gms.commands.analyze import COLUMN_DOC, rows
+
+    names = {c for c, _, _ in COLUMN_DOC}
+    assert {"hq_assessed", "hq_reason", "unstable", "verdict", "unstable_mode"} <= names
+    out = list(rows(analysis))
+    first, late = out[0], out[int(np.searchsorted(analysis.t, 1840.0))]
+    assert not first["hq_assessed"] and first["hq_reason"].startswith("not assessed: reaction")
+    assert first["short_period_level"] == 0 and first["overall_level"] == 0
+    assert late["hq_assessed"] and late["unstable"] and late["unstable_mode"] == "short_period"
+    assert "short period" in late["verdict"] and 10 < late["unstable_time_to_double"] < 80

@@ -17,6 +17,7 @@ import numpy as np
 from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
 from reentry_gms.io.trajectory_file import load_trajectory
+from reentry_gms.stability import handling_qualities as hq
 from reentry_gms.stability.longitudinal import FORCE_SCALES, VARIANTS
 from reentry_gms.stability.model import MODELS, StabilityModel, TrajectoryAnalysis
 from reentry_gms.stability.modes import MODE_NAMES
@@ -53,6 +54,13 @@ BASE_COLUMNS = (
     ("aero_outside_validity", "-", "1 when outside the aero extension's validity (consistent)"),
     ("turning_point", "-", "1 when any mode is near a turning point"),
     ("overall_level", "-", "worst assessed Level (phugoid excluded by default)"),
+    ("dynamic_pressure", "Pa", "0.5 rho V^2"),
+    ("hq_assessed", "-", "1 when the Levels apply (qbar >= the spec's minimum, 10 psf)"),
+    ("hq_reason", "-", "why not assessed: 'not assessed: reaction-control regime (...)'"),
+    ("unstable", "-", "1 when any root of the linear model has Re > 0 (the stability verdict)"),
+    ("verdict", "-", "the verdict: each diverging mode and its time to double"),
+    ("unstable_mode", "-", "the fastest-diverging mode (empty when stable)"),
+    ("unstable_time_to_double", "s", "its ln 2 / Re k"),
     ("n_alpha", "g/rad", "normal load factor per radian of alpha (CAP)"),
     ("sp_cap", "1/(g s^2)", "short-period CAP = omega_n^2/(n/alpha)"),
     ("lon_w3", "1/s", "longitudinal quartic s^4 + w3 s^3 + w2 s^2 + w1 s + w0"),
@@ -139,8 +147,17 @@ def rows(analysis: TrajectoryAnalysis):
             "aero_outside_validity": r.aero_outside_validity,
             "turning_point": r.turning_point,
             "overall_level": r.overall_level,
+            "dynamic_pressure": r.dynamic_pressure,
+            "hq_assessed": r.hq_assessed,
+            "hq_reason": r.hq_reason,
             "n_alpha": r.n_alpha,
         }
+        verdict = r.verdict if r.valid else None
+        fastest = verdict.fastest if verdict else None
+        row["unstable"] = bool(verdict and verdict.unstable)
+        row["verdict"] = verdict.text if verdict else ""
+        row["unstable_mode"] = fastest.mode if fastest else ""
+        row["unstable_time_to_double"] = fastest.time_to_double if fastest else math.nan
         sp = r.modes.get("short_period")
         row["sp_cap"] = sp.criteria.get("cap", math.nan) if sp else math.nan
         for k, v in zip(("w3", "w2", "w1", "w0"), r.longitudinal_polynomial, strict=True):
@@ -212,6 +229,22 @@ def summary(analysis: TrajectoryAnalysis, source: str) -> dict:
         },
         "p_minimum": {"value": pmin, "t_s": tmin, "xi": float(analysis.xi[imin])},
         "p_all_positive": bool((analysis.p[valid] > 0).all()) if valid.any() else None,
+        "hq_applicability": {
+            "min_dynamic_pressure_pa": model.spec.min_dynamic_pressure,
+            "not_assessed_samples": int(
+                sum(r.valid and not r.hq_assessed for r in analysis.results)
+            ),
+            "reason": hq.REACTION_CONTROL_REASON,
+        },
+        "unstable_samples": {
+            m: int(
+                sum(
+                    r.valid and any(d.mode == m for d in r.verdict.divergences)
+                    for r in analysis.results
+                )
+            )
+            for m in (*MODE_NAMES, "roll_spiral")
+        },
         "aero_extrapolated_fraction": float(analysis.aero_extrapolated[valid].mean())
         if valid.any()
         else None,
