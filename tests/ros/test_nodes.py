@@ -96,6 +96,17 @@ def test_every_state_answered_once_and_p_equals_batch(flown):
         for ml in hq.modes:
             lv = r.modes[ml.name].level if ml.name in r.modes else 0
             assert ml.level == lv and ml.level3_or_worse == (lv >= 3)
+    # 200-300 s: qbar 0.5-40 Pa, below 10 psf: reaction control, no Level, the reason stated;
+    # the spiral root diverges, so the verdict (from the roots) is unstable
+    for modes, hq, r in zip(c.modes, c.hq, batch.results, strict=True):
+        assert not modes.hq_assessed and modes.hq_reason == r.hq_reason
+        assert modes.hq_reason.startswith("not assessed: reaction-control regime")
+        assert modes.dynamic_pressure == pytest.approx(r.dynamic_pressure, rel=1e-12)
+        assert not hq.assessed and hq.not_assessed_reason == r.hq_reason
+        assert hq.overall_level == 0 and all(ml.level == 0 for ml in hq.modes)
+        assert all(ml.reason == r.hq_reason for ml in hq.modes)
+        assert hq.unstable and hq.unstable_mode == "spiral" and hq.verdict == r.verdict.text
+        assert hq.unstable_time_to_double == pytest.approx(r.verdict.fastest.time_to_double)
     intervals = batch.level3_or_worse_intervals()
     for mode, spans in intervals.items():
         for start, _end in spans:

@@ -176,4 +176,15 @@ def modal_state_msg(state: FlightState, result, invalid_reason: str = "") -> Mod
     msg.valid = bool(result.valid)
     msg.invalid_reason = invalid_reason or "; ".join(result.reasons)
     msg.modes = [mode_msg(m) for m in result.modes.values()]
+    msg.dynamic_pressure = finite(result.dynamic_pressure)
+    msg.hq_assessed = bool(result.valid and result.hq_assessed)
+    msg.hq_reason = str(result.hq_reason)
     return msg
+
+
+def mode_roots(modes) -> dict[str, list[complex]]:
+    """Mode name -> roots [1/s] of received Mode messages (conjugates listed once)."""
+    return {
+        m.name: [complex(re, im) for re, im in zip(m.roots_real, m.roots_imag, strict=True)]
+        for m in modes
+    }

@@ -56,6 +56,7 @@ from reentry_gms.advisory.hq_regions import (
 from reentry_gms.advisory.input_checks import StampGate, modes_problem
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
+from reentry_gms.stability.verdict import StabilityVerdict, stability_verdict
 
 MAX_BATCH = 200  # messages taken per callback when the monitor has fallen behind
 
@@ -124,6 +125,7 @@ class HqMonitor(Node):
         self.gate = StampGate()
         self.last_time = 0.0
         self.handled = 0
+        self.verdict: StabilityVerdict | None = None
 
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.extra = self._verdicts
@@ -202,17 +204,23 @@ class HqMonitor(Node):
 
         self.levels = dict.fromkeys(MODE_NAMES, 0)
         self.reasons = dict.fromkeys(MODE_NAMES, "not assessed")
+        verdict = None
         if msg.valid:
             for m in msg.modes:  # validated: known names, Levels 0..4
                 self.levels[m.name] = int(m.level)
-                self.reasons[m.name] = _describe(m)
+                self.reasons[m.name] = _describe(m) if msg.hq_assessed else msg.hq_reason
+            verdict = stability_verdict(conversions.mode_roots(msg.modes))
         else:
             self.diag.count("modes_invalid")
+        self.verdict = verdict
         overall = self.regions.update(t, self.levels)
         hq = HandlingQualities()
         hq.header, hq.sequence, hq.mission_time = msg.header, msg.sequence, t
         hq.modes = [self._mode_level(name) for name in self.levels]
         hq.overall_level = overall
+        hq.assessed = bool(msg.valid and msg.hq_assessed)
+        hq.not_assessed_reason = "" if hq.assessed else (msg.hq_reason or "state not valid")
+        _add_verdict(hq, verdict)
         ov = self.trackers[OVERALL]
         hq.level3_or_worse = ov.in_region
         hq.region_start_time = ov.start if ov.in_region else 0.0
@@ -258,6 +266,8 @@ class HqMonitor(Node):
             if bad
             else "Level 1-2"
         )
+        if self.verdict is not None:
+            s.message += f"; {self.verdict.text}"
         kv = [KeyValue(key="mission_time", value=f"{self.last_time:.3f}")]
         if self.band is not None:
             s.message += "; " + level3_ahead_text(*self.level3_ahead, self.horizon, self.band.draws)
@@ -301,6 +311,17 @@ def _region_msg(r: PredictedRegion) -> HqRegion:
         end_time=r.end,
         open_ended=r.open_ended,
     )
+
+
+def _add_verdict(hq: HandlingQualities, verdict: StabilityVerdict | None) -> None:
+    """The core's verdict (from the roots) into the message; none for an invalid state."""
+    if verdict is None:
+        hq.verdict = "no verdict: state not valid"
+        return
+    hq.unstable, hq.verdict = verdict.unstable, verdict.text
+    if verdict.fastest is not None:
+        hq.unstable_mode = verdict.fastest.mode
+        hq.unstable_time_to_double = verdict.fastest.time_to_double
 
 
 def _describe(mode) -> str:

@@ -132,6 +132,11 @@ def hq_step(m: HandlingQualities, log_time_ns: int | None = None) -> HqStep:
         overall_level=int(m.overall_level),
         overall_level3=bool(m.level3_or_worse),
         reasons={ml.name: str(ml.reason) for ml in m.modes},
+        assessed=bool(m.assessed),
+        not_assessed_reason=str(m.not_assessed_reason),
+        unstable=bool(m.unstable),
+        unstable_mode=str(m.unstable_mode),
+        verdict=str(m.verdict),
         predicted=[
             HqRegion(
                 r.mode,

@@ -76,6 +76,10 @@ PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 1
 MIN_COLOR = (255, 170, 0)
 BOUNDARY_BAND_COLOR = (229, 57, 53, 60)  # the band 0 < P < p_ref of the bar graph
 COCKPIT_SCALE = P_RANGE  # [-] fixed P scale of the bars and the P plot
+P_MEANING = (
+    "Eq. 4.29, the second-order parameter: > 0, the second-order alpha motion decays; "
+    "not the verdict, which is from the roots"
+)
 ROS_LOG_LEVELS = {10: "DEBUG", 20: "INFO", 30: "WARN", 40: "ERROR", 50: "CRITICAL"}
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
 WINDOW_SPAN = (-30.5, 60.5)  # [s] the bar graph's x extent (the default 91-bar window)
@@ -195,7 +199,9 @@ class HqRegion:
 
 @dataclass
 class HqStep:
-    """One HandlingQualities: level per mode (1..4, 0 n/a), debounced level3 flags."""
+    """One HandlingQualities: level per mode (1..4, 0 n/a), debounced level3 flags; assessed
+    (false: the Levels do not apply, not_assessed_reason says why, e.g. reaction control);
+    the stability verdict from the roots (unstable, verdict: its text, from the core)."""
 
     mission_time: float
     levels: dict[str, int]
@@ -205,6 +211,11 @@ class HqStep:
     reasons: dict[str, str] = field(default_factory=dict)
     predicted: list[HqRegion] = field(default_factory=list)
     log_time_ns: int | None = None
+    assessed: bool = True
+    not_assessed_reason: str = ""
+    unstable: bool = False
+    unstable_mode: str = ""
+    verdict: str = ""
 
 
 @dataclass
@@ -695,23 +706,28 @@ class ReviewRecording:
 
     def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
         lo, hi = COCKPIT_SCALE
+        hq = self._hq
         if s.valid:
             state = (
-                f"**P = {s.p:+.4f}**: margin {s.p:+.4f} above P = 0 (stable); "
+                f"P = {s.p:+.4f}: {s.p:+.4f} from P = 0 ({P_MEANING}); "
                 f"bar {s.p - self.p_ref:+.4f} from the base P = {self.p_ref:.2f}"
             )
-            if s.p <= 0:
-                state = f"**P = {s.p:+.4f}: UNSTABLE** (P <= 0)"
         else:
             state = f"**P invalid** ({s.invalid_reason or 'no reason given'})"
         lines = [
             f"### ELAPSED TIME T+\u00a0{s.mission_time:.1f}\u00a0s",
             f"xi = {s.xi:,.0f} vehicle lengths",
-            state,
         ]
+        if hq is not None and hq.verdict:  # the verdict from the roots, above P
+            text = hq.verdict
+            if hq.unstable and text.startswith("unstable"):
+                text = "UNSTABLE" + text[len("unstable") :]
+            lines.append(f"**{text}**")
+        lines.append(state)
+        if hq is not None and not hq.assessed and hq.not_assessed_reason:
+            lines.append(f"Levels {hq.not_assessed_reason}")
         if i_min >= 0:
             lines.append(f"window min P = {wp[i_min]:+.4f} at {wt[i_min]:+.0f} s (amber bar)")
-        hq = self._hq
         if hq is not None:
             lines.append(
                 f"**{next_level3_text(next_level3(hq.predicted, s.mission_time), s.mission_time)}**"
@@ -749,8 +765,12 @@ class ReviewRecording:
             (hq.overall_level if m == "overall" else hq.levels.get(m, 0)) if hq else 0
             for m in names
         ]
+        why = ""
+        if hq is not None and not hq.assessed:
+            why = " (reaction control)" if "reaction-control" in hq.not_assessed_reason else ""
         labels = [
-            f"{MODE_LABELS[m]}: {level_text(lv)}" for m, lv in zip(names, levels, strict=True)
+            f"{MODE_LABELS[m]}: {level_text(lv)}{why if lv == 0 else ''}"
+            for m, lv in zip(names, levels, strict=True)
         ]
         region = next_level3(hq.predicted, now) if hq else None
         labels.append("next: " + next_level3_text(region, now))
@@ -775,9 +795,9 @@ class ReviewRecording:
                 self.text(t, f"P valid again: {s.p:+.4f}")
         if s.valid and prev is not None and prev.valid and (prev.p > 0) != (s.p > 0):
             if s.p <= 0:
-                self.text(t, f"P = {s.p:+.4f} <= 0: unstable (GMS, Eq. 4.29)", "ERROR")
+                self.text(t, f"P = {s.p:+.4f} <= 0: second-order parameter (Eq. 4.29)", "WARN")
             else:
-                self.text(t, f"P = {s.p:+.4f} > 0 again: stable")
+                self.text(t, f"P = {s.p:+.4f} > 0 again (Eq. 4.29)")
         neg = bool(np.isfinite(min_ahead) and min_ahead <= 0)
         if neg and not self._neg_ahead:
             self.text(t, f"P <= 0 ahead: {min_ahead:+.4f} at +{t_min:.0f} s", "WARN")
@@ -799,6 +819,17 @@ class ReviewRecording:
         self._time(s.mission_time)
         prev = self._hq
         self._hq = s
+        changed = prev is None or (prev.unstable, prev.unstable_mode) != (
+            s.unstable,
+            s.unstable_mode,
+        )
+        if s.verdict and changed:
+            self.text(s.mission_time, s.verdict, "ERROR" if s.unstable else "INFO")
+        if prev is None or prev.assessed != s.assessed:
+            if not s.assessed:
+                self.text(s.mission_time, f"Levels {s.not_assessed_reason}")
+            elif prev is not None:
+                self.text(s.mission_time, "Levels assessed from here (aerodynamic flight)")
         items = [*s.levels.items(), ("overall", s.overall_level)]
         for mode, level in items:
             level = int(level)

@@ -7,6 +7,17 @@ uint32 sequence                 # sequence of the flight state this answers
 float64 mission_time            # [s]
 ModeLevel[] modes
 int8 overall_level              # worst per-mode level (1..4; 0 = not assessed)
+bool assessed                   # the Levels apply here (ModalState.hq_assessed); false: every level 0
+string not_assessed_reason      # "" when assessed, else ModalState.hq_reason ("not assessed: reaction-control regime (...)")
+
+# The stability verdict, from the roots of the linear model (not from P, which is the thesis'
+# second-order parameter, Eq. 4.29): unstable wherever any root has Re > 0. A slow divergence can
+# still meet a Level (a spiral doubling in >= 20 s is Level 1): the verdict and the Level are both
+# stated, neither replaces the other.
+bool unstable                   # any root of the modes answered has Re > 0
+string unstable_mode            # the fastest-diverging mode ("" if stable; "roll_spiral" for a coupled pair)
+float64 unstable_time_to_double # [s] ln 2 / Re k of that mode (0 if stable)
+string verdict                  # e.g. "unstable: short period diverges (time to double 17.8 s)" or "stable: ..."
 bool level3_or_worse            # overall level 3 or worse now (debounced)
 float64 region_start_time       # [s] start of the current overall Level-3-or-worse region (0 if none)
 HqRegion[] predicted            # next predicted Level-3-or-worse region per mode inside the 60 s look-ahead

@@ -8,3 +8,10 @@ float64 xi                      # [-]
 bool valid
 string invalid_reason
 Mode[] modes
+
+# Handling-quality applicability (config/handling_qualities/mil_f_8785c.yaml, applicability): below
+# its minimum dynamic pressure (10 psf = 478.8 Pa) the vehicle flies on reaction control, the
+# MIL-F-8785C criteria do not apply and every Mode.level is Mode.LEVEL_NOT_ASSESSED.
+float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2 of the state analysed (0 if not valid)
+bool hq_assessed                # the Levels apply (false also when not valid)
+string hq_reason                # "" when assessed, else e.g. "not assessed: reaction-control regime (qbar 12.3 Pa < 478.8 Pa = 10 psf)"

@@ -15,7 +15,7 @@ float64 mission_time            # [s]
 float64 xi                      # [-]
 bool valid                      # false: p is not to be used; see invalid_reason
 string invalid_reason           # empty when valid
-float64 p                       # [-] stability parameter P now (Eq. 4.29); > 0 means stable
+float64 p                       # [-] the second-order parameter P now (Eq. 4.29): > 0 means the second-order (alpha) GMS solution decays; NOT the stability verdict (HandlingQualities.unstable, from the roots)
 bool aero_extrapolated          # aerodynamics evaluated outside the tabulated alpha/Mach range
 bool turning_point              # a modal root pair is at or near a turning point
 float64[] window_time           # [s] window sample times relative to now (-30 .. +60)

@@ -1,0 +1,98 @@
+"""The stability verdict from the roots, through the real node processes: where the consistent
+model's short-period root diverges while P stays near +0.9 (1837-1864 s of the embedded entry),
+the HQ message says "unstable" with the mode and its time to double, and the Rerun review built
+from those messages says so in its readout and its advisory log."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.ros import suite
+from tests.ros.harness import RosTestContext, new_domain_id
+
+WINDOW = (1825.0, 1875.0)  # [s] contains the short-period divergence 1837-1864 s
+RATE = 5.0  # [Hz] config/advisory.yaml
+N = int(round((WINDOW[1] - WINDOW[0]) * RATE)) + 1
+
+
+@pytest.fixture(scope="module")
+def flown():
+    from std_srvs.srv import Trigger
+
+    domain_id = new_domain_id()
+    ros = RosTestContext(domain_id)
+    c = suite.collect(ros)
+    analyzer = suite.node("gms_analyzer", domain_id)
+    monitor = suite.node("hq_monitor", domain_id, "debounce_s:=0.0")
+    player = suite.node(
+        "trajectory_player",
+        domain_id,
+        f"start_time:={WINDOW[0]}",
+        f"end_time:={WINDOW[1]}",
+        "start_paused:=true",
+    )
+    procs = [player, analyzer, monitor]
+    try:
+        suite.wait_plan_analysed(analyzer, monitor)
+        assert suite.call(ros, Trigger, "/trajectory_player/resume").success
+        ok = ros.spin_until(lambda: len(c.hq) >= N and len(c.modes) >= N, 60)
+        assert ok, "\n".join(p.output[-2000:] for p in procs)
+        yield c
+    finally:
+        for p in procs:
+            p.stop()
+        ros.close()
+
+
+def test_divergent_short_period_is_unstable_in_the_hq_message(flown):
+    c = flown
+    batch = suite.model().analyze(suite.states_trajectory(c.states))
+    hq_by_seq = {h.sequence: h for h in c.hq}
+    p_by_seq = {m.sequence: m.p for m in c.stability}
+    divergent = 0
+    for state, r in zip(c.states, batch.results, strict=True):
+        hq = hq_by_seq[state.sequence]
+        sp_growth = max(z.real for z in r.modes["short_period"].roots)
+        assert hq.assessed and hq.not_assessed_reason == ""  # qbar ~ 9 kPa: aerodynamic flight
+        assert hq.unstable  # the spiral diverges everywhere; the short period here and there
+        assert hq.verdict == r.verdict.text
+        if sp_growth > 0:
+            divergent += 1
+            assert p_by_seq[state.sequence] > 0.8  # P says nothing of it
+            assert hq.unstable_mode == "short_period"
+            assert hq.unstable_time_to_double == pytest.approx(np.log(2) / sp_growth, rel=1e-9)
+            assert 10.0 < hq.unstable_time_to_double < 80.0
+            assert "short period diverges" in hq.verdict or "short period" in hq.verdict
+            sp = next(ml for ml in hq.modes if ml.name == "short_period")
+            assert sp.level == 4  # worse than Level 3: T2 of a pitch divergence
+        else:
+            assert hq.unstable_mode != "short_period"
+    assert divergent >= 5 * 27  # 1837-1864 s at 5 Hz
+
+
+def test_review_readout_and_log_say_unstable(flown, tmp_path):
+    from reentry_advisory.rerun_recorder import advisory_step, hq_step
+    from reentry_advisory.rerun_review import ReviewRecording
+
+    c = flown
+    review = ReviewRecording(tmp_path / "review.rrd")
+    texts: list[tuple[float, str]] = []
+    review.text = lambda t, message, level="INFO": texts.append((t, message))  # the log's lines
+    hq_by_seq = {h.sequence: h for h in c.hq}
+    readouts = {}
+    for adv in c.stability:
+        review.log_hq(hq_step(hq_by_seq[adv.sequence]))
+        step = advisory_step(adv)
+        wt, wp, wv = review._window(step)
+        from reentry_gms.advisory.bar_graph import bar_graph
+
+        readouts[round(adv.mission_time, 3)] = review._readout(
+            step, wt, wp, wv, bar_graph(wt, wp, wv, review.p_ref).i_min
+        )
+    review.close()
+    at = readouts[1850.0]
+    assert "**UNSTABLE: " in at and "short period" in at
+    assert "not the verdict" in at  # P is stated as the second-order parameter
+    sp_lines = [m for t, m in texts if "short period" in m and m.startswith("unstable")]
+    assert sp_lines and min(t for t, m in texts if m in sp_lines) == pytest.approx(1837.0, abs=0.3)
