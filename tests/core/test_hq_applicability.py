@@ -122,4 +122,4 @@ def test_analyze_csv_rows_say_not_assessed_and_the_verdict(analysis):
     assert not first["hq_assessed"] and first["hq_reason"].startswith("not assessed: reaction")
     assert first["short_period_level"] == 0 and first["overall_level"] == 0
     assert late["hq_assessed"] and late["unstable"] and late["unstable_mode"] == "short_period"
-    assert "short period" in late["verdict"] and 10 < late["unstable_time_to_double"] < 80
+    assert "short period" in late["verdict"] and 1 < late["unstable_time_to_double"] < 80

@@ -156,8 +156,10 @@ def test_c1_across_mach_24(ext, alpha_deg):
 
 
 def test_inside_tables_through_the_deck(ext, table):
-    # at the table's nodes the deck's values; between them the C2-matched spline differs from
-    # the natural one by at most the amounts stated in docs/stability.md; band 0 inside
+    # at the table's nodes the deck's values; between them the C2 surface (alpha spline with the
+    # blend's end curvature on every column, cubic spline in 1/Mach) differs from the thesis'
+    # natural-spline, linear-Mach deck by at most the amounts stated in docs/stability.md;
+    # band 0 inside
     a_n, m_n = np.meshgrid(np.radians(table.alpha_deg), table.mach, indexing="ij")
     e, t = ext.coefficients(a_n.ravel(), m_n.ravel()), table.coefficients(a_n.ravel(), m_n.ravel())
     for name in FIELD.values():
@@ -166,8 +168,14 @@ def test_inside_tables_through_the_deck(ext, table):
     a = np.radians(rng.uniform(-3.0, 21.0, 400))
     m = rng.uniform(0.4, 24.0, 400)
     e, t = ext.coefficients(a, m, band=True), table.coefficients(a, m)
-    for name, tol in (("cl", 3e-4), ("cd", 5e-4), ("cm", 4e-4)):  # measured 2.0e-4, 3.9e-4, 3.3e-4
+    # measured 0.0185, 0.0072, 3.2e-4 (Mach interpolation); on the Mach columns 2.5e-3, 1.6e-3,
+    # 3.0e-4 (the end curvature at 21 deg, now on the columns below Mach 3 too)
+    for name, tol in (("cl", 0.02), ("cd", 8e-3), ("cm", 4e-4)):
         assert np.abs(getattr(e, name) - getattr(t, name)).max() < tol, name
+    on_columns = rng.choice(table.mach, 400)
+    e_c, t_c = ext.coefficients(a, on_columns), table.coefficients(a, on_columns)
+    for name, tol in (("cl", 3e-3), ("cd", 2e-3), ("cm", 4e-4)):
+        assert np.abs(getattr(e_c, name) - getattr(t_c, name)).max() < tol, name
     for name in _field_values(t):
         np.testing.assert_array_equal(getattr(e.band, name), 0.0)
     assert not np.asarray(e.outside_validity).any()

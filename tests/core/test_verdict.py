@@ -43,22 +43,23 @@ def test_a_coupled_roll_spiral_pair_is_one_divergence():
 
 
 def test_p_positive_while_the_short_period_diverges_is_unstable():
-    # issue: at 1837-1864 s and 1961-1964 s (Cm_alpha > 0 inside the tables) P = 0.84-0.94
-    # while the consistent model's short-period root diverges (time to double 14-77 s)
+    # issue: late in the entry (Cm_alpha > 0 inside the tables) P = 0.84-0.94 while the
+    # consistent model's short-period root diverges (on the linear-Mach deck 1837-1864 s and
+    # 1961-1964 s, time to double 14-77 s; on the smooth deck 1828-1871 s and the last seconds)
     entry = load_trajectory(default_trajectory())
     a = StabilityModel.default(model="consistent").analyze(entry)
     sp_growth = np.nanmax(a.mode_roots("short_period").real, axis=1)
     div = sp_growth > 0
     t = a.t[div]
-    assert t.min() == 1837.0 and 1864.0 in t and t.max() > 1961.0 and div.sum() == 33
-    assert (a.p[div] > 0.8).all()
+    assert div.sum() >= 30 and t.min() > 1800.0 and 1850.0 in t
+    assert (a.p[div] > 0.75).all()
     for i in np.flatnonzero(div):
         v = a.results[i].verdict
         assert v.unstable
         sp = next(d for d in v.divergences if d.mode == "short_period")
         assert sp.time_to_double == pytest.approx(a.results[i].modes["short_period"].time_to_double)
-        assert 10.0 < sp.time_to_double < 80.0
-        assert "short period" in v.text and "unstable" in v.text
-    # where no root diverges the verdict is stable, whatever P: on this entry the spiral
-    # diverges at every sample, so every valid sample is unstable
+        assert sp.time_to_double == pytest.approx(math.log(2) / sp_growth[i], rel=1e-12)
+        assert "short period" in v.text and v.text.startswith("unstable")
+    # on this entry the spiral diverges at every sample, so every valid sample is unstable:
+    # the verdict follows the roots, whatever P says
     assert all(r.verdict.unstable for r in a.results if r.valid)

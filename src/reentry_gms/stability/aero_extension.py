@@ -59,6 +59,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from reentry_gms.stability import hypersonic_aero as ha
+from reentry_gms.stability.aero_surface import BicubicSurface, mach_basis, taper
 from reentry_gms.stability.ghame_aero import (
     DEG_PER_RAD,
     EDGE_TOL,
@@ -147,25 +148,29 @@ def _h(alpha_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return TAU_DEG * (1.0 - e), e
 
 
-def _cpmax_g_table() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """g(M) = (Cp_max(M) - Cp_max(24)) / Cp_max'(24) and g' tabulated every 0.01 Mach (linear
-    interpolation: 1e-6 relative; cheap for one sample)."""
+def _cpmax_g_spline() -> CubicSpline:
+    """g(M) = (Cp_max(M) - Cp_max(24)) / Cp_max'(24) as a cubic spline through its values every
+    0.01 Mach, g'(24) = 1 imposed (C2, so the Mach continuation is C2; 1e-9 relative)."""
     m = np.linspace(24.0, 60.0, 3601)
     s24 = ha.cp_max_mach_slope(24.0)
-    return m, (ha.cp_max(m) - ha.cp_max(24.0)) / s24, ha.cp_max_mach_slope(m) / s24
+    return CubicSpline(m, (ha.cp_max(m) - ha.cp_max(24.0)) / s24, bc_type=((1, 1.0), "natural"))
 
 
-_G_MACH, _G_CPMAX, _G_CPMAX_SLOPE = _cpmax_g_table()
-_G_LISTS = (_G_MACH.tolist(), _G_CPMAX.tolist(), _G_CPMAX_SLOPE.tolist())
+_G_SPLINE = _cpmax_g_spline()
+_G_LISTS = (_G_SPLINE.x.tolist(), _G_SPLINE.c.T.tolist())
+#: g'' at Mach 24 of the cpmax form (the Mach spline's end curvature matches it: C2 at 24)
+_G_CPMAX_CURVATURE = float(_G_SPLINE(24.0, 2))
+_TAPER = taper(ALPHA_EDGE_DEG, TAU_DEG)
 
 
 def _mach_g_scalar(mach: float, form: str) -> tuple[float, float]:
     """_mach_g for one Mach number above 24 (pure Python)."""
     if form == "cpmax":
-        ms, gs, gps = _G_LISTS
+        ms, cs = _G_LISTS
         i = min(max(bisect.bisect_right(ms, mach) - 1, 0), len(ms) - 2)
-        w = min((mach - ms[i]) / (ms[i + 1] - ms[i]), 1.0)
-        return gs[i] + w * (gs[i + 1] - gs[i]), gps[i] + w * (gps[i + 1] - gps[i])
+        u = mach - ms[i]
+        c3, c2, c1, c0 = cs[i]
+        return c0 + u * (c1 + u * (c2 + u * c3)), c1 + u * (2.0 * c2 + 3.0 * u * c3)
     if form == "taper":
         d = min(mach - 24.0, MACH_TAPER)
         return d - d * d / (2.0 * MACH_TAPER), 1.0 - d / MACH_TAPER
@@ -177,7 +182,8 @@ def _mach_g(mach: np.ndarray, form: str) -> tuple[np.ndarray, np.ndarray]:
     m24 = 24.0
     dm = np.maximum(mach - m24, 0.0)
     if form == "cpmax":
-        return np.interp(mach, _G_MACH, _G_CPMAX), np.interp(mach, _G_MACH, _G_CPMAX_SLOPE)
+        m = np.clip(mach, 24.0, None)
+        return _G_SPLINE(m), _G_SPLINE(m, 1)
     if form == "taper":
         d = np.minimum(dm, MACH_TAPER)
         return d - d * d / (2.0 * MACH_TAPER), 1.0 - d / MACH_TAPER
@@ -231,13 +237,15 @@ def panel_shapes(deck_path: str, lee: str) -> PanelShapes:
 
 @dataclass(frozen=True)
 class _Blend:
-    """Per variant, Q(alpha) = A + B N(alpha) + D h(alpha) + poly(alpha - 21 deg) on each column,
-    stored as the cubic Hermite interpolant of its values and slopes at the knots (21, 23, ...
-    61 deg; exact where D = 0, since N is a cubic spline on the same knots): coef (nq, nj,
-    nknots - 1, 4) ascending powers of alpha - knot [deg]."""
+    """Per variant, Q(alpha) = A + B N(alpha) + D h(alpha) + poly(alpha - 21 deg) on each column:
+    the cubic part A + B N + poly stored exactly as cubic pieces on the knots (21, 23, ... 61
+    deg; N is a cubic spline on the same knots, so the Hermite form of its values and slopes is
+    exact): coef (nq, nj, nknots - 1, 4) ascending powers of alpha - knot [deg]; and taper D
+    (nq, nj), the h term evaluated exactly (aero_surface), so each column is C2 beyond 21 deg."""
 
     knots: np.ndarray
     coef: np.ndarray
+    taper: np.ndarray
 
 
 class ExtendedGhameAero(GhameAero):
@@ -260,11 +268,17 @@ class ExtendedGhameAero(GhameAero):
         c = self._coef[:, :, na - 1, :]
         self._edge_slope = c[..., 1] + u * (2.0 * c[..., 2] + 3.0 * u * c[..., 3])
         self._blends: dict[tuple[str, str], _Blend] = {}
+        self._surfaces: dict[tuple[str, str], BicubicSurface] = {}
+        # in Mach: the cardinal spline, C2 into the Newtonian continuation above Mach 24 (the
+        # primary cpmax form's g''; the same basis for every variant, so the tables agree)
+        self._mach_basis = mach_basis(self.mach, _G_CPMAX_CURVATURE)
+        self._alpha_range = (float(self.alpha_deg[0]), float(self.alpha_deg[-1]))
+        self._mach_range = (float(self.mach[0]), float(self.mach[-1]))
 
     def _match_curvature(self) -> None:
         """Refit the table's splines (natural at -3 deg) with the end curvature at 21 deg that the
         PRIMARY blend has there, so that every quantity is C2 at the seam (P, which holds alpha
-        slopes, is then C1), on the hypersonic columns (Mach >= 3; below, the natural spline).
+        slopes, is then C1), on every column (below Mach 3 the taper's curvature).
         The blend's curvature is linear in the end slope s, c2 = ca s + cb, and the spline's end
         slope linear in its end curvature; solved exactly, per column."""
         shapes = panel_shapes(self.source, LEE_METHODS[0])
@@ -272,10 +286,10 @@ class ExtendedGhameAero(GhameAero):
         first = self.mach.size - shapes.mach.size
         a, na = self.alpha_deg, self.alpha_deg.size
         for iq, q in enumerate(QUANTITIES):
-            for j in range(first, self.mach.size):  # below Mach 3 (no panel shape): natural
+            for j in range(self.mach.size):  # below Mach 3 (no panel shape): the taper's
                 y = self.table_values[q][:, j]
                 k = j - first
-                form = PRIMARY_FORM[q]
+                form = PRIMARY_FORM[q] if j >= first else "taper"
                 if form == "slope":
                     ca, cb = n2[iq, k] / n1[iq, k], 0.0
                 elif form == "value":
@@ -320,11 +334,10 @@ class ExtendedGhameAero(GhameAero):
         Nd = np.zeros((nq, nj, knots.size))
         Nv[:, first:, :] = np.moveaxis(shapes.spline(knots), 0, -1)
         Nd[:, first:, :] = np.moveaxis(shapes.spline(knots, 1), 0, -1)
-        h, hp = _h(knots)
         p = poly[..., None, :]
-        y = A[..., None] + B[..., None] * Nv + D[..., None] * h
+        y = A[..., None] + B[..., None] * Nv
         y = y + p[..., 0] + ue * (p[..., 1] + ue * (p[..., 2] + ue * p[..., 3]))
-        d = B[..., None] * Nd + D[..., None] * hp
+        d = B[..., None] * Nd
         d = d + p[..., 1] + ue * (2.0 * p[..., 2] + 3.0 * ue * p[..., 3])
         dx = np.diff(knots)
         y0, y1, d0, d1 = y[..., :-1], y[..., 1:], d[..., :-1], d[..., 1:]
@@ -332,56 +345,30 @@ class ExtendedGhameAero(GhameAero):
         coef = np.stack(
             [y0, d0, (3.0 * secant - 2.0 * d0 - d1) / dx, (d0 + d1 - 2.0 * secant) / dx**2], axis=-1
         )
-        self._blends[(lee, forms)] = _Blend(knots, coef)
+        self._blends[(lee, forms)] = _Blend(knots, coef, D)
         return self._blends[(lee, forms)]
 
     # ------------------------------------------------------------------------------------------
-    def _columns(self, ad: np.ndarray, blend: _Blend) -> tuple[np.ndarray, np.ndarray]:
-        """Every quantity on every Mach column at alpha_deg ad (n,): values, slopes [per deg]
-        (nq, nj, n)."""
-        a = self.alpha_deg
-        ia = np.searchsorted(a, ad, side="right")  # 0 below -3 deg, 1..8 the cells
-        ia = np.where(ad > a[-1], a.size, np.minimum(ia, a.size - 1))  # 21 deg: the last cell
-        u = ad - self._edges[ia]
-        c = self._coef[:, :, ia, :]  # (nq, nj, n, 4)
-        val = c[..., 0] + u * (c[..., 1] + u * (c[..., 2] + u * c[..., 3]))
-        der = c[..., 1] + u * (2.0 * c[..., 2] + 3.0 * u * c[..., 3])
-        ext = ad > a[-1]
-        if ext.any():
-            ae = ad[ext]
-            k = blend.knots
-            ik = np.clip(np.searchsorted(k, ae, side="right") - 1, 0, k.size - 2)
-            ue = ae - k[ik]
-            c = blend.coef[:, :, ik, :]
-            val[:, :, ext] = c[..., 0] + ue * (c[..., 1] + ue * (c[..., 2] + ue * c[..., 3]))
-            der[:, :, ext] = c[..., 1] + ue * (2.0 * c[..., 2] + 3.0 * ue * c[..., 3])
-        return val, der
+    def _surface(self, lee: str, forms: str) -> BicubicSurface:
+        """The C2 (alpha, Mach) surface of one blend: the deck's cells below -3 deg and inside
+        the table, the blend's beyond 21 deg, the cardinal Mach spline (built on first use)."""
+        key = (lee, forms)
+        if key not in self._surfaces:
+            blend = self._blend(lee, forms)
+            na = self.alpha_deg.size
+            knots = blend.knots
+            edges = np.concatenate([self._edges[:na], knots[:-1]])
+            bounds = np.concatenate([self.alpha_deg, knots[1:-1]])
+            coef = np.concatenate([self._coef[:, :, :na, :], blend.coef], axis=2)
+            self._surfaces[key] = BicubicSurface(
+                edges, bounds, coef, blend.taper, na, _TAPER, self.mach, self._mach_basis
+            )
+        return self._surfaces[key]
 
-    def _evaluate(self, ad, mm, blend, mach_form):
+    def _evaluate(self, ad, mm, lee: str, forms: str, mach_form: str):
         """(values, alpha slopes per deg, Mach slopes), each (nq, n)."""
-        val, der = self._columns(ad, blend)
-        mg = self.mach
-        jm = np.clip(np.searchsorted(mg, mm, side="right") - 1, 0, mg.size - 2)
-        dm = mg[jm + 1] - mg[jm]
-        w = np.clip((mm - mg[jm]) / dm, 0.0, 1.0)
-        n = np.arange(ad.size)
-        v_lo, v_hi = val[:, jm, n], val[:, jm + 1, n]
-        d_lo, d_hi = der[:, jm, n], der[:, jm + 1, n]
-        v = v_lo + w * (v_hi - v_lo)
-        d = d_lo + w * (d_hi - d_lo)
-        dmach = (v_hi - v_lo) / dm
-        below = mm < mg[0]
-        dmach = np.where(below, 0.0, dmach)
-        above = mm > mg[-1]
-        if above.any():
-            # Q(alpha, 24) + s(alpha) g(M), s and its alpha slope from the 12-24 segment
-            s = (val[:, -1, :] - val[:, -2, :]) / (mg[-1] - mg[-2])
-            sd = (der[:, -1, :] - der[:, -2, :]) / (mg[-1] - mg[-2])
-            g, gp = _mach_g(mm, mach_form)
-            v = np.where(above, val[:, -1, :] + s * g, v)
-            d = np.where(above, der[:, -1, :] + sd * g, d)
-            dmach = np.where(above, s * gp, dmach)
-        return v, d, dmach
+        e = self._surface(lee, forms).evaluate(ad, mm, lambda m: _mach_g(m, mach_form))
+        return e.value, e.d_alpha, e.d_mach
 
     def coefficients(self, alpha, mach, band: bool = False) -> AeroCoefficients:
         """Coefficients at alpha [rad], Mach (arrays broadcast), with ``outside_validity`` and,
@@ -395,7 +382,7 @@ class ExtendedGhameAero(GhameAero):
         shape = alpha_deg.shape
         ad, mm = alpha_deg.ravel(), m.ravel()
         var = self.variant
-        v, d, dm = self._evaluate(ad, mm, self._blend(var.lee, var.alpha_forms), var.mach_form)
+        v, d, dm = self._evaluate(ad, mm, var.lee, var.alpha_forms, var.mach_form)
         res = self._result(v, d, dm, ad, mm, shape)
         if not band:
             return res
@@ -404,7 +391,7 @@ class ExtendedGhameAero(GhameAero):
             for mf in MACH_FORMS:
                 if (key, mf) == ((var.lee, var.alpha_forms), var.mach_form):
                     continue
-                vv, dd, _ = self._evaluate(ad, mm, self._blend(*key), mf)
+                vv, dd, _ = self._evaluate(ad, mm, *key, mf)
                 for iq, q in enumerate(QUANTITIES):
                     spread[FIELD[q]] = np.maximum(spread[FIELD[q]], np.abs(vv[iq] - v[iq]))
                     if q in SLOPE_FIELD:
@@ -413,60 +400,27 @@ class ExtendedGhameAero(GhameAero):
         return replace(res, band=AeroBand(**{k: x.reshape(shape) for k, x in spread.items()}))
 
     def _extended_scalar(self, alpha: float, mach: float) -> AeroCoefficients:
-        # the operations of _columns/_evaluate on Python floats (same numbers to rounding)
-        if self._scalar_tables is None:
-            blend = self._blend(self.variant.lee, self.variant.alpha_forms)
-            self._scalar_tables = (
-                self.alpha_deg.tolist(),
-                self.mach.tolist(),
-                self._edges.tolist(),
-                self._coef.tolist(),
-                blend.knots.tolist(),
-                blend.coef.tolist(),
-            )
-        a, mg, edges, coef, knots, ext = self._scalar_tables
+        # the operations of BicubicSurface.evaluate on Python floats (same numbers to rounding)
+        var = self.variant
+        surface = self._surface(var.lee, var.alpha_forms)
         ad = alpha * DEG_PER_RAD
-        if ad > a[-1]:
-            ik = min(max(bisect.bisect_right(knots, ad) - 1, 0), len(knots) - 2)
-            u, table, idx = ad - knots[ik], ext, ik
-        else:
-            ia = min(bisect.bisect_right(a, ad), len(a) - 1)
-            u, table, idx = ad - edges[ia], coef, ia
-        jm = min(max(bisect.bisect_right(mg, mach) - 1, 0), len(mg) - 2)
-        dm = mg[jm + 1] - mg[jm]
-        w = min(max((mach - mg[jm]) / dm, 0.0), 1.0)
-        above, below = mach > mg[-1], mach < mg[0]
-        g, gp = _mach_g_scalar(mach, self.variant.mach_form) if above else (0.0, 0.0)
-        v, d, dmach = [], [], []
-        for cq in table:
-            c0, c1, c2, c3 = cq[jm][idx]
-            v_lo = c0 + u * (c1 + u * (c2 + u * c3))
-            d_lo = c1 + u * (2.0 * c2 + 3.0 * u * c3)
-            c0, c1, c2, c3 = cq[jm + 1][idx]
-            v_hi = c0 + u * (c1 + u * (c2 + u * c3))
-            d_hi = c1 + u * (2.0 * c2 + 3.0 * u * c3)
-            sv = (v_hi - v_lo) / dm
-            if above:
-                v.append(v_hi + sv * g)
-                d.append(d_hi + (d_hi - d_lo) / dm * g)
-                dmach.append(sv * gp)
-            else:
-                v.append(v_lo + w * (v_hi - v_lo))
-                d.append(d_lo + w * (d_hi - d_lo))
-                dmach.append(0.0 if below else sv)
+        v, d, dmach = surface.evaluate_scalar(
+            ad, mach, lambda m: _mach_g_scalar(m, var.mach_form), len(TOTALS)
+        )
         f = np.float64
         kw = {FIELD[q]: f(v[iq]) for iq, q in enumerate(QUANTITIES)}
         for iq, q in enumerate(TOTALS):
             kw[SLOPE_FIELD[q]] = f(d[iq] * DEG_PER_RAD)
             kw[MACH_FIELD[q]] = f(dmach[iq])
-        a_ext = ad < a[0] - EDGE_TOL or ad > a[-1] + EDGE_TOL
-        m_ext = mach < mg[0] - EDGE_TOL or mach > mg[-1] + EDGE_TOL
+        a, mg = self._alpha_range, self._mach_range
+        a_ext = ad < a[0] - EDGE_TOL or ad > a[1] + EDGE_TOL
+        m_ext = mach < mg[0] - EDGE_TOL or mach > mg[1] + EDGE_TOL
         return AeroCoefficients(
             **kw,
             alpha_extrapolated=a_ext,
             mach_extrapolated=m_ext,
             extrapolated=a_ext or m_ext,
-            outside_validity=_outside(ad, mach, a[0], a[-1]),
+            outside_validity=_outside(ad, mach, a[0], a[1]),
         )
 
     def _result(self, v, d, dm, ad, mm, shape) -> AeroCoefficients:
