@@ -171,7 +171,7 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     ]
     cockpit = [x for x in titles if x.startswith("Cockpit")]
     assert cockpit and "bar = P - 0.40" in cockpit[0] and "0 < P < 0.40" in cockpit[0], titles
-    assert "P = 0 (stability boundary)" in cockpit[0]
+    assert "P = 0 (Eq. 4.29 second-order boundary)" in cockpit[0]
     assert len(titles) == 16 and not [x for x in titles if x.startswith("/")], titles
     # the file is finished: the footer-based lazy store opens it (a killed writer's would not)
     reader.store()

@@ -59,7 +59,8 @@ def layout() -> fl.Layout:
     hq = "/reentry/handling_qualities"
     fs = "/reentry/flight_state"
     cockpit = _plot(
-        "Cockpit: P [-] now and min P in the window (Eq. 4.29); P = 0 is the stability boundary",
+        "Cockpit: P [-] now and min P in the window (Eq. 4.29); P = 0 is its second-order "
+        "boundary (the verdict is from the roots)",
         [(f"{st}.p", "P now"), (f"{st}.window_min_p", "min P in the window")],
         min_y_value=-0.25,
         max_y_value=1.25,

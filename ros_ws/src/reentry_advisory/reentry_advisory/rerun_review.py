@@ -5,9 +5,10 @@ Views (``blueprint()``), every one titled with its quantity and unit:
   the next 60 s on a FIXED, stated scale (P -0.25..+1.25, ``COCKPIT_SCALE``), drawn from a
   stated base P = p_ref (bar height P - p_ref; parameter ``cockpit_p_ref``, default 0.5; see
   ``reentry_gms.advisory.bar_graph``), the band 0 < P < p_ref shaded (``/cockpit/boundary``: its
-  lower edge is P = 0, the stability boundary), the current instant in red, the window minimum
-  in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale`` holds two invisible bars that
-  pin the scale), and the readout (``/cockpit/readout``, markdown): elapsed time, P and its
+  lower edge is P = 0, the boundary of Eq. 4.29's second-order parameter), the current instant
+  in red, the window minimum in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale``
+  holds two invisible bars that pin the scale), and the readout (``/cockpit/readout``,
+  markdown): elapsed time, the stability verdict from the roots (HandlingQualities), P and its
   margin, the window minimum, the next predicted Level-3-or-worse region ("in 42 s: dutch roll
   Level 3").
 - Levels now (``/levels``): the current MIL-F-8785C Level per mode as coloured labels (green L1,
@@ -258,7 +259,7 @@ def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
     return {
         "cockpit": (
             f"Cockpit P: bar = P - {p_ref:.2f} | red band: 0 < P < {p_ref:.2f}, bottom edge "
-            f"P = 0 (stability boundary) | amber: window min | x: s from now | fixed P "
+            f"P = 0 (Eq. 4.29 second-order boundary) | amber: window min | x: s from now | fixed P "
             f"{lo:+.2f}..{hi:+.2f}"
         ),
         "p": "P [-] (Eq. 4.29) vs mission time (timeline xi: vs vehicle lengths)",
@@ -506,7 +507,7 @@ class ReviewRecording:
         for entity, color, width, name in (
             ("stability/p", [255, 80, 0], 2.0, "P now"),
             ("stability/p_min_ahead", [120, 120, 120], 1.0, "min P in the next 60 s"),
-            ("stability/zero", [0, 0, 0], 0.5, "P = 0 (stability boundary)"),
+            ("stability/zero", [0, 0, 0], 0.5, "P = 0 (Eq. 4.29 second-order boundary)"),
             ("stability/p_ref", [229, 57, 53], 0.5, f"P = {self.p_ref:.2f} (cockpit bar base)"),
             ("stability/p_band_5", [70, 130, 200], 1.0, "P 5 % (dispersion)"),
             ("stability/p_band_95", [70, 130, 200], 1.0, "P 95 % (dispersion)"),
