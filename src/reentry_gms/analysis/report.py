@@ -139,6 +139,11 @@ def _progress(total: int):
     return step
 
 
+def _level_label(level: int) -> str:
+    """A Level as the report states it (0: not assessed, 4: worse than Level 3)."""
+    return {0: "not assessed", 4: "worse than Level 3"}.get(level, f"Level {level}")
+
+
 def _fmt(v, nd=3) -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "n/a" if v is None or math.isnan(v) else ("inf" if v > 0 else "-inf")
@@ -748,9 +753,15 @@ def _markdown(M, cases, an, c, ok, t, xi, study, levels, tc_roll, t2_spiral, fig
     for m, lev in levels.items():
         vals, counts = np.unique(lev, return_counts=True)
         share = ", ".join(
-            f"Level {int(v)}: {cnt / lev.size:.0%}" for v, cnt in zip(vals, counts, strict=True)
+            f"{_level_label(int(v))}: {cnt / lev.size:.0%}"
+            for v, cnt in zip(vals, counts, strict=True)
         )
         L.append(f"- {m}: {share}")
+    L.append(
+        "- not assessed = below 10 psf (reaction-control regime: the Levels do not apply, "
+        "docs/stability.md 'Handling-quality applicability'); the stability verdict is from the "
+        "roots, not from P (docs/stability.md 'The stability verdict comes from the roots')."
+    )
     L.append(
         f"- roll time constant {np.nanmin(tc_roll):.0f}..{np.nanmax(tc_roll):.0f} s (thesis ~750 s, worse than Level 3); "  # noqa: E501
         f"spiral time to double {np.nanmin(t2_spiral):.0f}..{np.nanmax(t2_spiral):.0f} s (thesis ~300 s, Level 1).\n"  # noqa: E501
