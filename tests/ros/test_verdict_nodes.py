@@ -50,25 +50,28 @@ def test_divergent_short_period_is_unstable_in_the_hq_message(flown):
     batch = suite.model().analyze(suite.states_trajectory(c.states))
     hq_by_seq = {h.sequence: h for h in c.hq}
     p_by_seq = {m.sequence: m.p for m in c.stability}
-    divergent = 0
+    divergent = fastest_sp = 0
     for state, r in zip(c.states, batch.results, strict=True):
         hq = hq_by_seq[state.sequence]
         sp_growth = max(z.real for z in r.modes["short_period"].roots)
         assert hq.assessed and hq.not_assessed_reason == ""  # qbar ~ 9 kPa: aerodynamic flight
         assert hq.unstable  # the spiral diverges everywhere; the short period here and there
         assert hq.verdict == r.verdict.text
+        fastest = r.verdict.fastest  # the HQ message names the fastest-diverging mode
+        assert hq.unstable_mode == fastest.mode
+        assert hq.unstable_time_to_double == pytest.approx(fastest.time_to_double, rel=1e-9)
         if sp_growth > 0:
             divergent += 1
             assert p_by_seq[state.sequence] > 0.75  # P says nothing of it
-            assert hq.unstable_mode == "short_period"
-            assert hq.unstable_time_to_double == pytest.approx(np.log(2) / sp_growth, rel=1e-9)
-            assert 1.0 < hq.unstable_time_to_double < 80.0
-            assert "short period" in hq.verdict
+            t2 = np.log(2) / sp_growth
+            assert "short period" in hq.verdict and f"{t2:.3g} s" in hq.verdict
             sp = next(ml for ml in hq.modes if ml.name == "short_period")
-            assert sp.level == 4  # worse than Level 3: T2 of a pitch divergence
+            assert sp.level == 4  # worse than Level 3: a pitch divergence
+            fastest_sp += hq.unstable_mode == "short_period"
         else:
-            assert hq.unstable_mode != "short_period"
+            assert "short period" not in hq.verdict
     assert divergent >= 5 * 27  # > 27 s of it at 5 Hz
+    assert fastest_sp >= 5 * 20  # and mostly faster than the spiral (T2 7-64 s against 330 s)
 
 
 def test_review_readout_and_log_say_unstable(flown, tmp_path):
