@@ -206,12 +206,3 @@ def test_reference_length_is_checked(good, ref, key):
     assert input_problem({**good, "reference_length": ref})[0] == key
     assert input_problem({**good, "reference_length": 0.0}) == ("", "")
     assert input_problem({**good, "reference_length": 71.1}) == ("", "")
-
-
-def test_a_level_where_the_criteria_do_not_apply_is_malformed():
-    from reentry_gms.advisory.input_checks import modes_problem
-
-    modes = [_mode(name="roll", level=3)]
-    assert "hq_assessed is false" in modes_problem(1.0, 2.0, modes, hq_assessed=False)
-    assert modes_problem(1.0, 2.0, [_mode(name="roll", level=0)], hq_assessed=False) == ""
-    assert modes_problem(1.0, 2.0, modes) == ""

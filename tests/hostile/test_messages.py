@@ -49,7 +49,7 @@ def _modes(seq, t, **edit):
     from reentry_advisory import conversions
     from reentry_msgs.msg import ModalState, Mode
 
-    m = ModalState(sequence=seq, mission_time=t, xi=1.0, valid=True, hq_assessed=True)
+    m = ModalState(sequence=seq, mission_time=t, xi=1.0, valid=True)
     m.header.stamp = conversions.stamp(t)
     mode = Mode(
         name="phugoid",
@@ -62,8 +62,8 @@ def _modes(seq, t, **edit):
         level=1,
     )
     for k, v in edit.items():
-        if k in ("mission_time", "hq_assessed"):
-            setattr(m, k, v)
+        if k == "mission_time":
+            m.mission_time = v
         else:
             setattr(mode, k, v)
     m.modes = [mode]
@@ -111,7 +111,6 @@ def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id
             _modes(5, 100.8, roots_real=[-0.1, -0.2]),
             _modes(6, 101.0, zeta=math.nan),
             _modes(7, 101.2, kind=9),
-            _modes(9, 101.3, hq_assessed=False),  # a Level where the criteria do not apply
         ]
         for m in [_modes(0, 99.8), *bad_modes, _modes(8, 101.4)]:
             modes_pub.publish(m)

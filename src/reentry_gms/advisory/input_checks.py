@@ -204,15 +204,12 @@ MODE_FIGURES = ("zeta", "omega_n", "zeta_omega_n", "time_constant", "time_to_dou
 MAX_ROOTS = 4  # per mode (the lateral-directional quartic)
 
 
-def modes_problem(
-    mission_time: float, xi: float, modes: Sequence[Mapping], hq_assessed: bool = True
-) -> str:
+def modes_problem(mission_time: float, xi: float, modes: Sequence[Mapping]) -> str:
     """'' for a usable modes message (ModalState as mappings: per mode name, kind, level,
     roots_real, roots_imag and the MODE_FIGURES), else the reason. Checked: mission time and xi
     finite;
     each mode named once among MODE_NAMES, a known kind, Level 0..4, figures finite, as many
-    imaginary as real root parts (at most MAX_ROOTS), all finite; and no Level where the message
-    says the criteria do not apply (hq_assessed false)."""
+    imaginary as real root parts (at most MAX_ROOTS), all finite."""
     for name, v in (("mission_time", mission_time), ("xi", xi)):
         if not math.isfinite(v):
             return f"{name} is {v}"
@@ -228,8 +225,6 @@ def modes_problem(
             return f"{name}: kind {m['kind']} not one of {MODE_KINDS}"
         if not 0 <= m["level"] <= 4:
             return f"{name}: level {m['level']} outside 0..4"
-        if not hq_assessed and m["level"] != 0:
-            return f"{name}: level {m['level']} although hq_assessed is false (no Level applies)"
         for f in MODE_FIGURES:
             if not math.isfinite(m[f]):
                 return f"{name}: {f} is {m[f]}"

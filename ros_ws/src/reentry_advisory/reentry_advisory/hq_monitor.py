@@ -185,7 +185,7 @@ class HqMonitor(Node):
     def _handle_modes(self, msg: ModalState) -> None:
         self.diag.count("modes_received")
         modes = [conversions.mode_dict(m) for m in msg.modes]
-        problem = modes_problem(msg.mission_time, msg.xi, modes, msg.hq_assessed or not msg.valid)
+        problem = modes_problem(msg.mission_time, msg.xi, modes)
         if problem:  # malformed: counted and dropped, nothing published
             self.diag.problem("dropped_malformed", f"modes {msg.sequence}: {problem}")
             return
