@@ -5,9 +5,10 @@ Views (``blueprint()``), every one titled with its quantity and unit:
   the next 60 s on a FIXED, stated scale (P -0.25..+1.25, ``COCKPIT_SCALE``), drawn from a
   stated base P = p_ref (bar height P - p_ref; parameter ``cockpit_p_ref``, default 0.5; see
   ``reentry_gms.advisory.bar_graph``), the band 0 < P < p_ref shaded (``/cockpit/boundary``: its
-  lower edge is P = 0, the stability boundary), the current instant in red, the window minimum
-  in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale`` holds two invisible bars that
-  pin the scale), and the readout (``/cockpit/readout``, markdown): elapsed time, P and its
+  lower edge is P = 0, the boundary of Eq. 4.29's second-order parameter), the current instant
+  in red, the window minimum in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale``
+  holds two invisible bars that pin the scale), and the readout (``/cockpit/readout``,
+  markdown): elapsed time, the stability verdict from the roots (HandlingQualities), P and its
   margin, the window minimum, the next predicted Level-3-or-worse region ("in 42 s: dutch roll
   Level 3").
 - Levels now (``/levels``): the current MIL-F-8785C Level per mode as coloured labels (green L1,
@@ -76,6 +77,10 @@ PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 1
 MIN_COLOR = (255, 170, 0)
 BOUNDARY_BAND_COLOR = (229, 57, 53, 60)  # the band 0 < P < p_ref of the bar graph
 COCKPIT_SCALE = P_RANGE  # [-] fixed P scale of the bars and the P plot
+P_MEANING = (
+    "Eq. 4.29, the second-order parameter: > 0, the second-order alpha motion decays; "
+    "not the verdict, which is from the roots"
+)
 ROS_LOG_LEVELS = {10: "DEBUG", 20: "INFO", 30: "WARN", 40: "ERROR", 50: "CRITICAL"}
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
 WINDOW_SPAN = (-30.5, 60.5)  # [s] the bar graph's x extent (the default 91-bar window)
@@ -195,7 +200,9 @@ class HqRegion:
 
 @dataclass
 class HqStep:
-    """One HandlingQualities: level per mode (1..4, 0 n/a), debounced level3 flags."""
+    """One HandlingQualities: level per mode (1..4, 0 n/a), debounced level3 flags; assessed
+    (false: the Levels do not apply, not_assessed_reason says why, e.g. reaction control);
+    the stability verdict from the roots (unstable, verdict: its text, from the core)."""
 
     mission_time: float
     levels: dict[str, int]
@@ -205,6 +212,11 @@ class HqStep:
     reasons: dict[str, str] = field(default_factory=dict)
     predicted: list[HqRegion] = field(default_factory=list)
     log_time_ns: int | None = None
+    assessed: bool = True
+    not_assessed_reason: str = ""
+    unstable: bool = False
+    unstable_mode: str = ""
+    verdict: str = ""
 
 
 @dataclass
@@ -247,7 +259,7 @@ def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
     return {
         "cockpit": (
             f"Cockpit P: bar = P - {p_ref:.2f} | red band: 0 < P < {p_ref:.2f}, bottom edge "
-            f"P = 0 (stability boundary) | amber: window min | x: s from now | fixed P "
+            f"P = 0 (Eq. 4.29 second-order boundary) | amber: window min | x: s from now | fixed P "
             f"{lo:+.2f}..{hi:+.2f}"
         ),
         "p": "P [-] (Eq. 4.29) vs mission time (timeline xi: vs vehicle lengths)",
@@ -495,7 +507,7 @@ class ReviewRecording:
         for entity, color, width, name in (
             ("stability/p", [255, 80, 0], 2.0, "P now"),
             ("stability/p_min_ahead", [120, 120, 120], 1.0, "min P in the next 60 s"),
-            ("stability/zero", [0, 0, 0], 0.5, "P = 0 (stability boundary)"),
+            ("stability/zero", [0, 0, 0], 0.5, "P = 0 (Eq. 4.29 second-order boundary)"),
             ("stability/p_ref", [229, 57, 53], 0.5, f"P = {self.p_ref:.2f} (cockpit bar base)"),
             ("stability/p_band_5", [70, 130, 200], 1.0, "P 5 % (dispersion)"),
             ("stability/p_band_95", [70, 130, 200], 1.0, "P 95 % (dispersion)"),
@@ -695,23 +707,28 @@ class ReviewRecording:
 
     def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
         lo, hi = COCKPIT_SCALE
+        hq = self._hq
         if s.valid:
             state = (
-                f"**P = {s.p:+.4f}**: margin {s.p:+.4f} above P = 0 (stable); "
+                f"P = {s.p:+.4f}: {s.p:+.4f} from P = 0 ({P_MEANING}); "
                 f"bar {s.p - self.p_ref:+.4f} from the base P = {self.p_ref:.2f}"
             )
-            if s.p <= 0:
-                state = f"**P = {s.p:+.4f}: UNSTABLE** (P <= 0)"
         else:
             state = f"**P invalid** ({s.invalid_reason or 'no reason given'})"
         lines = [
             f"### ELAPSED TIME T+\u00a0{s.mission_time:.1f}\u00a0s",
             f"xi = {s.xi:,.0f} vehicle lengths",
-            state,
         ]
+        if hq is not None and hq.verdict:  # the verdict from the roots, above P
+            text = hq.verdict
+            if hq.unstable and text.startswith("unstable"):
+                text = "UNSTABLE" + text[len("unstable") :]
+            lines.append(f"**{text}**")
+        lines.append(state)
+        if hq is not None and not hq.assessed and hq.not_assessed_reason:
+            lines.append(f"Levels {hq.not_assessed_reason}")
         if i_min >= 0:
             lines.append(f"window min P = {wp[i_min]:+.4f} at {wt[i_min]:+.0f} s (amber bar)")
-        hq = self._hq
         if hq is not None:
             lines.append(
                 f"**{next_level3_text(next_level3(hq.predicted, s.mission_time), s.mission_time)}**"
@@ -749,8 +766,12 @@ class ReviewRecording:
             (hq.overall_level if m == "overall" else hq.levels.get(m, 0)) if hq else 0
             for m in names
         ]
+        why = ""
+        if hq is not None and not hq.assessed:
+            why = " (reaction control)" if "reaction-control" in hq.not_assessed_reason else ""
         labels = [
-            f"{MODE_LABELS[m]}: {level_text(lv)}" for m, lv in zip(names, levels, strict=True)
+            f"{MODE_LABELS[m]}: {level_text(lv)}{why if lv == 0 else ''}"
+            for m, lv in zip(names, levels, strict=True)
         ]
         region = next_level3(hq.predicted, now) if hq else None
         labels.append("next: " + next_level3_text(region, now))
@@ -775,9 +796,9 @@ class ReviewRecording:
                 self.text(t, f"P valid again: {s.p:+.4f}")
         if s.valid and prev is not None and prev.valid and (prev.p > 0) != (s.p > 0):
             if s.p <= 0:
-                self.text(t, f"P = {s.p:+.4f} <= 0: unstable (GMS, Eq. 4.29)", "ERROR")
+                self.text(t, f"P = {s.p:+.4f} <= 0: second-order parameter (Eq. 4.29)", "WARN")
             else:
-                self.text(t, f"P = {s.p:+.4f} > 0 again: stable")
+                self.text(t, f"P = {s.p:+.4f} > 0 again (Eq. 4.29)")
         neg = bool(np.isfinite(min_ahead) and min_ahead <= 0)
         if neg and not self._neg_ahead:
             self.text(t, f"P <= 0 ahead: {min_ahead:+.4f} at +{t_min:.0f} s", "WARN")
@@ -799,6 +820,17 @@ class ReviewRecording:
         self._time(s.mission_time)
         prev = self._hq
         self._hq = s
+        changed = prev is None or (prev.unstable, prev.unstable_mode) != (
+            s.unstable,
+            s.unstable_mode,
+        )
+        if s.verdict and changed:
+            self.text(s.mission_time, s.verdict, "ERROR" if s.unstable else "INFO")
+        if prev is None or prev.assessed != s.assessed:
+            if not s.assessed:
+                self.text(s.mission_time, f"Levels {s.not_assessed_reason}")
+            elif prev is not None:
+                self.text(s.mission_time, "Levels assessed from here (aerodynamic flight)")
         items = [*s.levels.items(), ("overall", s.overall_level)]
         for mode, level in items:
             level = int(level)
