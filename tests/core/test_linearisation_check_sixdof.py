@@ -40,7 +40,9 @@ def test_linear_model_predicts_the_nonlinear_response(rb, sample, state):
 
 def test_frozen_model_holds_over_ten_seconds(rb, sample):
     r = check(rb, sample, "alpha", window=10.0, n_out=201)
-    assert r.error_frozen < 1e-2
+    # measured 1.3 % with the C2 deck (0.9 % with the deck linear in Mach); a 10 % error in one
+    # entry of A gives 14 % (below)
+    assert r.error_frozen < 2e-2
 
 
 def test_a_wrong_jacobian_is_detected(rb, sample, monkeypatch):

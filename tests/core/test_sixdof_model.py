@@ -77,7 +77,8 @@ def test_bank_couples_longitudinal_and_lateral(traj, sixdof):
 
 def test_trim_is_modelled_and_untrimmable_samples_are_not_rated(traj, sixdof):
     """Finding 4: the elevon trims Cm (with its CL increment) where it can within +-20 deg; the
-    rest is flagged, counted and gets no Level."""
+    rest is flagged, counted and gets no Level (the reason: untrimmable in aerodynamic flight,
+    the reaction-control regime below the spec's dynamic pressure, where the trim is moot)."""
     sub = Trajectory({k: np.asarray(v)[::15] for k, v in traj.data.items()}, traj.reference_length)
     a = sixdof.analyze(sub)
     trims = [r.sixdof.trim for r in a.results]
@@ -89,7 +90,12 @@ def test_trim_is_modelled_and_untrimmable_samples_are_not_rated(traj, sixdof):
         else:
             assert r.overall_level == 0
             assert all(r.modes[m].level == 0 for m in MODE_NAMES)
-            assert all("untrimmable" in r.modes[m].reason for m in MODE_NAMES)
+            assert not r.hq_assessed
+            if r.dynamic_pressure >= 478.8:
+                assert "untrimmable" in r.hq_reason
+                assert all("untrimmable" in r.modes[m].reason for m in MODE_NAMES)
+            else:
+                assert "reaction-control regime" in r.hq_reason
             assert abs(r.sixdof.controls[0]) == pytest.approx(math.radians(20.0))
             assert r.sixdof.trim_reason.startswith("untrimmable: delta_e")
 
