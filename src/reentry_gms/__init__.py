@@ -16,6 +16,7 @@ tests/core/test_layering.py enforces it):
 - ``analysis``: GMS applied to the entry, the root-path study, the report (its cockpit figures
   are drawn with the advisory's bar graph, as the live cockpit)
 - ``dispersion``: Monte Carlo of the model's parameters along an entry (on Dask distributed)
+- ``validation``: independent checks of the stability model (JSBSim 6-DOF)
 - ``commands``, ``cli``: the ``reentry-gms`` command line
 """
 

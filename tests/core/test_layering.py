@@ -25,6 +25,7 @@ ALLOWED: dict[str, set[str]] = {
     "analysis": {"io", "gms", "stability", "advisory"},
     "advisory": {"io", "gms", "stability"},
     "dispersion": {"io", "gms", "stability"},
+    "validation": {"io", "stability"},
     "commands": {
         "io",
         "gms",
@@ -33,6 +34,7 @@ ALLOWED: dict[str, set[str]] = {
         "analysis",
         "advisory",
         "dispersion",
+        "validation",
         "cli_dispatch",
     },
     "cli": {"cli_dispatch", "commands"},

@@ -1,0 +1,283 @@
+"""The project's GHAME written as a JSBSim aircraft (JSBSim-ML 2.0), from the vehicle file and the
+project's aero code, for an independent nonlinear 6-DOF check of the stability model.
+
+What is written (``write_aircraft``), into ``DIR/aircraft/NAME/NAME.xml`` of a directory the caller
+chooses (JSBSim's root: ``jsbsim.FGFDMExec(root_dir=DIR)``, ``load_model(NAME)``), nothing
+elsewhere:
+
+* ``<metrics>``: S, b, c of the vehicle file (SI; JSBSim converts). The aerodynamic reference point
+  and the CG are the same point, because the deck's moments are about the CG the project assumes
+  (no moment transfer).
+* ``<mass_balance negated_crossproduct_inertia="false">``: mass, Ixx, Iyy, Izz and Ixz. JSBSim's
+  convention (FGMassBalance.h): the tensor is given in the structural frame (x aft, y right, z up)
+  and, with ``negated_crossproduct_inertia="false"``, ixz = integral(x z dm); the body tensor is
+  then [[Ixx, 0, -ixz], [0, Iyy, 0], [-ixz, 0, Izz]]. Because x and z both change sign between
+  the structural and the body frame (x forward, z down), integral(x z dm) is the same in both: the
+  vehicle file's ``ixz`` (the body-axis product of the project's equations Ixx p' - Ixz r' = L,
+  Izz r' - Ixz p' = N, ``stability/consistent.py``) is written unchanged.
+* ``<planet>``: the project's Earth (``stability/longitudinal.py``: Betts' sphere, R = 20,902,900
+  ft, mu = 1.4076539e16 ft^3/s^2), spherical (equatorial = polar radius), J2 = 0, not rotating.
+  The simulation selects JSBSim's inverse-square gravity (``simulation/gravity-model`` 0); without
+  this JSBSim would fly WGS84 (ellipsoid, J2 gravity, 7.292e-5 rad/s rotation).
+* ``<aerodynamics>``, forces in wind axes (LIFT, DRAG, SIDE), moments about the CG in ``frame``
+  (BODY by default: the deck's moment derivatives with body-axis rates, as the project's models
+  use them), every coefficient a table in alpha [deg] (rows) and Mach (columns) tabulated from
+  ``aero.coefficients`` (the project's code, its high-alpha extension included), interpolated
+  linearly by JSBSim:
+
+      L = qbar S CL(a, M)                      D = qbar S CD(a, M)
+      Y = qbar S CY_beta(a, M) beta
+      l = qbar S b [Cl_beta beta + (Cl_p p + Cl_r r) b/2V]
+      m = qbar S c [Cm(a, M) + Cm_q q c/2V + Cm_control]
+      n = qbar S b [Cn_beta beta + (Cn_p p + Cn_r r) b/2V]
+
+  with p, q, r the body rates relative to the air (JSBSim ``velocities/p-aero-rad_sec``: the Earth
+  does not rotate and there is no wind, so these are the inertial rates). ``aero/cm-control`` is a
+  pitching-moment coefficient the caller sets (0 when written): a control that scales with qbar,
+  used to trim the reference state (``jsbsim_run``). No propulsion, no ground contacts.
+
+Units: forces in JSBSim's lbf = qbar [psf] S [ft^2] C; the tables are dimensionless and the static
+lateral derivatives per radian of ``aero/beta-rad``. Interpolation error of the tables (linear in
+alpha and Mach between the breakpoints) is what separates JSBSim's coefficients from the
+project's; ``tabulation_error`` measures it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from reentry_gms.stability.ghame_aero import AeroCoefficients
+from reentry_gms.stability.longitudinal import EARTH_MU, EARTH_RADIUS
+from reentry_gms.stability.vehicle import Vehicle
+
+#: default breakpoints: the entry's alpha range (the extension's validity) and Mach range
+DEFAULT_ALPHA_DEG = np.arange(-3.0, 60.0 + 1e-9, 0.5)
+DEFAULT_MACH = np.concatenate(
+    [[0.4, 0.6, 0.8, 0.9, 0.95, 1.05, 1.2, 1.5, 2.0], np.arange(3.0, 40.01, 0.5)]
+)
+MOMENT_FRAMES = ("BODY", "STABILITY")
+
+#: JSBSim table name -> AeroCoefficients field
+TABLES = {
+    "CL": "cl",
+    "CD": "cd",
+    "CM": "cm",
+    "CMQ": "cm_q",
+    "CYB": "cy_beta",
+    "CLLB": "cl_beta",
+    "CLLP": "cl_p",
+    "CLLR": "cl_r",
+    "CNB": "cn_beta",
+    "CNP": "cn_p",
+    "CNR": "cn_r",
+}
+ALPHA_PROPERTY = "aero/alpha-deg"
+MACH_PROPERTY = "velocities/mach"
+CM_CONTROL_PROPERTY = "aero/cm-control"
+
+
+class AircraftSpecError(ValueError):
+    """Breakpoints or options the generator cannot write (not increasing, unknown frame)."""
+
+
+@dataclass(frozen=True)
+class AircraftFiles:
+    """root: the directory to give JSBSim as its root; model: the name for ``load_model``;
+    aircraft_xml: the file written; alpha_deg, mach: the table breakpoints; moment_frame."""
+
+    root: Path
+    model: str
+    aircraft_xml: Path
+    alpha_deg: np.ndarray
+    mach: np.ndarray
+    moment_frame: str
+
+
+def coefficient_tables(aero, alpha_deg: np.ndarray, mach: np.ndarray) -> dict[str, np.ndarray]:
+    """Every table of ``TABLES`` on the grid, (n_alpha, n_mach), from ``aero.coefficients``
+    (alpha in rad there)."""
+    a, m = np.meshgrid(np.radians(alpha_deg), mach, indexing="ij")
+    c: AeroCoefficients = aero.coefficients(a, m)
+    return {name: np.asarray(getattr(c, field), dtype=float) for name, field in TABLES.items()}
+
+
+def _table_xml(name: str, values: np.ndarray, alpha_deg: np.ndarray, mach: np.ndarray) -> str:
+    head = " " * 12 + "".join(f"{x:>24.17g}" for x in mach)
+    rows = [
+        f"{a:>12.6g}" + "".join(f"{v:>24.17g}" for v in row)
+        for a, row in zip(alpha_deg, values, strict=True)
+    ]
+    body = "\n".join([head, *rows])
+    return (
+        f'<table name="aero/table/{name}">\n'
+        f'  <independentVar lookup="row">{ALPHA_PROPERTY}</independentVar>\n'
+        f'  <independentVar lookup="column">{MACH_PROPERTY}</independentVar>\n'
+        f"  <tableData>\n{body}\n  </tableData>\n</table>"
+    )
+
+
+def _function(name: str, description: str, factors: list[str]) -> str:
+    inner = "\n".join(
+        f"    {f}" if f.startswith("<") else f"    <property>{f}</property>" for f in factors
+    )
+    return (
+        f'<function name="aero/force-moment/{name}">\n'
+        f"  <description>{escape(description)}</description>\n"
+        f"  <product>\n{inner}\n  </product>\n</function>"
+    )
+
+
+def _tref(name: str) -> str:
+    return f"<property>aero/coefficient/{name}</property>"
+
+
+def aircraft_xml(
+    vehicle: Vehicle,
+    tables: dict[str, np.ndarray],
+    alpha_deg: np.ndarray,
+    mach: np.ndarray,
+    moment_frame: str = "BODY",
+    name: str = "GHAME",
+) -> str:
+    """The aircraft file's text (module docstring) for the tables of ``coefficient_tables``."""
+    if moment_frame not in MOMENT_FRAMES:
+        raise AircraftSpecError(f"moment_frame {moment_frame!r}: must be one of {MOMENT_FRAMES}")
+    coef = "\n".join(
+        f'<function name="aero/coefficient/{t}">\n{_table_xml(t, v, alpha_deg, mach)}\n</function>'
+        for t, v in tables.items()
+    )
+    qs = ["aero/qbar-psf", "metrics/Sw-sqft"]
+    qsb = [*qs, "metrics/bw-ft"]
+    qsc = [*qs, "metrics/cbarw-ft"]
+    beta, bi2v, ci2v = "aero/beta-rad", "aero/bi2vel", "aero/ci2vel"
+    p, q, r = (f"velocities/{k}-aero-rad_sec" for k in "pqr")
+    axes = {
+        "LIFT": [_function("lift", "qbar S CL(alpha, M)", [*qs, _tref("CL")])],
+        "DRAG": [_function("drag", "qbar S CD(alpha, M)", [*qs, _tref("CD")])],
+        "SIDE": [_function("side", "qbar S CY_beta beta", [*qs, _tref("CYB"), beta])],
+        "ROLL": [
+            _function("roll-beta", "qbar S b Cl_beta beta", [*qsb, _tref("CLLB"), beta]),
+            _function("roll-p", "qbar S b Cl_p p b/2V", [*qsb, _tref("CLLP"), bi2v, p]),
+            _function("roll-r", "qbar S b Cl_r r b/2V", [*qsb, _tref("CLLR"), bi2v, r]),
+        ],
+        "PITCH": [
+            _function("pitch-basic", "qbar S c Cm(alpha, M)", [*qsc, _tref("CM")]),
+            _function("pitch-q", "qbar S c Cm_q q c/2V", [*qsc, _tref("CMQ"), ci2v, q]),
+            _function("pitch-control", "qbar S c Cm_control", [*qsc, CM_CONTROL_PROPERTY]),
+        ],
+        "YAW": [
+            _function("yaw-beta", "qbar S b Cn_beta beta", [*qsb, _tref("CNB"), beta]),
+            _function("yaw-p", "qbar S b Cn_p p b/2V", [*qsb, _tref("CNP"), bi2v, p]),
+            _function("yaw-r", "qbar S b Cn_r r b/2V", [*qsb, _tref("CNR"), bi2v, r]),
+        ],
+    }
+
+    def axis(n: str) -> str:
+        frame = f' frame="{moment_frame}"' if n in ("ROLL", "PITCH", "YAW") else ""
+        return f'<axis name="{n}"{frame}>\n' + "\n".join(axes[n]) + "\n</axis>"
+
+    loc = '<location name="{}" unit="M"><x>0</x><y>0</y><z>0</z></location>'
+    r_m = EARTH_RADIUS
+    return f"""<?xml version="1.0"?>
+<!-- Generated by reentry_gms.validation.jsbsim_aircraft from the vehicle file
+     ({escape(vehicle.source or vehicle.name)}) and the project's aero code; regenerate it. -->
+<fdm_config name="{escape(name)}" version="2.0" release="ALPHA">
+<fileheader>
+  <author>reentry_gms</author>
+  <description>{escape(vehicle.name)}: rigid body, tabulated aero, no propulsion</description>
+</fileheader>
+<metrics>
+  <wingarea unit="M2">{vehicle.reference_area!r}</wingarea>
+  <wingspan unit="M">{vehicle.span!r}</wingspan>
+  <chord unit="M">{vehicle.chord!r}</chord>
+  {loc.format("AERORP")}
+  {loc.format("EYEPOINT")}
+  {loc.format("VRP")}
+</metrics>
+<mass_balance negated_crossproduct_inertia="false">
+  <ixx unit="KG*M2">{vehicle.ixx!r}</ixx>
+  <iyy unit="KG*M2">{vehicle.iyy!r}</iyy>
+  <izz unit="KG*M2">{vehicle.izz!r}</izz>
+  <ixz unit="KG*M2">{vehicle.ixz!r}</ixz>
+  <emptywt unit="KG">{vehicle.mass!r}</emptywt>
+  {loc.format("CG")}
+</mass_balance>
+<ground_reactions/>
+<planet name="spherical non-rotating Earth (Betts)">
+  <equatorial_radius unit="M">{r_m!r}</equatorial_radius>
+  <polar_radius unit="M">{r_m!r}</polar_radius>
+  <rotation_rate unit="RAD/SEC">0.0</rotation_rate>
+  <GM unit="M3/SEC2">{EARTH_MU!r}</GM>
+  <J2>0.0</J2>
+</planet>
+<aerodynamics>
+<property value="0.0">{CM_CONTROL_PROPERTY}</property>
+{coef}
+{chr(10).join(axis(n) for n in axes)}
+</aerodynamics>
+</fdm_config>
+"""
+
+
+def write_aircraft(
+    directory: Path | str,
+    vehicle: Vehicle,
+    aero,
+    alpha_deg: np.ndarray = DEFAULT_ALPHA_DEG,
+    mach: np.ndarray = DEFAULT_MACH,
+    moment_frame: str = "BODY",
+    name: str = "GHAME",
+) -> AircraftFiles:
+    """Write DIR/aircraft/NAME/NAME.xml (module docstring) and return where it is."""
+    alpha_deg = np.asarray(alpha_deg, dtype=float)
+    mach = np.asarray(mach, dtype=float)
+    for label, grid in (("alpha_deg", alpha_deg), ("mach", mach)):
+        if grid.ndim != 1 or grid.size < 2 or not np.all(np.diff(grid) > 0):
+            raise AircraftSpecError(f"{label}: need at least 2 strictly increasing breakpoints")
+    root = Path(directory)
+    folder = root / "aircraft" / name
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.xml"
+    tables = coefficient_tables(aero, alpha_deg, mach)
+    path.write_text(aircraft_xml(vehicle, tables, alpha_deg, mach, moment_frame, name))
+    return AircraftFiles(root, name, path, alpha_deg, mach, moment_frame)
+
+
+def bilinear(table: np.ndarray, alpha_deg: np.ndarray, mach: np.ndarray, a: float, m: float):
+    """The value JSBSim's 2-D table lookup gives at (a [deg], m): bilinear, clamped at the edges."""
+    a = min(max(a, alpha_deg[0]), alpha_deg[-1])
+    m = min(max(m, mach[0]), mach[-1])
+    i = min(int(np.searchsorted(alpha_deg, a, side="right")) - 1, alpha_deg.size - 2)
+    j = min(int(np.searchsorted(mach, m, side="right")) - 1, mach.size - 2)
+    u = (a - alpha_deg[i]) / (alpha_deg[i + 1] - alpha_deg[i])
+    w = (m - mach[j]) / (mach[j + 1] - mach[j])
+    t = table
+    return (1 - u) * ((1 - w) * t[i, j] + w * t[i, j + 1]) + u * (
+        (1 - w) * t[i + 1, j] + w * t[i + 1, j + 1]
+    )
+
+
+def tabulation_error(aero, alpha_deg: np.ndarray, mach: np.ndarray, n: int = 7) -> dict:
+    """Max |bilinear table - aero.coefficients| per table at the cell centres and edges between
+    the breakpoints (n points per cell and direction): the interpolation error JSBSim adds."""
+    tables = coefficient_tables(aero, alpha_deg, mach)
+    fa = np.linspace(0, 1, n)
+    a = np.unique(np.concatenate([alpha_deg[:-1] + f * np.diff(alpha_deg) for f in fa]))
+    m = np.unique(np.concatenate([mach[:-1] + f * np.diff(mach) for f in fa]))
+    exact = coefficient_tables(aero, a, m)
+    out = {}
+    for name, t in tables.items():
+        ia = np.clip(np.searchsorted(alpha_deg, a, side="right") - 1, 0, alpha_deg.size - 2)
+        jm = np.clip(np.searchsorted(mach, m, side="right") - 1, 0, mach.size - 2)
+        u = ((a - alpha_deg[ia]) / (alpha_deg[ia + 1] - alpha_deg[ia]))[:, None]
+        w = ((m - mach[jm]) / (mach[jm + 1] - mach[jm]))[None, :]
+        lin = (1 - u) * ((1 - w) * t[np.ix_(ia, jm)] + w * t[np.ix_(ia, jm + 1)]) + u * (
+            (1 - w) * t[np.ix_(ia + 1, jm)] + w * t[np.ix_(ia + 1, jm + 1)]
+        )
+        err = np.abs(lin - exact[name])
+        out[name] = {"max_abs": float(err.max()), "scale": float(np.abs(exact[name]).max())}
+    return out
