@@ -1,0 +1,104 @@
+"""The generated JSBSim aircraft: it loads in real JSBSim, and JSBSim's coefficients, forces, mass
+properties and gravity at a state equal the project's (to the tables' interpolation accuracy)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reentry_gms.stability.longitudinal import EARTH_MU, EARTH_RADIUS
+from reentry_gms.stability.model import StabilityModel
+from reentry_gms.units import FT, LBF, SLUG_FT2
+from reentry_gms.validation.jsbsim_aircraft import (
+    TABLES,
+    AircraftSpecError,
+    bilinear,
+    coefficient_tables,
+    tabulation_error,
+    write_aircraft,
+)
+from reentry_gms.validation.jsbsim_run import JsbsimGhame, ReferenceState
+
+pytest.importorskip("jsbsim")
+
+ALPHA = np.arange(14.0, 46.0 + 1e-9, 0.5)
+MACH = np.arange(10.0, 26.0 + 1e-9, 0.5)
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    model = StabilityModel.default(model="consistent")
+    root = tmp_path_factory.mktemp("jsbsim_root")
+    files = write_aircraft(root, model.vehicle, model.aero, ALPHA, MACH)
+    return model, files, JsbsimGhame(files)
+
+
+def test_written_only_under_the_root(setup):
+    _, files, _ = setup
+    written = [p for p in files.root.rglob("*") if p.is_file()]
+    assert written == [files.root / "aircraft" / "GHAME" / "GHAME.xml"]
+
+
+@pytest.mark.parametrize(
+    "alpha_deg, mach", [(14.2, 10.3), (21.0, 12.0), (31.6, 15.05), (40.1, 22.7), (45.0, 25.3)]
+)
+def test_coefficients_equal_the_projects(setup, alpha_deg, mach):
+    model, files, sim = setup
+    sample = {
+        "altitude": 58_000.0,
+        "speed": 4800.0,
+        "flight_path_angle": 0.0,
+        "heading": 0.0,
+        "alpha": math.radians(alpha_deg),
+        "bank": -0.5,
+    }
+    state = sim.reference(ReferenceState.from_sample(sample))
+    sim.set_state(state)
+    m_jsb = sim.fdm["velocities/mach"]
+    exact = model.aero.coefficients(math.radians(alpha_deg), float(m_jsb))
+    tables = coefficient_tables(model.aero, files.alpha_deg, files.mach)
+    err = tabulation_error(model.aero, files.alpha_deg, files.mach)
+    for name, field in TABLES.items():
+        got = sim.fdm[f"aero/coefficient/{name}"]
+        # JSBSim's lookup is the bilinear interpolant of the tables (to rounding) ...
+        lin = bilinear(tables[name], files.alpha_deg, files.mach, alpha_deg, m_jsb)
+        assert got == pytest.approx(lin, rel=1e-12, abs=1e-15), name
+        # ... which is the project's coefficient to the interpolation error measured on the grid
+        tol = 1.05 * err[name]["max_abs"] + 1e-12
+        assert abs(got - float(getattr(exact, field))) <= tol, name
+    # the force is qbar S CL with JSBSim's qbar from the project's density
+    qbar = 0.5 * float(model.atmosphere(58_000.0).density[0]) * 4800.0**2
+    lift = sim.fdm["aero/force-moment/lift"] * LBF
+    s = model.vehicle.reference_area
+    assert lift == pytest.approx(qbar * s * sim.fdm["aero/coefficient/CL"], rel=1e-6)
+
+
+def test_tabulation_error_is_small(setup):
+    model, files, _ = setup
+    err = tabulation_error(model.aero, files.alpha_deg, files.mach)
+    assert err["CL"]["max_abs"] < 2e-4 * err["CL"]["scale"] / 0.4
+    assert err["CM"]["max_abs"] < 1e-4
+
+
+def test_mass_properties_and_planet(setup):
+    model, _, sim = setup
+    veh = model.vehicle
+    sim.set_state(sim.reference(ReferenceState(60_000.0, 5000.0, -0.01, 1.0, 0.6, 0.0, -0.7)))
+    f = sim.fdm
+    assert f["inertia/ixx-slugs_ft2"] * SLUG_FT2 == pytest.approx(veh.ixx, rel=1e-6)
+    assert f["inertia/izz-slugs_ft2"] * SLUG_FT2 == pytest.approx(veh.izz, rel=1e-6)
+    # JSBSim reports the tensor's element J13 = -integral(x z dm): the vehicle file's Ixz, negated
+    assert f["inertia/ixz-slugs_ft2"] * SLUG_FT2 == pytest.approx(-veh.ixz, rel=1e-6)
+    assert f["inertial/sea-level-radius_ft"] * FT == pytest.approx(EARTH_RADIUS, rel=1e-8)
+    g = EARTH_MU / (EARTH_RADIUS + 60_000.0) ** 2
+    assert f["accelerations/gravity-ft_sec2"] * FT == pytest.approx(g, rel=1e-6)
+
+
+def test_bad_breakpoints(tmp_path, setup):
+    model, _, _ = setup
+    with pytest.raises(AircraftSpecError, match="alpha_deg"):
+        write_aircraft(tmp_path, model.vehicle, model.aero, np.array([5.0, 3.0]), MACH)
+    with pytest.raises(AircraftSpecError, match="moment_frame"):
+        write_aircraft(tmp_path, model.vehicle, model.aero, ALPHA, MACH, moment_frame="WIND")
