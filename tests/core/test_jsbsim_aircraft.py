@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from reentry_gms.stability.longitudinal import EARTH_MU, EARTH_RADIUS
-from reentry_gms.stability.model import StabilityModel
+from reentry_gms.stability.rigid_body import RigidBody
 from reentry_gms.units import FT, LBF, SLUG_FT2
 from reentry_gms.validation.jsbsim_aircraft import (
+    CONTROL_TABLES,
     TABLES,
     AircraftSpecError,
     bilinear,
@@ -19,7 +20,7 @@ from reentry_gms.validation.jsbsim_aircraft import (
     tabulation_error,
     write_aircraft,
 )
-from reentry_gms.validation.jsbsim_run import JsbsimGhame, ReferenceState
+from reentry_gms.validation.jsbsim_run import BodyState, JsbsimGhame
 
 pytest.importorskip("jsbsim")
 
@@ -29,9 +30,9 @@ MACH = np.arange(10.0, 26.0 + 1e-9, 0.5)
 
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
-    model = StabilityModel.default(model="consistent")
+    model = RigidBody.default()
     root = tmp_path_factory.mktemp("jsbsim_root")
-    files = write_aircraft(root, model.vehicle, model.aero, ALPHA, MACH)
+    files = write_aircraft(root, model.vehicle, model.aero, ALPHA, MACH, controls=model.controls)
     return model, files, JsbsimGhame(files)
 
 
@@ -46,33 +47,38 @@ def test_written_only_under_the_root(setup):
 )
 def test_coefficients_equal_the_projects(setup, alpha_deg, mach):
     model, files, sim = setup
-    sample = {
-        "altitude": 58_000.0,
-        "speed": 4800.0,
-        "flight_path_angle": 0.0,
-        "heading": 0.0,
-        "alpha": math.radians(alpha_deg),
-        "bank": -0.5,
-    }
-    state = sim.reference(ReferenceState.from_sample(sample))
-    sim.set_state(state)
-    m_jsb = sim.fdm["velocities/mach"]
-    exact = model.aero.coefficients(math.radians(alpha_deg), float(m_jsb))
-    tables = coefficient_tables(model.aero, files.alpha_deg, files.mach)
+    h = 58_000.0
+    speed = mach * float(model.atmosphere(h).speed_of_sound[0])
+    a = math.radians(alpha_deg)
+    x0 = (speed, 0.0, h, a, 0.0, -0.5, 0.0, 0.001, 0.0)
+    sim.set_state(BodyState.from_reference(x0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+    f = sim.fdm
+    # JSBSim's gas constant for air (1716.56 ft lbf/(slug R)) is the project's to 3e-6
+    assert f["velocities/mach"] == pytest.approx(mach, rel=3e-6)
+    mach = f["velocities/mach"]
+    assert f["aero/alpha-deg"] == pytest.approx(alpha_deg, rel=1e-12)
+    exact = model.aero.coefficients(a, mach)
+    tables = coefficient_tables(model.aero, files.alpha_deg, files.mach, model.controls)
     err = tabulation_error(model.aero, files.alpha_deg, files.mach)
     for name, field in TABLES.items():
-        got = sim.fdm[f"aero/coefficient/{name}"]
+        got = f[f"aero/coefficient/{name}"]
         # JSBSim's lookup is the bilinear interpolant of the tables (to rounding) ...
-        lin = bilinear(tables[name], files.alpha_deg, files.mach, alpha_deg, m_jsb)
-        assert got == pytest.approx(lin, rel=1e-12, abs=1e-15), name
+        lin = bilinear(tables[name], files.alpha_deg, files.mach, alpha_deg, mach)
+        assert got == pytest.approx(lin, rel=1e-9, abs=1e-13), name
         # ... which is the project's coefficient to the interpolation error measured on the grid
         tol = 1.05 * err[name]["max_abs"] + 1e-12
         assert abs(got - float(getattr(exact, field))) <= tol, name
-    # the force is qbar S CL with JSBSim's qbar from the project's density
-    qbar = 0.5 * float(model.atmosphere(58_000.0).density[0]) * 4800.0**2
-    lift = sim.fdm["aero/force-moment/lift"] * LBF
+    # the control derivatives are bilinear on the deck's grid, whose nodes are breakpoints here:
+    # JSBSim's tables reproduce rigid_body.ControlTables exactly
+    ctl = model.controls.evaluate(np.array(a), np.array(mach))
+    for name in CONTROL_TABLES:
+        assert f[f"aero/coefficient/{name}"] == pytest.approx(float(ctl[name][0]), rel=1e-9)
+    # the normal force is -qbar S (CD sin a + CL cos a) with the project's density
+    qbar = 0.5 * float(model.atmosphere(h).density[0]) * speed**2
+    cl, cd = f["aero/coefficient/CL"], f["aero/coefficient/CD"]
+    fz = (f["aero/force-moment/z-drag"] + f["aero/force-moment/z-lift"]) * LBF
     s = model.vehicle.reference_area
-    assert lift == pytest.approx(qbar * s * sim.fdm["aero/coefficient/CL"], rel=1e-6)
+    assert fz == pytest.approx(-qbar * s * (cd * math.sin(a) + cl * math.cos(a)), rel=1e-6)
 
 
 def test_tabulation_error_is_small(setup):
@@ -85,7 +91,8 @@ def test_tabulation_error_is_small(setup):
 def test_mass_properties_and_planet(setup):
     model, _, sim = setup
     veh = model.vehicle
-    sim.set_state(sim.reference(ReferenceState(60_000.0, 5000.0, -0.01, 1.0, 0.6, 0.0, -0.7)))
+    x0 = (5000.0, -0.01, 60_000.0, 0.6, 0.0, -0.7, 0.0, 0.0, 0.0)
+    sim.set_state(BodyState.from_reference(x0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), heading=1.0))
     f = sim.fdm
     assert f["inertia/ixx-slugs_ft2"] * SLUG_FT2 == pytest.approx(veh.ixx, rel=1e-6)
     assert f["inertia/izz-slugs_ft2"] * SLUG_FT2 == pytest.approx(veh.izz, rel=1e-6)

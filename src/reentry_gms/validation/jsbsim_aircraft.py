@@ -19,22 +19,26 @@ elsewhere:
   ft, mu = 1.4076539e16 ft^3/s^2), spherical (equatorial = polar radius), J2 = 0, not rotating.
   The simulation selects JSBSim's inverse-square gravity (``simulation/gravity-model`` 0); without
   this JSBSim would fly WGS84 (ellipsoid, J2 gravity, 7.292e-5 rad/s rotation).
-* ``<aerodynamics>``, forces in wind axes (LIFT, DRAG, SIDE), moments about the CG in ``frame``
-  (BODY by default: the deck's moment derivatives with body-axis rates, as the project's models
-  use them), every coefficient a table in alpha [deg] (rows) and Mach (columns) tabulated from
-  ``aero.coefficients`` (the project's code, its high-alpha extension included), interpolated
-  linearly by JSBSim:
+* ``<aerodynamics>``: every coefficient a table in alpha [deg] (rows) and Mach (columns),
+  tabulated from ``aero.coefficients`` (the project's code, its high-alpha extension included)
+  and, for the control derivatives, from ``controls.evaluate`` (``rigid_body.ControlTables``),
+  interpolated linearly by JSBSim. The axes are those of ``stability/rigid_body.py`` (the deck's,
+  facts note sec. 10): CL, CD stability-axis coefficients turned into body axes with alpha only,
+  the side force and the moments in body axes (``frame``: BODY; STABILITY is offered for
+  comparison), rates p, q, r body rates relative to the air (JSBSim
+  ``velocities/p-aero-rad_sec``; no wind and no Earth rotation: the inertial rates):
 
-      L = qbar S CL(a, M)                      D = qbar S CD(a, M)
-      Y = qbar S CY_beta(a, M) beta
-      l = qbar S b [Cl_beta beta + (Cl_p p + Cl_r r) b/2V]
-      m = qbar S c [Cm(a, M) + Cm_q q c/2V + Cm_control]
-      n = qbar S b [Cn_beta beta + (Cn_p p + Cn_r r) b/2V]
+      X = qbar S (-CD cos a + CL' sin a),  Z = qbar S (-CD sin a - CL' cos a),  CL' = CL + CLDE de
+      Y = qbar S (CY_beta beta + CYDA da + CYDR dr)
+      l = qbar S b [Cl_beta beta + CLLDA da + CLLDR dr + (Cl_p p + Cl_r r) b/2V] + l_rcs
+      m = qbar S c [Cm(a, M) + CMDE de + Cm_q q c/2V] + m_rcs
+      n = qbar S b [Cn_beta beta + CNDA da + CNDR dr + (Cn_p p + Cn_r r) b/2V] + n_rcs
 
-  with p, q, r the body rates relative to the air (JSBSim ``velocities/p-aero-rad_sec``: the Earth
-  does not rotate and there is no wind, so these are the inertial rates). ``aero/cm-control`` is a
-  pitching-moment coefficient the caller sets (0 when written): a control that scales with qbar,
-  used to trim the reference state (``jsbsim_run``). No propulsion, no ground contacts.
+  The deflections de, da, dr [rad] (``fcs/elevon-rad``, ``fcs/aileron-rad``, ``fcs/rudder-rad``)
+  and the constant body moments (``aero/moment-rcs/{roll,pitch,yaw}-lbsft``: the reaction control
+  an untrimmable reference needs) are properties the caller sets, 0 when written: the trim is
+  the rigid-body model's (``rigid_body.trim``), given to JSBSim, not redone. No propulsion, no
+  ground contacts.
 
 Units: every number is written in JSBSim's own units (ft, slug ft^2, lbm, ft^3/s^2), converted
 with the exact factors of ``units.py``: JSBSim's built-in SI conversions are rounded (its
@@ -80,7 +84,10 @@ TABLES = {
 }
 ALPHA_PROPERTY = "aero/alpha-deg"
 MACH_PROPERTY = "velocities/mach"
-CM_CONTROL_PROPERTY = "aero/cm-control"
+CONTROL_PROPERTIES = ("fcs/elevon-rad", "fcs/aileron-rad", "fcs/rudder-rad")
+RCS_PROPERTIES = tuple(f"aero/moment-rcs/{k}-lbsft" for k in ("roll", "pitch", "yaw"))
+#: control-derivative tables (rigid_body.CONTROL_TABLES), per rad of deflection
+CONTROL_TABLES = ("CLDE", "CMDE", "CYDA", "CYDR", "CLLDA", "CLLDR", "CNDA", "CNDR")
 
 
 class AircraftSpecError(ValueError):
@@ -100,12 +107,19 @@ class AircraftFiles:
     moment_frame: str
 
 
-def coefficient_tables(aero, alpha_deg: np.ndarray, mach: np.ndarray) -> dict[str, np.ndarray]:
-    """Every table of ``TABLES`` on the grid, (n_alpha, n_mach), from ``aero.coefficients``
-    (alpha in rad there)."""
+def coefficient_tables(
+    aero, alpha_deg: np.ndarray, mach: np.ndarray, controls=None
+) -> dict[str, np.ndarray]:
+    """Every table of ``TABLES`` (and of ``CONTROL_TABLES`` when ``controls`` is given) on the
+    grid, (n_alpha, n_mach), from ``aero.coefficients`` and ``controls.evaluate`` (alpha in rad
+    there)."""
     a, m = np.meshgrid(np.radians(alpha_deg), mach, indexing="ij")
     c: AeroCoefficients = aero.coefficients(a, m)
-    return {name: np.asarray(getattr(c, field), dtype=float) for name, field in TABLES.items()}
+    out = {name: np.asarray(getattr(c, field), dtype=float) for name, field in TABLES.items()}
+    if controls is not None:
+        ctl = controls.evaluate(a, m)
+        out.update({name: np.asarray(ctl[name][0], dtype=float) for name in CONTROL_TABLES})
+    return out
 
 
 def _table_xml(name: str, values: np.ndarray, alpha_deg: np.ndarray, mach: np.ndarray) -> str:
@@ -158,31 +172,85 @@ def aircraft_xml(
     qsc = [*qs, "metrics/cbarw-ft"]
     beta, bi2v, ci2v = "aero/beta-rad", "aero/bi2vel", "aero/ci2vel"
     p, q, r = (f"velocities/{k}-aero-rad_sec" for k in "pqr")
+    de, da, dr = CONTROL_PROPERTIES
+    ctl = CONTROL_TABLES[0] in tables
+    sin_a, cos_a = (
+        "<sin><property>aero/alpha-rad</property></sin>",
+        "<cos><property>aero/alpha-rad</property></cos>",
+    )
+    cl = [_tref("CL")] + (
+        [f"<product>{_tref('CLDE')}<property>{de}</property></product>"] if ctl else []
+    )
+    cl_total = f"<sum>{''.join(cl)}</sum>"
+
+    def control(name: str, deflection: str, scale: list[str]) -> list[str]:
+        if not ctl:
+            return []
+        return [
+            _function(
+                f"{name}-{deflection.split('/')[1][:-4]}",
+                f"{name} control {deflection}",
+                [*scale, _tref(name), deflection],
+            )
+        ]
+
+    rcs = dict(zip(("ROLL", "PITCH", "YAW"), RCS_PROPERTIES, strict=True))
     axes = {
-        "LIFT": [_function("lift", "qbar S CL(alpha, M)", [*qs, _tref("CL")])],
-        "DRAG": [_function("drag", "qbar S CD(alpha, M)", [*qs, _tref("CD")])],
-        "SIDE": [_function("side", "qbar S CY_beta beta", [*qs, _tref("CYB"), beta])],
+        "X": [
+            _function(
+                "x-drag", "-qbar S CD cos(alpha)", [*qs, "<value>-1.0</value>", _tref("CD"), cos_a]
+            ),
+            _function("x-lift", "qbar S (CL + CLDE de) sin(alpha)", [*qs, cl_total, sin_a]),
+        ],
+        "Y": [
+            _function("side", "qbar S CY_beta beta", [*qs, _tref("CYB"), beta]),
+            *control("CYDA", da, qs),
+            *control("CYDR", dr, qs),
+        ],
+        "Z": [
+            _function(
+                "z-drag", "-qbar S CD sin(alpha)", [*qs, "<value>-1.0</value>", _tref("CD"), sin_a]
+            ),
+            _function(
+                "z-lift",
+                "-qbar S (CL + CLDE de) cos(alpha)",
+                [*qs, "<value>-1.0</value>", cl_total, cos_a],
+            ),
+        ],
         "ROLL": [
             _function("roll-beta", "qbar S b Cl_beta beta", [*qsb, _tref("CLLB"), beta]),
             _function("roll-p", "qbar S b Cl_p p b/2V", [*qsb, _tref("CLLP"), bi2v, p]),
             _function("roll-r", "qbar S b Cl_r r b/2V", [*qsb, _tref("CLLR"), bi2v, r]),
+            *control("CLLDA", da, qsb),
+            *control("CLLDR", dr, qsb),
         ],
         "PITCH": [
             _function("pitch-basic", "qbar S c Cm(alpha, M)", [*qsc, _tref("CM")]),
             _function("pitch-q", "qbar S c Cm_q q c/2V", [*qsc, _tref("CMQ"), ci2v, q]),
-            _function("pitch-control", "qbar S c Cm_control", [*qsc, CM_CONTROL_PROPERTY]),
+            *control("CMDE", de, qsc),
         ],
         "YAW": [
             _function("yaw-beta", "qbar S b Cn_beta beta", [*qsb, _tref("CNB"), beta]),
             _function("yaw-p", "qbar S b Cn_p p b/2V", [*qsb, _tref("CNP"), bi2v, p]),
             _function("yaw-r", "qbar S b Cn_r r b/2V", [*qsb, _tref("CNR"), bi2v, r]),
+            *control("CNDA", da, qsb),
+            *control("CNDR", dr, qsb),
         ],
     }
+    for n, prop in rcs.items():
+        axes[n].append(
+            f'<function name="aero/force-moment/{n.lower()}-rcs">\n'
+            f"  <description>constant body moment (reaction control)</description>\n"
+            f"  <property>{prop}</property>\n</function>"
+        )
 
     def axis(n: str) -> str:
         frame = f' frame="{moment_frame}"' if n in ("ROLL", "PITCH", "YAW") else ""
         return f'<axis name="{n}"{frame}>\n' + "\n".join(axes[n]) + "\n</axis>"
 
+    declared = "\n".join(
+        f'<property value="0.0">{p}</property>' for p in (*CONTROL_PROPERTIES, *RCS_PROPERTIES)
+    )
     loc = '<location name="{}" unit="M"><x>0</x><y>0</y><z>0</z></location>'
     r_ft = EARTH_RADIUS / FT
     return f"""<?xml version="1.0"?>
@@ -218,7 +286,7 @@ def aircraft_xml(
   <J2>0.0</J2>
 </planet>
 <aerodynamics>
-<property value="0.0">{CM_CONTROL_PROPERTY}</property>
+{declared}
 {coef}
 {chr(10).join(axis(n) for n in axes)}
 </aerodynamics>
@@ -234,8 +302,10 @@ def write_aircraft(
     mach: np.ndarray = DEFAULT_MACH,
     moment_frame: str = "BODY",
     name: str = "GHAME",
+    controls=None,
 ) -> AircraftFiles:
-    """Write DIR/aircraft/NAME/NAME.xml (module docstring) and return where it is."""
+    """Write DIR/aircraft/NAME/NAME.xml (module docstring) and return where it is; ``controls``
+    (``rigid_body.ControlTables``) adds the control derivatives."""
     alpha_deg = np.asarray(alpha_deg, dtype=float)
     mach = np.asarray(mach, dtype=float)
     for label, grid in (("alpha_deg", alpha_deg), ("mach", mach)):
@@ -245,7 +315,7 @@ def write_aircraft(
     folder = root / "aircraft" / name
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name}.xml"
-    tables = coefficient_tables(aero, alpha_deg, mach)
+    tables = coefficient_tables(aero, alpha_deg, mach, controls)
     path.write_text(aircraft_xml(vehicle, tables, alpha_deg, mach, moment_frame, name))
     return AircraftFiles(root, name, path, alpha_deg, mach, moment_frame)
 

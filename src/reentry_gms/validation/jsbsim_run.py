@@ -17,12 +17,12 @@ JSBSim's inverse-square gravity (``simulation/gravity-model`` 0). Latitude and l
 **Integration.** JSBSim's default integrators are first order for the rotational rates
 (rectangular Euler); here every integrator is Adams-Bashforth 4, dt = ``dt`` (default 1/200 s).
 
-**Reference state** (``ReferenceState``): altitude, speed, flight-path angle, heading, alpha,
-sideslip and bank about the velocity vector (the trajectory's bank, mu). The body attitude is
-C_bn = R2(alpha) R3(-beta) R1(mu) R2(gamma) R3(chi) (aerospace 3-2-1 Euler angles from it); the
-body rates are those of the wind frame that hold alpha and beta (alphadot = betadot = 0 in JSBSim's
-own equations, wind-axis roll rate 0), and ``aero/cm-control`` is set so that qdot = 0: the
-reference trimmed by a pitching-moment control that scales with qbar.
+**Reference state**: the rigid-body model's trimmed reference (``rigid_body.Reference``: V,
+gamma, h, alpha, beta, mu, the body rates that hold alpha, beta and mu, the control deflections
+and the constant reaction-control moment of an untrimmable sample), given to JSBSim as it is:
+the body attitude is C_bn = R2(alpha) R3(-beta) R1(mu) R2(gamma) R3(chi) (aerospace 3-2-1 Euler
+angles from it), chi the trajectory's heading. ``rotational_residual`` reports what JSBSim's own
+equations make of that trim (pdot, qdot, rdot, alphadot, betadot there).
 
 **Linearisation** (``linearise``): central differences of JSBSim's state derivatives (its
 FGAccelerations / FGAuxiliary outputs after ``run_ic`` with integration suspended), over the
@@ -40,11 +40,15 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from reentry_gms.atmosphere import get_atmosphere
-from reentry_gms.units import FT, SLUG_PER_FT3
-from reentry_gms.validation.jsbsim_aircraft import CM_CONTROL_PROPERTY, AircraftFiles
+from reentry_gms.units import FT, LBF, SLUG_PER_FT3
+from reentry_gms.validation.jsbsim_aircraft import (
+    CONTROL_PROPERTIES,
+    RCS_PROPERTIES,
+    AircraftFiles,
+)
 
 RANKINE_PER_K = 1.8
-PSF = 4.4482216152605 / FT**2  # [Pa] per lbf/ft^2
+PSF = LBF / FT**2  # [Pa] per lbf/ft^2
 AB4 = 5  # FGPropagate::eAdamsBashforth4
 STATE_NAMES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "h")
 #: recorded time-history channels (SI, rad): JSBSim property and factor
@@ -68,33 +72,6 @@ CHANNELS = {
 }
 
 
-@dataclass(frozen=True)
-class ReferenceState:
-    """A flight state, SI: altitude [m], speed [m/s] (airspeed = inertial: no wind, no rotation),
-    flight_path_angle, heading, alpha, beta, bank (about the velocity vector) [rad]."""
-
-    altitude: float
-    speed: float
-    flight_path_angle: float
-    heading: float
-    alpha: float
-    beta: float
-    bank: float
-
-    @classmethod
-    def from_sample(cls, sample: dict) -> ReferenceState:
-        """From a trajectory row (trajectory CSV column names, SI); beta = 0."""
-        return cls(
-            float(sample["altitude"]),
-            float(sample["speed"]),
-            float(sample["flight_path_angle"]),
-            float(sample["heading"]),
-            float(sample["alpha"]),
-            0.0,
-            float(sample["bank"]),
-        )
-
-
 def _r1(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
@@ -110,10 +87,9 @@ def _r3(a: float) -> np.ndarray:
     return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def body_from_ned(s: ReferenceState) -> np.ndarray:
-    """C_bn (NED -> body) of the module docstring."""
-    c_wn = _r1(s.bank) @ _r2(s.flight_path_angle) @ _r3(s.heading)
-    return _r2(s.alpha) @ _r3(-s.beta) @ c_wn
+def body_from_ned(alpha, beta, mu, gamma, heading) -> np.ndarray:
+    """C_bn (NED -> body) of the module docstring [rad]."""
+    return _r2(alpha) @ _r3(-beta) @ _r1(mu) @ _r2(gamma) @ _r3(heading)
 
 
 def euler_angles(c_bn: np.ndarray) -> tuple[float, float, float]:
@@ -125,13 +101,30 @@ def euler_angles(c_bn: np.ndarray) -> tuple[float, float, float]:
 @dataclass(frozen=True)
 class BodyState:
     """JSBSim's initial state, SI: body velocity uvw [m/s], body rates pqr [rad/s], Euler angles
-    (phi, theta, psi) [rad], altitude [m]; cm_control [-] (``aero/cm-control``)."""
+    (phi, theta, psi) [rad], altitude [m]; controls (delta_e, delta_a, delta_r) [rad] and
+    moment_rcs (body roll, pitch, yaw) [N m], held during a run."""
 
     uvw: tuple[float, float, float]
     pqr: tuple[float, float, float]
     euler: tuple[float, float, float]
     altitude: float
-    cm_control: float = 0.0
+    controls: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    moment_rcs: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @classmethod
+    def from_reference(cls, x0, controls, moment_rcs, heading: float = 0.0) -> BodyState:
+        """From the rigid-body reference: x0 = [V, gamma, h, alpha, beta, mu, p, q, r] (SI),
+        controls [rad], moment_rcs [N m]; heading [rad] (the modes do not depend on it)."""
+        v, gam, h, alpha, beta, mu, p, q, r = (float(x) for x in x0)
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        return cls(
+            (v * ca * cb, v * sb, v * sa * cb),
+            (p, q, r),
+            euler_angles(body_from_ned(alpha, beta, mu, gam, heading)),
+            h,
+            tuple(float(c) for c in controls),
+            tuple(float(m) for m in moment_rcs),
+        )
 
     def vector(self) -> np.ndarray:
         """x = [u, v, w, p, q, r, phi, theta, h] (the linearisation's states)."""
@@ -162,12 +155,12 @@ class Linearisation:
 
 @dataclass(frozen=True)
 class TimeHistory:
-    """t [s] from the start, one array per CHANNELS name (SI, rad), and the pitch control the
-    run was flown with."""
+    """t [s] from the start, one array per CHANNELS name (SI, rad), and the initial state (its
+    controls and reaction-control moment were held)."""
 
     t: np.ndarray
     channels: dict[str, np.ndarray]
-    cm_control: float = 0.0
+    start: BodyState
 
     def state(self, k: int) -> BodyState:
         """The body state at sample k (for a linearisation along the run)."""
@@ -177,7 +170,8 @@ class TimeHistory:
             (c["p"][k], c["q"][k], c["r"][k]),
             (c["phi"][k], c["theta"][k], c["psi"][k]),
             c["altitude"][k],
-            self.cm_control,
+            self.start.controls,
+            self.start.moment_rcs,
         )
 
 
@@ -229,13 +223,26 @@ class JsbsimGhame:
         fdm["ic/phi-rad"], fdm["ic/theta-rad"], fdm["ic/psi-true-rad"] = s.euler
         fdm["ic/u-fps"], fdm["ic/v-fps"], fdm["ic/w-fps"] = (x / FT for x in s.uvw)
         fdm["ic/p-rad_sec"], fdm["ic/q-rad_sec"], fdm["ic/r-rad_sec"] = s.pqr
-        fdm[CM_CONTROL_PROPERTY] = s.cm_control
+        for prop, value in zip(CONTROL_PROPERTIES, s.controls, strict=True):
+            fdm[prop] = value
+        for prop, value in zip(RCS_PROPERTIES, s.moment_rcs, strict=True):
+            fdm[prop] = value / (LBF * FT)
         fdm.run_ic()
 
     def derivative(self, s: BodyState) -> np.ndarray:
-        """JSBSim's d/dt of [u, v, w, p, q, r, phi, theta, h] at s (SI)."""
+        """JSBSim's d/dt of [u, v, w, p, q, r, phi, theta, h] at s (SI). The Euler-angle rates
+        are those of the attitude relative to the local NED frame: the body rate relative to
+        the Earth less the transport rate (v_E/r, -v_N/r, -v_E tan(lat)/r) of that frame
+        (JSBSim's ``velocities/phidot-rad_sec`` leaves the transport rate out)."""
         self.set_state(s)
         f = self.fdm
+        phi, theta = f["attitude/phi-rad"], f["attitude/theta-rad"]
+        radius = f["position/radius-to-vehicle-ft"]
+        v_n, v_e = f["velocities/v-north-fps"], f["velocities/v-east-fps"]
+        transport = np.array([v_e, -v_n, -v_e * math.tan(f["position/lat-gc-rad"])]) / radius
+        c_bn = _r1(phi) @ _r2(theta) @ _r3(f["attitude/psi-rad"])
+        pqr = np.array([f[f"velocities/{k}-rad_sec"] for k in "pqr"]) - c_bn @ transport
+        p, q, r = pqr
         return np.array(
             [
                 f["accelerations/udot-ft_sec2"] * FT,
@@ -244,49 +251,24 @@ class JsbsimGhame:
                 f["accelerations/pdot-rad_sec2"],
                 f["accelerations/qdot-rad_sec2"],
                 f["accelerations/rdot-rad_sec2"],
-                f["velocities/phidot-rad_sec"],
-                f["velocities/thetadot-rad_sec"],
+                p + (q * math.sin(phi) + r * math.cos(phi)) * math.tan(theta),
+                q * math.cos(phi) - r * math.sin(phi),
                 f["velocities/h-dot-fps"] * FT,
             ]
         )
 
-    def aero_rates(self, s: BodyState) -> tuple[float, float]:
-        """JSBSim's (alphadot, betadot) [rad/s] at s."""
+    def rotational_residual(self, s: BodyState) -> dict[str, float]:
+        """JSBSim's pdot, qdot, rdot [rad/s^2], alphadot, betadot [rad/s] at s: zero for a
+        reference the rigid-body model trimmed, if both implement the same equations."""
         self.set_state(s)
-        return self.fdm["aero/alphadot-rad_sec"], self.fdm["aero/betadot-rad_sec"]
-
-    def reference(self, ref: ReferenceState) -> BodyState:
-        """The body state of a reference flight state, with the rates that hold alpha and beta
-        and the pitch control that makes qdot = 0 (module docstring). Each condition is affine
-        in its unknowns (no aero force depends on the rates), so two solves are exact."""
-        c_bn = body_from_ned(ref)
-        ca, sa, cb, sb = (
-            math.cos(ref.alpha),
-            math.sin(ref.alpha),
-            math.cos(ref.beta),
-            math.sin(ref.beta),
-        )
-        v = ref.speed
-        uvw = (v * ca * cb, v * sb, v * sa * cb)
-        c_bw = _r2(ref.alpha) @ _r3(-ref.beta)
-        base = BodyState(uvw, (0.0, 0.0, 0.0), euler_angles(c_bn), ref.altitude)
-
-        def with_wind_rates(qw: float, rw: float) -> BodyState:
-            return replace(base, pqr=tuple(float(x) for x in c_bw @ np.array([0.0, qw, rw])))
-
-        f0 = np.array(self.aero_rates(with_wind_rates(0.0, 0.0)))
-        unit = 1e-3
-        jac = np.column_stack(
-            [
-                (np.array(self.aero_rates(with_wind_rates(unit, 0.0))) - f0) / unit,
-                (np.array(self.aero_rates(with_wind_rates(0.0, unit))) - f0) / unit,
-            ]
-        )
-        qw, rw = np.linalg.solve(jac, -f0)
-        held = with_wind_rates(qw, rw)
-        qd0 = self.derivative(held)[4]
-        qd1 = self.derivative(replace(held, cm_control=1e-3))[4]
-        return replace(held, cm_control=-qd0 * 1e-3 / (qd1 - qd0))
+        f = self.fdm
+        return {
+            "pdot": f["accelerations/pdot-rad_sec2"],
+            "qdot": f["accelerations/qdot-rad_sec2"],
+            "rdot": f["accelerations/rdot-rad_sec2"],
+            "alphadot": f["aero/alphadot-rad_sec"],
+            "betadot": f["aero/betadot-rad_sec"],
+        }
 
     # -- time histories ----------------------------------------------------------------------
     def fly(self, s: BodyState, duration: float, sample_dt: float) -> TimeHistory:
@@ -308,7 +290,7 @@ class JsbsimGhame:
                 h_ft = fdm["position/h-sl-ft"]
                 self._set_atmosphere((h_ft + fdm["velocities/h-dot-fps"] * self.dt) * FT)
                 fdm.run()
-        return TimeHistory(np.arange(n_samples) * every * self.dt, out, s.cm_control)
+        return TimeHistory(np.arange(n_samples) * every * self.dt, out, s)
 
     # -- linearisation -----------------------------------------------------------------------
     def linearise(self, s: BodyState, step: float = 1e-6) -> Linearisation:
