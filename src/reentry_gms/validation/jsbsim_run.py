@@ -230,7 +230,7 @@ class JsbsimGhame:
         fdm.run_ic()
 
     def derivative(self, s: BodyState) -> np.ndarray:
-        """JSBSim's d/dt of [u, v, w, p, q, r, phi, theta, h] at s (SI). The Euler-angle rates
+        """JSBSim's d/dt of [u, v, w, p, q, r, phi, theta, h, psi] at s (SI). The Euler-angle rates
         are those of the attitude relative to the local NED frame: the body rate relative to
         the Earth less the transport rate (v_E/r, -v_N/r, -v_E tan(lat)/r) of that frame
         (JSBSim's ``velocities/phidot-rad_sec`` leaves the transport rate out)."""
@@ -254,6 +254,7 @@ class JsbsimGhame:
                 p + (q * math.sin(phi) + r * math.cos(phi)) * math.tan(theta),
                 q * math.cos(phi) - r * math.sin(phi),
                 f["velocities/h-dot-fps"] * FT,
+                (q * math.sin(phi) + r * math.cos(phi)) / math.cos(theta),
             ]
         )
 
@@ -307,7 +308,59 @@ class JsbsimGhame:
             xp, xm = x0.copy(), x0.copy()
             xp[j] += h
             xm[j] -= h
-            a[:, j] = (self.derivative(s.with_vector(xp)) - self.derivative(s.with_vector(xm))) / (
-                2.0 * h
-            )
-        return Linearisation(a, np.linalg.eigvals(a), s, f0, step)
+            dp, dm = self.derivative(s.with_vector(xp)), self.derivative(s.with_vector(xm))
+            a[:, j] = (dp[:9] - dm[:9]) / (2.0 * h)
+        return Linearisation(a, np.linalg.eigvals(a), s, f0[:9], step)
+
+    def path_derivative(self, x, controls, moment_rcs, heading: float = 0.0) -> np.ndarray:
+        """JSBSim's d/dt of the rigid-body model's states x = [V, gamma, h, alpha, beta, mu, p,
+        q, r] (``rigid_body.STATE_NAMES``, SI): JSBSim's body-state derivative carried through
+        the map body state -> x (``path_state``) by a central difference along it in time."""
+        s = BodyState.from_reference(x, controls, moment_rcs, heading)
+        f = self.derivative(s)
+        eps = 1e-4  # [s]
+        b = np.array([*s.vector(), s.euler[2]])
+
+        def at(y):
+            return path_state(BodyState(tuple(y[0:3]), tuple(y[3:6]), (y[6], y[7], y[9]), y[8]))
+
+        return (at(b + eps * f) - at(b - eps * f)) / (2.0 * eps)
+
+    def linearise_path(
+        self, x0, controls, moment_rcs, heading: float = 0.0, step: float = 1e-6
+    ) -> np.ndarray:
+        """(9, 9) Jacobian of ``path_derivative`` at x0 by central differences (steps: ``step``
+        x V for V, 1e3 ``step`` m for h, ``step`` rad or rad/s otherwise): JSBSim's linear
+        model in the rigid-body model's own variables, so that the two Jacobians (and their
+        eigenvalues: the frozen Jacobian of a state that is not an equilibrium changes its
+        eigenvalues under a nonlinear change of variables) compare directly."""
+        x0 = np.asarray(x0, dtype=float)
+        scale = np.array([x0[0], 1.0, 1e3, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+        a = np.zeros((9, 9))
+        for j in range(9):
+            h = step * scale[j]
+            xp, xm = x0.copy(), x0.copy()
+            xp[j] += h
+            xm[j] -= h
+            a[:, j] = (
+                self.path_derivative(xp, controls, moment_rcs, heading)
+                - self.path_derivative(xm, controls, moment_rcs, heading)
+            ) / (2.0 * h)
+        return a
+
+
+def path_state(s: BodyState) -> np.ndarray:
+    """[V, gamma, h, alpha, beta, mu, p, q, r] of a body state (no wind): the inverse of
+    ``BodyState.from_reference`` (mu from R1(mu) = [R2(alpha) R3(-beta)]^T C_bn R3(chi)^T
+    R2(gamma)^T)."""
+    u, v, w = s.uvw
+    speed = math.sqrt(u * u + v * v + w * w)
+    alpha, beta = math.atan2(w, u), math.asin(v / speed)
+    phi, theta, psi = s.euler
+    c_bn = _r1(phi) @ _r2(theta) @ _r3(psi)
+    v_ned = c_bn.T @ np.array(s.uvw)
+    gamma = -math.asin(v_ned[2] / speed)
+    chi = math.atan2(v_ned[1], v_ned[0])
+    m = (_r2(alpha) @ _r3(-beta)).T @ c_bn @ _r3(chi).T @ _r2(gamma).T
+    mu = math.atan2(m[1, 2], m[2, 2])
+    return np.array([speed, gamma, s.altitude, alpha, beta, mu, *s.pqr])
