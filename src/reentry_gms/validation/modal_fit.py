@@ -71,3 +71,121 @@ def era(responses: list[np.ndarray], dt: float, order: int, rows: int | None = N
         x = phi @ x
     resid = float(np.sqrt(np.mean((est - y) ** 2)) / np.sqrt(np.mean(y**2)))
     return EraResult(roots, sv, resid, dt, (n_samples - 1) * dt, order)
+
+
+@dataclass(frozen=True)
+class ModeFit:
+    """One fitted mode: kind "oscillatory" (root sigma0 +- i omega0) or "real" (root sigma0) at
+    the window's start [1/s], their drift rates sigma1, omega1 [1/s^2] (the root moves as the
+    reference does), and the standard errors of sigma0 and omega0 [1/s] (Gauss-Newton
+    covariance scaled by the residual: the resolution the data give, model error included)."""
+
+    name: str
+    kind: str
+    root: complex
+    sigma1: float
+    omega1: float
+    sigma0_stderr: float
+    omega0_stderr: float
+
+
+@dataclass(frozen=True)
+class DriftFit:
+    """fit_modes result: modes (name -> ModeFit), fit_residual [-] (relative RMS), the window
+    [s], dt [s] and the background polynomial degree."""
+
+    modes: dict[str, ModeFit]
+    fit_residual: float
+    window: float
+    dt: float
+    poly_degree: int
+
+
+def _basis(t: np.ndarray, theta: np.ndarray, kinds: list[str], poly_degree: int) -> np.ndarray:
+    cols = []
+    k = 0
+    for kind in kinds:
+        if kind == "oscillatory":
+            s0, s1, w0, w1 = theta[k : k + 4]
+            k += 4
+            env = np.exp(s0 * t + 0.5 * s1 * t * t)
+            ph = w0 * t + 0.5 * w1 * t * t
+            cols += [env * np.cos(ph), env * np.sin(ph)]
+        else:
+            s0, s1 = theta[k : k + 2]
+            k += 2
+            cols.append(np.exp(s0 * t + 0.5 * s1 * t * t))
+    tau = t / t[-1]
+    cols += [tau**d for d in range(poly_degree + 1)]
+    return np.column_stack(cols)
+
+
+def fit_modes(
+    t: np.ndarray,
+    responses: list[np.ndarray],
+    guesses: dict[str, complex],
+    poly_degree: int = 3,
+) -> DriftFit:
+    """Least-squares fit of modes whose roots drift linearly in time to free responses.
+
+    Every channel of every experiment (``responses``: arrays (n_samples, n_channels), each
+    channel scaled by its largest magnitude over all experiments) is modelled as the same
+    modes with its own amplitudes, plus a polynomial of ``poly_degree`` (the modes slower
+    than the window):
+
+        oscillatory: exp(s0 t + s1 t^2/2) [a cos(w0 t + w1 t^2/2) + b sin(...)]
+        real:        exp(s0 t + s1 t^2/2) c
+
+    The amplitudes are solved linearly inside the residual (variable projection); the roots
+    and drifts by scipy.optimize.least_squares from ``guesses`` (name -> root at t = 0; a
+    root with Im > 0 is an oscillatory mode). Returned roots are those at t = 0."""
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, dtype=float)
+    stack = np.stack([np.asarray(r, dtype=float) for r in responses])  # (m, N, n_ch)
+    scale = np.max(np.abs(stack), axis=(0, 1))  # per channel over every run: a weakly excited
+    scale[scale == 0.0] = 1.0  # channel of one run keeps its small weight
+    y = np.concatenate(list(stack / scale), axis=1)
+    names = list(guesses)
+    kinds = ["oscillatory" if guesses[n].imag > 0 else "real" for n in names]
+    theta0 = []
+    for n, kind in zip(names, kinds, strict=True):
+        g = guesses[n]
+        theta0 += [g.real, 0.0, g.imag, 0.0] if kind == "oscillatory" else [g.real, 0.0]
+    theta0 = np.array(theta0)
+
+    def residual(theta):
+        phi = _basis(t, theta, kinds, poly_degree)
+        coef, *_ = np.linalg.lstsq(phi, y, rcond=None)
+        return (y - phi @ coef).ravel()
+
+    # scale the unknowns: roots by 1/window, drifts by 1/window^2
+    w = t[-1]
+    x_scale = np.concatenate(
+        [
+            [1 / w, 1 / w**2, 1 / w, 1 / w**2] if k == "oscillatory" else [1 / w, 1 / w**2]
+            for k in kinds
+        ]
+    )
+    sol = least_squares(residual, theta0, x_scale=x_scale, method="lm", xtol=1e-12, ftol=1e-12)
+    r = sol.fun
+    dof = max(r.size - sol.x.size, 1)
+    sigma2 = float(r @ r) / dof
+    try:
+        cov = np.linalg.inv(sol.jac.T @ sol.jac) * sigma2
+        err = np.sqrt(np.abs(np.diag(cov)))
+    except np.linalg.LinAlgError:
+        err = np.full(sol.x.size, np.nan)
+    modes = {}
+    k = 0
+    for n, kind in zip(names, kinds, strict=True):
+        if kind == "oscillatory":
+            s0, s1, w0, w1 = sol.x[k : k + 4]
+            modes[n] = ModeFit(n, kind, complex(s0, abs(w0)), s1, w1, err[k], err[k + 2])
+            k += 4
+        else:
+            s0, s1 = sol.x[k : k + 2]
+            modes[n] = ModeFit(n, kind, complex(s0, 0.0), s1, 0.0, err[k], 0.0)
+            k += 2
+    resid = float(np.sqrt(np.mean(r**2)) / np.sqrt(np.mean(y**2)))
+    return DriftFit(modes, resid, float(w), float(t[1] - t[0]), poly_degree)
