@@ -194,13 +194,18 @@ def check_point(
                 np.array([path_state(run.state(k)) for k in range(run.t.size)]) - p_nom
             )
         resolved = {n: k for n, k in guesses.items() if _time_scales(k) * window >= 2.0}
+        q = nom.channels["dynamic_pressure"]
+        qbar_ratio = float(q[-1] / q[0])
+        if not resolved:  # every mode slower than the window: nothing to fit
+            return PointResult(
+                float(sample["t"]), str(ref.trim), residual, window, bank, qbar_ratio,
+                float("nan"), list(rows.values()),
+            )  # fmt: skip
         channels = list(FIT_CHANNELS)
         result = fit_modes(
             nom.t, [r[:, channels] for r in responses], resolved, poly_degree=POLY_DEGREE
         )
         fit_resid = result.fit_residual
-        q = nom.channels["dynamic_pressure"]
-        qbar_ratio = float(q[-1] / q[0])
         # JSBSim's roots along its own unperturbed run
         along = []
         for k in np.linspace(0, nom.t.size - 1, 7).astype(int):
