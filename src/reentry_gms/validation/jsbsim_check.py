@@ -43,6 +43,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import config_dir
+from reentry_gms.stability.model import StabilityModel
 from reentry_gms.stability.rigid_body import RigidBody
 from reentry_gms.validation.jsbsim_aircraft import write_aircraft
 from reentry_gms.validation.jsbsim_run import BodyState, JsbsimGhame, path_state
@@ -71,7 +72,9 @@ class ModeRow:
     """One mode at one point: the rigid-body root [1/s], JSBSim's linearised root and their
     relative difference |dk|/|k|; the fit: the fitted root at mid-window, its standard errors,
     JSBSim's linearised root along its run (mean, and the min..max of real and imaginary parts)
-    and the fit's relative difference to that mean (None when the window cannot resolve it)."""
+    and the fit's relative difference to that mean (None when the window cannot resolve it);
+    consistent: the root of the former default model (``model: consistent``, 4 + 4 states) for
+    the same mode, for comparison (None: it has no such mode)."""
 
     name: str
     sixdof: complex
@@ -82,6 +85,7 @@ class ModeRow:
     jsbsim_linear_window_mean: complex | None = None
     jsbsim_linear_window_range: tuple[float, float, float, float] | None = None
     fit_relative_difference: float | None = None
+    consistent: complex | None = None
 
 
 @dataclass(frozen=True)
@@ -138,9 +142,15 @@ def holding_bank(rb: RigidBody, sample: dict) -> float | None:
 
 
 def check_point(
-    rb: RigidBody, sample: dict, workdir: Path, dt: float = 1.0 / 200.0, fit: bool = True
+    rb: RigidBody,
+    sample: dict,
+    workdir: Path,
+    dt: float = 1.0 / 200.0,
+    fit: bool = True,
+    consistent: StabilityModel | None = None,
 ) -> PointResult:
-    """The comparison of the module docstring at one trajectory row."""
+    """The comparison of the module docstring at one trajectory row (``consistent``: also list
+    that model's roots)."""
     lin = rb.linearise(sample)
     ref = lin.reference
     alpha0, mach0 = math.degrees(sample["alpha"]), float(sample["mach"])
@@ -244,12 +254,13 @@ def run_check(
     path = trajectory or config_dir() / "trajectories" / "orbiter049_min_heat.csv"
     data = load_trajectory(path).data
     rb = RigidBody.default()
+    cons = StabilityModel.default(model="consistent")
     out = []
     with tempfile.TemporaryDirectory(prefix="jsbsim_check_") as tmp:
         for t in points:
             i = int(np.argmin(np.abs(data["t"] - t)))
             sample = {k: float(v[i]) for k, v in data.items()}
-            out.append(check_point(rb, sample, Path(tmp), dt))
+            out.append(check_point(rb, sample, Path(tmp), dt, consistent=cons))
     return out
 
 
@@ -262,16 +273,17 @@ def _c(k: complex | None) -> str:
 def markdown(results: list[PointResult]) -> str:
     """The docs' table."""
     lines = [
-        "| t [s] | trim | mode | rigid body (CasADi) | JSBSim linearised | rel. diff | "
-        "window [s] | JSBSim fit (mid-window) | JSBSim linearised along the run (mean) | "
-        "fit rel. diff |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| t [s] | trim | mode | `consistent` (old) | rigid body (CasADi) | JSBSim linearised | "
+        "rel. diff | window [s] | JSBSim fit (mid-window) | JSBSim linearised along the run "
+        "(mean) | fit rel. diff |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         for m in r.modes:
             fd = "-" if m.fit_relative_difference is None else f"{m.fit_relative_difference:.2e}"
             lines.append(
-                f"| {r.t:.0f} | {r.trim} | {m.name} | {_c(m.sixdof)} | {_c(m.jsbsim_linear)} | "
+                f"| {r.t:.0f} | {r.trim} | {m.name} | {_c(m.consistent)} | {_c(m.sixdof)} | "
+                f"{_c(m.jsbsim_linear)} | "
                 f"{m.relative_difference:.1e} | {r.window:.0f} | {_c(m.fit)} | "
                 f"{_c(m.jsbsim_linear_window_mean)} | {fd} |"
             )
