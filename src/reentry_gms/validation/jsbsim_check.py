@@ -19,8 +19,9 @@ Per point (a trajectory row):
    (not fitted: the reference changes on their own time scale). The entry is not an
    equilibrium: the reference decelerates and, at the trajectory's bank, climbs (GHAME is not
    the Orbiter that flew it), so JSBSim's own roots move during the window. The response runs
-   therefore start from the same state with the bank that holds gamma (gamma_dot = 0 of the
-   rigid-body equations, where the lift can), which removes the climb; the fitted root at
+   therefore start from the same state in level flight (gamma = 0) with the bank that holds it
+   (gamma_dot = 0 of the rigid-body equations, where the lift can), and the window ends before a
+   divergent root has grown the perturbation 20x; the fitted root at
    mid-window is compared with JSBSim's linearisation along its own unperturbed run (mean over
    the window, and its range).
 
@@ -54,6 +55,7 @@ PERTURBATIONS = (("alpha", 3, math.radians(0.1)), ("beta", 4, math.radians(0.1))
                  ("p", 6, math.radians(0.01)))  # fmt: skip
 GRID_STEP = 0.1  # [deg] and [-] (Mach)
 MIN_WINDOW, MAX_WINDOW = 30.0, 300.0  # [s]
+MAX_GROWTH = 20.0  # the window ends before a divergent root has grown the perturbation 20x
 CYCLES = 4.0  # periods of the fastest oscillatory mode in the response window
 #: the fitted channels (rigid_body.STATE_NAMES indices alpha, beta, q, r: the fast modes show
 #: there; V, gamma, h and mu are dominated by the modes slower than the window) and the degree
@@ -120,11 +122,14 @@ def _pair(reference: np.ndarray, other: np.ndarray) -> np.ndarray:
 
 
 def _upper(names, roots) -> dict[str, complex]:
-    """name -> root with Im >= 0 (one per mode)."""
+    """name -> root with Im >= 0 (one per complex pair; a mode made of two real roots, as the
+    dutch roll split into a divergence and a subsidence, gives "name" and "name (2)")."""
     out: dict[str, complex] = {}
-    for n, k in zip(names, roots, strict=True):
-        if k.imag >= 0 and n not in out:
-            out[n] = complex(k)
+    for n, k in sorted(zip(names, roots, strict=True), key=lambda nk: -nk[1].real):
+        if k.imag < 0 or (k.imag > 0 and n in out):
+            continue
+        key = n if n not in out else f"{n} (2)"
+        out[key] = complex(k)
     return out
 
 
@@ -173,13 +178,21 @@ def check_point(
     names = lin.mode_of_eigenvalue
     six = _upper(names, lin.eigenvalues)
     jsb = _upper(names, ev_jsb[idx])
-    rows = {n: ModeRow(n, six[n], jsb[n], abs(jsb[n] - six[n]) / abs(six[n])) for n in six}
+    old = {}
+    if consistent is not None:
+        res = consistent.evaluate(sample)
+        old = {n: complex(max(m.roots, key=lambda k: k.imag)) for n, m in res.modes.items()}
+    rows = {
+        n: ModeRow(n, six[n], jsb[n], abs(jsb[n] - six[n]) / abs(six[n]), consistent=old.get(n))
+        for n in six
+    }
     window = bank = qbar_ratio = fit_resid = float("nan")
     if fit:
-        w_fast = max(abs(k.imag) for k in six.values())
-        window = float(np.clip(CYCLES * 2 * math.pi / w_fast, MIN_WINDOW, MAX_WINDOW))
-        mu = holding_bank(rb, sample)
-        fsample = dict(sample, bank=-mu) if mu is not None else sample
+        # level flight (gamma = 0) with the bank that holds it: JSBSim's run stays near the
+        # reference's qbar (the entry's own descent would change the density 2-30x in a window)
+        level = dict(sample, flight_path_angle=0.0)
+        mu = holding_bank(rb, level)
+        fsample = dict(level, bank=-mu) if mu is not None else level
         flin = rb.linearise(fsample)
         fref = flin.reference
         bank = float(fsample["bank"])
@@ -187,7 +200,12 @@ def check_point(
         a0 = sim.linearise_path(fx0, fref.controls, fref.moment_rcs, heading)
         ev0 = np.linalg.eigvals(a0)
         guesses = _upper(flin.mode_of_eigenvalue, ev0[_pair(flin.eigenvalues, ev0)])
-        sample_dt = min(0.1, 2 * math.pi / w_fast / 40.0)
+        w_fast = max(abs(k.imag) for k in guesses.values())
+        window = float(np.clip(CYCLES * 2 * math.pi / w_fast, MIN_WINDOW, MAX_WINDOW))
+        growth = max(k.real for k in guesses.values())
+        if growth * window > math.log(MAX_GROWTH):  # keep the perturbation small (linear)
+            window = math.log(MAX_GROWTH) / growth
+        sample_dt = min(0.1, 2 * math.pi / w_fast / 40.0, window / 200.0)
         s_nom = BodyState.from_reference(fx0, fref.controls, fref.moment_rcs, heading)
         nom = sim.fly(s_nom, window, sample_dt)
         p_nom = np.array([path_state(nom.state(k)) for k in range(nom.t.size)])
