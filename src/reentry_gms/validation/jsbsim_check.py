@@ -14,14 +14,17 @@ Per point (a trajectory row):
 2. **Free response.** Three JSBSim runs from the reference with alpha + 0.1 deg, beta + 0.1 deg,
    p + 0.01 deg/s, minus the unperturbed run, in the same nine variables; the modes fitted by
    ``modal_fit.fit_modes`` (roots drifting linearly with time, amplitudes per channel and run)
-   on alpha, beta, q and r, for the modes of which the window holds at least two periods
-   (oscillatory) or two time constants (real), with a quadratic background for the slower ones
+   on alpha, beta, q and r, for the modes of which the window holds at least half a period
+   (oscillatory) or time constant (real; reported where it holds two periods, 1.5 time
+   constants), with a quadratic
+   background for the slower ones
    (not fitted: the reference changes on their own time scale). The entry is not an
    equilibrium: the reference decelerates and, at the trajectory's bank, climbs (GHAME is not
    the Orbiter that flew it), so JSBSim's own roots move during the window. The response runs
    therefore start from the same state in level flight (gamma = 0) with the bank that holds it
    (gamma_dot = 0 of the rigid-body equations, where the lift can), and the window ends before a
-   divergent root has grown the perturbation 20x; the fitted root at
+   divergent root has grown the perturbation 5x (so that its quadratic terms, e^(2 k t),
+   stay small); the fitted root at
    mid-window is compared with JSBSim's linearisation along its own unperturbed run (mean over
    the window, and its range).
 
@@ -55,7 +58,9 @@ PERTURBATIONS = (("alpha", 3, math.radians(0.1)), ("beta", 4, math.radians(0.1))
                  ("p", 6, math.radians(0.01)))  # fmt: skip
 GRID_STEP = 0.1  # [deg] and [-] (Mach)
 MIN_WINDOW, MAX_WINDOW = 30.0, 300.0  # [s]
-MAX_GROWTH = 20.0  # the window ends before a divergent root has grown the perturbation 20x
+#: a fitted root is reported when the window holds this many time constants (real) / periods
+REPORTED = {False: 1.5, True: 2.0}
+MAX_GROWTH = 5.0  # the window ends before a divergent root has grown the perturbation 5x
 CYCLES = 4.0  # periods of the fastest oscillatory mode in the response window
 #: the fitted channels (rigid_body.STATE_NAMES indices alpha, beta, q, r: the fast modes show
 #: there; V, gamma, h and mu are dominated by the modes slower than the window) and the degree
@@ -95,7 +100,9 @@ class PointResult:
     """One point: t [s], trim status, JSBSim's rotational residual at the rigid-body trim
     (pdot, qdot, rdot [rad/s^2], alphadot, betadot [rad/s]), the response window [s], the bank
     of the response runs [rad] and how the reference drifted over it (qbar end/start), the fit's
-    relative residual, and the modes."""
+    relative residual, and the modes; where a root diverges faster than the window resolves:
+    growth_rate [1/s], the slope of ln |response| of the beta run over the window's second half,
+    and growth_rate_linear, the largest real root of JSBSim's linearisation at the start."""
 
     t: float
     trim: str
@@ -105,6 +112,8 @@ class PointResult:
     qbar_ratio: float
     fit_residual: float
     modes: list[ModeRow] = field(default_factory=list)
+    growth_rate: float | None = None
+    growth_rate_linear: float | None = None
 
 
 def _grid(center: float, below: float, above: float, low: float) -> np.ndarray:
@@ -202,9 +211,9 @@ def check_point(
         guesses = _upper(flin.mode_of_eigenvalue, ev0[_pair(flin.eigenvalues, ev0)])
         w_fast = max(abs(k.imag) for k in guesses.values())
         window = float(np.clip(CYCLES * 2 * math.pi / w_fast, MIN_WINDOW, MAX_WINDOW))
-        growth = max(k.real for k in guesses.values())
-        if growth * window > math.log(MAX_GROWTH):  # keep the perturbation small (linear)
-            window = math.log(MAX_GROWTH) / growth
+        fastest_growth = max(k.real for k in guesses.values())
+        if fastest_growth * window > math.log(MAX_GROWTH):  # keep the perturbation small (linear)
+            window = math.log(MAX_GROWTH) / fastest_growth
         sample_dt = min(0.1, 2 * math.pi / w_fast / 40.0, window / 200.0)
         s_nom = BodyState.from_reference(fx0, fref.controls, fref.moment_rcs, heading)
         nom = sim.fly(s_nom, window, sample_dt)
@@ -221,13 +230,25 @@ def check_point(
             responses.append(
                 np.array([path_state(run.state(k)) for k in range(run.t.size)]) - p_nom
             )
-        resolved = {n: k for n, k in guesses.items() if _time_scales(k) * window >= 2.0}
+        # modelled: every mode with half a period (time constant) in the window; reported: two
+        resolved = {n: k for n, k in guesses.items() if _time_scales(k) * window >= 0.5}
         q = nom.channels["dynamic_pressure"]
         qbar_ratio = float(q[-1] / q[0])
+        top = max(guesses.values(), key=lambda k: k.real)
+        growth = growth_lin = None
+        if top.real * window >= 1.0:
+            half = nom.t >= window / 2
+            norm = np.linalg.norm(
+                responses[1][:, list(FIT_CHANNELS)]
+                / np.max(np.abs(responses[1][:, list(FIT_CHANNELS)]), axis=0),
+                axis=1,
+            )
+            growth = float(np.polyfit(nom.t[half], np.log(norm[half]), 1)[0])
+            growth_lin = float(top.real)
         if not resolved:  # every mode slower than the window: nothing to fit
             return PointResult(
                 float(sample["t"]), str(ref.trim), residual, window, bank, qbar_ratio,
-                float("nan"), list(rows.values()),
+                float("nan"), list(rows.values()), growth, growth_lin,
             )  # fmt: skip
         channels = list(FIT_CHANNELS)
         result = fit_modes(
@@ -242,7 +263,7 @@ def check_point(
             ek = np.linalg.eigvals(ak)
             along.append(_upper(flin.mode_of_eigenvalue, ek[_pair(flin.eigenvalues, ek)]))
         for n, m in result.modes.items():
-            if n not in rows:
+            if n not in rows or _time_scales(guesses[n]) * window < REPORTED[guesses[n].imag > 0]:
                 continue
             k = m.root
             mid = complex(k.real + m.sigma1 * window / 2, k.imag + m.omega1 * window / 2)
@@ -261,7 +282,7 @@ def check_point(
             )
     return PointResult(
         float(sample["t"]), str(ref.trim), residual, window, bank, qbar_ratio, fit_resid,
-        list(rows.values()),
+        list(rows.values()), growth, growth_lin,
     )  # fmt: skip
 
 
@@ -333,6 +354,12 @@ def main(argv: list[str] | None = None) -> int:
             f"t={r.t:.0f} s: JSBSim residual at the trim: {res}; response bank "
             f"{math.degrees(r.response_bank):.1f} deg, qbar end/start {r.qbar_ratio:.3f}, "
             f"fit residual {r.fit_residual:.2e}"
+            + (
+                f"; divergence: growth rate of the response {r.growth_rate:+.4f} 1/s, "
+                f"JSBSim's linearised root {r.growth_rate_linear:+.4f} 1/s"
+                if r.growth_rate is not None
+                else ""
+            )
         )
     if args.json:
         args.json.write_text(json.dumps([_jsonable(asdict(r)) for r in results], indent=1))

@@ -112,9 +112,8 @@ def _basis(t: np.ndarray, theta: np.ndarray, kinds: list[str], poly_degree: int)
             ph = w0 * t + 0.5 * w1 * t * t
             cols += [env * np.cos(ph), env * np.sin(ph)]
         else:
-            s0, s1 = theta[k : k + 2]
-            k += 2
-            cols.append(np.exp(s0 * t + 0.5 * s1 * t * t))
+            cols.append(np.exp(theta[k] * t))
+            k += 1
     tau = t / t[-1]
     cols += [tau**d for d in range(poly_degree + 1)]
     return np.column_stack(cols)
@@ -134,7 +133,8 @@ def fit_modes(
     than the window):
 
         oscillatory: exp(s0 t + s1 t^2/2) [a cos(w0 t + w1 t^2/2) + b sin(...)]
-        real:        exp(s0 t + s1 t^2/2) c
+        real:        exp(s0 t) c      (no drift: a real mode is fitted only in a window
+                                        of a few of its time constants)
 
     The amplitudes are solved linearly inside the residual (variable projection); the roots
     and drifts by scipy.optimize.least_squares from ``guesses`` (name -> root at t = 0; a
@@ -151,7 +151,7 @@ def fit_modes(
     theta0 = []
     for n, kind in zip(names, kinds, strict=True):
         g = guesses[n]
-        theta0 += [g.real, 0.0, g.imag, 0.0] if kind == "oscillatory" else [g.real, 0.0]
+        theta0 += [g.real, 0.0, g.imag, 0.0] if kind == "oscillatory" else [g.real]
     theta0 = np.array(theta0)
 
     def residual(theta):
@@ -162,10 +162,7 @@ def fit_modes(
     # scale the unknowns: roots by 1/window, drifts by 1/window^2
     w = t[-1]
     x_scale = np.concatenate(
-        [
-            [1 / w, 1 / w**2, 1 / w, 1 / w**2] if k == "oscillatory" else [1 / w, 1 / w**2]
-            for k in kinds
-        ]
+        [[1 / w, 1 / w**2, 1 / w, 1 / w**2] if k == "oscillatory" else [1 / w] for k in kinds]
     )
     sol = least_squares(residual, theta0, x_scale=x_scale, method="lm", xtol=1e-12, ftol=1e-12)
     r = sol.fun
@@ -184,8 +181,7 @@ def fit_modes(
             modes[n] = ModeFit(n, kind, complex(s0, abs(w0)), s1, w1, err[k], err[k + 2])
             k += 4
         else:
-            s0, s1 = sol.x[k : k + 2]
-            modes[n] = ModeFit(n, kind, complex(s0, 0.0), s1, 0.0, err[k], 0.0)
-            k += 2
+            modes[n] = ModeFit(n, kind, complex(sol.x[k], 0.0), 0.0, 0.0, err[k], 0.0)
+            k += 1
     resid = float(np.sqrt(np.mean(r**2)) / np.sqrt(np.mean(y**2)))
     return DriftFit(modes, resid, float(w), float(t[1] - t[0]), poly_degree)
