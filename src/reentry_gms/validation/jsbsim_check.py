@@ -15,8 +15,8 @@ Per point (a trajectory row):
    p + 0.01 deg/s, minus the unperturbed run, in the same nine variables; the modes fitted by
    ``modal_fit.fit_modes`` (roots drifting linearly with time, amplitudes per channel and run)
    on alpha, beta, q and r, for the modes of which the window holds at least half a period
-   (oscillatory) or time constant (real; reported where it holds two periods, 1.5 time
-   constants), with a quadratic
+   (oscillatory) or time constant (real), reported for the oscillatory modes of which it holds
+   two periods (the real roots' fits are degenerate over these windows), with a quadratic
    background for the slower ones
    (not fitted: the reference changes on their own time scale). The entry is not an
    equilibrium: the reference decelerates and, at the trajectory's bank, climbs (GHAME is not
@@ -58,8 +58,10 @@ PERTURBATIONS = (("alpha", 3, math.radians(0.1)), ("beta", 4, math.radians(0.1))
                  ("p", 6, math.radians(0.01)))  # fmt: skip
 GRID_STEP = 0.1  # [deg] and [-] (Mach)
 MIN_WINDOW, MAX_WINDOW = 30.0, 300.0  # [s]
-#: a fitted root is reported when the window holds this many time constants (real) / periods
-REPORTED = {False: 1.5, True: 2.0}
+#: a fitted root is reported when the window holds this many periods; real roots are modelled
+#: but not reported: over the windows the entry allows (1.5-5 time constants) their fits merge
+#: with the background or with each other (measured at 300, 715, 1000 s)
+REPORTED = {False: math.inf, True: 2.0}
 MAX_GROWTH = 5.0  # the window ends before a divergent root has grown the perturbation 5x
 CYCLES = 4.0  # periods of the fastest oscillatory mode in the response window
 #: the fitted channels (rigid_body.STATE_NAMES indices alpha, beta, q, r: the fast modes show
