@@ -192,6 +192,8 @@ def _companion_roots(w: np.ndarray) -> np.ndarray:
 
 
 MODELS = ("thesis", "consistent", "sixdof")
+#: the models with an array-at-a-time path (analyze_batch: the dispersion)
+BATCH_MODELS = ("thesis", "consistent")
 #: the models that take the deck extended by impact theory and the actual dynamic pressure
 ACTUAL_QBAR_MODELS = ("consistent", "sixdof")
 
@@ -395,14 +397,17 @@ class StabilityModel:
                 consistent.G0 if cons else None,
             )
             latd = lateral_derivatives(veh, aero, x["speed"], x["density"], h, self.force_scale)
-            if cons:
+            if self.rigid_body is not None:  # sixdof: the roots come from the rigid body
+                w_lon = w_lat = np.zeros(4) if scalar else np.zeros(np.shape(so.p) + (4,))
+            elif cons:
                 gam = x["flight_path_angle"]
                 latd = consistent.primed_lateral(latd, veh, gam)
                 lift = consistent.lift_acceleration(veh, x["density"], x["speed"], aero.cl)
                 w_lon = consistent.longitudinal_polynomial(ld, x["speed"], h, gam, lift)
             else:
                 w_lon = longitudinal_polynomial(ld)
-            w_lat = lateral_polynomial(latd)
+            if self.rigid_body is None:
+                w_lat = lateral_polynomial(latd)
         return DerivedArrays(reasons, bad, x["xi"] * lscale, aero, so, ld, latd, w_lon, w_lat)
 
     def _core(
@@ -479,7 +484,8 @@ class StabilityModel:
             sub = {k: np.asarray(cols[k], dtype=float)[idx] for k in REFERENCE_COLUMNS}
             sub["bank"] = np.asarray(bank, dtype=float)[idx]
             with np.errstate(all="ignore"):
-                la = self.rigid_body.linearise_arrays(sub)
+                known = idx.size == n and n == 1 and self.perturbation is NOMINAL
+                la = self.rigid_body.linearise_arrays(sub, d.aero if known else None)
             ref = la.reference
             for k, i in enumerate(idx.tolist()):
                 lam = la.eigenvalues[k]
@@ -491,7 +497,7 @@ class StabilityModel:
                 lat = [*modes["dutch_roll"].roots, *modes["roll"].roots]
                 lat += [] if len(modes["roll"].roots) == 2 else list(modes["spiral"].roots)
                 r_lon[i], r_lat[i] = lon, lat
-                w_lon[i], w_lat[i] = np.poly(lon)[1:].real, np.poly(lat)[1:].real
+                w_lon[i], w_lat[i] = _monic(lon), _monic(lat)
                 result = SixDofResult(
                     trim=str(ref.trim[k]),
                     trim_reason=ref.trim_reason[k],
@@ -658,6 +664,23 @@ class StabilityModel:
             cols["bank"] = np.asarray(traj.data["bank"], dtype=float)
         return cols
 
+    def p_along(self, traj: Trajectory) -> PAlong:
+        """P (Eq. 4.29) and its validity along a Trajectory without the modes: the numbers of
+        analyze().p and .valid (the same input checks and formulas; model sixdof: its bank
+        check too, not the rigid body, which gives the modes). The predictor's bars need P only."""
+        cols = self._columns(traj)
+        d = self._derived(cols, [], traj.reference_length, self.perturbation)
+        with np.errstate(all="ignore"):
+            self._result_reasons(d)
+        if self.rigid_body is not None:
+            bank = cols.get("bank")
+            for i in range(len(d.reasons)):
+                if bank is None or not (math.isfinite(bank[i]) and abs(bank[i]) <= math.pi):
+                    d.reasons[i].append("bank")
+        valid = np.array([not r for r in d.reasons], dtype=bool)
+        p = np.broadcast_to(np.asarray(d.so.p, dtype=float), valid.shape)
+        return PAlong(np.asarray(cols["t"], dtype=float), np.where(valid, p, NAN), valid)
+
     def analyze_batch(self, traj: Trajectory, params: Perturbation | None = None) -> BatchAnalysis:
         """Every sample of a Trajectory under every parameter set of ``params`` (arrays of shape
         (n_draws,) or (n_draws, n_samples); None: this model's own, one draw), array-at-a-time:
@@ -744,6 +767,14 @@ class StabilityModel:
         return self.analyze(traj).coefficients
 
 
+def _monic(roots: list[complex]) -> list[float]:
+    """[w3, w2, w1, w0] of prod (s - k) over four roots (conjugate pairs: real)."""
+    c = [1.0 + 0j]
+    for k in roots:
+        c = [a - k * b for a, b in zip(c + [0j], [0j] + c, strict=True)]
+    return [x.real for x in c[1:]]
+
+
 def _g(x, i: int):
     """Element i of a per-sample array, or the value itself on the scalar path."""
     return x[i] if isinstance(x, np.ndarray) and x.ndim else x
@@ -799,6 +830,15 @@ def _invalid(t: float, reasons: tuple[str, ...]) -> SampleResult:
         longitudinal_polynomial=(NAN, NAN, NAN, NAN),
         lateral_polynomial=(NAN, NAN, NAN, NAN),
     )
+
+
+@dataclass(frozen=True)
+class PAlong:
+    """StabilityModel.p_along: t [s], p [-] (nan where not valid), valid (bool), per sample."""
+
+    t: np.ndarray
+    p: np.ndarray
+    valid: np.ndarray
 
 
 class TrajectoryAnalysis:

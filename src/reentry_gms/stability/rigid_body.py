@@ -24,7 +24,8 @@ these nine equations depends on them (the rotation of the local vertical frame a
 heading and body yaw together; the transport rate about the horizontal is V cos(gamma)/r).
 
 **Earth**: spherical (Betts' radius, the trajectory's), gravity mu/r^2, NOT rotating (Coriolis and
-centrifugal terms of the Earth's rotation are left out; the trajectory generator does the same).
+centrifugal terms of the Earth's rotation are left out, as in Betts' entry problem the trajectory
+was generated with: shared/reference/shuttle-entry-problem.md).
 
 **Frames** (all right-handed): G = local ground-track frame (x along the horizontal velocity, z
 down), V = path frame (G turned by gamma about y), W = wind frame (V turned by the bank mu about
@@ -71,6 +72,7 @@ iterations with the limits, closed form in each step) is part of the same CasADi
 
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -107,6 +109,7 @@ SLOPE_STEP_ALPHA, SLOPE_STEP_MACH = 1e-4, 1e-3
 REFERENCE_FIELDS = ("speed", "flight_path_angle", "altitude", "alpha", "density", "mach")
 
 NP = SimpleNamespace(sin=np.sin, cos=np.cos, tan=np.tan, exp=np.exp, fmin=np.fmin, fmax=np.fmax)
+PY = SimpleNamespace(sin=math.sin, cos=math.cos, tan=math.tan, exp=math.exp, fmin=min, fmax=max)
 CA = SimpleNamespace(sin=ca.sin, cos=ca.cos, tan=ca.tan, exp=ca.exp, fmin=ca.fmin, fmax=ca.fmax)
 
 
@@ -136,6 +139,33 @@ class ControlTables:
         w = (xc - grid[i]) / (grid[i + 1] - grid[i])
         inside = (x >= grid[0]) & (x <= grid[-1])
         return i, w, inside, grid[i + 1] - grid[i]
+
+    def evaluate_scalar(self, alpha: float, mach: float) -> dict[str, tuple[float, float, float]]:
+        """evaluate() for one (alpha [rad], Mach): Python floats, the same formulas."""
+        if not hasattr(self, "_lists"):
+            self._lists = (self.alpha_deg.tolist(), self.mach.tolist())
+            self._tables = {k: t.tolist() for k, t in self.values.items()}
+        ga, gm = self._lists
+        out = {}
+        cells = []
+        for grid, x in ((ga, alpha * DEG_PER_RAD), (gm, mach)):
+            xc = min(max(x, grid[0]), grid[-1])
+            i = min(max(bisect.bisect_right(grid, xc) - 1, 0), len(grid) - 2)
+            d = grid[i + 1] - grid[i]
+            cells.append((i, (xc - grid[i]) / d, grid[0] <= x <= grid[-1], d))
+        (ia, wa, in_a, da), (im, wm, in_m, dm) = cells
+        for k in CONTROL_TABLES:
+            t = self._tables.get(k)
+            if t is None:
+                out[k] = (0.0, 0.0, 0.0)
+                continue
+            c00, c10 = t[ia][im], t[ia + 1][im]
+            c01, c11 = t[ia][im + 1], t[ia + 1][im + 1]
+            lo = c00 + wa * (c10 - c00)
+            hi = c01 + wa * (c11 - c01)
+            d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
+            out[k] = (lo + wm * (hi - lo), d_a if in_a else 0.0, (hi - lo) / dm if in_m else 0.0)
+        return out
 
     def evaluate(self, alpha, mach) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """name -> (value, d/dalpha [per rad], d/dMach) at alpha [rad], Mach (arrays); the
@@ -391,12 +421,14 @@ def trim(
     return x, ctl, needed, moment_rcs, fr.qbar
 
 
-_SYMBOLIC: dict[tuple, ca.Function] = {}
+_SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function]] = {}
 
 
-def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.Function:
-    """CasADi function (ref, atm, coef) -> (x0, controls, needed, moment_rcs, qbar, A), built
-    once per vehicle data and trim options (~0.3 s)."""
+def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
+    """CasADi functions (x, u, m, ref, atm, coef) -> A (the Jacobian at any state with the
+    expansions about ref) and (ref, atm, coef) -> one column of (x0, controls, needed,
+    moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference; built once per vehicle data and
+    trim options (~0.3 s)."""
     key = (
         vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
         vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
@@ -406,7 +438,7 @@ def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.
     return _SYMBOLIC[key]
 
 
-def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) -> ca.Function:
+def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     ref = ca.SX.sym("ref", N_REF)
     atm = ca.SX.sym("atm", N_ATM)
     coef = ca.SX.sym("coef", N_COEF)
@@ -425,16 +457,26 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool) 
         vehicle,
         CA,
     )
-    jac = ca.Function("sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)])
+    jac = ca.Function(
+        "sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)]
+    )
     x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
     a = jac(x0v, uv, mv, ref, atm, coef)
-    return ca.Function(
+    out = ca.vertcat(x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES**2, 1))
+    full = ca.Function("sixdof_linearisation_parts", [ref, atm, coef], [out])
+    x = ca.SX.sym("inp", N_REF + N_ATM + N_COEF)  # one input column: one numpy -> DM conversion
+    one = ca.Function(
         "sixdof_linearisation",
-        [ref, atm, coef],
-        [x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES * N_STATES, 1)],
-        ["ref", "atm", "coef"],
-        ["x0", "controls", "needed", "moment_rcs", "qbar", "a"],
+        [x],
+        [full(x[:N_REF], x[N_REF : N_REF + N_ATM], x[N_REF + N_ATM :])],
+        ["inp"],
+        ["out"],
     )
+    return jac, one
+
+
+#: the rows of the linearisation function's single output
+OUTPUT_ROWS = {"x0": 9, "controls": 3, "needed": 3, "moment_rcs": 3, "qbar": 1, "a": 81}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -508,10 +550,29 @@ class LinearisationArrays:
     reference: Reference
 
 
+try:  # the gufuncs behind np.linalg.eig / inv (same LAPACK, same numbers) without the
+    # wrappers' per-call checks, which cost more than a 9x9 eigenproblem
+    from numpy.linalg._umath_linalg import eig as _geev
+    from numpy.linalg._umath_linalg import inv as _inv
+except ImportError:  # pragma: no cover - a numpy without them: the public functions
+    _geev = _inv = None
+
+
+def eig(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (..., 9) and right eigenvectors (..., 9, 9) (columns), complex."""
+    if _geev is not None:
+        lam, right = _geev(a, signature="d->DD")
+        if np.isfinite(lam).all():
+            return lam, right
+    lam, right = np.linalg.eig(a)
+    return lam.astype(complex), right.astype(complex)
+
+
 def participation_factors(right: np.ndarray) -> np.ndarray:
     """Participation |l_ik r_ki| (left eigenvectors = rows of right^-1), normalised to sum 1
     over the states, for (..., 9, 9) right eigenvectors (columns): scale-invariant."""
-    left = np.linalg.inv(right)
+    right = np.asarray(right, dtype=complex)
+    left = _inv(right, signature="D->D") if _inv is not None else np.linalg.inv(right)
     part = np.abs(np.swapaxes(left, -1, -2) * right)
     return part / part.sum(axis=-2, keepdims=True)
 
@@ -548,7 +609,7 @@ class RigidBody:
         self.trim_impossible_reason = (
             f"trim impossible: the deck has no {' or '.join(missing)}" if missing else ""
         )
-        self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
+        self._jac, self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
         self._maps: dict[int, ca.Function] = {}
         grid = np.concatenate(
             [np.arange(-1_000.0, 200_000.0, 50.0), np.arange(200_000.0, 1_000_001.0, 1_000.0)]
@@ -557,6 +618,7 @@ class RigidBody:
         self._h_grid = grid
         self._dlnrho = st.density_gradient / st.density
         self._a_grid = st.speed_of_sound
+        self._lnrho_grid = np.log(st.density)
         self._dlna = np.gradient(np.log(st.speed_of_sound), grid)
 
     @classmethod
@@ -579,12 +641,14 @@ class RigidBody:
         return out
 
     def coefficient_matrix(
-        self, alpha: np.ndarray, mach: np.ndarray
+        self, alpha: np.ndarray, mach: np.ndarray, aero: AeroCoefficients | None = None
     ) -> tuple[np.ndarray, AeroCoefficients]:
         """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module docstring)
-        and the deck's AeroCoefficients at (alpha, mach)."""
+        and the deck's AeroCoefficients at (alpha, mach) (aero: that result, when known)."""
         n = alpha.size
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
+        if n == 1:
+            return self._coefficient_column(float(alpha[0]), float(mach[0]), aero)
         a4 = np.concatenate([alpha, alpha + da, alpha - da, alpha, alpha])
         m4 = np.concatenate([mach, mach, mach, mach + dm, np.maximum(mach - dm, 0.0)])
         ac = self.aero.coefficients(a4, m4)
@@ -617,7 +681,32 @@ class RigidBody:
         )
         return np.vstack(rows), first
 
-    def reference_inputs(self, cols: Mapping[str, np.ndarray]):
+    def _coefficient_column(self, alpha: float, mach: float, ac: AeroCoefficients | None = None):
+        """coefficient_matrix of one state through the Python-float paths of the deck."""
+        da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
+        aero = self.aero.coefficients
+        ac = aero(alpha, mach) if ac is None else ac
+        pa, ma = aero(alpha + da, mach), aero(alpha - da, mach)
+        m_lo = max(mach - dm, 0.0)
+        pm, mm = aero(alpha, mach + dm), aero(alpha, m_lo)
+        rows = []
+        for f in DECK_FIELDS:
+            if f in TOTAL_FIELDS:
+                rows += [getattr(ac, f), getattr(ac, f + "_alpha"), getattr(ac, f + "_mach")]
+            else:
+                rows += [
+                    getattr(ac, f),
+                    (getattr(pa, f) - getattr(ma, f)) / (2 * da),
+                    (getattr(pm, f) - getattr(mm, f)) / (mach + dm - m_lo),
+                ]
+        ctl = self.controls.evaluate_scalar(alpha, mach)
+        for name in CONTROL_TABLES:
+            rows += ctl[name]
+        return np.array(rows, dtype=float)[:, None], ac
+
+    def reference_inputs(
+        self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
+    ):
         """(ref (5, N), atm (4, N), coef (57, N), deck AeroCoefficients) of the trajectory
         columns (arrays, SI; bank 0 when absent)."""
         v = np.atleast_1d(np.asarray(cols["speed"], dtype=float))
@@ -637,7 +726,7 @@ class RigidBody:
                 np.interp(h, self._h_grid, self._dlna),
             ]
         )
-        coef, ac = self.coefficient_matrix(alpha, mach)
+        coef, ac = self.coefficient_matrix(alpha, mach, aero)
         return ref, atm, coef, ac
 
     def _call(self, ref, atm, coef) -> dict[str, np.ndarray]:
@@ -645,13 +734,19 @@ class RigidBody:
         fn = self._fn if n == 1 else self._maps.get(n)
         if fn is None:
             fn = self._maps[n] = self._fn.map(n)
-        out = fn.call([ref, atm, coef])
-        return {k: v.full() for k, v in zip(fn.name_out(), out, strict=True)}
+        out = fn.call([np.vstack([ref, atm, coef])])[0].full()
+        parts, k = {}, 0
+        for name, rows in OUTPUT_ROWS.items():
+            parts[name] = out[k : k + rows]
+            k += rows
+        return parts
 
-    def linearise_arrays(self, cols: Mapping[str, np.ndarray]) -> LinearisationArrays:
+    def linearise_arrays(
+        self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
+    ) -> LinearisationArrays:
         """References, Jacobians, eigen-decompositions and participation factors of N samples
-        (trajectory columns, SI)."""
-        ref, atm, coef, _ = self.reference_inputs(cols)
+        (trajectory columns, SI; aero: the deck at their alpha and Mach, when known)."""
+        ref, atm, coef, _ = self.reference_inputs(cols, aero)
         return self.linearise_inputs(ref, atm, coef)
 
     def linearise_inputs(self, ref, atm, coef) -> LinearisationArrays:
@@ -659,7 +754,7 @@ class RigidBody:
         out = self._call(ref, atm, coef)
         n = ref.shape[1]
         a = out["a"].T.reshape(n, N_STATES, N_STATES)
-        lam, right = np.linalg.eig(a)
+        lam, right = eig(a)
         return LinearisationArrays(
             a, lam, right, participation_factors(right), self._reference(out, ref, atm)
         )
@@ -722,32 +817,61 @@ class RigidBody:
         )
 
     # ------------------------------------------------------------------------------------------
-    def atmosphere_fn(self, reference: Reference | None = None):
-        """atmosphere_fn of the simulation: the model's density and speed of sound, scaled to
-        the reference sample's own values at its altitude."""
-        atm = self.atmosphere
-        k_rho = k_a = 1.0
-        if reference is not None:
-            h0 = float(np.asarray(reference.x0)[2])
-            k_rho = float(reference.rho) / float(atm.density(h0))
-            k_a = float(reference.speed_of_sound) / float(np.interp(h0, self._h_grid, self._a_grid))
+    def deck_scalar(self, alpha: float, mach: float) -> dict[str, float]:
+        """deck() for one state, Python floats (the simulation's fast path)."""
+        ac = self.aero.coefficients(float(alpha), float(mach))
+        out = {f: float(getattr(ac, f)) for f in DECK_FIELDS}
+        out.update({k: v[0] for k, v in self.controls.evaluate_scalar(alpha, mach).items()})
+        return out
+
+    def _atmosphere_scalar(self, reference: Reference):
+        h0 = float(np.asarray(reference.x0)[2])
+        lnrho = self._lnrho_grid
+        k_rho = float(reference.rho) / math.exp(float(np.interp(h0, self._h_grid, lnrho)))
+        k_a = float(reference.speed_of_sound) / float(np.interp(h0, self._h_grid, self._a_grid))
 
         def fn(h):
-            return k_rho * atm.density(h), k_a * np.interp(h, self._h_grid, self._a_grid)
+            rho = k_rho * math.exp(float(np.interp(h, self._h_grid, lnrho)))
+            return rho, k_a * float(np.interp(h, self._h_grid, self._a_grid))
 
-        return fn
+        return fn, k_rho, k_a
 
     def rhs(self, t: float, x: np.ndarray, reference: Reference) -> np.ndarray:
         """Nonlinear dx/dt at state x (9,) [STATE_NAMES] with the reference's controls and
-        constant moment, the full deck and the model atmosphere: solve_ivp's f(t, x)."""
-        xs = tuple(np.asarray([xi], dtype=float) for xi in x)
+        constant moment, the full deck and the model atmosphere (ln rho and the speed of sound
+        interpolated on the 50 m grid, scaled to the reference sample's values): solve_ivp's
+        f(t, x)."""
+        if getattr(self, "_sim_ref", None) is not reference:
+            self._sim_ref, self._sim_atm = reference, self._atmosphere_scalar(reference)[0]
         f = equations(
-            xs,
-            tuple(np.ravel(reference.controls)),
-            tuple(np.ravel(reference.moment_rcs)),
-            self.deck,
-            self.atmosphere_fn(reference),
+            tuple(float(xi) for xi in x),
+            tuple(float(c) for c in np.ravel(reference.controls)),
+            tuple(float(m) for m in np.ravel(reference.moment_rcs)),
+            self.deck_scalar,
+            self._sim_atm,
             self.vehicle,
-            NP,
+            PY,
         )
-        return np.array([float(fi[0]) for fi in f])
+        return np.array(f, dtype=float)
+
+    def jacobian_at(self, x: np.ndarray, reference: Reference) -> np.ndarray:
+        """(9, 9) df/dx at any state x with the reference's controls and constant moment (the
+        linear time-varying model along a simulated path; same atmosphere as rhs())."""
+        _, k_rho, k_a = self._atmosphere_scalar(reference)
+        x = np.asarray(x, dtype=float)
+        v, h, alpha = x[0], x[2], x[3]
+        a_sound = k_a * float(np.interp(h, self._h_grid, self._a_grid))
+        rho = k_rho * math.exp(float(np.interp(h, self._h_grid, self._lnrho_grid)))
+        ref = np.array([v, x[1], h, alpha, x[5]])
+        atm = np.array(
+            [
+                rho,
+                a_sound,
+                float(np.interp(h, self._h_grid, self._dlnrho)),
+                float(np.interp(h, self._h_grid, self._dlna)),
+            ]
+        )
+        coef, _ = self._coefficient_column(float(alpha), float(v / a_sound))
+        ctl = np.ravel(reference.controls)
+        m = np.ravel(reference.moment_rcs)
+        return self._jac(x, ctl, m, ref, atm, coef).full()
