@@ -56,3 +56,35 @@ def test_fitted_response_modes(result):
         assert abs(m.fit.real - mean.real) < 1e-3, m
     # the dutch roll diverges in JSBSim's response as in the linear model (Re > 0)
     assert fitted["dutch_roll"].fit.real > 0 and fitted["dutch_roll"].sixdof.real > 0
+
+
+def test_the_comparison_sees_a_wrong_product_of_inertia(tmp_path):
+    """Not vacuous: JSBSim given the opposite sign of Ixz moves the dutch roll and roll roots far
+    beyond the tolerance above (measured 0.36 relative; the sign the issue found unsettled)."""
+    from dataclasses import replace
+
+    from reentry_gms.validation.jsbsim_aircraft import write_aircraft
+    from reentry_gms.validation.jsbsim_check import _grid, _pair, _upper
+    from reentry_gms.validation.jsbsim_run import JsbsimGhame
+
+    data = load_trajectory(config_dir() / "trajectories" / "orbiter049_min_heat.csv").data
+    i = int(np.argmin(np.abs(data["t"] - 1200.0)))
+    sample = {k: float(v[i]) for k, v in data.items()}
+    rb = RigidBody.default()
+    lin = rb.linearise(sample)
+    ref = lin.reference
+    flipped = replace(rb.vehicle, ixz=-rb.vehicle.ixz)
+    files = write_aircraft(
+        tmp_path,
+        flipped,
+        rb.aero,
+        _grid(np.degrees(sample["alpha"]), 4.0, 4.0, -3.0),
+        _grid(sample["mach"], 8.0, 1.0, 0.4),
+        controls=rb.controls,
+    )
+    a = JsbsimGhame(files).linearise_path(ref.x0, ref.controls, ref.moment_rcs, sample["heading"])
+    ev = np.linalg.eigvals(a)
+    six = _upper(lin.mode_of_eigenvalue, lin.eigenvalues)
+    jsb = _upper(lin.mode_of_eigenvalue, ev[_pair(lin.eigenvalues, ev)])
+    worst = max(abs(jsb[n] - six[n]) / abs(six[n]) for n in ("dutch_roll", "roll"))
+    assert worst > 10 * 5e-3, worst
