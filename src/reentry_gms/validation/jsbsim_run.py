@@ -24,12 +24,16 @@ the body attitude is C_bn = R2(alpha) R3(-beta) R1(mu) R2(gamma) R3(chi) (aerosp
 angles from it), chi the trajectory's heading. ``rotational_residual`` reports what JSBSim's own
 equations make of that trim (pdot, qdot, rdot, alphadot, betadot there).
 
-**Linearisation** (``linearise``): central differences of JSBSim's state derivatives (its
-FGAccelerations / FGAuxiliary outputs after ``run_ic`` with integration suspended), over the
-9 states x = [u, v, w, p, q, r, phi, theta, h] (body velocities and rates, Euler roll and pitch,
-altitude). Heading, latitude and longitude are left out: on a non-rotating sphere no other
-derivative depends on them, so they only add zero eigenvalues. (JSBSim's FGLinearization needs an
-engine and its state set mixes IC setters; we do the same differences directly.)
+**Linearisation.** Central differences of JSBSim's state derivatives (its FGAccelerations /
+FGAuxiliary outputs after ``run_ic``, no time step), the Euler-angle rates taken relative to the
+local frame (JSBSim's ``velocities/phidot-rad_sec`` leaves the transport rate out).
+``linearise_path``: in the rigid-body model's variables [V, gamma, h, alpha, beta, mu, p, q, r]
+(JSBSim's derivative carried through the map body state -> those variables), the comparison's
+Jacobian. ``linearise``: in body variables [u, v, w, p, q, r, phi, theta, h]; at a state that is
+not an equilibrium its slow eigenvalues differ (a frozen Jacobian depends on the variables;
+docs/stability.md). Heading, latitude and longitude are left out: on a non-rotating sphere no
+other derivative depends on them, so they only add zero eigenvalues. (JSBSim's FGLinearization
+needs an engine and its state set mixes IC setters; the same differences are done directly.)
 """
 
 from __future__ import annotations
