@@ -82,14 +82,16 @@ def test_coefficients_equal_the_projects(setup, alpha_deg, mach):
 
 
 def test_tabulation_error_is_small(setup):
-    """On 0.5 deg x 0.5 Mach cells (measured: CL 2.5e-5, Cm 1.0e-5, every table < 1.2e-3 of its
-    largest value); the check itself uses 0.1 x 0.1 cells (CL 6e-7, Cm 8e-7)."""
+    """On 0.5 deg x 0.5 Mach cells. Measured with the C2 deck: CL 7.0e-5, Cm 2.6e-4 (at 46 deg
+    between Mach 10 and 11, where Cm changes from -0.067 to -0.050: curvature in Mach, which the
+    deck linear in Mach did not have and bilinear tables reproduced exactly: CL 2.5e-5, Cm 1e-5),
+    every table < 4e-3 of its largest value; the check itself uses 0.1 x 0.1 cells."""
     model, files, _ = setup
     err = tabulation_error(model.aero, files.alpha_deg, files.mach)
-    assert err["CL"]["max_abs"] < 5e-5
-    assert err["CM"]["max_abs"] < 2e-5
+    assert err["CL"]["max_abs"] < 1e-4
+    assert err["CM"]["max_abs"] < 4e-4
     for name, e in err.items():
-        assert e["max_abs"] < 2e-3 * e["scale"], name
+        assert e["max_abs"] < 5e-3 * e["scale"], name
 
 
 def test_mass_properties_and_planet(setup):
