@@ -234,9 +234,10 @@ def _fmt_range(r, fmt: str = ".3g") -> str:
 
 def docs_tables(comp: Comparison, traj: Trajectory) -> str:
     """The markdown of docs/stability.md's generated section: the side-by-side table (thesis,
-    consistent primary, the band over the aero variants) and the checked numbers."""
+    consistent primary, sixdof, the band of the consistent model over the aero variants) and
+    the checked numbers."""
     s = summary(comp)
-    th, co = s["thesis"], s["consistent"]["primary"]
+    th, co, six = s["thesis"], s["consistent"]["primary"], s["sixdof"]
     variants = list(s["consistent"].values())
 
     def band(key, fmt=".3g"):
@@ -248,17 +249,17 @@ def docs_tables(comp: Comparison, traj: Trajectory) -> str:
         return ", ".join(f"{100 * x:.0f} % {k}" for k, x in v["level_share"][mode].items())
 
     def row(label, f, b=""):
-        return f"| {label} | {f(th)} | {f(co)} | {b} |"
+        return f"| {label} | {f(th)} | {f(co)} | {f(six)} | {b} |"
 
     lines = [
         f"Generated from `{Path(traj.source).name or 'the trajectory'}` ({co['samples']} "
         "samples); Levels "
-        "are shares of the valid samples, 'n/a' = not assessed (qbar below 10 psf, or a "
-        "coupled roll-spiral pair).",
+        "are shares of the valid samples, 'n/a' = not assessed (qbar below 10 psf, a coupled "
+        "roll-spiral pair, or, sixdof, a reference the elevon cannot trim).",
         "",
-        "| finding (thesis) | `model: thesis` | `model: consistent` (primary) | band over the aero "
-        "variants |",
-        "|---|---|---|---|",
+        "| finding (thesis) | `model: thesis` | `model: consistent` (primary) | `model: sixdof` "
+        "(the advisory's default) | band of consistent over the aero variants |",
+        "|---|---|---|---|---|",
         row(
             "P > 0 everywhere",
             lambda v: ("yes" if v["p_all_positive"] else "no") + f", {_fmt_range(v['p_range'])}",
@@ -307,7 +308,7 @@ def docs_tables(comp: Comparison, traj: Trajectory) -> str:
             band("spiral_time_to_double_s") + " s",
         ),
         row(
-            "Levels not assessed (qbar < 10 psf) [samples]",
+            "Levels not assessed (qbar < 10 psf; sixdof: or untrimmable) [samples]",
             lambda v: f"{v['not_assessed_samples']}",
         ),
     ]
@@ -335,17 +336,17 @@ def docs_tables(comp: Comparison, traj: Trajectory) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_docs(path, text: str) -> None:
-    """Replace the generated section of a docs page (between DOCS_BEGIN and DOCS_END)."""
+def write_docs(path, text: str, markers: tuple[str, str] = (DOCS_BEGIN, DOCS_END)) -> None:
+    """Replace the generated section of a docs page (between the two markers)."""
     page = Path(path).read_text()
-    a, b = page.index(DOCS_BEGIN) + len(DOCS_BEGIN), page.index(DOCS_END)
+    a, b = page.index(markers[0]) + len(markers[0]), page.index(markers[1])
     Path(path).write_text(page[:a] + "\n" + text + page[b:])
 
 
-def docs_section(path) -> str:
+def docs_section(path, markers: tuple[str, str] = (DOCS_BEGIN, DOCS_END)) -> str:
     """The generated section as committed in a docs page."""
     page = Path(path).read_text()
-    a, b = page.index(DOCS_BEGIN) + len(DOCS_BEGIN), page.index(DOCS_END)
+    a, b = page.index(markers[0]) + len(markers[0]), page.index(markers[1])
     return page[a:b].lstrip("\n")
 
 
