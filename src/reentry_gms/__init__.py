@@ -9,8 +9,9 @@ tests/core/test_layering.py enforces it):
 - base modules: ``units``, ``errors``, ``paths``, ``atmosphere`` (USSA76 and Betts' model)
 - ``io``: file formats (the trajectory CSV)
 - ``gms``: the GMS theory itself, for any slowly varying linear ODE (Ch. 3)
-- ``trajectory``: the entry trajectory by optimal control (Ch. 2)
 - ``stability``: the GHAME stability model: P, roots, Levels (Ch. 4-7)
+- ``trajectory``: the entry trajectory by optimal control (Ch. 2), for the Orbiter and for GHAME
+  (whose trimmed aerodynamics it takes from ``stability``)
 - ``advisory``: the live cockpit advisory's logic (window, HQ regions, input checks, the bar
   graph's geometry), no ROS
 - ``analysis``: GMS applied to the entry, the root-path study, the report (its cockpit figures

@@ -20,7 +20,7 @@ ALLOWED: dict[str, set[str]] = {
     "base": set(),
     "io": set(),
     "gms": set(),
-    "trajectory": {"io"},
+    "trajectory": {"io", "stability"},
     "stability": {"io"},
     "analysis": {"io", "gms", "stability", "advisory"},
     "advisory": {"io", "gms", "stability"},

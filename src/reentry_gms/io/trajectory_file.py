@@ -56,7 +56,24 @@ COLUMNS: tuple[str, ...] = (
     "heat_rate",
     "load_factor",
 )
+#: optional columns (read and written when present): the plan's trim and flyability for the
+#: vehicle it is analysed for (trajectory/path_following.py): elevon applied and needed [rad],
+#: lift and drag residuals [m/s^2], flyable (1/0), unflyable_code (reason bits)
+OPTIONAL_COLUMNS: tuple[str, ...] = (
+    "elevon",
+    "elevon_needed",
+    "lift_residual",
+    "drag_residual",
+    "flyable",
+    "unflyable_code",
+)
 UNITS: dict[str, str] = {
+    "elevon": "rad",
+    "elevon_needed": "rad",
+    "lift_residual": "m/s^2",
+    "drag_residual": "m/s^2",
+    "flyable": "-",
+    "unflyable_code": "-",
     "t": "s",
     "xi": "-",
     "altitude": "m",
@@ -231,14 +248,15 @@ def load_trajectory(path: Path | str) -> Trajectory:
         )
     if len(rows) < 2:
         raise TrajectoryFileError(path, f"needs at least 2 samples, found {len(rows)}")
-    index = {name: header.index(name) for name in COLUMNS}
-    values = np.empty((len(rows), len(COLUMNS)))
+    present = COLUMNS + tuple(c for c in OPTIONAL_COLUMNS if c in header)
+    index = {name: header.index(name) for name in present}
+    values = np.empty((len(rows), len(present)))
     for r, (cells, lineno) in enumerate(zip(rows, line_numbers, strict=True)):
         if len(cells) != len(header):
             raise TrajectoryFileError(
                 path, f"{len(cells)} fields, header has {len(header)}", lineno
             )
-        for c, name in enumerate(COLUMNS):
+        for c, name in enumerate(present):
             text = cells[index[name]].strip()
             try:
                 v = float(text)
@@ -247,7 +265,7 @@ def load_trajectory(path: Path | str) -> Trajectory:
             if not math.isfinite(v):
                 raise TrajectoryFileError(path, f"not a finite number: {text!r}", lineno, name)
             values[r, c] = v
-    data = {name: values[:, c].copy() for c, name in enumerate(COLUMNS)}
+    data = {name: values[:, c].copy() for c, name in enumerate(present)}
     _validate(path, data, line_numbers)
     if "reference_length_m" in meta:
         try:
@@ -406,12 +424,13 @@ def save_trajectory(
         "reference_length_m": repr(traj.reference_length),
     }
     meta.update(comments or {})
-    meta["units"] = " ".join(f"{c}[{UNITS[c]}]" for c in COLUMNS)
-    cols = np.column_stack([traj.data[c] for c in COLUMNS])
+    names = COLUMNS + tuple(c for c in OPTIONAL_COLUMNS if c in traj.data)
+    meta["units"] = " ".join(f"{c}[{UNITS[c]}]" for c in names)
+    cols = np.column_stack([traj.data[c] for c in names])
     with safe_paths.open_output(path, "w", newline="") as f:
         for k, v in meta.items():
             f.write(f"# {k}: {v}\n")
-        f.write(",".join(COLUMNS) + "\n")
+        f.write(",".join(names) + "\n")
         for row in cols:
             if significant_digits is None:
                 f.write(",".join(repr(float(x)) for x in row) + "\n")

@@ -53,7 +53,7 @@ def equations_of_motion(x, u, vehicle: OrbiterModel, density, ops: ModuleType = 
     alpha, bank = u[0], u[1]
     r = EARTH_RADIUS + h
     g = EARTH_MU / (r * r)
-    lift, drag = vehicle.forces(density, v, alpha)
+    lift, drag = vehicle.forces(density, v, alpha, h)
     m = vehicle.mass
     sg, cg = ops.sin(gamma), ops.cos(gamma)
     sp, cp = ops.sin(psi), ops.cos(psi)
@@ -124,8 +124,8 @@ def build_trajectory(
         "mach": v / std.speed_of_sound,
         "density": std.density,
         "dynamic_pressure": 0.5 * rho_dyn * v * v,
-        "heat_rate": vehicle.heat_rate(rho_dyn, v, alpha),
-        "load_factor": vehicle.load_factor(rho_dyn, v, alpha),
+        "heat_rate": vehicle.heat_rate(rho_dyn, v, alpha, h),
+        "load_factor": vehicle.load_factor(rho_dyn, v, alpha, h),
     }
     return Trajectory(data, reference_length, source=source, meta=dict(meta or {}))
 

@@ -33,6 +33,7 @@ from reentry_gms.trajectory.dynamics import (
     equations_of_motion,
     track_ranges,
 )
+from reentry_gms.trajectory.ghame_point_mass import GhamePointMass
 from reentry_gms.trajectory.orbiter_aero import OrbiterModel
 from reentry_gms.trajectory.problems import EntryProblem
 from reentry_gms.units import BTU_PER_FT2_S
@@ -111,7 +112,10 @@ class OcpSolution:
         )
 
 
-def vehicle_of(problem: EntryProblem) -> OrbiterModel:
+def vehicle_of(problem: EntryProblem) -> OrbiterModel | GhamePointMass:
+    """The problem's 3-DOF vehicle model (``vehicle.model`` of the YAML)."""
+    if problem.vehicle_model == "ghame_trimmed":
+        return GhamePointMass()
     return OrbiterModel(mass=problem.mass, reference_area=problem.reference_area)
 
 
@@ -153,9 +157,13 @@ def _point_functions(problem: EntryProblem):
     rho = atm.casadi_density(x[0])
     xdot6 = equations_of_motion(x[:6], (x[6], x[7]), veh, rho, ops=ca)
     f = ca.Function("f", [x, u], [ca.vertcat(*xdot6, u[0], u[1])])
-    n = veh.load_factor(rho, x[3], x[6])
-    q = veh.heat_rate(rho, x[3], x[6])
-    path = ca.Function("path", [x], [ca.vertcat(n, q)])
+    n = veh.load_factor(rho, x[3], x[6], x[0])
+    q = veh.heat_rate(rho, x[3], x[6], x[0])
+    extra = []
+    if isinstance(veh, GhamePointMass):  # trim within the elevon limits: |delta_e| / limit <= 1
+        de = veh.elevon_needed(x[6], x[3] / veh.speed_of_sound(x[0]))
+        extra = [de / veh.elevon_limit]
+    path = ca.Function("path", [x], [ca.vertcat(n, q, *extra)])
     c = problem.controls
     run = 0 * x[0]
     if problem.objective == "min_heat_load":
@@ -284,6 +292,8 @@ def solve(
         opti.subject_to(P[0, :] <= problem.load_factor_max)
     if problem.heat_rate_max is not None:
         opti.subject_to(P[1, :] / problem.heat_rate_max <= 1.0)
+    if P.shape[0] > 2:  # GHAME: the elevon trims within its limits at every node
+        opti.subject_to(opti.bounded(-1.0, P[2, :], 1.0))
 
     # Initial guess
     t_norm = np.concatenate([(k + tau[:-1]) / N for k in range(N)] + [np.array([1.0])])
@@ -341,6 +351,8 @@ def solve(
         path_violation["load_factor"] = float(np.max(Pv[0]) - problem.load_factor_max)
     if problem.heat_rate_max is not None:
         path_violation["heat_rate_W_m2"] = float(np.max(Pv[1]) - problem.heat_rate_max)
+    if Pv.shape[0] > 2:
+        path_violation["elevon_over_limit"] = float(np.max(np.abs(Pv[2])) - 1.0)
     if problem.objective == "min_heat_load":
         # the physical heat load (Radau quadrature of q, without the rate penalty) [J/m^2]
         objective = float(h * tfv * np.dot(Pv[1, coll], Bw))
@@ -407,7 +419,12 @@ def sidecar_info(solution: OcpSolution, trajectory: Trajectory, csv_name: str = 
         },
         "controls": "alpha, bank continuous, piecewise linear (rates constant per interval)",
         "vehicle": {
-            "model": "Betts Orbiter (Example 6.1)",
+            "model": (
+                "GHAME trimmed (ghame_point_mass.py: deck + elevon, Betts' heating fit)"
+                if p.vehicle_model == "ghame_trimmed"
+                else "Betts Orbiter (Example 6.1)"
+            ),
+            "vehicle_model": p.vehicle_model,
             "mass_kg": p.mass,
             "reference_area_m2": p.reference_area,
         },

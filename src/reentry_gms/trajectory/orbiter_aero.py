@@ -54,7 +54,7 @@ class OrbiterModel:
         a = alpha / DEG
         return QA_COEFFS[0] + a * (QA_COEFFS[1] + a * (QA_COEFFS[2] + a * QA_COEFFS[3]))
 
-    def heat_rate(self, density, speed, alpha):
+    def heat_rate(self, density, speed, alpha, altitude=None):
         """Stagnation-point heat flux [W/m^2] from density [kg/m^3], speed [m/s], alpha [rad].
 
         q = qa(alpha) * 17700 sqrt(rho) (1e-4 v)^3.07 in BTU/(ft^2 s) (Betts Sec. 6.1)."""
@@ -63,12 +63,12 @@ class OrbiterModel:
         qr = QR_FACTOR * rho_slug_ft3**0.5 * (1e-4 * v_ft_s) ** QR_EXPONENT
         return self.heating_alpha_factor(alpha) * qr * BTU_PER_FT2_S
 
-    def forces(self, density, speed, alpha):
-        """(lift [N], drag [N]) = 0.5 rho V^2 S (cL, cD)."""
+    def forces(self, density, speed, alpha, altitude=None):
+        """(lift [N], drag [N]) = 0.5 rho V^2 S (cL, cD); altitude unused (Mach-independent)."""
         qbar_s = 0.5 * density * speed * speed * self.reference_area
         return qbar_s * self.lift_coefficient(alpha), qbar_s * self.drag_coefficient(alpha)
 
-    def load_factor(self, density, speed, alpha):
+    def load_factor(self, density, speed, alpha, altitude=None):
         """Aerodynamic acceleration / g0 [-] = sqrt(L^2 + D^2) / (m g0)."""
         lift, drag = self.forces(density, speed, alpha)
         return (lift * lift + drag * drag) ** 0.5 / (self.mass * G0)

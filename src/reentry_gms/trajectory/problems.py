@@ -51,6 +51,8 @@ STATE_DIMENSION = {
     "heading": "angle",
 }
 OBJECTIVES = ("min_heat_load", "max_final_latitude")
+#: the 3-DOF's vehicle models: Betts' Orbiter (orbiter_aero.py), GHAME (ghame_point_mass.py)
+VEHICLE_MODELS = ("orbiter_betts", "ghame_trimmed")
 ATMOSPHERES = ("ussa76", "betts_exponential")
 
 
@@ -107,6 +109,7 @@ class EntryProblem:
     reference_length: float  # [m] l of xi
     objective_scale: float
     ipopt: dict[str, Any] = field(default_factory=dict)
+    vehicle_model: str = "orbiter_betts"
 
 
 # ----------------------------------------------------------------------------- parsing helpers
@@ -262,16 +265,29 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
     if doc["objective"] not in OBJECTIVES:
         raise r.fail("objective", f"{doc['objective']!r} is not one of {', '.join(OBJECTIVES)}")
 
-    veh = r.section(doc, "vehicle", "", {"mass", "reference_area"})
+    veh = r.section(doc, "vehicle", "", {"model", "mass", "reference_area"})
     for k in ("mass", "reference_area"):
         if k not in veh:
             raise r.fail(f"vehicle.{k}", "missing required key")
+    model = str(veh.get("model", "orbiter_betts"))
+    if model not in VEHICLE_MODELS:
+        raise r.fail("vehicle.model", f"{model!r} is not one of {', '.join(VEHICLE_MODELS)}")
     mass = r.quantity(veh["mass"], "vehicle.mass", "mass")
     area = r.quantity(veh["reference_area"], "vehicle.reference_area", "area")
     if not mass > 0:
         raise r.fail("vehicle.mass", "must be > 0")
     if not area > 0:
         raise r.fail("vehicle.reference_area", "must be > 0")
+    if model == "ghame_trimmed":  # mass and area are the vehicle file's: the YAML must agree
+        from reentry_gms.stability.vehicle import load_vehicle
+
+        gv = load_vehicle()
+        checks = (("mass", mass, gv.mass), ("reference_area", area, gv.reference_area))
+        for k, given, actual in checks:
+            if abs(given - actual) > 1e-6 * actual:
+                raise r.fail(
+                    f"vehicle.{k}", f"{given:g} (SI) is not the GHAME vehicle file's {actual:g}"
+                )
 
     ini = r.section(doc, "initial", "", set(STATES))
     initial: dict[str, Bounds] = {}
@@ -429,6 +445,7 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
         reference_length=ref_len,
         objective_scale=obj_scale,
         ipopt=dict(ipopt),
+        vehicle_model=model,
     )
 
 

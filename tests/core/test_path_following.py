@@ -1,0 +1,127 @@
+"""GHAME on another vehicle's path: the demand, the flyability check, path following, and the
+embedded ghame_orbiter049 trajectory flown through the 3-DOF (trajectory/path_following.py)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from reentry_gms.io.trajectory_file import load_trajectory
+from reentry_gms.paths import config_dir
+from reentry_gms.trajectory.dynamics import EARTH_MU, EARTH_RADIUS
+from reentry_gms.trajectory.ghame_point_mass import GhamePointMass
+from reentry_gms.trajectory.orbiter_aero import OrbiterModel
+from reentry_gms.trajectory.path_following import (
+    ELEVON_LIMIT_BIT,
+    RESIDUAL_TOLERANCE,
+    flyability,
+    follow_path,
+    path_demand,
+    resimulate_path,
+)
+
+TRAJ = config_dir() / "trajectories"
+
+
+@pytest.fixture(scope="module")
+def model():
+    return GhamePointMass()
+
+
+@pytest.fixture(scope="module")
+def orbiter():
+    return load_trajectory(TRAJ / "orbiter049_min_heat.csv")
+
+
+def test_demand_of_the_orbiter_path_is_the_orbiter_s_own_lift_and_drag(orbiter):
+    # the path was flown by Betts' Orbiter: the demand must equal its forces (1 s differences)
+    d = path_demand(orbiter)
+    veh = OrbiterModel()
+    lift, drag = veh.forces(
+        orbiter.dynamic_pressure * 2 / orbiter.speed**2, orbiter.speed, orbiter.alpha
+    )
+    i = slice(5, -5)
+    np.testing.assert_allclose(d.drag[i], (drag / veh.mass)[i], atol=2e-3 * drag.max() / veh.mass)
+    np.testing.assert_allclose(d.lift[i], (lift / veh.mass)[i], atol=2e-3 * lift.max() / veh.mass)
+
+
+def test_the_issue_s_finding_at_1200_s_the_orbiter_path_is_not_ghame_s(orbiter, model):
+    # issue 22: at the Orbiter's alpha GHAME makes L/m = 13.1 m/s^2 where the path needs ~6.1
+    # (vertical); and no elevon within +-20 deg holds its Cm
+    fy = flyability(orbiter, model)
+    i = int(np.searchsorted(orbiter.t, 1200.0))
+    d = path_demand(orbiter)
+    lift = fy.lift_residual[i] + d.lift[i]
+    assert lift == pytest.approx(13.1, abs=0.4)
+    assert d.lift_vertical[i] == pytest.approx(6.1, abs=0.2)
+    assert not fy.flyable[i] and fy.code[i] & ELEVON_LIMIT_BIT
+    assert "plan not flyable" in fy.reasons[i] and "lift surplus" in fy.reasons[i]
+    s = fy.summary(orbiter.t)
+    assert s["flyable"] == 0 and s["lift_beyond_tolerance"] > 1000
+    assert s["first"]["t"] < s["worst"]["t"] or s["first"]["t"] == s["worst"]["t"]
+
+
+def test_trim_agrees_with_the_six_dof_trim(orbiter, model):
+    from reentry_gms.stability.rigid_body import RigidBody
+
+    rb = RigidBody.default()
+    sub = orbiter.window(1700.0, 1760.0)
+    ref = rb.reference(sub.data)
+    tc = model.trimmed(sub.alpha, sub.mach)
+    np.testing.assert_allclose(tc.elevon_needed, ref.controls_needed[:, 0], rtol=4e-2, atol=2e-4)
+
+
+def test_follow_path_reproduces_the_demanded_forces_on_a_subsample(orbiter, model):
+    sub = orbiter.window(1000.0, 1800.0)
+    pf = follow_path(sub, model)
+    d = path_demand(sub)
+    mach = sub.speed / model.speed_of_sound(sub.altitude)
+    tc = model.trimmed(pf.alpha, mach)
+    qs_m = sub.dynamic_pressure * model.reference_area / model.mass
+    ok = np.abs(pf.cos_bank_needed) <= 1
+    assert ok.mean() > 0.95
+    np.testing.assert_allclose((tc.cd * qs_m)[ok], d.drag[ok], rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(
+        (tc.cl * qs_m * np.cos(pf.bank))[ok], d.lift_vertical[ok], rtol=1e-8, atol=1e-8
+    )
+    # the elevon is the trim's: trimmable where |needed| <= 20 deg, and only after ~1480 s
+    trimmable = (pf.flags.code & ELEVON_LIMIT_BIT) == 0
+    assert np.array_equal(trimmable, np.abs(pf.flags.elevon_needed) <= math.radians(20) + 1e-12)
+    assert not trimmable[sub.t < 1400].any() and trimmable[sub.t > 1500].all()
+
+
+def test_embedded_ghame_orbiter049_is_flown_and_stated(orbiter, model):
+    flown = load_trajectory(TRAJ / "ghame_orbiter049.csv")
+    info = json.loads((TRAJ / "ghame_orbiter049.json").read_text())
+    assert "elevon" in flown.data and "lift_residual" in flown.data
+    # the file is GHAME's own trajectory: its forces are its demand except where stated
+    fy = flyability(flown, model)
+    np.testing.assert_allclose(fy.lift_residual, flown.lift_residual, atol=1e-4)  # 10 digits
+    bad = np.abs(fy.lift_residual) > RESIDUAL_TOLERANCE
+    assert flown.t[bad].min() >= info["lift_deficit_spans_s"][0][0] - 10
+    assert info["trimmable_fraction"] == pytest.approx(
+        np.mean(fy.code & ELEVON_LIMIT_BIT == 0), abs=0.01
+    )
+    # open loop it stays near the Orbiter's V, gamma, h until the lift runs out near the end
+    # (measured: 201 m, 32 m/s, 0.08 deg before 1840 s; 93 m, 7 m/s up to 1000 s)
+    i = flown.t < 1840
+    assert np.max(np.abs(flown.altitude[i] - orbiter.altitude[i])) < 300.0
+    assert np.max(np.abs(flown.speed[i] - orbiter.speed[i])) < 40.0
+    assert (
+        np.max(np.abs(flown.flight_path_angle[i] - orbiter.flight_path_angle[i]))
+        < 0.2 * math.pi / 180
+    )
+    err = info["resimulation_final_error_vs_path"]
+    assert abs(err["altitude_m"]) < 500 and abs(err["speed_m_s"]) < 30
+
+
+def test_resimulation_of_a_window_follows_the_path(orbiter, model):
+    sub = orbiter.window(1500.0, 1800.0)  # trimmable, lift enough: the path is flown
+    pf = follow_path(sub, model)
+    rs = resimulate_path(sub, pf, model)
+    assert abs(rs.final_error["altitude_m"]) < 20.0
+    assert abs(rs.final_error["speed_m_s"]) < 0.5
+    assert abs(rs.final_error["flight_path_angle_rad"]) < 1e-3
