@@ -125,3 +125,20 @@ def test_resimulation_of_a_window_follows_the_path(orbiter, model):
     assert abs(rs.final_error["altitude_m"]) < 20.0
     assert abs(rs.final_error["speed_m_s"]) < 0.5
     assert abs(rs.final_error["flight_path_angle_rad"]) < 1e-3
+
+
+def test_check_warns_on_a_plan_for_another_vehicle_and_does_not_fail(capsys):
+    from reentry_gms.cli import main
+
+    assert main(["trajectory", "check", "orbiter049_min_heat", "--vehicle", "ghame"]) == 0
+    err = capsys.readouterr().err
+    assert "warning:" in err and "first t = 885 s" in err and "worst t = 1909 s" in err
+    assert "1720 untrimmable" in err
+
+
+def test_an_unknown_trajectory_name_is_one_line_exit_2(capsys):
+    from reentry_gms.cli import main
+
+    assert main(["trajectory", "check", "no_such_path"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "known: " in err[0] and "ghame_orbiter049" in err[0]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -80,7 +81,11 @@ def add_parser(sub) -> None:
         help="stability along a trajectory: P, roots, modal figures, handling-quality Levels",
         description=__doc__.split("\n\n")[0],
     )
-    p.add_argument("trajectory", type=Path, help="trajectory CSV (reentry-gms format)")
+    p.add_argument(
+        "trajectory",
+        type=Path,
+        help="trajectory CSV (reentry-gms format), or a shipped one by name (ghame_orbiter049)",
+    )
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument(
         "--model",
@@ -250,6 +255,10 @@ def summary(analysis: TrajectoryAnalysis, source: str) -> dict:
 
 
 def run(args) -> int:
+    from reentry_gms.commands.trajectory import flyability_lines
+    from reentry_gms.io.trajectory_file import resolve_trajectory
+
+    args.trajectory = resolve_trajectory(args.trajectory)
     traj = load_trajectory(args.trajectory)
     try:
         model = StabilityModel.default(
@@ -276,10 +285,14 @@ def run(args) -> int:
         for row in rows(analysis):
             w.writerow([_fmt(row[c]) for c in names])
     doc = summary(analysis, traj.source)
+    fly_doc, warning = flyability_lines(traj)
+    doc["flyability_ghame"] = fly_doc
     safe_paths.write_text(out / "summary.json", json.dumps(doc, indent=2, allow_nan=True), root=out)
     print(f"analyzed {doc['samples']} samples ({doc['valid_samples']} valid) -> {out}")
     print(
         f"P minimum {doc['p_minimum']['value']:.4g} at t = {doc['p_minimum']['t_s']:.0f} s; "
         f"{len(doc['turning_points'])} turning point(s)"
     )
+    if warning:
+        print(warning, file=sys.stderr)
     return 0

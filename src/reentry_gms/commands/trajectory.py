@@ -34,7 +34,12 @@ def add_parser(sub) -> None:
     g.set_defaults(func=_generate)
 
     c = tsub.add_parser("check", help="validate a trajectory CSV (exit 2 on a bad file)")
-    c.add_argument("csv", type=Path)
+    c.add_argument("csv", type=Path, help="trajectory CSV, or a shipped one by name")
+    c.add_argument(
+        "--vehicle",
+        choices=("ghame",),
+        help="also check that this vehicle can fly it (trim, lift and drag residuals): a warning",
+    )
     c.set_defaults(func=_check)
 
     ls = tsub.add_parser("list", help="list the shipped problems")
@@ -109,14 +114,43 @@ def _generate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check(args: argparse.Namespace) -> int:
-    from reentry_gms.io.trajectory_file import load_trajectory
+def flyability_lines(traj) -> tuple[dict, str]:
+    """(summary dict, warning line or "") of GHAME's flyability of ``traj``
+    (trajectory/path_following.flyability): first and worst samples beyond the lift tolerance."""
+    from reentry_gms.trajectory.path_following import flyability
 
-    traj = load_trajectory(args.csv)
+    fy = flyability(traj)
+    doc = fy.summary(traj.t)
+    if "first" not in doc and doc["untrimmable"] == 0:
+        return doc, ""
+    warning = (
+        f"warning: {traj.source}: GHAME cannot fly {doc['samples'] - doc['flyable']} of "
+        f"{doc['samples']} samples ({doc['untrimmable']} untrimmable within +-20 deg elevon"
+    )
+    if "first" in doc:
+        f, w = doc["first"], doc["worst"]
+        warning += (
+            f"; lift residual beyond {doc['tolerance_m_s2']:g} m/s^2 at "
+            f"{doc['lift_beyond_tolerance']} samples, first t = {f['t']:.0f} s "
+            f"({f['lift_residual']:+.2f} m/s^2), worst "
+            f"t = {w['t']:.0f} s ({w['lift_residual']:+.2f} m/s^2): a plan for another vehicle?"
+        )
+    return doc, warning + ")"
+
+
+def _check(args: argparse.Namespace) -> int:
+    from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
+
+    traj = load_trajectory(resolve_trajectory(args.csv))
     print(
         f"{args.csv}: OK, {len(traj)} samples, {traj.duration:.1f} s, "
         f"reference length {traj.reference_length:.4f} m"
     )
+    if args.vehicle:
+        doc, warning = flyability_lines(traj)
+        print(f"{args.vehicle}: flyable at {doc['flyable']} of {doc['samples']} samples")
+        if warning:
+            print(warning, file=sys.stderr)
     return 0
 
 

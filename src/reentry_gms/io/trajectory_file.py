@@ -464,3 +464,19 @@ def load_sidecar(csv_path: Path | str) -> dict | None:
         return json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise TrajectoryFileError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+
+
+def resolve_trajectory(name_or_path: Path | str) -> Path:
+    """A trajectory CSV by path, or by name: config/trajectories/<name>.csv (e.g.
+    ``ghame_orbiter049``). TrajectoryFileError (listing the shipped names) if neither exists."""
+    from reentry_gms.paths import config_dir
+
+    path = Path(name_or_path)
+    if path.exists() or path.suffix == ".csv" or len(path.parts) > 1:
+        return path
+    folder = config_dir() / "trajectories"
+    candidate = folder / f"{name_or_path}.csv"
+    if candidate.is_file():
+        return candidate
+    known = ", ".join(sorted(p.stem for p in folder.glob("*.csv"))) or "none"
+    raise TrajectoryFileError(path, f"no such file or shipped trajectory (known: {known})")
