@@ -1,0 +1,103 @@
+"""The docs/trajectory.md tables of the three shipped paths, generated so they cannot drift:
+
+    python -m reentry_gms.commands.path_tables            # rewrites the marked block in the docs
+
+1. the paths side by side (heat load, downrange, crossrange, peak heating, peak g, duration,
+   GHAME's flyability of each: trimmable and flyable fractions, worst lift residual);
+2. the stability analysis on each, per model (thesis, consistent, sixdof): P minimum and its
+   time, the Level-3-or-worse intervals, the fraction of samples the 6-DOF trim can trim.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from reentry_gms.commands.analyze import trim_counts
+from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
+from reentry_gms.paths import config_dir
+from reentry_gms.stability.model import StabilityModel
+from reentry_gms.trajectory.dynamics import track_ranges
+from reentry_gms.trajectory.path_following import flyability
+from reentry_gms.units import BTU_PER_FT2_S, NMI
+
+PATHS = ("orbiter049_min_heat", "ghame_orbiter049", "ghame_min_heat")
+MODELS = ("thesis", "consistent", "sixdof")
+BEGIN, END = "<!-- path_tables:begin -->", "<!-- path_tables:end -->"
+
+
+def _intervals(iv) -> str:
+    if not iv:
+        return "none"
+    spans = [f"{a:.0f}-{b:.0f}" for a, b in iv]
+    total = sum(b - a for a, b in iv)
+    head = ", ".join(spans[:4]) + (f", ... ({len(spans)} intervals)" if len(spans) > 4 else "")
+    return f"{head} s ({total:.0f} s in all)"
+
+
+def path_rows() -> list[str]:
+    head = (
+        "| path | heat load [BTU/ft^2] | downrange [nmi] | crossrange [nmi] | peak heating "
+        "[BTU/ft^2/s] (t) | peak g (t) | duration [s] | GHAME: trimmable / flyable | worst "
+        "lift residual [m/s^2] (t) |"
+    )
+    out = [head, "|" + "---|" * 9]
+    for name in PATHS:
+        tr = load_trajectory(resolve_trajectory(name))
+        q = tr.heat_rate / BTU_PER_FT2_S
+        load = float(np.trapezoid(q, tr.t))
+        d, c = track_ranges(
+            tr.latitude[-1], tr.longitude[-1], tr.latitude[0], tr.longitude[0], tr.heading[0]
+        )
+        iq, ig = int(np.argmax(q)), int(np.argmax(tr.load_factor))
+        fy = flyability(tr)
+        trim = float(np.mean((fy.code & 1) == 0))
+        iw = int(np.argmax(np.abs(fy.lift_residual)))
+        out.append(
+            f"| {name} | {load:,.0f} | {d / NMI:,.1f} | {c / NMI:,.1f} | {q[iq]:.1f} "
+            f"({tr.t[iq]:.0f} s) | {tr.load_factor[ig]:.3f} ({tr.t[ig]:.0f} s) | "
+            f"{tr.duration:.1f} | {100 * trim:.1f} % / {100 * fy.flyable.mean():.1f} % | "
+            f"{fy.lift_residual[iw]:+.2f} ({tr.t[iw]:.0f} s) |"
+        )
+    return out
+
+
+def stability_rows() -> list[str]:
+    out = [
+        "| path | model | P min (t) | Level 3 or worse | trimmed by the 6-DOF trim |",
+        "|---|---|---|---|---|",
+    ]
+    for name in PATHS:
+        tr = load_trajectory(resolve_trajectory(name))
+        for m in MODELS:
+            a = StabilityModel.default(model=m).analyze(tr)
+            pmin, tmin = a.p_minimum()
+            counts = trim_counts(a) if m == "sixdof" else None
+            trim = f"{100 * counts['trimmed'] / len(a):.1f} %" if counts else "-"
+            out.append(
+                f"| {name} | {m} | {pmin:.3f} ({tmin:.0f} s) | "
+                f"{_intervals(a.level3_or_worse_intervals())} | {trim} |"
+            )
+    return out
+
+
+def block() -> str:
+    return "\n".join([BEGIN, "", *path_rows(), "", *stability_rows(), "", END])
+
+
+def main() -> int:
+    doc = config_dir().parent / "docs" / "trajectory.md"
+    text = doc.read_text()
+    new = block()
+    if BEGIN in text:
+        text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: new, text, flags=re.S)
+    else:
+        text = text.rstrip("\n") + "\n\n" + new + "\n"
+    doc.write_text(text)
+    print(new)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
