@@ -54,7 +54,7 @@ controls:
 path_constraints:
   load_factor_max: 3 g      # thesis: the acceleration never exceeds 3 g
 mesh:
-  intervals: 160            # Radau collocation, uniform mesh (mesh-doubling check: tests, docs)
+  intervals: 40             # 40 (not the Orbiter's 160): the 160-interval solve took > 200 IPOPT iterations (4 min+)
   degree: 3
 guess:                      # straight lines from the initial state to these values
   final_time: 1900 s

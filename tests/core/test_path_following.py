@@ -11,7 +11,6 @@ import pytest
 
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import config_dir
-from reentry_gms.trajectory.dynamics import EARTH_MU, EARTH_RADIUS
 from reentry_gms.trajectory.ghame_point_mass import GhamePointMass
 from reentry_gms.trajectory.orbiter_aero import OrbiterModel
 from reentry_gms.trajectory.path_following import (
@@ -142,3 +141,32 @@ def test_an_unknown_trajectory_name_is_one_line_exit_2(capsys):
     assert main(["trajectory", "check", "no_such_path"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "known: " in err[0] and "ghame_orbiter049" in err[0]
+
+
+def test_ghame_min_heat_is_flown_trimmed_and_resimulates():
+    # the shipped GHAME minimum-heat entry: trimmable at every sample, constraints held, and
+    # its controls flown through the 3-DOF with GHAME's trimmed aero reach its final state
+    from reentry_gms.trajectory.dynamics import predict, track_ranges
+    from reentry_gms.units import FT, NMI
+
+    tr = load_trajectory(TRAJ / "ghame_min_heat.csv")
+    fy = flyability(tr)
+    # enforced at the collocation nodes; between them (1 s samples) up to 0.15 deg over
+    assert np.abs(fy.elevon_needed).max() <= math.radians(20.5)
+    assert tr.load_factor.max() <= 3.01  # 3.0075 between nodes (40-interval mesh)
+    assert tr.altitude[-1] == pytest.approx(100_000 * FT, abs=1.0)
+    d, c = track_ranges(tr.latitude[-1], tr.longitude[-1], 0.0, 0.0, tr.heading[0])
+    assert d / NMI == pytest.approx(5400, abs=0.5) and c / NMI == pytest.approx(1100, abs=0.5)
+    state = {k: tr.data[k][0] for k in tr.data}
+    flown = predict(
+        state,
+        tr.duration,
+        1.0,
+        lambda t: float(np.interp(t, tr.t, tr.alpha)),
+        lambda t: float(np.interp(t, tr.t, tr.bank)),
+        vehicle=GhamePointMass(),
+        rtol=1e-9,
+    )
+    n = min(len(flown), len(tr)) - 1
+    assert abs(flown.altitude[n] - tr.altitude[n]) < 500.0
+    assert abs(flown.speed[n] - tr.speed[n]) < 5.0
