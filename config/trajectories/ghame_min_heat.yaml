@@ -53,6 +53,10 @@ controls:
   rate_reference: 1 deg/s
 path_constraints:
   load_factor_max: 3 g      # thesis: the acceleration never exceeds 3 g
+  # Plan the trim 1 deg inside the +-20 deg elevon limits: the point mass trims Cm = 0 alone; the
+  # 6-DOF trim (steady body rates, gyroscopic moments) needs up to 0.4 deg more where qbar >= 479 Pa
+  # (measured on the solution without the margin), and the constraint holds at the nodes only.
+  elevon_margin: 1 deg
 mesh:
   intervals: 40             # 40 (not the Orbiter's 160): the 160-interval solve took > 200 IPOPT iterations (4 min+)
   degree: 3

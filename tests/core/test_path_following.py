@@ -153,7 +153,10 @@ def test_ghame_min_heat_is_flown_trimmed_and_resimulates():
     fy = flyability(tr)
     # enforced at the collocation nodes; between them (1 s samples) up to 0.15 deg over
     assert np.abs(fy.elevon_needed).max() <= math.radians(20.5)
-    assert tr.load_factor.max() <= 3.01  # 3.0075 between nodes (40-interval mesh)
+    info = json.loads((TRAJ / "ghame_min_heat.json").read_text())
+    margin = info["solver"]["path_constraint_margin"]
+    assert margin["load_factor"] <= 1e-6 and margin["elevon_over_limit"] <= 1e-6  # at the nodes
+    assert tr.load_factor.max() <= 3.06  # between the nodes of the coarse mesh (docs)
     assert tr.altitude[-1] == pytest.approx(100_000 * FT, abs=1.0)
     d, c = track_ranges(tr.latitude[-1], tr.longitude[-1], 0.0, 0.0, tr.heading[0])
     assert d / NMI == pytest.approx(5400, abs=0.5) and c / NMI == pytest.approx(1100, abs=0.5)
@@ -170,3 +173,46 @@ def test_ghame_min_heat_is_flown_trimmed_and_resimulates():
     n = min(len(flown), len(tr)) - 1
     assert abs(flown.altitude[n] - tr.altitude[n]) < 500.0
     assert abs(flown.speed[n] - tr.speed[n]) < 5.0
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (("model: ghame_trimmed", "model: ghame_untrimmed"), "vehicle.model"),
+        (("mass: 120000 lb", "mass: 130000 lb"), "vehicle.mass"),
+    ],
+)
+def test_a_bad_ghame_problem_names_the_key(tmp_path, edit, key):
+    from reentry_gms.trajectory.problems import ProblemFileError, load_problem
+
+    text = (TRAJ / "ghame_min_heat.yaml").read_text().replace(*edit)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    with pytest.raises(ProblemFileError, match=f"key '{key}'"):
+        load_problem(bad)
+
+
+def test_elevon_margin_is_refused_for_the_orbiter(tmp_path):
+    from reentry_gms.trajectory.problems import ProblemFileError, load_problem
+
+    text = (
+        (TRAJ / "orbiter049_min_heat.yaml")
+        .read_text()
+        .replace("  load_factor_max: 3 g", "  load_factor_max: 3 g\n  elevon_margin: 1 deg")
+    )
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    with pytest.raises(ProblemFileError, match="path_constraints.elevon_margin"):
+        load_problem(bad)
+
+
+def test_analyze_takes_a_shipped_trajectory_by_name(tmp_path, capsys):
+    from reentry_gms.cli import main
+
+    out = tmp_path / "out"
+    assert main(["analyze", "ghame_orbiter049", "--model", "thesis", "--out", str(out)]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["trajectory"].endswith("ghame_orbiter049.csv")
+    fly = doc["flyability_ghame"]
+    assert fly["samples"] == 1966 and fly["untrimmable"] == 1478
+    assert "warning:" in capsys.readouterr().err

@@ -24,6 +24,7 @@ from reentry_gms.units import BTU_PER_FT2_S, NMI
 
 PATHS = ("orbiter049_min_heat", "ghame_orbiter049", "ghame_min_heat")
 MODELS = ("thesis", "consistent", "sixdof")
+QBAR_AERO = 479.0  # [Pa] the handling-quality applicability threshold (10 psf)
 BEGIN, END = "<!-- path_tables:begin -->", "<!-- path_tables:end -->"
 
 
@@ -65,7 +66,8 @@ def path_rows() -> list[str]:
 
 def stability_rows() -> list[str]:
     out = [
-        "| path | model | P min (t) | Level 3 or worse | trimmed by the 6-DOF trim |",
+        "| path | model | P min (t) | Level 3 or worse (overall) | 6-DOF trim: trimmed, all / "
+        "where qbar >= 479 Pa |",
         "|---|---|---|---|---|",
     ]
     for name in PATHS:
@@ -73,11 +75,16 @@ def stability_rows() -> list[str]:
         for m in MODELS:
             a = StabilityModel.default(model=m).analyze(tr)
             pmin, tmin = a.p_minimum()
-            counts = trim_counts(a) if m == "sixdof" else None
-            trim = f"{100 * counts['trimmed'] / len(a):.1f} %" if counts else "-"
+            trim = "-"
+            if m == "sixdof" and trim_counts(a):
+                ok = np.array(
+                    [r.sixdof is not None and r.sixdof.trim == "trimmed" for r in a.results]
+                )
+                aero = tr.dynamic_pressure >= QBAR_AERO
+                trim = f"{100 * ok.mean():.1f} % / {100 * ok[aero].mean():.1f} %"
             out.append(
                 f"| {name} | {m} | {pmin:.3f} ({tmin:.0f} s) | "
-                f"{_intervals(a.level3_or_worse_intervals())} | {trim} |"
+                f"{_intervals(a.level3_or_worse_intervals()['overall'])} | {trim} |"
             )
     return out
 

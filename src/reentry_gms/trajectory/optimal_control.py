@@ -160,9 +160,9 @@ def _point_functions(problem: EntryProblem):
     n = veh.load_factor(rho, x[3], x[6], x[0])
     q = veh.heat_rate(rho, x[3], x[6], x[0])
     extra = []
-    if isinstance(veh, GhamePointMass):  # trim within the elevon limits: |delta_e| / limit <= 1
+    if isinstance(veh, GhamePointMass):  # trim inside the elevon limits: |delta_e| / limit <= 1
         de = veh.elevon_needed(x[6], x[3] / veh.speed_of_sound(x[0]))
-        extra = [de / veh.elevon_limit]
+        extra = [de / (veh.elevon_limit - problem.elevon_margin)]
     path = ca.Function("path", [x], [ca.vertcat(n, q, *extra)])
     c = problem.controls
     run = 0 * x[0]

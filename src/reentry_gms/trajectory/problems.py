@@ -110,6 +110,7 @@ class EntryProblem:
     objective_scale: float
     ipopt: dict[str, Any] = field(default_factory=dict)
     vehicle_model: str = "orbiter_betts"
+    elevon_margin: float = 0.0  # [rad] GHAME: plan the trim this far inside the elevon limits
 
 
 # ----------------------------------------------------------------------------- parsing helpers
@@ -363,9 +364,21 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
     )
 
     pc = r.section(
-        doc, "path_constraints", "", {"load_factor_max", "heat_rate_max"}, required=False
+        doc,
+        "path_constraints",
+        "",
+        {"load_factor_max", "heat_rate_max", "elevon_margin"},
+        required=False,
     )
     nmax = qmax = None
+    margin = 0.0
+    if "elevon_margin" in pc:
+        margin = r.quantity(pc["elevon_margin"], "path_constraints.elevon_margin", "angle")
+        if model != "ghame_trimmed" or not 0.0 <= margin < math.radians(20.0):
+            raise r.fail(
+                "path_constraints.elevon_margin",
+                "only for vehicle.model ghame_trimmed, in [0, 20) deg",
+            )
     if "load_factor_max" in pc:
         nmax = r.quantity(pc["load_factor_max"], "path_constraints.load_factor_max", "load_factor")
         if not 0 < nmax <= 100:
@@ -446,6 +459,7 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
         objective_scale=obj_scale,
         ipopt=dict(ipopt),
         vehicle_model=model,
+        elevon_margin=margin,
     )
 
 
