@@ -58,7 +58,7 @@ path_constraints:
   # (measured on the solution without the margin), and the constraint holds at the nodes only.
   elevon_margin: 1 deg
 mesh:
-  intervals: 40             # 40 (not the Orbiter's 160): the 160-interval solve took > 200 IPOPT iterations (4 min+)
+  intervals: 80             # the Orbiter has 160: a cold 160-interval solve took > 260 IPOPT iterations (6 min+)
   degree: 3
 guess:                      # straight lines from the initial state to these values
   final_time: 1900 s

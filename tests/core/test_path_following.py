@@ -156,7 +156,7 @@ def test_ghame_min_heat_is_flown_trimmed_and_resimulates():
     info = json.loads((TRAJ / "ghame_min_heat.json").read_text())
     margin = info["solver"]["path_constraint_margin"]
     assert margin["load_factor"] <= 1e-6 and margin["elevon_over_limit"] <= 1e-6  # at the nodes
-    assert tr.load_factor.max() <= 3.06  # between the nodes of the coarse mesh (docs)
+    assert tr.load_factor.max() <= 3.01  # between the nodes (docs: 3.003)
     assert tr.altitude[-1] == pytest.approx(100_000 * FT, abs=1.0)
     d, c = track_ranges(tr.latitude[-1], tr.longitude[-1], 0.0, 0.0, tr.heading[0])
     assert d / NMI == pytest.approx(5400, abs=0.5) and c / NMI == pytest.approx(1100, abs=0.5)
