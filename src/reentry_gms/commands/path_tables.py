@@ -37,13 +37,20 @@ def _intervals(iv) -> str:
     return f"{head} s ({total:.0f} s in all)"
 
 
+def _reversals(tr) -> str:
+    """Times [s] where the bank changes sign (midpoint of the two samples)."""
+    sign = np.sign(tr.bank)
+    k = np.flatnonzero(sign[:-1] * sign[1:] < 0)
+    return ", ".join(f"{0.5 * (tr.t[i] + tr.t[i + 1]):.0f}" for i in k) or "none"
+
+
 def path_rows() -> list[str]:
     head = (
         "| path | heat load [BTU/ft^2] | downrange [nmi] | crossrange [nmi] | peak heating "
         "[BTU/ft^2/s] (t) | peak g (t) | duration [s] | GHAME: trimmable / flyable | worst "
-        "lift residual [m/s^2] (t) |"
+        "lift residual [m/s^2] (t) | bank reversals [s] |"
     )
-    out = [head, "|" + "---|" * 9]
+    out = [head, "|" + "---|" * 10]
     for name in PATHS:
         tr = load_trajectory(resolve_trajectory(name))
         q = tr.heat_rate / BTU_PER_FT2_S
@@ -59,7 +66,7 @@ def path_rows() -> list[str]:
             f"| {name} | {load:,.0f} | {d / NMI:,.1f} | {c / NMI:,.1f} | {q[iq]:.1f} "
             f"({tr.t[iq]:.0f} s) | {tr.load_factor[ig]:.3f} ({tr.t[ig]:.0f} s) | "
             f"{tr.duration:.1f} | {100 * trim:.1f} % / {100 * fy.flyable.mean():.1f} % | "
-            f"{fy.lift_residual[iw]:+.2f} ({tr.t[iw]:.0f} s) |"
+            f"{fy.lift_residual[iw]:+.2f} ({tr.t[iw]:.0f} s) | {_reversals(tr)} |"
         )
     return out
 
