@@ -8,9 +8,10 @@ flagged. The trimmed coefficients are
 
     CL_trim = CL(alpha, M) + CLDE(alpha, M) * delta_e,   CD_trim = CD(alpha, M)
 
-(the deck has no CDDE). Against the full 6-DOF trim (rate terms Cm_q q c/2V, gyroscopic moments,
-the deck's bilinear control tables) delta_e_needed agrees within 3 % (0.4 deg of -18 deg at
-1700-1760 s on the Orbiter path; tests/core/test_path_following.py).
+(the deck has no CDDE). Against the full 6-DOF trim (rate terms Cm_q q c/2V, gyroscopic moments of
+the steady body rates, the deck's bilinear control tables) delta_e_needed agrees within 3 % where
+the aerodynamic moment dominates (0.4 deg of -18 deg at 1700-1760 s on the Orbiter path), not at
+near-vacuum dynamic pressure (-20.0 against -21.8 deg at 300 s on ghame_min_heat, qbar a few Pa).
 
 The coefficients come from the project's deck (``RigidBody.default()``: GhameAero with the
 high-alpha extension and the control tables), tabulated on a fixed (alpha, Mach) grid and
