@@ -58,7 +58,8 @@ path_constraints:
   # (measured on the solution without the margin), and the constraint holds at the nodes only.
   elevon_margin: 1 deg
 mesh:
-  intervals: 80             # the Orbiter has 160: a cold 160-interval solve took > 260 IPOPT iterations (6 min+)
+  intervals: 160            # as the Orbiter; solved from the 80-interval solution (a cold
+  warm_start: 80            # 160-interval start took > 260 IPOPT iterations without converging)
   degree: 3
 guess:                      # straight lines from the initial state to these values
   final_time: 1900 s

@@ -216,3 +216,14 @@ def test_analyze_takes_a_shipped_trajectory_by_name(tmp_path, capsys):
     fly = doc["flyability_ghame"]
     assert fly["samples"] == 1966 and fly["untrimmable"] == 1478
     assert "warning:" in capsys.readouterr().err
+
+
+def test_mesh_warm_start_must_be_coarser_than_the_mesh(tmp_path):
+    from reentry_gms.trajectory.problems import ProblemFileError, load_problem
+
+    assert load_problem("ghame_min_heat").mesh_warm_start == 80
+    text = (TRAJ / "ghame_min_heat.yaml").read_text().replace("warm_start: 80", "warm_start: 160")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    with pytest.raises(ProblemFileError, match="key 'mesh.warm_start'"):
+        load_problem(bad)

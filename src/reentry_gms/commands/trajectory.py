@@ -66,7 +66,15 @@ def _generate(args: argparse.Namespace) -> int:
         file=sys.stderr,
     )
     if args.ipopt_output:
-        solution = solve(problem, mesh_intervals=n, ipopt_print_level=5)
+        first = None
+        if 0 < problem.mesh_warm_start < n:
+            first = solve(problem, mesh_intervals=problem.mesh_warm_start, ipopt_print_level=5)
+        solution = solve(
+            problem,
+            mesh_intervals=n,
+            warm_start=first if first and first.success else None,
+            ipopt_print_level=5,
+        )
     else:
         bar = tqdm(desc="IPOPT", unit=" it", file=sys.stderr, dynamic_ncols=True)
 
@@ -75,7 +83,18 @@ def _generate(args: argparse.Namespace) -> int:
             bar.set_postfix_str(f"objective {objective:.6g}")
 
         try:
-            solution = solve(problem, mesh_intervals=n, iteration_callback=on_iteration)
+            first = None
+            if 0 < problem.mesh_warm_start < n:
+                first = solve(
+                    problem,
+                    mesh_intervals=problem.mesh_warm_start,
+                    iteration_callback=on_iteration,
+                )
+                if not first.success:
+                    first = None
+            solution = solve(
+                problem, mesh_intervals=n, warm_start=first, iteration_callback=on_iteration
+            )
         finally:
             bar.close()
     if not solution.success:

@@ -111,6 +111,9 @@ class EntryProblem:
     ipopt: dict[str, Any] = field(default_factory=dict)
     vehicle_model: str = "orbiter_betts"
     elevon_margin: float = 0.0  # [rad] GHAME: plan the trim this far inside the elevon limits
+    mesh_warm_start: int = (
+        0  # intervals of a first, coarser solve that warm-starts this one (0: none)
+    )
 
 
 # ----------------------------------------------------------------------------- parsing helpers
@@ -388,8 +391,11 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
         if not qmax > 0:
             raise r.fail("path_constraints.heat_rate_max", "must be > 0")
 
-    mesh = r.section(doc, "mesh", "", {"intervals", "degree"})
+    mesh = r.section(doc, "mesh", "", {"intervals", "degree", "warm_start"})
     intervals = int(r.number(mesh, "intervals", "mesh.intervals", 2, 5000, integer=True))
+    warm = int(r.number(mesh, "warm_start", "mesh.warm_start", 0, intervals - 1, 0, integer=True))
+    if 0 < warm < 2:
+        raise r.fail("mesh.warm_start", "value out of range: 0 (none) or 2 .. intervals - 1")
     degree = int(r.number(mesh, "degree", "mesh.degree", 1, 9, integer=True))
 
     gs = r.section(doc, "guess", "", {"final_time", "final", "alpha", "bank"})
@@ -460,6 +466,7 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
         ipopt=dict(ipopt),
         vehicle_model=model,
         elevon_margin=margin,
+        mesh_warm_start=warm,
     )
 
 
