@@ -227,3 +227,12 @@ def test_mesh_warm_start_must_be_coarser_than_the_mesh(tmp_path):
     bad.write_text(text)
     with pytest.raises(ProblemFileError, match="key 'mesh.warm_start'"):
         load_problem(bad)
+
+
+def test_the_docs_path_table_is_the_script_s():
+    # docs/trajectory.md's side-by-side table is generated (commands/path_tables.py): no drift
+    from reentry_gms.commands.path_tables import path_rows
+
+    docs = (config_dir().parent / "docs" / "trajectory.md").read_text()
+    for row in path_rows():
+        assert row in docs, row
