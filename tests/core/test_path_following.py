@@ -236,3 +236,19 @@ def test_the_docs_path_table_is_the_script_s():
     docs = (config_dir().parent / "docs" / "trajectory.md").read_text()
     for row in path_rows():
         assert row in docs, row
+
+
+def test_flyability_with_the_six_dof_trim_flags_what_model_sixdof_flags(model):
+    from reentry_gms.stability.rigid_body import RigidBody
+
+    rb = RigidBody.default()
+    tr = load_trajectory(TRAJ / "ghame_min_heat.csv").window(200.0, 1400.0)
+    fy6 = flyability(tr, model, rigid_body=rb)
+    ref = rb.reference(tr.data)
+    assert np.array_equal((fy6.code & ELEVON_LIMIT_BIT) == 0, ref.trim == "trimmed")
+    aero = tr.dynamic_pressure >= 479.0
+    assert ((fy6.code & ELEVON_LIMIT_BIT) == 0)[aero].all()  # trimmed wherever qbar >= 10 psf
+    fy = flyability(tr, model)
+    # where both trim, the lift residuals differ only by CLDE x the elevon difference
+    both = ((fy.code | fy6.code) & ELEVON_LIMIT_BIT) == 0
+    assert np.max(np.abs(fy6.lift_residual - fy.lift_residual)[both]) < 0.05

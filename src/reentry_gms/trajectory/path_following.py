@@ -43,7 +43,7 @@ from reentry_gms.trajectory.dynamics import (
     equations_of_motion,
     track_ranges,
 )
-from reentry_gms.trajectory.ghame_point_mass import GhamePointMass
+from reentry_gms.trajectory.ghame_point_mass import GhamePointMass, TrimmedCoefficients
 from reentry_gms.units import DEG
 
 #: [m/s^2] a lift or drag residual beyond this marks a sample "not flyable" (0.05 g)
@@ -174,12 +174,25 @@ def flyability(
     traj: Trajectory,
     model: GhamePointMass | None = None,
     tolerance: float = RESIDUAL_TOLERANCE,
+    rigid_body=None,
 ) -> Flyability:
-    """How well the vehicle flies ``traj`` at the file's own alpha (module docstring)."""
+    """How well the vehicle flies ``traj`` at the file's own alpha (module docstring).
+
+    rigid_body: a ``stability.rigid_body.RigidBody``: the elevon columns and the trim flag come
+    from its full 6-DOF trim (steady body rates, gyroscopic moments, aileron and rudder too:
+    what model sixdof rates), the lift with that elevon's CLDE increment; default: the point
+    mass's moment balance."""
     model = model or GhamePointMass()
     demand = path_demand(traj)
     mach = traj.speed / model.speed_of_sound(traj.altitude)
     tc = model.trimmed(traj.alpha, mach)
+    if rigid_body is not None:
+        ref = rigid_body.reference(traj.data)
+        needed, applied = ref.controls_needed[:, 0], ref.controls[:, 0]
+        clde = rigid_body.deck(traj.alpha, traj.mach)["CLDE"]
+        tc = TrimmedCoefficients(
+            tc.cl + clde * (applied - tc.elevon), tc.cd, needed, applied, ref.trim == "trimmed"
+        )
     qs_m = traj.dynamic_pressure * model.reference_area / model.mass
     lift_res = tc.cl * qs_m - demand.lift
     drag_res = tc.cd * qs_m - demand.drag
