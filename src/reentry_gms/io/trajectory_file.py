@@ -56,7 +56,24 @@ COLUMNS: tuple[str, ...] = (
     "heat_rate",
     "load_factor",
 )
+#: optional columns (read and written when present): the plan's trim and flyability for the
+#: vehicle it is analysed for (trajectory/path_following.py): elevon applied and needed [rad],
+#: lift and drag residuals [m/s^2], flyable (1/0), unflyable_code (reason bits)
+OPTIONAL_COLUMNS: tuple[str, ...] = (
+    "elevon",
+    "elevon_needed",
+    "lift_residual",
+    "drag_residual",
+    "flyable",
+    "unflyable_code",
+)
 UNITS: dict[str, str] = {
+    "elevon": "rad",
+    "elevon_needed": "rad",
+    "lift_residual": "m/s^2",
+    "drag_residual": "m/s^2",
+    "flyable": "-",
+    "unflyable_code": "-",
     "t": "s",
     "xi": "-",
     "altitude": "m",
@@ -205,7 +222,7 @@ def load_trajectory(path: Path | str) -> Trajectory:
     header: list[str] | None = None
     header_line = 0
     index: dict[str, int] = {}
-    values = np.empty((n_lines + 1, len(COLUMNS)))  # at most one row per line
+    values = np.empty((0, 0))  # at most one row per line, a column per header name read
     line_numbers = np.empty(n_lines + 1, dtype=np.int64)
     n = 0
     lineno = 0
@@ -229,6 +246,7 @@ def load_trajectory(path: Path | str) -> Trajectory:
                 if header is None:
                     header, header_line = [c.strip() for c in cells], lineno
                     index = _column_index(path, header, header_line)
+                    values = np.empty((n_lines + 1, len(index)))
                     continue
                 if n >= MAX_ROWS:
                     raise TrajectoryFileError(path, f"more than {MAX_ROWS} samples", lineno)
@@ -249,7 +267,7 @@ def load_trajectory(path: Path | str) -> Trajectory:
         raise TrajectoryFileError(path, "empty file: no header row")
     if n < 2:
         raise TrajectoryFileError(path, f"needs at least 2 samples, found {n}")
-    data = {name: values[:n, c].copy() for c, name in enumerate(COLUMNS)}
+    data = {name: values[:n, c].copy() for c, name in enumerate(index)}
     _validate(path, data, line_numbers[:n].tolist())
     if "reference_length_m" in meta:
         try:
@@ -273,7 +291,8 @@ def _column_index(path: Path, header: list[str], line: int) -> dict[str, int]:
     missing = [c for c in COLUMNS if c not in header]
     if missing:
         raise TrajectoryFileError(path, f"missing column(s) {', '.join(missing)}", line, missing[0])
-    return {name: header.index(name) for name in COLUMNS}
+    present = COLUMNS + tuple(c for c in OPTIONAL_COLUMNS if c in header)
+    return {name: header.index(name) for name in present}
 
 
 def _parse_row(
@@ -282,7 +301,7 @@ def _parse_row(
     if len(cells) != n_header:
         raise TrajectoryFileError(path, f"{len(cells)} fields, header has {n_header}", lineno)
     row = []
-    for name in COLUMNS:
+    for name in index:  # COLUMNS, then the optional columns present
         text = cells[index[name]].strip()
         try:
             v = float(text)
@@ -478,12 +497,13 @@ def save_trajectory(
         "reference_length_m": repr(traj.reference_length),
     }
     meta.update(comments or {})
-    meta["units"] = " ".join(f"{c}[{UNITS[c]}]" for c in COLUMNS)
-    cols = np.column_stack([traj.data[c] for c in COLUMNS])
+    names = COLUMNS + tuple(c for c in OPTIONAL_COLUMNS if c in traj.data)
+    meta["units"] = " ".join(f"{c}[{UNITS[c]}]" for c in names)
+    cols = np.column_stack([traj.data[c] for c in names])
     with safe_paths.open_output(path, "w", newline="") as f:
         for k, v in meta.items():
             f.write(f"# {k}: {v}\n")
-        f.write(",".join(COLUMNS) + "\n")
+        f.write(",".join(names) + "\n")
         for row in cols:
             if significant_digits is None:
                 f.write(",".join(repr(float(x)) for x in row) + "\n")
@@ -517,3 +537,19 @@ def load_sidecar(csv_path: Path | str) -> dict | None:
         return json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise TrajectoryFileError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+
+
+def resolve_trajectory(name_or_path: Path | str) -> Path:
+    """A trajectory CSV by path, or by name: config/trajectories/<name>.csv (e.g.
+    ``ghame_orbiter049``). TrajectoryFileError (listing the shipped names) if neither exists."""
+    from reentry_gms.paths import config_dir
+
+    path = Path(name_or_path)
+    if path.exists() or path.suffix == ".csv" or len(path.parts) > 1:
+        return path
+    folder = config_dir() / "trajectories"
+    candidate = folder / f"{name_or_path}.csv"
+    if candidate.is_file():
+        return candidate
+    known = ", ".join(sorted(p.stem for p in folder.glob("*.csv"))) or "none"
+    raise TrajectoryFileError(path, f"no such file or shipped trajectory (known: {known})")

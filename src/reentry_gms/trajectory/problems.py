@@ -51,6 +51,8 @@ STATE_DIMENSION = {
     "heading": "angle",
 }
 OBJECTIVES = ("min_heat_load", "max_final_latitude")
+#: the 3-DOF's vehicle models: Betts' Orbiter (orbiter_aero.py), GHAME (ghame_point_mass.py)
+VEHICLE_MODELS = ("orbiter_betts", "ghame_trimmed")
 ATMOSPHERES = ("ussa76", "betts_exponential")
 
 
@@ -107,6 +109,11 @@ class EntryProblem:
     reference_length: float  # [m] l of xi
     objective_scale: float
     ipopt: dict[str, Any] = field(default_factory=dict)
+    vehicle_model: str = "orbiter_betts"
+    elevon_margin: float = 0.0  # [rad] GHAME: plan the trim this far inside the elevon limits
+    mesh_warm_start: int = (
+        0  # intervals of a first, coarser solve that warm-starts this one (0: none)
+    )
 
 
 # ----------------------------------------------------------------------------- parsing helpers
@@ -262,16 +269,29 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
     if doc["objective"] not in OBJECTIVES:
         raise r.fail("objective", f"{doc['objective']!r} is not one of {', '.join(OBJECTIVES)}")
 
-    veh = r.section(doc, "vehicle", "", {"mass", "reference_area"})
+    veh = r.section(doc, "vehicle", "", {"model", "mass", "reference_area"})
     for k in ("mass", "reference_area"):
         if k not in veh:
             raise r.fail(f"vehicle.{k}", "missing required key")
+    model = str(veh.get("model", "orbiter_betts"))
+    if model not in VEHICLE_MODELS:
+        raise r.fail("vehicle.model", f"{model!r} is not one of {', '.join(VEHICLE_MODELS)}")
     mass = r.quantity(veh["mass"], "vehicle.mass", "mass")
     area = r.quantity(veh["reference_area"], "vehicle.reference_area", "area")
     if not mass > 0:
         raise r.fail("vehicle.mass", "must be > 0")
     if not area > 0:
         raise r.fail("vehicle.reference_area", "must be > 0")
+    if model == "ghame_trimmed":  # mass and area are the vehicle file's: the YAML must agree
+        from reentry_gms.stability.vehicle import load_vehicle
+
+        gv = load_vehicle()
+        checks = (("mass", mass, gv.mass), ("reference_area", area, gv.reference_area))
+        for k, given, actual in checks:
+            if abs(given - actual) > 1e-6 * actual:
+                raise r.fail(
+                    f"vehicle.{k}", f"{given:g} (SI) is not the GHAME vehicle file's {actual:g}"
+                )
 
     ini = r.section(doc, "initial", "", set(STATES))
     initial: dict[str, Bounds] = {}
@@ -347,9 +367,21 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
     )
 
     pc = r.section(
-        doc, "path_constraints", "", {"load_factor_max", "heat_rate_max"}, required=False
+        doc,
+        "path_constraints",
+        "",
+        {"load_factor_max", "heat_rate_max", "elevon_margin"},
+        required=False,
     )
     nmax = qmax = None
+    margin = 0.0
+    if "elevon_margin" in pc:
+        margin = r.quantity(pc["elevon_margin"], "path_constraints.elevon_margin", "angle")
+        if model != "ghame_trimmed" or not 0.0 <= margin < math.radians(20.0):
+            raise r.fail(
+                "path_constraints.elevon_margin",
+                "only for vehicle.model ghame_trimmed, in [0, 20) deg",
+            )
     if "load_factor_max" in pc:
         nmax = r.quantity(pc["load_factor_max"], "path_constraints.load_factor_max", "load_factor")
         if not 0 < nmax <= 100:
@@ -359,8 +391,11 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
         if not qmax > 0:
             raise r.fail("path_constraints.heat_rate_max", "must be > 0")
 
-    mesh = r.section(doc, "mesh", "", {"intervals", "degree"})
+    mesh = r.section(doc, "mesh", "", {"intervals", "degree", "warm_start"})
     intervals = int(r.number(mesh, "intervals", "mesh.intervals", 2, 5000, integer=True))
+    warm = int(r.number(mesh, "warm_start", "mesh.warm_start", 0, intervals - 1, 0, integer=True))
+    if 0 < warm < 2:
+        raise r.fail("mesh.warm_start", "value out of range: 0 (none) or 2 .. intervals - 1")
     degree = int(r.number(mesh, "degree", "mesh.degree", 1, 9, integer=True))
 
     gs = r.section(doc, "guess", "", {"final_time", "final", "alpha", "bank"})
@@ -429,6 +464,9 @@ def load_problem(name_or_path: str | Path) -> EntryProblem:
         reference_length=ref_len,
         objective_scale=obj_scale,
         ipopt=dict(ipopt),
+        vehicle_model=model,
+        elevon_margin=margin,
+        mesh_warm_start=warm,
     )
 
 
