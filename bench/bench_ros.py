@@ -205,6 +205,46 @@ def _e2e_latency(ros: _Ros, traj, t0: float, t1: float, rate: float) -> tuple[np
     return np.array(lat), len(msgs), received[0]
 
 
+class Child:
+    """A benchmark peer process: its output kept line by line."""
+
+    def __init__(self, name: str, cmd: list[str], env: dict, log_path: Path) -> None:
+        self.name, self.cmd, self.env, self.log_path = name, cmd, env, log_path
+        self.lines: list[str] = []
+        self.proc = None
+
+    def start(self) -> None:
+        import subprocess
+        import threading
+
+        self.proc = subprocess.Popen(
+            self.cmd, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True, start_new_session=True,
+        )  # fmt: skip
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        with open(self.log_path, "w") as log:
+            for line in self.proc.stdout:
+                self.lines.append(line.rstrip("\n"))
+                log.write(line)
+
+    def find(self, text: str) -> bool:
+        return any(text in line for line in list(self.lines))
+
+    @property
+    def returncode(self):
+        return self.proc.poll()
+
+    def last_lines(self, n: int = 15) -> str:
+        return "\n".join(self.lines[-n:])
+
+    def stop(self) -> None:
+        from reentry_advisory.processes import stop_process_group
+
+        stop_process_group(self.proc)
+
+
 def _wait_line(child, text: str, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -223,16 +263,15 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
     the player by at most 10 % of the play time at the end (sustained, not merely buffered; the
     recorders may finish later, reported). Each run also gives each node's CPU time per flight
     state, which bounds what the machine's cores can sustain."""
-    from reentry_advisory.launcher import Launcher, LaunchOptions
+    from reentry_advisory.launcher import run_launch
 
     best, runs = 0.0, []
     for rtf in candidates:
         out_dir = out / f"{rate_hz:g}hz_{rtf:g}x"
-        opts = LaunchOptions(rtf=rtf, rate_hz=rate_hz, record=True, out=out_dir)
         lines: list[str] = []
-        launcher = Launcher(opts, log=lines.append)
         t = time.monotonic()
-        code = launcher.run()
+        args = {"rtf": repr(rtf), "rate": repr(rate_hz), "out": str(out_dir), "node_output": "log"}
+        code, launcher = run_launch(args, log=lines.append)
         wall = time.monotonic() - t
         rep = launcher.report
         zero_loss = code == 0 and bool(rep.get("complete")) and rep.get("states", 0) > 0
@@ -268,7 +307,7 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
 
 
 def run(ctx) -> list[dict]:
-    from reentry_advisory.launcher import Child, apply_env, dds_env, exe_dir, node_env
+    from reentry_advisory.dds import apply_env, dds_env, exe_dir, node_env
     from run import summarize
 
     from reentry_gms.io.trajectory_file import load_trajectory

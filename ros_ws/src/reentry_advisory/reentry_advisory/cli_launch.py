@@ -6,12 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from reentry_gms.errors import InputError
-
-
-class LaunchArgumentError(InputError):
-    pass
-
+from reentry_advisory.launch_arguments import LaunchArgumentError
 
 NETWORK_WARNING = (
     "launch: warning: --network: the suite's nodes and topics are open to every host on the "
@@ -160,42 +155,43 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-NODES = ("trajectory_player", "gms_analyzer", "hq_monitor", "mcap_recorder", "rerun_recorder")
+def launch_arguments(args: argparse.Namespace) -> dict[str, str]:
+    """The options as the launch file's arguments (launch_arguments.ARGUMENTS)."""
 
+    def text(value) -> str:
+        return "" if value is None else str(value)
 
-def node_params(items: list[str]) -> dict[str, list[str]]:
-    out: dict[str, list[str]] = {}
-    for item in items:
-        node, sep, param = item.partition(":")
-        if not sep or node not in NODES or ":=" not in param or param.startswith(":="):
-            raise LaunchArgumentError(
-                f"--node-param {item}: expected NODE:NAME:=VALUE, NODE one of {', '.join(NODES)}"
-            )
-        out.setdefault(node, []).append(param)
-    return out
+    def port(value) -> str:
+        return "" if value is None else "default" if value == -1 else str(value)
 
-
-def record_topics(names: list[str]) -> list[str]:
-    """--record-topic names as absolute topic names (relative ones are in the suite's root
-    namespace); one error line naming a name that is not a valid ROS topic name."""
-    from rclpy.exceptions import InvalidTopicNameException
-    from rclpy.validate_full_topic_name import validate_full_topic_name
-
-    out = []
-    for name in names:
-        full = name if name.startswith("/") else "/" + name
-        try:
-            validate_full_topic_name(full)
-        except InvalidTopicNameException as exc:
-            reason = str(exc).splitlines()[0].rstrip(":")
-            raise LaunchArgumentError(f"--record-topic {name!r}: {reason}") from None
-        out.append(full)
-    return out
+    return {
+        "trajectory": args.trajectory,
+        "rate": text(args.rate),
+        "rtf": text(args.rtf),
+        "out": str(args.out),
+        "record": "false" if args.no_record else "true",
+        "domain_id": text(args.domain_id),
+        "params": text(args.params_file),
+        "start_time": text(args.start_time),
+        "end_time": text(args.end_time),
+        "dispersion_summary": text(args.dispersion_summary),
+        "record_timeout": repr(float(args.record_timeout)),
+        "record_topic": ",".join(args.record_topic),
+        "node_param": ";".join(args.node_param),
+        "view": port(args.view),
+        "foxglove": port(args.foxglove),
+        "strict": str(args.strict).lower(),
+        "standby": str(not args.no_standby).lower(),
+        "network": str(args.network).lower(),
+        "node_output": "screen" if args.verbose else "log",
+    }
 
 
 def run(args: argparse.Namespace) -> int:
     from reentry_advisory import parameters
-    from reentry_advisory.launcher import LaunchOptions, launch, prepare_out
+    from reentry_advisory.launch_arguments import node_params, record_topics
+    from reentry_advisory.launcher import run_launch
+    from reentry_advisory.preflight import prepare_out
 
     if args.network:
         print(NETWORK_WARNING, file=sys.stderr)
@@ -212,29 +208,14 @@ def run(args: argparse.Namespace) -> int:
         raise LaunchArgumentError(f"{args.params_file}: params file: no such file")
     if not args.record_timeout > 0:
         raise LaunchArgumentError(f"--record-timeout {args.record_timeout}: must be > 0")
-    extra = node_params(args.node_param)
+    for item in args.node_param:
+        if ";" in item:
+            raise LaunchArgumentError(f"--node-param {item}: one parameter each (no ';')")
+    node_params(args.node_param)
+    record_topics(args.record_topic)
+    from reentry_advisory.dds import domain_id_from_env
+
+    domain_id_from_env()  # a bad exported ROS_DOMAIN_ID: one line, before anything starts
     prepare_out(args.out)
-    opts = LaunchOptions(
-        trajectory=args.trajectory,
-        rate_hz=args.rate,
-        rtf=args.rtf,
-        out=args.out,
-        record=not args.no_record,
-        domain_id=args.domain_id,
-        params_file=args.params_file,
-        start_time=args.start_time,
-        end_time=args.end_time,
-        dispersion_summary=args.dispersion_summary,
-        verbose=args.verbose,
-        record_timeout_s=args.record_timeout,
-        node_params=extra,
-        record_topics=record_topics(args.record_topic),
-        network=args.network,
-        strict=args.strict,
-        standby=not args.no_standby,
-        view=args.view is not None,
-        view_port=None if args.view in (None, -1) else args.view,
-        foxglove=args.foxglove is not None,
-        foxglove_port=None if args.foxglove in (None, -1) else args.foxglove,
-    )
-    return launch(opts)
+    code, _ = run_launch(launch_arguments(args))
+    return code

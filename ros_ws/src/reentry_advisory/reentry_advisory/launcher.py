@@ -1,65 +1,71 @@
-"""The suite's launcher: every node executable as its own OS process, as ``ros2 launch`` would.
+"""The suite's supervisor, run inside launch: ``ros2 launch reentry_advisory
+reentry_advisory.launch.py`` and ``reentry-advisory launch`` (which runs that launch file through
+``LaunchService`` with its options as launch arguments) are one path.
 
-Order of events (``reentry-advisory launch``):
+launch starts every process (``launch_ros.actions.Node``) and stops it (``ShutdownProcess``:
+SIGINT, SIGTERM after ``sigterm_timeout``, SIGKILL after ``sigkill_timeout``). ``Launcher``
+builds those actions and a ``SuperviseSuite`` action, whose thread runs the order of events:
 
-1. Start gms_analyzer, hq_monitor, the recorders (mcap_recorder, rerun_recorder; skipped with a
-   warning when their module is not installed, or with --no-record) and trajectory_player
-   (``start_paused``, ``exit_at_end``), all with ``--params-file config/advisory.yaml`` and
-   ``use_sim_time``, on one ROS domain with discovery kept on localhost. Each child dies with
-   the launcher (its own process group, and PR_SET_PDEATHSIG set by the child: see lifeline.py).
-2. Wait until the analyzer and the monitor have analysed the plan (their "plan analysed" log line)
-   and the graph shows the analyzer subscribed to /reentry/flight_state and the monitor to
-   /reentry/modes (recorders: subscribed to something), then call ``/trajectory_player/resume``.
-3. Wait for the player to finish the entry (it exits 0 after "end of trajectory ... (N states)"),
-   then until the analyzer and the monitor have published N messages (drained). Meanwhile a
-   crashed analyzer or monitor is restarted (back-off, counted); a recorder that dies is
-   reported and the run goes on (it ends failed, with what was lost).
-4. Shut down the producers first (player, analyzer, monitor: each prints its final counts), then
-   wait until each recorder has received what was published on its topics (``record_timeout_s``,
-   a reported failure when it runs out), then stop the recorders (they drain and finish files).
-5. Accounting: per topic, published / received by the analyzer and the monitor / in the bag /
-   in the .rrd, read back from the files; every shortfall is a LOSS line and exit 1. The table
-   goes to ``<out>/run_summary.json`` too.
+1. gms_analyzer, hq_monitor, the recorders (unless record:=false) and trajectory_player
+   (``start_paused``, ``exit_at_end``, ``wait_for_ready``) start with the params file and
+   ``use_sim_time`` on one ROS domain, discovery kept on localhost (dds.py); each node dies with
+   the launch process (lifeline.py) and sits in a session of its own, so a terminal's Ctrl-C
+   reaches launch only, which then stops the nodes in order. A warm standby of the analyzer and
+   the monitor waits beside them (standby.py).
+2. Once the analyzer and the monitor report ``ready: true`` on /diagnostics (plan analysed) and
+   the graph shows them and the recorders subscribed, the standbys in the graph and the
+   params file's ``/**`` keys checked, ``/trajectory_player/resume`` is called.
+3. The player exits 0 at the end of the entry; its summary file says how many states it
+   published. The supervisor waits until analyzer and monitor have published as many
+   (drained). Meanwhile a crashed analyzer or monitor is restarted: its standby promoted
+   (SIGUSR1), or a new process after a back-off; a recorder that dies is reported.
+4. The producers are stopped first; the recorders, once they hold what was published
+   (``record_timeout``), last.
+5. Accounting (run_report.py) from the nodes' summary files and the recordings; any shortfall is
+   a LOSS line and exit code 1 (``ros2 launch``: launch's own non-zero code, 1).
 
-A first Ctrl-C (SIGINT, SIGTERM, SIGHUP) stops the run this way; a second one during the
-shutdown stops the recorders at once (files still finished) and the summary says what is missing.
-A node that exits with a non-zero code is reported by name with its last log lines (2 for bad
-input, else 1).
+A first Ctrl-C (SIGINT, SIGHUP) stops the run in that order; a second one during the shutdown
+stops the recorders at once (files still finished) and the summary says what is missing.
 """
 
 from __future__ import annotations
 
 import collections
 import importlib.util
-import json
 import os
-import re
+import shutil
 import signal
-import subprocess
 import sys
+import tempfile
 import threading
 import time
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from reentry_advisory.lifeline import LIFELINE_ENV
-from reentry_advisory.standby import GO_LINE, READY_TEXT, STANDBY_ENV
+from reentry_advisory.dds import (
+    PACKAGE,
+    apply_env,
+    dds_env,
+    default_params_file,
+    domain_id_from_env,
+    node_env,
+    own_domain_id,
+)
+from reentry_advisory.launched import LaunchedNode
+from reentry_advisory.preflight import RESTARTABLE, Preflight, prepare_out
+from reentry_advisory.run_report import RunReport, _count
+from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV, standby_node_name
 from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
-from reentry_gms.paths import config_dir
 
-PACKAGE = "reentry_advisory"
 RECORDERS = ("mcap_recorder", "rerun_recorder")
 PRODUCERS = ("trajectory_player", "gms_analyzer", "hq_monitor")
-RESTARTABLE = ("gms_analyzer", "hq_monitor")
-END_LINE = re.compile(r"end of trajectory at t = ([-\d.]+) s \((\d+) states\)")
-# A node's final counts, logged "[INFO] [time] [name]: summary: {json}" (diagnostics.report_summary;
-# the name with its namespace, dotted, when namespaced). RCUTILS_CONSOLE_OUTPUT_FORMAT is fixed
-# for the children (node_env), so a user's own format cannot hide it.
-SUMMARY_LINE = re.compile(r"\[(?:\w+\.)*(\w+)\]: summary: (\{.*\})\s*$")
-CONSOLE_FORMAT = "[{severity}] [{time}] [{name}]: {message}"
-STOP_SIGNAL_WAIT_S = 3.0
-PRODUCER_STOP_WAIT_S = 10.0
+# [s] launch's escalation for a node asked to stop: SIGTERM this long after SIGINT (a node's
+# clean exit, with its publishers flushed, can take seconds on a loaded machine; it ignores
+# further stop signals while it cleans up), SIGKILL this long after that.
+STOP_TIMEOUTS_S = {"producer": (10.0, 10.0), "recorder": (120.0, 10.0), "viewer": (3.0, 3.0)}
+
 # [s] no published state for this long is a stalled player (at its end it waits up to 30 s for
 # its readers' acknowledgements, publishing nothing: longer than that).
 PLAYER_STALL_S = 45.0
@@ -72,7 +78,6 @@ STABLE_RUN_S = 30.0
 # [s wall] after a standby was promoted, its successor starts this much later: its imports and
 # model build must not take the CPU from the promoted node while it catches up.
 NEXT_STANDBY_DELAY_S = 5.0
-SPARE_RETIRE_WAIT_S = 2.0  # [s] for a retired standby to exit on end of stdin, then SIGINT
 
 # Which recorder takes which topic (the launcher waits for these counts before stopping it).
 RECORDER_TOPICS = {
@@ -103,253 +108,6 @@ class LaunchError(Exception):
         self.exit_code = exit_code
 
 
-def exe_dir() -> Path:
-    """install/reentry_advisory/lib/reentry_advisory (what `ros2 run` looks in)."""
-    from ament_index_python.packages import get_package_prefix
-
-    return Path(get_package_prefix(PACKAGE)) / "lib" / PACKAGE
-
-
-def default_params_file() -> Path:
-    """share/reentry_advisory/config/advisory.yaml through the ament index (the installed copy
-    of config/advisory.yaml); the repository's config/ where the package is not installed."""
-    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
-    try:
-        installed = Path(get_package_share_directory(PACKAGE)) / "config" / "advisory.yaml"
-    except PackageNotFoundError:
-        installed = None
-    return (
-        installed
-        if installed is not None and installed.is_file()
-        else config_dir() / "advisory.yaml"
-    )
-
-
-def own_domain_id() -> int:
-    """A domain of its own where ROS_DOMAIN_ID is not set: 43..101 (inside the 0..101 the ROS 2
-    docs recommend, away from 0 and env.sh's default 42)."""
-    return 43 + os.getpid() % 59
-
-
-def domain_id_from_env() -> int | None:
-    """An exported ROS_DOMAIN_ID (None if unset or empty); not an integer in 0..232: InputError."""
-    text = os.environ.get("ROS_DOMAIN_ID", "").strip()
-    if not text:
-        return None
-    if not text.isdigit() or int(text) > 232:
-        raise InputError(f"ROS_DOMAIN_ID={text!r}: must be an integer in 0..232")
-    return int(text)
-
-
-def dds_env(network: bool = False) -> dict[str, str | None]:
-    """The DDS variables of a run (None: removed from the environment).
-
-    Localhost (the default): config/fastdds_localhost.xml (shared memory and loopback UDP only,
-    initial peers 127.0.0.1, no multicast), and no ROS_STATIC_PEERS, discovery server or
-    ROS_LOCALHOST_ONLY, whatever the calling shell says. The discovery range is SYSTEM_DEFAULT
-    (the profile decides): rmw_fastrtps' LOCALHOST range adds a UDP transport of its own on every
-    interface (sockets on 0.0.0.0 and the eth0 address, measured), which the profile's loopback
-    allowlist would not cover. Network (``--network``): discovery range SUBNET, the caller's
-    FASTRTPS_DEFAULT_PROFILES_FILE or config/fastdds_network.xml (the builtin transports on
-    every interface), ROS_STATIC_PEERS as the caller set it."""
-    if network:
-        profile = os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE") or str(
-            config_dir() / "fastdds_network.xml"
-        )
-        return {
-            "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET",
-            "FASTRTPS_DEFAULT_PROFILES_FILE": profile,
-        }
-    return {
-        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",
-        "FASTRTPS_DEFAULT_PROFILES_FILE": str(config_dir() / "fastdds_localhost.xml"),
-        "ROS_LOCALHOST_ONLY": None,
-        "FASTDDS_DEFAULT_PROFILES_FILE": None,
-        "ROS_STATIC_PEERS": None,
-        "ROS_DISCOVERY_SERVER": None,
-        "ROS_SUPER_CLIENT": None,
-    }
-
-
-def apply_env(env: dict | os._Environ, changes: dict[str, str | None]) -> None:
-    for key, value in changes.items():
-        if value is None:
-            env.pop(key, None)
-        else:
-            env[key] = value
-
-
-def node_env(domain_id: int, network: bool = False) -> dict[str, str]:
-    env = dict(os.environ)  # keeps the ROS wheels' bootstrap variables (see notes)
-    env.update(
-        ROS_DOMAIN_ID=str(domain_id),
-        PYTHONUNBUFFERED="1",
-        RCUTILS_LOGGING_BUFFERED_STREAM="0",
-        RCUTILS_CONSOLE_OUTPUT_FORMAT=CONSOLE_FORMAT,
-    )
-    env[LIFELINE_ENV] = str(os.getpid())  # the child dies with this process (lifeline.py)
-    apply_env(env, dds_env(network))
-    return env
-
-
-def stop_process_group(proc: subprocess.Popen, wait_s: float = STOP_SIGNAL_WAIT_S) -> int | None:
-    """Stop a process started with ``start_new_session``: SIGINT to its group, again after
-    ``wait_s`` (Jazzy sometimes ignores the first), then SIGKILL. Returns its exit code."""
-    for sig in (signal.SIGINT, signal.SIGINT, signal.SIGKILL):
-        if proc.poll() is not None:
-            break
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            break
-        try:
-            proc.wait(timeout=wait_s)
-        except subprocess.TimeoutExpired:
-            continue
-    return proc.returncode
-
-
-@dataclass
-class Child:
-    """One node process; its output goes to a log file and a ring buffer of the last lines."""
-
-    name: str
-    cmd: list[str]
-    env: dict[str, str]
-    log_path: Path
-    echo: bool = False
-    stdin_pipe: bool = False  # a warm standby waits for a line on it (standby.py)
-    proc: subprocess.Popen | None = None
-    tail: collections.deque = field(default_factory=lambda: collections.deque(maxlen=400))
-    log_error: str = ""
-    _reader: threading.Thread | None = None
-
-    def start(self) -> None:
-        try:
-            self.log_path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            self.log_error = f"{self.log_path.parent}: {exc.strerror or exc}"
-        self.proc = subprocess.Popen(
-            self.cmd,
-            env=self.env,
-            stdin=subprocess.PIPE if self.stdin_pipe else None,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-            errors="replace",
-            start_new_session=True,  # a Ctrl-C at the terminal reaches the launcher only
-        )
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        """Every line into the ring buffer (always) and the log file (while it can be written:
-        a full disk must not stop the reading, or the child would block on its stdout)."""
-        assert self.proc is not None and self.proc.stdout is not None
-        log = None
-        if not self.log_error:
-            try:
-                log = safe_paths.open_output(self.log_path, "w")
-            except OSError as exc:
-                self.log_error = f"{self.log_path}: {exc.strerror or exc}"
-        for line in self.proc.stdout:
-            line = line.rstrip("\n")
-            self.tail.append(line)
-            if log is not None:
-                try:
-                    log.write(line + "\n")
-                    log.flush()
-                except OSError as exc:
-                    self.log_error = f"{self.log_path}: {exc.strerror or exc}"
-                    log = None
-            if self.echo:
-                print(f"[{self.name}] {line}", flush=True)
-        if log is not None:
-            try:
-                log.close()
-            except OSError:
-                pass
-
-    def lines(self) -> list[str]:
-        return list(self.tail)
-
-    def find(self, pattern: re.Pattern | str) -> re.Match | None:
-        rx = re.compile(pattern) if isinstance(pattern, str) else pattern
-        for line in self.lines():
-            m = rx.search(line)
-            if m:
-                return m
-        return None
-
-    def summary(self) -> dict | None:
-        """The node's final counts: its last ``[name] summary: {json}`` line."""
-        if self._reader is not None and self.returncode is not None:
-            self._reader.join(timeout=5)
-        for line in reversed(self.lines()):
-            m = SUMMARY_LINE.search(line)
-            if m and m.group(1) == self.name:
-                try:
-                    return json.loads(m.group(2))
-                except json.JSONDecodeError:
-                    return None
-        return None
-
-    @property
-    def returncode(self) -> int | None:
-        return None if self.proc is None else self.proc.poll()
-
-    def cpu_s(self) -> float | None:
-        """The running process' CPU time so far (user + system) [s], from /proc; None if gone."""
-        if self.proc is None or self.proc.poll() is not None:
-            return None
-        try:
-            fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rpartition(")")[2].split()
-        except OSError:
-            return None
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-    def last_lines(self, n: int = 15) -> str:
-        if self._reader is not None and self.returncode is not None:
-            self._reader.join(timeout=2)
-        return "\n".join(f"    {line}" for line in self.lines()[-n:])
-
-    def send_line(self, text: str) -> bool:
-        """One line to the child's stdin pipe; False if it cannot take it (exited)."""
-        if self.proc is None or self.proc.stdin is None or self.returncode is not None:
-            return False
-        try:
-            self.proc.stdin.write(text + "\n")
-            self.proc.stdin.flush()
-        except (OSError, ValueError):
-            return False
-        return True
-
-    def close_stdin(self) -> None:
-        if self.proc is not None and self.proc.stdin is not None:
-            try:
-                self.proc.stdin.close()
-            except OSError:
-                pass
-
-    def signal(self, sig: int) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, sig)
-            except ProcessLookupError:
-                pass
-
-    def stop(self, wait_s: float = STOP_SIGNAL_WAIT_S) -> int | None:
-        """SIGINT, again after ``wait_s`` (Jazzy sometimes ignores the first), then SIGKILL."""
-        if self.proc is None:
-            return None
-        stop_process_group(self.proc, wait_s)
-        self.close_stdin()
-        if self._reader is not None:
-            self._reader.join(timeout=5)
-        return self.proc.returncode
-
-
 @dataclass
 class LaunchOptions:
     trajectory: str = ""
@@ -364,7 +122,6 @@ class LaunchOptions:
     # summary.json of `reentry-gms dispersion` of the trajectory: the analyzer's and monitor's
     # dispersion_summary (checked against the trajectory and the model before any node starts)
     dispersion_summary: Path | None = None
-    verbose: bool = False
     network: bool = False  # discovery beyond localhost (dds_env)
     view: bool = False  # serve the Rerun web viewer live (live_view.RerunWebViewer)
     view_port: int | None = None  # its HTTP port (None: live_view.DEFAULT_WEB_PORT)
@@ -382,6 +139,8 @@ class LaunchOptions:
     max_restarts: int = len(RESTART_BACKOFF_S)
     standby: bool = True  # keep a warm spare of the analyzer and the monitor (standby.py)
     strict: bool = False  # unknown params-file keys are errors (exit 2), not warnings
+    namespace: str = ""  # of every node and topic ("" = the root)
+    node_output: str = "log"  # launch's output of the nodes: "screen" or "log" (OUT/logs always)
 
 
 @dataclass
@@ -392,7 +151,7 @@ class Incarnation:
     exit_code: int | None
 
 
-class Launcher:
+class Launcher(Preflight, RunReport):
     def __init__(self, opts: LaunchOptions, log=print):
         self.opts = opts
         self.log = log
@@ -401,10 +160,15 @@ class Launcher:
         )
         self.params = Path(opts.params_file or default_params_file())
         self.out = Path(opts.out)
+        self.ns = f"/{opts.namespace}" if opts.namespace else ""
         self.summary_path = self.out / "hq_summary.json"
         self.analyzer_summary_path = self.out / "analyzer_summary.json"
         self.run_summary_path = self.out / "run_summary.json"
-        self.children: dict[str, Child] = {}
+        # The nodes write their summaries here, the run copies them below --out at the end: a
+        # full --out must not take the accounting's data with it.
+        self.state_dir: Path | None = None
+        self.summary_files: dict[str, Path] = {}
+        self.children: dict[str, LaunchedNode] = {}
         self.params_of: dict[str, list[str]] = {}
         self.diag: dict[str, dict[str, str]] = {}
         self.ros = None
@@ -412,7 +176,7 @@ class Launcher:
         self.restarts: dict[str, int] = collections.Counter()
         self.past: dict[str, list[Incarnation]] = collections.defaultdict(list)
         self._pending_restart: dict[str, float] = {}  # name -> monotonic time to restart at
-        self.spares: dict[str, Child] = {}  # name -> its warm standby process (standby.py)
+        self.spares: dict[str, LaunchedNode] = {}  # name -> its warm standby (standby.py)
         self._spare_due: dict[str, float] = {}  # name -> monotonic time to start a new standby
         self.spares_lost: dict[str, int] = collections.Counter()  # standbys that died waiting
         self.promoted: dict[str, int] = collections.Counter()  # restarts by promotion
@@ -420,7 +184,7 @@ class Launcher:
         self.played = False  # the player was resumed
         self.started_at: dict[str, float] = {}  # name -> monotonic start of its current process
         self.crash_streak: dict[str, int] = collections.Counter()  # deaths in a row (back-off)
-        self.announced: set[int] = set()  # pids of standbys whose readiness was logged
+        self.announced: set[str] = set()  # standbys whose readiness was logged
         self.recorders_dead: dict[str, int | None] = {}
         self.stopping = False
         self.hurry = False
@@ -430,19 +194,121 @@ class Launcher:
         self.play_s = self.drain_s = self.record_s = self.effective_rtf = 0.0
         self.cpu_at_play: dict[str, float | None] = {}
         self.report: dict = {}
+        self.code: int | None = None
+        self.error: Exception | None = None  # bad input found before any node started
         self.viewer = None  # live_view.RerunWebViewer while --view serves
         self.live_nodes: list[tuple[str, list[str]]] = []  # --foxglove: the bridge
+        self.recorders: list[tuple[str, list[str]]] = []
         self.dispersion: list[str] = []  # dispersion_summary:=F of analyzer and monitor
+        self._context = None  # launch's context once SuperviseSuite runs
+        self._initial: list = []  # entities of the launch description (before it runs)
+        self._t_start = time.monotonic()
 
-    # ---- processes ----------------------------------------------------------------------------
-    def _cmd(self, exe: str, *params: str) -> list[str]:
-        cmd = [str(exe_dir() / exe), "--ros-args", "--params-file", str(self.params)]
-        cmd += ["-p", "use_sim_time:=true"]  # every node runs on the player's /clock
+    # ---- the launch description ---------------------------------------------------------------
+    def entities(self) -> list:
+        """Check the run's inputs and outputs (InputError: nothing started), then the launch
+        entities: every node of the run, the standbys and the supervisor."""
+        from reentry_advisory.run import check_params_file
+
+        params_doc = check_params_file(str(self.params))
+        self.dispersion = self._check_dispersion(params_doc)
+        prepare_out(self.out)
+        self._check_outputs()
+        for f in (self.summary_path, self.analyzer_summary_path, self.run_summary_path):
+            try:
+                f.unlink(missing_ok=True)
+            except OSError:
+                pass
+        self.state_dir = Path(tempfile.mkdtemp(prefix="reentry_launch_"))
+        self.log(
+            f"launch: ROS_DOMAIN_ID={self.domain_id} "
+            f"(DDS {'on the network: --network' if self.opts.network else 'localhost only'}), "
+            f"params {self.params}, "
+            f"logs in {self.out / 'logs'}"
+        )
+        self.recorders = self._recorders()
+        self._start("gms_analyzer", self.dispersion)
+        self._start("hq_monitor", list(self.dispersion))
+        for name, params in self.recorders + self.live_nodes:
+            self._start(name, params)
+        self._start("trajectory_player", self._player_params())
+        if self.opts.standby:
+            for name in RESTARTABLE:
+                self._start(name, self.params_of[name], spare=True)
+        return [*self._initial, SuperviseSuite(self)]
+
+    def _summary_param(self, name: str) -> list[str]:
+        assert self.state_dir is not None
+        self.summary_files[name] = self.state_dir / f"{name}_summary.json"
+        return [f"summary_file:={self.summary_files[name]}"]
+
+    def _node_action(self, name: str, params: list[str], spare: bool):
+        from launch_ros.actions import Node
+
+        args = ["--params-file", str(self.params), "-p", "use_sim_time:=true"]
+        if self.ns:
+            args += ["-r", "/clock:=clock"]  # the player's clock is <ns>/clock
         if self.opts.strict:
-            cmd += ["-p", "strict_parameters:=true"]  # unknown keys: exit 2 (run.py)
-        for p in (*params, *self.opts.node_params.get(exe, [])):
-            cmd += ["-p", p]
-        return cmd
+            args += ["-p", "strict_parameters:=true"]  # unknown keys: exit 2 (run.py)
+        for p in (*params, *self.opts.node_params.get(name, [])):
+            args += ["-p", p]
+        env = node_env(self.domain_id, self.opts.network)
+        if spare:
+            env[STANDBY_ENV] = "1"
+        kind = "recorder" if name in RECORDERS else "producer"
+        kind = "viewer" if name in dict(self.live_nodes) else kind
+        term, kill = STOP_TIMEOUTS_S[kind]
+        if kind == "recorder":
+            term = max(term, self.opts.record_timeout_s + 60.0)
+        return Node(
+            package=PACKAGE,
+            executable=name,
+            namespace=self.opts.namespace or None,
+            ros_arguments=args,
+            env=env,
+            # "log": launch's log file only (its own "log" also puts stderr, rclpy's, on screen)
+            output={"both": "log"} if self.opts.node_output == "log" else "screen",
+            emulate_tty=False,
+            sigterm_timeout=str(term),
+            sigkill_timeout=str(kill),
+        )
+
+    def _start(self, name: str, params: list[str], spare: bool = False) -> LaunchedNode:
+        """A node process (``spare``: its warm standby, kept in ``self.spares``): part of the
+        launch description before the launch runs, included into the running launch after.
+        The first process of a node logs to logs/<name>.log, a later one to logs/<name>.<k>.log."""
+        if name in (*PRODUCERS, *RECORDERS) and name not in self.summary_files:
+            params = [*params, *self._summary_param(name)]
+        self.processes[name] += 1
+        k = self.processes[name]
+        handle = LaunchedNode(
+            name,
+            self._node_action(name, params, spare),
+            self.out / "logs" / (f"{name}.log" if k == 1 else f"{name}.{k}.log"),
+            launch_soon=self._launch_soon,
+        )
+        if self._context is None:
+            self._initial += handle.entities
+        else:
+            from launch import LaunchDescription
+            from launch.events import IncludeLaunchDescription
+
+            self._launch_soon(IncludeLaunchDescription(LaunchDescription(handle.entities)))
+        if spare:
+            self.spares[name] = handle
+        else:
+            self.children[name] = handle
+            self.started_at[name] = time.monotonic()
+        self.params_of[name] = [p for p in params if not p.startswith("summary_file:=")]
+        return handle
+
+    def _launch_soon(self, event) -> None:
+        """Emit a launch event from the supervisor's thread (processed in launch's loop)."""
+        ctx = self._context
+        ctx.asyncio_loop.call_soon_threadsafe(ctx.emit_event_sync, event)
+
+    def attach(self, context) -> None:
+        self._context = context
 
     def _out_file(self, name: str) -> str:
         return str((self.out / name).resolve())
@@ -450,8 +316,8 @@ class Launcher:
     def _player_params(self) -> list[str]:
         o = self.opts
         p = ["start_paused:=true", "exit_at_end:=true", "loop:=false"]
+        p.append("wait_for_ready:=[gms_analyzer,hq_monitor]")
         p.append(f"end_ack_timeout_s:={float(o.record_timeout_s)!r}")
-        p.append(f"summary_file:={self._out_file('logs/trajectory_player_summary.json')}")
         if o.trajectory:
             p.append(f"trajectory_file:={Path(o.trajectory).resolve()}")
         if o.rate_hz is not None:
@@ -470,14 +336,8 @@ class Launcher:
         out = []
         common = ["diagnostics_period_s:=0.5"]
         wanted = {
-            "mcap_recorder": [
-                f"output_path:={self._out_file('reentry_advisory')}",
-                f"summary_file:={self._out_file('logs/mcap_recorder_summary.json')}",
-            ],
-            "rerun_recorder": [
-                f"output_path:={self._out_file('reentry_advisory.rrd')}",
-                f"summary_file:={self._out_file('logs/rerun_recorder_summary.json')}",
-            ],
+            "mcap_recorder": [f"output_path:={self._out_file('reentry_advisory')}"],
+            "rerun_recorder": [f"output_path:={self._out_file('reentry_advisory.rrd')}"],
         }
         for name in RECORDERS:
             if importlib.util.find_spec(f"{PACKAGE}.{name}") is None:
@@ -532,51 +392,23 @@ class Launcher:
             self.log(f"launch: Foxglove WebSocket server (live): ws://{lv.HOST}:{port}")
         return extra
 
-    def _start(self, name: str, params: list[str], spare: bool = False) -> Child:
-        """Start a node process (``spare``: as its warm standby, kept in ``self.spares``). The
-        first process of a node logs to logs/<name>.log, a later one to logs/<name>.<k>.log."""
-        env = node_env(self.domain_id, self.opts.network)
-        if spare:
-            env[STANDBY_ENV] = "1"
-        self.processes[name] += 1
-        k = self.processes[name]
-        child = Child(
-            name,
-            self._cmd(name, *params),
-            env,
-            self.out / "logs" / (f"{name}.log" if k == 1 else f"{name}.{k}.log"),
-            self.opts.verbose,
-            stdin_pipe=spare,
-        )
-        child.start()
-        if spare:
-            self.spares[name] = child
-        else:
-            self.children[name] = child
-            self.started_at[name] = time.monotonic()
-        self.params_of[name] = params
-        return child
-
+    # ---- processes ----------------------------------------------------------------------------
     def _failed(self, name: str, rc: int | None) -> LaunchError:
         child = self.children[name]
-        if child._reader is not None:
-            child._reader.join(timeout=2)  # its last lines
         # print()ed before rclpy is up ("[name] error: ..."), or the logger's "[ERROR] [t] [name]:"
         error = child.find(r"\berror: (.*)") or child.find(r"\[ERROR\] \[[\d.]+\] \[[^\]]+\]: (.*)")
         if rc == 2 and not self.played and error is not None:  # bad input at start: one line
             return LaunchError(f"launch: {name} failed (exit code 2): error: {error.group(1)}", 2)
         return LaunchError(
-            f"launch: {name} failed (exit code {rc}); its last log lines:\n"
-            f"{self.children[name].last_lines()}",
+            f"launch: {name} failed (exit code {rc}); its last log lines:\n{child.last_lines()}",
             exit_code=2 if rc == 2 else 1,
         )
 
-    def _check_alive(self, allow_exit: tuple[str, ...] = ()) -> None:
+    def _check_alive(self) -> None:
+        self._poll_interrupt()
         for name, c in self.children.items():
-            rc = c.returncode
-            if rc is None or (name in allow_exit and rc == 0):
-                continue
-            raise self._failed(name, rc)
+            if c.returncode is not None:
+                raise self._failed(name, c.returncode)
 
     def _supervise(self) -> None:
         """During the run: restart a crashed analyzer/monitor (back-off), note a dead recorder
@@ -625,21 +457,22 @@ class Launcher:
         self._supervise_spares(now)
 
     def _restart(self, name: str, now: float) -> None:
-        """Promote the node's warm standby (its go line; it is prepared and already in the DDS
+        """Promote the node's warm standby (PROMOTE_SIGNAL; it is prepared and already in the DDS
         graph), or start a fresh process where there is none; a new standby follows later."""
         self.restarts[name] += 1
         spare = self.spares.pop(name, None)
-        if spare is not None and spare.send_line(GO_LINE):
+        if spare is not None and spare.running:
+            spare.signal(PROMOTE_SIGNAL)
             self.children[name] = spare
             self.started_at[name] = now
             self.promoted[name] += 1
             self.log(
                 f"launch: restarting {name} (restart {self.restarts[name]}): promoted its warm "
-                f"standby (pid {spare.proc.pid})"
+                f"standby (pid {spare.pid})"
             )
         else:
             if spare is not None:
-                spare.stop(wait_s=1.0)
+                spare.shutdown()
             self.log(f"launch: restarting {name} (restart {self.restarts[name]})")
             self._start(name, self.params_of[name])
         if self.opts.standby and self.restarts[name] < self.opts.max_restarts:
@@ -657,9 +490,10 @@ class Launcher:
         for name, spare in list(self.spares.items()):
             rc = spare.returncode
             if rc is None:
-                if spare.proc.pid not in self.announced and spare.find(READY_TEXT):
-                    self.announced.add(spare.proc.pid)
-                    self.log(f"launch: warm standby of {name} ready (pid {spare.proc.pid})")
+                key = f"{name} {spare.pid}"
+                if spare.pid is not None and key not in self.announced and self._spare_ready(name):
+                    self.announced.add(key)
+                    self.log(f"launch: warm standby of {name} ready (pid {spare.pid})")
                 continue
             del self.spares[name]
             self.spares_lost[name] += 1
@@ -672,20 +506,21 @@ class Launcher:
             if again:
                 self._spare_due[name] = now + NEXT_STANDBY_DELAY_S
 
+    def _spare_ready(self, name: str) -> bool:
+        """The standby's hidden node is in the graph: prepared, its participant discovered."""
+        if self.ros is None:
+            return False
+        _, _, node, _ = self.ros
+        return standby_node_name(name) in {n for n, _ in node.get_node_names_and_namespaces()}
+
     def _retire_spares(self) -> None:
-        """End of stdin: each standby exits 0 without having created its node; SIGINT (then
-        SIGKILL) for one that does not within SPARE_RETIRE_WAIT_S."""
+        """Each standby exits 0 on SIGINT without having created its node."""
         spares, self.spares = list(self.spares.values()), {}
         self._spare_due.clear()
         for c in spares:
-            c.close_stdin()
-        deadline = time.monotonic() + SPARE_RETIRE_WAIT_S
+            c.shutdown()
         for c in spares:
-            try:
-                c.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                pass
-            c.stop(wait_s=1.0)
+            c.exited.wait(STOP_TIMEOUTS_S["producer"][0])
 
     # ---- ROS side of the launcher -------------------------------------------------------------
     def _ros_init(self) -> None:
@@ -707,14 +542,22 @@ class Launcher:
         node = rclpy.create_node("advisory_launcher", context=ctx)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
-        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos.DIAGNOSTICS)
+        node.create_subscription(
+            DiagnosticArray, f"{self.ns}/diagnostics", self._on_diag, qos.DIAGNOSTICS
+        )
         self.ros = (rclpy, ctx, node, ex)
 
     def _on_diag(self, msg) -> None:
         for s in msg.status:
             self.diag[s.name] = {kv.key: kv.value for kv in s.values}
 
+    def _poll_interrupt(self) -> None:
+        """A first stop signal, seen in the supervisor's thread: the run stops in order."""
+        if self.interrupted and not self.stopping:
+            raise KeyboardInterrupt("stop signal")
+
     def _spin(self, seconds: float) -> None:
+        self._poll_interrupt()
         if self.ros is None:
             time.sleep(seconds)
             return
@@ -726,10 +569,10 @@ class Launcher:
     def _subscribed(self, node_name: str, topic: str | None) -> bool:
         _, _, node, _ = self.ros
         try:
-            subs = node.get_subscriber_names_and_types_by_node(node_name, "/")
+            subs = node.get_subscriber_names_and_types_by_node(node_name, self.ns or "/")
         except Exception:  # node not (yet) in the graph
             return False
-        return bool(subs) if topic is None else any(t == topic for t, _ in subs)
+        return bool(subs) if topic is None else any(t == self.ns + topic for t, _ in subs)
 
     def _wait_ready(self, recorders: list[str]) -> None:
         deadline = time.monotonic() + self.opts.ready_timeout_s
@@ -744,12 +587,10 @@ class Launcher:
             pending += [
                 f"{n} (plan analysis)"
                 for n in ("gms_analyzer", "hq_monitor")
-                if self.children[n].find("plan analysed") is None
+                if self.diag.get(n, {}).get("ready") != "true"
             ]
             self._supervise_spares(time.monotonic())
-            pending += [
-                f"{n} (warm standby)" for n, c in self.spares.items() if c.find(READY_TEXT) is None
-            ]
+            pending += [f"{n} (warm standby)" for n in self.spares if not self._spare_ready(n)]
             if not pending:
                 return
             if time.monotonic() > deadline:
@@ -765,7 +606,7 @@ class Launcher:
         from rcl_interfaces.srv import ListParameters
 
         _, _, node, ex = self.ros
-        client = node.create_client(ListParameters, f"/{name}/list_parameters")
+        client = node.create_client(ListParameters, f"{self.ns}/{name}/list_parameters")
         try:
             if not client.wait_for_service(timeout_sec=10.0):
                 return None
@@ -810,7 +651,7 @@ class Launcher:
         from std_srvs.srv import Trigger
 
         rclpy, _, node, ex = self.ros
-        client = node.create_client(Trigger, "/trajectory_player/resume")
+        client = node.create_client(Trigger, f"{self.ns}/trajectory_player/resume")
         deadline = time.monotonic() + 30.0
         while not client.wait_for_service(timeout_sec=0.5):
             self._check_alive()
@@ -847,143 +688,34 @@ class Launcher:
             self._supervise()
             self._spin(0.2)
 
-    def output_files(self) -> list[Path]:
-        """Every file a run writes below --out."""
-        names = ("gms_analyzer", "hq_monitor", "trajectory_player", *RECORDERS)
-        files = [self.summary_path, self.analyzer_summary_path, self.run_summary_path]
-        files += [self.out / "logs" / f"{n}.log" for n in names]
-        for n in RESTARTABLE:  # later processes: restarts and warm standbys (each may die once)
-            n_max = 2 + 2 * self.opts.max_restarts
-            files += [self.out / "logs" / f"{n}.{k}.log" for k in range(2, n_max + 1)]
-        files += [
-            self.out / "logs" / f"{n}_summary.json" for n in (*RECORDERS, "trajectory_player")
-        ]
-        if self.opts.record:
-            bag = self.out / "reentry_advisory"
-            files += [bag / f"{bag.name}_0.mcap", bag / "metadata.yaml"]
-            files.append(self.out / "reentry_advisory.rrd")
-        return files
-
-    def _check_outputs(self) -> None:
-        """Before any node starts: no output below --out is reached through a link or is an
-        input (the nodes are given resolved paths, so a planted link would be followed there)."""
-        inputs = [self.params] + ([Path(self.opts.trajectory)] if self.opts.trajectory else [])
-        inputs += [self.opts.dispersion_summary] if self.opts.dispersion_summary else []
-        for f in self.output_files():
-            safe_paths.refuse_same_file(f, inputs)
-            safe_paths.check_output(f, root=self.out)
-
-    def _check_dispersion(self, params_doc: dict) -> list[str]:
-        """The analyzer's and monitor's dispersion_summary (--dispersion-summary, else the params
-        file's or --node-param's), checked before any node starts: a summary that is malformed,
-        of another trajectory or of another model is one InputError line naming the file and the
-        key (exit 2). Returns the node parameter for --dispersion-summary ([] without)."""
-        from reentry_gms.advisory.dispersion_band import DispersionBand
-        from reentry_gms.io.trajectory_file import load_trajectory
-        from reentry_gms.paths import default_trajectory
-
-        given = self.opts.dispersion_summary
-        files = {}
-        for node in ("gms_analyzer", "hq_monitor"):
-            value = (
-                str(given.resolve())
-                if given
-                else self._param(params_doc, node, "dispersion_summary")
-            )
-            if value:
-                files[node] = value
-        if not files:
-            return []
-        traj_path = Path(self.opts.trajectory) if self.opts.trajectory else default_trajectory()
-        traj = load_trajectory(traj_path)
-        for node, value in files.items():
-            model = self._param(params_doc, node, "model") or "consistent"
-            band = DispersionBand.for_model(value, model)
-            band.check_plan(traj, f"the trajectory {traj_path}")
-        return [f"dispersion_summary:={given.resolve()}"] if given else []
-
-    def _param(self, params_doc: dict, node: str, name: str) -> str:
-        """A node's parameter as the launch gives it: --node-param, else the params file's
-        sections for the node (``/**``, ``/**/node``, ``node``, ``/node``; later wins)."""
-        for item in reversed(self.opts.node_params.get(node, [])):
-            key, _, value = item.partition(":=")
-            if key == name:
-                return value
-        value = ""
-        for section in ("/**", f"/**/{node}", node, f"/{node}"):
-            got = (params_doc.get(section) or {}).get("ros__parameters", {}).get(name)
-            if got is not None:
-                value = str(got)
-        return value
-
     # ---- signals ------------------------------------------------------------------------------
-    def _on_signal(self, signum, _frame) -> None:
+    def on_signal(self, signum, _frame) -> None:
         """First stop signal: stop the run in order (producers, then drained recorders);
-        second: stop the recorders at once."""
+        second: stop the recorders at once. (Runs in launch's main thread.)"""
         self.signals += 1
         if self.signals == 1:
             self.interrupted = True
-            if not self.stopping:
-                raise KeyboardInterrupt(f"signal {signum}")
-            self.log("launch: stop signal: letting the recorders finish (again to stop now)")
-            self.failures.append("interrupted by the user")
+            if self.stopping:
+                self.log("launch: stop signal: letting the recorders finish (again to stop now)")
+                self.failures.append("interrupted by the user")
         elif not self.hurry:
             self.hurry = True
             self.log("launch: second stop signal: stopping the recorders now")
 
-    # ---- the whole run ------------------------------------------------------------------------
-    def run(self) -> int:
-        from reentry_advisory.run import check_params_file
-
-        params_doc = check_params_file(str(self.params))
-        self.dispersion = self._check_dispersion(params_doc)
-        prepare_out(self.out)
-        self._check_outputs()
-        for f in (self.summary_path, self.analyzer_summary_path, self.run_summary_path):
-            try:
-                f.unlink(missing_ok=True)
-            except OSError:
-                pass
-        handlers = {}
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-                handlers[sig] = signal.signal(sig, self._on_signal)
-        try:
-            return self._run()
-        finally:
-            for sig, h in handlers.items():
-                signal.signal(sig, h)
-
-    def _run(self) -> int:
-        self.log(
-            f"launch: ROS_DOMAIN_ID={self.domain_id} "
-            f"(DDS {'on the network: --network' if self.opts.network else 'localhost only'}), "
-            f"params {self.params}, "
-            f"logs in {self.out / 'logs'}"
-        )
-        t_start = time.monotonic()
-        recorders = self._recorders()
+    # ---- the whole run (the supervisor's thread) ----------------------------------------------
+    def supervise(self) -> int:
         code = 0
+        t_start = self._t_start
         try:
-            analyzer = [f"summary_file:={self.analyzer_summary_path.resolve()}"]
-            self._start("gms_analyzer", analyzer + self.dispersion)
-            self._start(
-                "hq_monitor", [f"summary_file:={self.summary_path.resolve()}"] + self.dispersion
-            )
-            for name, params in recorders + self.live_nodes:
-                self._start(name, params)
-            player = self._start("trajectory_player", self._player_params())
-            if self.opts.standby:
-                for name in RESTARTABLE:
-                    self._start(name, self.params_of[name], spare=True)
             self._ros_init()
-            self._wait_ready([n for n, _ in recorders])
+            self._wait_ready([n for n, _ in self.recorders])
             self._check_wildcard_keys()
             t_ready = time.monotonic()
             self.log(f"launch: all nodes ready after {t_ready - t_start:.1f} s; playing")
             self.cpu_at_play = {n: c.cpu_s() for n, c in self.children.items()}
             self._resume_player()
             self.played = True
+            player = self.children["trajectory_player"]
             last, last_change = None, time.monotonic()
             while player.returncode is None:
                 self._supervise()
@@ -1001,14 +733,13 @@ class Launcher:
                         f"its last log lines:\n{player.last_lines()}"
                     )
             self._supervise()
-            player._reader.join(timeout=5)
-            m = player.find(END_LINE)
-            n_states = int(m.group(2)) if m else 0
+            played = self._summary("trajectory_player") or {}
+            n_states = int(played.get("published", {}).get("/reentry/flight_state", 0))
             t_end = time.monotonic()
             self.play_s = t_end - t_ready
             self.log(
-                f"launch: player finished: {n_states} states to t = {m.group(1) if m else '?'} s "
-                f"in {self.play_s:.1f} s"
+                f"launch: player finished: {n_states} states to t = "
+                f"{played.get('last_mission_time', '?')} s in {self.play_s:.1f} s"
             )
             self._drain(n_states)
             self.drain_s = time.monotonic() - t_end  # how far the analysis lagged the player
@@ -1017,7 +748,10 @@ class Launcher:
             if exc.exit_code == 2 and not self.played:  # bad input: nothing was flown
                 self.stopping = True
                 self._shutdown(2)
-                raise
+                self._copy_summaries()
+                self.error = exc
+                self.code = 2
+                return 2
             self.log(str(exc))
             self.failures.append(str(exc).splitlines()[0])
             code = exc.exit_code
@@ -1027,32 +761,48 @@ class Launcher:
             code = 130
         self.stopping = True
         code = self._shutdown(code)
-        if self.children:
-            code = self._account(code, [n for n, _ in recorders])
+        self._copy_summaries()
+        code = self._account(code, [n for n, _ in self.recorders])
         self.log(f"launch: done in {time.monotonic() - t_start:.1f} s (exit {code})")
+        self.code = code
         return code
 
-    def _stop_group(self, group: list[str], code: int, wait_s: float = STOP_SIGNAL_WAIT_S) -> int:
-        threads = []
-        results: dict[str, tuple[int | None, bool]] = {}
-        for name in group:
-            c = self.children.get(name)
-            if c is None:
-                continue
-            was_running = c.returncode is None
-            th = threading.Thread(target=_stop_into, args=(c, was_running, results, wait_s))
-            th.start()
-            threads.append(th)
-        for th in threads:
-            while th.is_alive():
-                th.join(timeout=0.2)
-        for name, (rc, was_running) in results.items():
+    def _copy_summaries(self) -> None:
+        """The nodes' summary files to --out (hq_summary.json, analyzer_summary.json,
+        logs/<node>_summary.json); a file that cannot be written is one warning line."""
+        for name, src in self.summary_files.items():
+            dst = {"gms_analyzer": self.analyzer_summary_path, "hq_monitor": self.summary_path}.get(
+                name, self.out / "logs" / f"{name}_summary.json"
+            )
+            try:
+                text = src.read_text()
+            except OSError:
+                continue  # the node wrote none (killed)
+            try:
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                safe_paths.write_text(dst, text)
+            except OSError as exc:
+                self.log(f"launch: warning: cannot write {dst}: {exc.strerror or exc}")
+
+    def cleanup(self) -> None:
+        if self.state_dir is not None:
+            shutil.rmtree(self.state_dir, ignore_errors=True)
+
+    def _stop_group(self, group: list[str], code: int) -> int:
+        """Shut the group's nodes down at once (launch's escalation) and wait for their exits."""
+        running = {n: self.children[n] for n in group if n in self.children}
+        was_running = {n: c.returncode is None for n, c in running.items()}
+        for c in running.values():
+            c.shutdown()
+        for name, c in running.items():
+            term, kill = STOP_TIMEOUTS_S["viewer" if name in dict(self.live_nodes) else "producer"]
+            rc = c.stop(term + kill + 10.0)
             if rc in (0, None) or name in self.recorders_dead:
                 continue
-            how = "at shutdown" if was_running else "before shutdown"
+            how = "at shutdown" if was_running[name] else "before shutdown"
             msg = f"{name} failed {how} (exit code {rc})"
             self.failures.append(msg)
-            self.log(f"launch: {msg}; its last log lines:\n{self.children[name].last_lines()}")
+            self.log(f"launch: {msg}; its last log lines:\n{c.last_lines()}")
             if code == 0:
                 code = 2 if rc == 2 else 1
         return code
@@ -1065,11 +815,11 @@ class Launcher:
         the recorders catch up, the analyzer and monitor stay alive: a reliable DDS writer is
         what retransmits a message still in flight to a lagging reader, and it dies with its
         process. Then they are stopped (SIGINT: each flushes its publishers, run.FLUSH_TIMEOUT_S,
-        and prints its final counts; SIGKILL only after 2 x PRODUCER_STOP_WAIT_S), the recorders
-        get what those last seconds sent, and are stopped last."""
+        and writes its summary; launch's SIGTERM and SIGKILL only after STOP_TIMEOUTS_S), the
+        recorders get what those last seconds sent, and are stopped last."""
         self._pending_restart.clear()
         self._retire_spares()
-        code = self._stop_group(["trajectory_player"], code, PRODUCER_STOP_WAIT_S)
+        code = self._stop_group(["trajectory_player"], code)
         recorders = [n for n in RECORDERS if n in self.children]
         t0 = time.monotonic()
         caught_up = bool(recorders) and self.ros is not None
@@ -1079,7 +829,7 @@ class Launcher:
             for r in recorders:
                 for _ in range(2):
                     self.children[r].signal(signal.SIGINT)
-        code = self._stop_group(["gms_analyzer", "hq_monitor"], code, PRODUCER_STOP_WAIT_S)
+        code = self._stop_group(["gms_analyzer", "hq_monitor"], code)
         if caught_up:
             self._await_recorders(recorders)
         self._stop_recorders(recorders)
@@ -1178,310 +928,121 @@ class Launcher:
                 break
             time.sleep(0.1)
         for c in live:
-            c.stop(wait_s=5.0)  # reaps (and joins its reader); SIGKILL if still running
+            c.stop(15.0)  # launch's escalation if one is still running
             rc = c.returncode
             if rc not in (0, None) and c.name not in self.recorders_dead:
                 self.recorders_dead[c.name] = rc
                 self.failures.append(f"{c.name} failed at shutdown (exit code {rc})")
                 self.log(f"launch: {c.name} failed at shutdown (exit code {rc}):\n{c.last_lines()}")
 
-    # ---- accounting ---------------------------------------------------------------------------
-    def _summary(self, name: str) -> dict | None:
-        c = self.children.get(name)
-        return None if c is None else c.summary()
 
-    def _counters(self, name: str, live: bool = False) -> dict[str, int]:
-        """A producer's final counters over all its processes (crashed ones: last diagnostics)."""
-        doc = None if live else self._summary(name)
-        final = doc.get("counters", {}) if doc else self.diag.get(name, {})
-        out: collections.Counter[str] = collections.Counter()
-        for counters in (final, *(i.counters for i in self.past.get(name, []))):
-            for k, v in counters.items():
-                try:
-                    out[k] += int(v)
-                except (TypeError, ValueError):
-                    pass
-        return dict(out)
+def _action_base():
+    from launch import Action
 
-    def _account(self, code: int, recorders: list[str]) -> int:
-        from reentry_advisory import accounting as acc
-
-        pub = self._final_published()
-        player = self._summary("trajectory_player") or {}
-        an, mon = self._counters("gms_analyzer"), self._counters("hq_monitor")
-        pl = player.get("counters", {}) or self.diag.get("trajectory_player", {})
-        bag = rrd = None
-        if "mcap_recorder" in recorders:
-            bag = acc.bag_counts(self.out / "reentry_advisory")
-        if "rerun_recorder" in recorders:
-            rrd = acc.rrd_counts(self.out / "reentry_advisory.rrd")
-
-        def in_bag(topic):
-            return None if bag is None else bag.counts.get(topic, 0)
-
-        def in_rrd(topic):
-            return None if rrd is None else rrd.counts.get(f"/recorder{topic}", 0)
-
-        n_states = pub.get("/reentry/flight_state", 0)
-        rows = [
-            acc.Row("/reentry/plan", pub.get("/reentry/plan", 0), an.get("plans_received", 0),
-                    mon.get("plans_received", 0), in_bag("/reentry/plan")),
-            acc.Row("/clock", pub.get("/clock", 0), bag=in_bag("/clock")),
-            acc.Row("/reentry/flight_state", n_states, an.get("states_received", 0),
-                    bag=in_bag("/reentry/flight_state"), rrd=in_rrd("/reentry/flight_state")),
-            acc.Row("/reentry/fix", pub.get("/reentry/fix", 0), bag=in_bag("/reentry/fix"),
-                    expected=n_states),
-            acc.Row("/reentry/stability", pub["/reentry/stability"],
-                    bag=in_bag("/reentry/stability"), rrd=in_rrd("/reentry/stability"),
-                    expected=n_states),
-            acc.Row("/reentry/modes", pub["/reentry/modes"], monitor=mon.get("modes_received", 0),
-                    bag=in_bag("/reentry/modes"), rrd=in_rrd("/reentry/modes"), expected=n_states),
-            acc.Row("/reentry/handling_qualities", pub["/reentry/handling_qualities"],
-                    bag=in_bag("/reentry/handling_qualities"),
-                    rrd=in_rrd("/reentry/handling_qualities"), expected=n_states),
-        ]  # fmt: skip
-        rows += self._uncounted_rows(in_bag, in_rrd, {r.topic for r in rows})
-        diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
-        if bag is not None:
-            diag_bag = sum(bag.counts.get(f"/diagnostics {n}", 0) for n in PRODUCERS)
-            rows.append(acc.Row(acc.DIAGNOSTICS_ROW, diag_pub, bag=diag_bag))
-        rsum = self._summary("rerun_recorder") if rrd is not None else None
-        if rrd is not None and "first_mission_time" in player:
-            import numpy as np
-
-            from reentry_advisory.rerun_recorder import cockpit_frames_expected
-
-            period = float((rsum or {}).get("cockpit_period_s", 1.0))
-            times = player["first_mission_time"] + np.arange(n_states) / player["rate_hz"]
-            rows.append(
-                acc.Row(acc.COCKPIT_ROW, cockpit_frames_expected(times, period),
-                        rrd=rrd.counts.get("/cockpit/readout", 0), note=f"one per {period:g} s")
-            )  # fmt: skip
-        lost = acc.losses(rows)
-        files = {}
-        for name, fc in (("bag", bag), ("rrd", rrd)):
-            if fc is None:
-                continue
-            files[name] = {"path": fc.path, "readable": fc.readable, "finished": fc.finished,
-                           "note": fc.note}  # fmt: skip
-            if not fc.readable:
-                self.failures.append(f"{name} {fc.path}: {fc.note or 'unreadable'}")
-            elif name == "bag" and not fc.finished:
-                self.failures.append(
-                    f"bag {fc.path} not finished ({fc.note}); counted its complete chunks; "
-                    f"`reentry-advisory mcap recover` gets them back"
-                )
-        recorder_docs = {r: self._summary(r) for r in recorders}
-        for r, fc, key in (("mcap_recorder", bag, "{}"), ("rerun_recorder", rrd, "/recorder{}")):
-            doc = recorder_docs.get(r)
-            if not doc or fc is None or not fc.readable:
-                continue
-            for topic, n in doc.get("written", {}).items():  # its own word against the file
-                held = fc.counts.get(key.format(topic), 0)
-                # after a failed write its count is what was confirmed flushed: a partial write of
-                # its buffer (disk full) can leave more complete chunks in the file, never fewer
-                if held != n and not (doc.get("error") and held > n):
-                    self.failures.append(f"{r} counted {n} {topic} written, the file holds {held}")
-        for r, doc in recorder_docs.items():
-            if doc and doc.get("error"):
-                self.failures.append(
-                    f"{r}: {doc['error']}"
-                    + (f"; stopped {doc['stopped_at']}" if doc.get("stopped_at") else "")
-                )
-            elif doc is None:
-                self.failures.append(f"{r}: no final summary (killed?)")
-        if code == 0 and (lost or self.failures):
-            code = 1
-        self.log("")
-        self.log("== accounting: messages per topic (published, received, recorded) ==")
-        for line in acc.format_table(rows):
-            self.log(line)
-        for loss in lost:
-            self.log(f"launch: {loss.line()}")
-        for f in self.failures:
-            self.log(f"launch: FAILED: {f}")
-        if any(self.restarts.values()):
-            parts = [
-                f"{name} {n}"
-                + (f" ({k} by its warm standby)" if (k := self.promoted[name]) else "")
-                for name, n in self.restarts.items()
-                if n
-            ]
-            self.log("launch: restarts: " + ", ".join(parts))
-        self._print_summary()
-        asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
-        self._print_pace(player, asked)
-        cpu = self._cpu_per_state()
-        self._print_cpu(cpu)
-        self.report = {
-            "exit_code": code,
-            "complete": not lost and not self.failures,
-            "states": n_states,
-            "rows": acc.as_json(rows),
-            "loss": [loss.line() for loss in lost],
-            "failures": self.failures,
-            "restarts": dict(self.restarts),
-            "standby_promotions": dict(self.promoted),
-            "files": files,
-            "recorders": recorder_docs,
-            "wall_s": {
-                "play": round(self.play_s, 2),
-                "drain": round(self.drain_s, 2),
-                "record_drain": round(self.record_s, 2),
-            },  # fmt: skip
-            "effective_rtf": round(self.effective_rtf, 3),
-            "cpu_ms_per_state": cpu,
-            "options": {
-                "rate_hz": player.get("rate_hz"),
-                "rtf": asked,
-                "first_mission_time": player.get("first_mission_time"),
-            },  # fmt: skip
-        }
-        from reentry_advisory.diagnostics import write_json
-
-        if not write_json(self.run_summary_path, self.report):
-            self.log(f"launch: FAILED: cannot write {self.run_summary_path}")
-            code = code or 1
-        return code
-
-    def _uncounted_rows(self, in_bag, in_rrd, counted: set[str]) -> list:
-        """Rows of /rosout (what the bag and the .rrd hold) and the --record-topic topics (the
-        bag); nothing counts their publishers (every node logs; an extra topic's are not the
-        suite's), so no LOSS."""
-        from reentry_advisory import accounting as acc
-
-        rows = []
-        bag, rrd = in_bag("/rosout"), in_rrd("/rosout")
-        if bag is not None or rrd is not None:
-            rows.append(acc.Row("/rosout", bag=bag, rrd=rrd, note=acc.ROSOUT_NOTE))
-        if bag is None:
-            return rows
-        refused = (self._summary("mcap_recorder") or {}).get("not_recorded", {})
-        for topic in dict.fromkeys(self.opts.record_topics):
-            if topic in counted or topic == "/rosout":
-                continue
-            if topic in refused:
-                self.log(f"launch: --record-topic {topic}: not recorded: {refused[topic]}")
-            note = f"not recorded: {refused[topic]}" if topic in refused else acc.UNCOUNTED
-            rows.append(acc.Row(topic, bag=in_bag(topic), note=note))
-        return rows
-
-    def _print_pace(self, player: dict, asked: float | None) -> None:
-        """The real-time factor achieved: when the machine cannot sustain the requested one, the
-        player publishes what is due as fast as it can (states delayed, never dropped)."""
-        t0, t1 = player.get("first_mission_time"), player.get("last_mission_time")
-        if not (isinstance(t0, (int, float)) and isinstance(t1, (int, float)) and self.play_s > 0):
-            return
-        self.effective_rtf = (float(t1) - float(t0)) / self.play_s
-        if isinstance(asked, (int, float)) and self.effective_rtf < 0.9 * asked:
-            self.log(
-                f"launch: real-time factor achieved {self.effective_rtf:.1f}, not the requested "
-                f"{asked:g}: this machine did not sustain it (states delayed, not dropped)"
-            )
-
-    def _cpu_per_state(self) -> dict[str, float]:
-        """CPU time per flight state of each node [ms]: its final summary's CPU time less what it
-        had used when playing began (start-up: imports, the models). Nodes restarted meanwhile
-        are left out (their earlier processes' CPU is not known)."""
-        out = {}
-        for name in self.children:
-            cpu, before = (self._summary(name) or {}).get("cpu_s"), self.cpu_at_play.get(name)
-            if self.n_states and isinstance(cpu, (int, float)) and before is not None:
-                if not self.restarts.get(name):
-                    out[name] = round(1e3 * (float(cpu) - before) / self.n_states, 3)
-        return out
-
-    def _print_cpu(self, cpu: dict[str, float]) -> None:
-        if not cpu:
-            return
-        total = sum(cpu.values())
-        parts = ", ".join(f"{k} {v:.2f}" for k, v in sorted(cpu.items(), key=lambda kv: -kv[1]))
-        cores = os.cpu_count() or 1
-        self.log(
-            f"launch: CPU per flight state [ms]: {parts}; total {total:.2f}: {cores} core(s) "
-            f"sustain at most ~{cores * 1e3 / total:.0f} states per wall second"
-        )
-
-    def _print_summary(self) -> None:
-        """The monitor's summary (regions) and the analyzer's P minimum."""
-        doc = self._summary("hq_monitor")
-        if doc is None:
-            self.log("launch: no summary from hq_monitor")
-            return
-        a = self._summary("gms_analyzer") or {}
-        doc = dict(doc, p_min=a.get("p_min"), p_min_time=a.get("p_min_time"))
-        for line in format_summary(doc, self.n_states, self.diag.get("gms_analyzer", {})):
-            self.log(line)
+    return Action
 
 
-def _count(values: dict, key: str) -> int:
+class SuiteFailed(RuntimeError):
+    """The run ended with a non-zero exit code (launch's own exit code is then 1)."""
+
+
+class SuperviseSuite(_action_base()):
+    """The launch action that runs ``Launcher.supervise`` in a thread; done (its future) when
+    the run has ended, then the launch shuts down. Stop signals to the launch process go to
+    ``Launcher.on_signal`` (launch's own handler also sees them and emits Shutdown: its
+    processes, each in a session of its own, get no SIGINT from that, only its late SIGTERM)."""
+
+    def __init__(self, launcher: Launcher, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.launcher = launcher
+        self._future = None
+
+    def execute(self, context):
+        loop = context.asyncio_loop
+        self._future = loop.create_future()
+        self.launcher.attach(context)
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGHUP):
+                signal.signal(sig, self.launcher.on_signal)
+
+        def body() -> None:
+            try:
+                code = self.launcher.supervise()
+            except Exception:  # noqa: BLE001 (reported, the launch must still end)
+                self.launcher.log(f"launch: supervisor failed:\n{traceback.format_exc()}")
+                code = 1
+            finally:
+                self.launcher.cleanup()
+            loop.call_soon_threadsafe(self._finish, context, code)
+
+        threading.Thread(target=body, name="suite-supervisor", daemon=True).start()
+        return None
+
+    def _finish(self, context, code: int) -> None:
+        from launch.events import Shutdown
+
+        if code and RUNS.get("raise_on_failure", True):
+            self._future.set_exception(SuiteFailed(f"the suite ended with exit code {code}"))
+        else:
+            self._future.set_result(None)
+        context.emit_event_sync(Shutdown(reason=f"the suite ended (exit code {code})"))
+
+    def get_asyncio_future(self):
+        return self._future
+
+
+# The Launcher of the last run in this process, for `reentry-advisory launch` (and the bench),
+# which run the launch file through LaunchService and then read its exit code and report.
+RUNS: dict = {}
+
+
+def suite(context, *_args, **_kwargs) -> list:
+    """The launch file's OpaqueFunction: the run's entities from its launch arguments."""
+    from reentry_advisory.launch_arguments import ARGUMENTS, options
+
+    args = {name: context.launch_configurations.get(name, d) for name, (d, *_) in ARGUMENTS.items()}
+    opts = options(args)
+    launcher = Launcher(opts, log=RUNS.get("log", print))
+    RUNS["launcher"] = launcher
     try:
-        return int(values.get(key, 0))
-    except (TypeError, ValueError):
-        return 0
+        return launcher.entities()
+    except InputError as exc:
+        if not RUNS.get("cli"):
+            raise
+        launcher.error = exc  # `reentry-advisory launch`: one line and exit 2, nothing started
+        return []
 
 
-def _stop_into(child: Child, was_running: bool, results: dict, wait_s: float) -> None:
-    results[child.name] = (child.stop(wait_s), was_running)
+def launch_file() -> Path:
+    from ament_index_python.packages import get_package_share_directory
+
+    return Path(get_package_share_directory(PACKAGE)) / "launch" / "reentry_advisory.launch.py"
 
 
-class OutDirError(InputError):
-    """--out names a file, or a directory that cannot be created."""
+def run_launch(arguments: dict[str, str], log=print) -> tuple[int, Launcher | None]:
+    """Run the launch file with these launch arguments through LaunchService (what
+    ``ros2 launch`` does); the run's exit code and its Launcher. InputError: nothing started."""
+    import logging
 
+    import launch
+    from launch.actions import IncludeLaunchDescription
+    from launch.launch_description_sources import PythonLaunchDescriptionSource
 
-def prepare_out(out: Path) -> None:
-    """Create ``out`` (and parents) for the recordings; one-line error (exit 2) if it is a file
-    or cannot be created. A directory that exists but cannot be written is not refused here: the
-    run goes on without recordings and ends failed, saying which file stopped where."""
-    if out.exists() and not out.is_dir():
-        raise OutDirError(f"--out {out}: exists and is not a directory")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
-        raise OutDirError(f"--out {out}: a parent of it is not a directory") from None
-    except NotADirectoryError:
-        raise OutDirError(f"--out {out}: a parent of it is not a directory") from None
-    except OSError as exc:
-        raise OutDirError(f"--out {out}: cannot create it ({exc.strerror or exc})") from None
-
-
-def format_summary(
-    doc: dict, n_states: int | None = None, analyzer: dict | None = None
-) -> list[str]:
-    """The summary lines: message counts, P minimum, Level-3-or-worse regions per mode."""
-    lines = ["", "== reentry advisory summary =="]
-    if n_states is not None:
-        c = doc.get("counters", {})
-        lines.append(
-            f"flight states {n_states}, handling-quality messages {doc.get('handled')} "
-            f"(modes received {c.get('modes_received', 0)})"
-        )
-    if analyzer:
-        bad = sum(int(v) for k, v in analyzer.items() if k.startswith(("invalid_", "dropped_")))
-        lines.append(
-            f"analyzer: {analyzer.get('published', '?')} advisories, {bad} bad input(s), "
-            f"{analyzer.get('states_missing', 0)} state(s) missing upstream, "
-            f"{analyzer.get('batches', 0)} catch-up batch(es)"
-        )
-    if doc.get("p_min") is not None:
-        lines.append(f"P minimum {doc['p_min']:.6g} at t = {doc['p_min_time']:.1f} s")
-    else:
-        lines.append("P minimum: no valid P received")
-    lines.append(f"Level-3-or-worse regions (debounce {doc.get('debounce_s', 0):g} s):")
-    for mode, spans in doc.get("level3_or_worse_regions", {}).items():
-        text = ", ".join(
-            f"{s['start']:.1f}-{s['end']:.1f} s (L{s['level'] if s['level'] < 4 else '>3'})"
-            for s in spans
-        )
-        lines.append(f"  {mode:13s} {text or 'none'}")
-    return lines
-
-
-def launch(opts: LaunchOptions) -> int:
-    try:
-        return Launcher(opts).run()
-    except InputError:
-        raise
-    except LaunchError as exc:
-        print(str(exc), file=sys.stderr)
-        return exc.exit_code
+    RUNS.clear()
+    RUNS.update(cli=True, raise_on_failure=False, log=log)
+    service = launch.LaunchService(argv=[f"{k}:={v}" for k, v in arguments.items()])
+    launch.logging.launch_config.level = logging.WARNING  # the run's own lines on the console
+    include = IncludeLaunchDescription(
+        PythonLaunchDescriptionSource(str(launch_file())), launch_arguments=arguments.items()
+    )
+    service.include_launch_description(launch.LaunchDescription([include]))
+    rc = service.run()
+    launcher = RUNS.get("launcher")
+    if launcher is not None and launcher.error is not None:
+        if isinstance(launcher.error, InputError):
+            raise launcher.error
+        print(str(launcher.error), file=sys.stderr)
+        return 2, launcher
+    if launcher is None or launcher.code is None:
+        return rc or 1, launcher
+    return launcher.code, launcher

@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 from urllib.parse import quote
 
+from reentry_advisory.processes import stop_process_group
 from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
 
@@ -124,15 +125,5 @@ class RerunWebViewer:
 
     def stop(self) -> None:
         p, self.proc = self.proc, None
-        if p is None or p.poll() is not None:
-            return
-        for sig, wait in ((signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
-            try:
-                os.killpg(p.pid, sig)
-            except ProcessLookupError:
-                return
-            try:
-                p.wait(timeout=wait)
-                return
-            except subprocess.TimeoutExpired:
-                continue
+        if p is not None:
+            stop_process_group(p, 5.0, (signal.SIGTERM, signal.SIGKILL))

@@ -3,8 +3,8 @@
 A cold restart of gms_analyzer pays Python's imports, the stability model (the USSA76 splines,
 the aero deck and its extension) and a new DDS participant's discovery before it answers: 18.2 s
 of mission time at 1x under load ~14 (tests/ros/test_launcher_faults.py). The launcher therefore
-keeps one spare process per restartable node, started with ``REENTRY_STANDBY=1`` in its
-environment and its stdin a pipe. ``run_node`` then, after ``rclpy.init``:
+keeps one spare process per restartable node (a launch action like the node's), started with
+``REENTRY_STANDBY=1`` in its environment. ``run_node`` then, after ``rclpy.init``:
 
 1. prepares (``factory.prepare()``: for the analyzer and the monitor every StabilityModel
    variant, built and evaluated once, kept in this module's cache);
@@ -12,21 +12,22 @@ environment and its stdin a pipe. ``run_node`` then, after ``rclpy.init``:
    list``; no parameters, services, rosout or /clock) so that this process' DDS participant is
    created and discovered now, not after the kill; it has no topics, publishes nothing and is
    never spun, so waiting costs no CPU;
-3. prints ``standby: ready`` and blocks on a line from stdin: ``go`` (the launcher promotes it:
-   the node of the real name is created in the same, already discovered participant, then the
-   hidden node is destroyed) or end of file (the launcher retired it, or died: exit 0).
+3. prints ``standby: ready`` and waits for a signal: ``PROMOTE_SIGNAL`` (SIGUSR1, sent through
+   launch's SignalProcess: the node of the real name is created in the same, already discovered
+   participant, then the hidden node is destroyed) or SIGINT/SIGTERM (retired, or the launch
+   process died: exit 0).
 """
 
 from __future__ import annotations
 
 import os
 import signal
-import sys
 import time
 
 STANDBY_ENV = "REENTRY_STANDBY"
 READY_TEXT = "standby: ready"
-GO_LINE = "go"
+PROMOTE_SIGNAL = signal.SIGUSR1
+POLL_S = 0.02  # [s] between looks at the signals received (a sleep: no CPU while waiting)
 
 _MODELS: dict = {}
 
@@ -60,35 +61,44 @@ def prepare_stability_models() -> None:
         evaluate_samples(stability_model(name), [sample], [traj.reference_length])
 
 
+def standby_node_name(name: str) -> str:
+    """The hidden node a standby of ``name`` shows in the graph while it waits."""
+    return f"_{name}_standby"
+
+
 def hold(name: str, prepare=None):
     """Prepare, join the DDS graph hidden, and wait for the launcher's go line.
 
     Returns the hidden node (destroy it once the real node exists: the participant lives while
-    the context has a node) or None if retired (end of stdin, SIGINT or SIGTERM)."""
+    the context has a node) or None if retired (SIGINT or SIGTERM)."""
     import rclpy
 
-    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    received: list[int] = []
+    waited = (PROMOTE_SIGNAL, signal.SIGINT, signal.SIGTERM)
+    previous = {sig: signal.signal(sig, lambda num, _f: received.append(num)) for sig in waited}
     try:
         t0 = time.monotonic()
         if prepare is not None:
             prepare()
         hidden = rclpy.create_node(
-            f"_{name}_standby",
+            standby_node_name(name),
             use_global_arguments=False,  # no parameters of the real node, no use_sim_time
             enable_rosout=False,
             start_parameter_services=False,
         )
         print(
             f"[{name}] {READY_TEXT} (pid {os.getpid()}, prepared in "
-            f"{time.monotonic() - t0:.1f} s); waiting for the launcher's go",
+            f"{time.monotonic() - t0:.1f} s); waiting for the launcher's signal",
             flush=True,
         )
-        line = sys.stdin.readline()
-    except KeyboardInterrupt:
-        return None
+        # A Python handler runs in the main thread whichever thread the kernel delivered the
+        # signal to (DDS threads included), so a sleep loop sees it; signal.pause would not.
+        while not received:
+            time.sleep(POLL_S)
     finally:
-        signal.signal(signal.SIGTERM, previous)
-    if line.strip() != GO_LINE:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if received[0] != PROMOTE_SIGNAL:
         hidden.destroy_node()
         return None
     print(f"[{name}] standby: promoted", flush=True)

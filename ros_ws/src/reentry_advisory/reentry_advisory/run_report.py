@@ -1,0 +1,288 @@
+"""The end of a run: the accounting table (per topic: published, received by the analyzer and the
+monitor, in the bag, in the .rrd), read from the nodes' summary files and the recordings
+themselves; LOSS and FAILED lines; the summary of the entry; the pace and CPU per state."""
+
+from __future__ import annotations
+
+import collections
+import json
+import os
+
+PRODUCERS = ("trajectory_player", "gms_analyzer", "hq_monitor")
+
+
+class RunReport:
+    """The accounting of ``Launcher`` (a mixin: it reads the launcher's state)."""
+
+    def _summary(self, name: str) -> dict | None:
+        """The node's final counts: the summary JSON its last process wrote at exit (None if it
+        wrote none: killed, or not a node of this run)."""
+        if name not in self.children or name not in self.summary_files:
+            return None
+        try:
+            doc = json.loads(self.summary_files[name].read_text())
+        except (OSError, ValueError):
+            return None
+        return doc if isinstance(doc, dict) else None
+
+    def _counters(self, name: str, live: bool = False) -> dict[str, int]:
+        """A producer's final counters over all its processes (crashed ones: last diagnostics)."""
+        doc = None if live else self._summary(name)
+        final = doc.get("counters", {}) if doc else self.diag.get(name, {})
+        out: collections.Counter[str] = collections.Counter()
+        for counters in (final, *(i.counters for i in self.past.get(name, []))):
+            for k, v in counters.items():
+                try:
+                    out[k] += int(v)
+                except (TypeError, ValueError):
+                    pass
+        return dict(out)
+
+    def _account(self, code: int, recorders: list[str]) -> int:
+        from reentry_advisory import accounting as acc
+
+        pub = self._final_published()
+        player = self._summary("trajectory_player") or {}
+        an, mon = self._counters("gms_analyzer"), self._counters("hq_monitor")
+        pl = player.get("counters", {}) or self.diag.get("trajectory_player", {})
+        bag = rrd = None
+        if "mcap_recorder" in recorders:
+            bag = acc.bag_counts(self.out / "reentry_advisory")
+        if "rerun_recorder" in recorders:
+            rrd = acc.rrd_counts(self.out / "reentry_advisory.rrd")
+
+        def in_bag(topic):
+            return None if bag is None else bag.counts.get(topic, 0)
+
+        def in_rrd(topic):
+            return None if rrd is None else rrd.counts.get(f"/recorder{topic}", 0)
+
+        n_states = pub.get("/reentry/flight_state", 0)
+        rows = [
+            acc.Row("/reentry/plan", pub.get("/reentry/plan", 0), an.get("plans_received", 0),
+                    mon.get("plans_received", 0), in_bag("/reentry/plan")),
+            acc.Row("/clock", pub.get("/clock", 0), bag=in_bag("/clock")),
+            acc.Row("/reentry/flight_state", n_states, an.get("states_received", 0),
+                    bag=in_bag("/reentry/flight_state"), rrd=in_rrd("/reentry/flight_state")),
+            acc.Row("/reentry/fix", pub.get("/reentry/fix", 0), bag=in_bag("/reentry/fix"),
+                    expected=n_states),
+            acc.Row("/reentry/stability", pub["/reentry/stability"],
+                    bag=in_bag("/reentry/stability"), rrd=in_rrd("/reentry/stability"),
+                    expected=n_states),
+            acc.Row("/reentry/modes", pub["/reentry/modes"], monitor=mon.get("modes_received", 0),
+                    bag=in_bag("/reentry/modes"), rrd=in_rrd("/reentry/modes"), expected=n_states),
+            acc.Row("/reentry/handling_qualities", pub["/reentry/handling_qualities"],
+                    bag=in_bag("/reentry/handling_qualities"),
+                    rrd=in_rrd("/reentry/handling_qualities"), expected=n_states),
+        ]  # fmt: skip
+        rows += self._uncounted_rows(in_bag, in_rrd, {r.topic for r in rows})
+        diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
+        if bag is not None:
+            diag_bag = sum(bag.counts.get(f"/diagnostics {n}", 0) for n in PRODUCERS)
+            rows.append(acc.Row(acc.DIAGNOSTICS_ROW, diag_pub, bag=diag_bag))
+        rsum = self._summary("rerun_recorder") if rrd is not None else None
+        if rrd is not None and "first_mission_time" in player:
+            import numpy as np
+
+            from reentry_advisory.rerun_recorder import cockpit_frames_expected
+
+            period = float((rsum or {}).get("cockpit_period_s", 1.0))
+            times = player["first_mission_time"] + np.arange(n_states) / player["rate_hz"]
+            rows.append(
+                acc.Row(acc.COCKPIT_ROW, cockpit_frames_expected(times, period),
+                        rrd=rrd.counts.get("/cockpit/readout", 0), note=f"one per {period:g} s")
+            )  # fmt: skip
+        lost = acc.losses(rows)
+        files = {}
+        for name, fc in (("bag", bag), ("rrd", rrd)):
+            if fc is None:
+                continue
+            files[name] = {"path": fc.path, "readable": fc.readable, "finished": fc.finished,
+                           "note": fc.note}  # fmt: skip
+            if not fc.readable:
+                self.failures.append(f"{name} {fc.path}: {fc.note or 'unreadable'}")
+            elif name == "bag" and not fc.finished:
+                self.failures.append(
+                    f"bag {fc.path} not finished ({fc.note}); counted its complete chunks; "
+                    f"`reentry-advisory mcap recover` gets them back"
+                )
+        recorder_docs = {r: self._summary(r) for r in recorders}
+        for r, fc, key in (("mcap_recorder", bag, "{}"), ("rerun_recorder", rrd, "/recorder{}")):
+            doc = recorder_docs.get(r)
+            if not doc or fc is None or not fc.readable:
+                continue
+            for topic, n in doc.get("written", {}).items():  # its own word against the file
+                held = fc.counts.get(key.format(topic), 0)
+                # after a failed write its count is what was confirmed flushed: a partial write of
+                # its buffer (disk full) can leave more complete chunks in the file, never fewer
+                if held != n and not (doc.get("error") and held > n):
+                    self.failures.append(f"{r} counted {n} {topic} written, the file holds {held}")
+        for r, doc in recorder_docs.items():
+            if doc and doc.get("error"):
+                self.failures.append(
+                    f"{r}: {doc['error']}"
+                    + (f"; stopped {doc['stopped_at']}" if doc.get("stopped_at") else "")
+                )
+            elif doc is None:
+                self.failures.append(f"{r}: no final summary (killed?)")
+        if code == 0 and (lost or self.failures):
+            code = 1
+        self.log("")
+        self.log("== accounting: messages per topic (published, received, recorded) ==")
+        for line in acc.format_table(rows):
+            self.log(line)
+        for loss in lost:
+            self.log(f"launch: {loss.line()}")
+        for f in self.failures:
+            self.log(f"launch: FAILED: {f}")
+        if any(self.restarts.values()):
+            parts = [
+                f"{name} {n}"
+                + (f" ({k} by its warm standby)" if (k := self.promoted[name]) else "")
+                for name, n in self.restarts.items()
+                if n
+            ]
+            self.log("launch: restarts: " + ", ".join(parts))
+        self._print_summary()
+        asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
+        self._print_pace(player, asked)
+        cpu = self._cpu_per_state()
+        self._print_cpu(cpu)
+        self.report = {
+            "exit_code": code,
+            "complete": not lost and not self.failures,
+            "states": n_states,
+            "rows": acc.as_json(rows),
+            "loss": [loss.line() for loss in lost],
+            "failures": self.failures,
+            "restarts": dict(self.restarts),
+            "standby_promotions": dict(self.promoted),
+            "files": files,
+            "recorders": recorder_docs,
+            "wall_s": {
+                "play": round(self.play_s, 2),
+                "drain": round(self.drain_s, 2),
+                "record_drain": round(self.record_s, 2),
+            },  # fmt: skip
+            "effective_rtf": round(self.effective_rtf, 3),
+            "cpu_ms_per_state": cpu,
+            "options": {
+                "rate_hz": player.get("rate_hz"),
+                "rtf": asked,
+                "first_mission_time": player.get("first_mission_time"),
+            },  # fmt: skip
+        }
+        from reentry_advisory.diagnostics import write_json
+
+        if not write_json(self.run_summary_path, self.report):
+            self.log(f"launch: FAILED: cannot write {self.run_summary_path}")
+            code = code or 1
+        return code
+
+    def _uncounted_rows(self, in_bag, in_rrd, counted: set[str]) -> list:
+        """Rows of /rosout (what the bag and the .rrd hold) and the --record-topic topics (the
+        bag); nothing counts their publishers (every node logs; an extra topic's are not the
+        suite's), so no LOSS."""
+        from reentry_advisory import accounting as acc
+
+        rows = []
+        bag, rrd = in_bag("/rosout"), in_rrd("/rosout")
+        if bag is not None or rrd is not None:
+            rows.append(acc.Row("/rosout", bag=bag, rrd=rrd, note=acc.ROSOUT_NOTE))
+        if bag is None:
+            return rows
+        refused = (self._summary("mcap_recorder") or {}).get("not_recorded", {})
+        for topic in dict.fromkeys(self.opts.record_topics):
+            if topic in counted or topic == "/rosout":
+                continue
+            if topic in refused:
+                self.log(f"launch: --record-topic {topic}: not recorded: {refused[topic]}")
+            note = f"not recorded: {refused[topic]}" if topic in refused else acc.UNCOUNTED
+            rows.append(acc.Row(topic, bag=in_bag(topic), note=note))
+        return rows
+
+    def _print_pace(self, player: dict, asked: float | None) -> None:
+        """The real-time factor achieved: when the machine cannot sustain the requested one, the
+        player publishes what is due as fast as it can (states delayed, never dropped)."""
+        t0, t1 = player.get("first_mission_time"), player.get("last_mission_time")
+        if not (isinstance(t0, (int, float)) and isinstance(t1, (int, float)) and self.play_s > 0):
+            return
+        self.effective_rtf = (float(t1) - float(t0)) / self.play_s
+        if isinstance(asked, (int, float)) and self.effective_rtf < 0.9 * asked:
+            self.log(
+                f"launch: real-time factor achieved {self.effective_rtf:.1f}, not the requested "
+                f"{asked:g}: this machine did not sustain it (states delayed, not dropped)"
+            )
+
+    def _cpu_per_state(self) -> dict[str, float]:
+        """CPU time per flight state of each node [ms]: its final summary's CPU time less what it
+        had used when playing began (start-up: imports, the models). Nodes restarted meanwhile
+        are left out (their earlier processes' CPU is not known)."""
+        out = {}
+        for name in self.children:
+            cpu, before = (self._summary(name) or {}).get("cpu_s"), self.cpu_at_play.get(name)
+            if self.n_states and isinstance(cpu, (int, float)) and before is not None:
+                if not self.restarts.get(name):
+                    out[name] = round(1e3 * (float(cpu) - before) / self.n_states, 3)
+        return out
+
+    def _print_cpu(self, cpu: dict[str, float]) -> None:
+        if not cpu:
+            return
+        total = sum(cpu.values())
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in sorted(cpu.items(), key=lambda kv: -kv[1]))
+        cores = os.cpu_count() or 1
+        self.log(
+            f"launch: CPU per flight state [ms]: {parts}; total {total:.2f}: {cores} core(s) "
+            f"sustain at most ~{cores * 1e3 / total:.0f} states per wall second"
+        )
+
+    def _print_summary(self) -> None:
+        """The monitor's summary (regions) and the analyzer's P minimum."""
+        doc = self._summary("hq_monitor")
+        if doc is None:
+            self.log("launch: no summary from hq_monitor")
+            return
+        a = self._summary("gms_analyzer") or {}
+        doc = dict(doc, p_min=a.get("p_min"), p_min_time=a.get("p_min_time"))
+        for line in format_summary(doc, self.n_states, self.diag.get("gms_analyzer", {})):
+            self.log(line)
+
+
+def _count(values: dict, key: str) -> int:
+    try:
+        return int(values.get(key, 0))
+    except (TypeError, ValueError):
+        return 0
+
+
+def format_summary(
+    doc: dict, n_states: int | None = None, analyzer: dict | None = None
+) -> list[str]:
+    """The summary lines: message counts, P minimum, Level-3-or-worse regions per mode."""
+    lines = ["", "== reentry advisory summary =="]
+    if n_states is not None:
+        c = doc.get("counters", {})
+        lines.append(
+            f"flight states {n_states}, handling-quality messages {doc.get('handled')} "
+            f"(modes received {c.get('modes_received', 0)})"
+        )
+    if analyzer:
+        bad = sum(int(v) for k, v in analyzer.items() if k.startswith(("invalid_", "dropped_")))
+        lines.append(
+            f"analyzer: {analyzer.get('published', '?')} advisories, {bad} bad input(s), "
+            f"{analyzer.get('states_missing', 0)} state(s) missing upstream, "
+            f"{analyzer.get('batches', 0)} catch-up batch(es)"
+        )
+    if doc.get("p_min") is not None:
+        lines.append(f"P minimum {doc['p_min']:.6g} at t = {doc['p_min_time']:.1f} s")
+    else:
+        lines.append("P minimum: no valid P received")
+    lines.append(f"Level-3-or-worse regions (debounce {doc.get('debounce_s', 0):g} s):")
+    for mode, spans in doc.get("level3_or_worse_regions", {}).items():
+        text = ", ".join(
+            f"{s['start']:.1f}-{s['end']:.1f} s (L{s['level'] if s['level'] < 4 else '>3'})"
+            for s in spans
+        )
+        lines.append(f"  {mode:13s} {text or 'none'}")
+    return lines
