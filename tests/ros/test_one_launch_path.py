@@ -1,0 +1,117 @@
+"""`ros2 launch reentry_advisory reentry_advisory.launch.py` and `reentry-advisory launch` are one
+path: the same launch file run by launch's LaunchService, the same supervisor, the same
+accounting table and exit code on the same window."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.ros.harness import ROOT, new_domain_id, ros_env
+
+ROS2 = shutil.which("ros2")
+ROW = re.compile(r"^(/\S+|cockpit frames|/diagnostics \(player, analyzer, monitor\))\s")
+# Rows whose counts follow from the window alone (5 Hz, 200..230 s: 151 states); /clock,
+# /rosout and /diagnostics follow the wall clock of each run.
+EXACT = (
+    "/reentry/plan",
+    "/reentry/flight_state",
+    "/reentry/fix",
+    "/reentry/stability",
+    "/reentry/modes",
+    "/reentry/handling_qualities",
+    "cockpit frames",
+)
+
+
+def _table(stdout: str) -> list[str]:
+    lines = stdout.splitlines()
+    head = next(i for i, ln in enumerate(lines) if ln.startswith("== accounting"))
+    rows = []
+    for line in lines[head + 2 :]:
+        if not line.strip():
+            break
+        rows.append(line)
+    return rows
+
+
+def _cells(rows: list[str]) -> dict[str, list[str]]:
+    out = {}
+    for row in rows:
+        m = ROW.match(row)
+        assert m, row
+        out[m.group(1)] = row[m.end() :].split()[:5]
+    return out
+
+
+def _words(stdout: str) -> list[str]:
+    """The supervisor's lines, each by its first two words (numbers and paths differ)."""
+    return [" ".join(ln.split()[:2]) for ln in stdout.splitlines() if ln.startswith("launch:")]
+
+
+def _ros2_launch(out: Path, domain: int, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py", f"out:={out}",
+         "node_output:=log", *args],
+        env=ros_env(domain), capture_output=True, text=True, timeout=600, cwd=ROOT,
+    )  # fmt: skip
+
+
+def _cli_launch(out: Path, domain: int, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "reentry_advisory.cli", "launch", "--out", str(out),
+         "--domain-id", str(domain), *args],
+        env=dict(os.environ), capture_output=True, text=True, timeout=600, cwd=ROOT,
+    )  # fmt: skip
+
+
+@pytest.mark.skipif(ROS2 is None, reason="no ros2 command (make setup builds it)")
+def test_ros2_launch_and_reentry_advisory_launch_give_the_same_table_and_exit_code(tmp_path):
+    a, b = tmp_path / "ros2_launch", tmp_path / "cli"
+    r1 = _ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=230", "rtf:=100")
+    r2 = _cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "230",
+                     "--rtf", "100")  # fmt: skip
+    assert r1.returncode == r2.returncode == 0, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
+    t1, t2 = _cells(_table(r1.stdout)), _cells(_table(r2.stdout))
+    assert list(t1) == list(t2), (t1, t2)  # the same rows in the same order
+    for topic in EXACT:
+        assert t1[topic] == t2[topic], (topic, t1[topic], t2[topic])
+    assert t1["/reentry/flight_state"][0] == "151"
+    for out in (a, b):
+        run = json.loads((out / "run_summary.json").read_text())
+        assert run["exit_code"] == 0 and run["complete"] and run["states"] == 151
+        for name in ("gms_analyzer", "hq_monitor", "trajectory_player"):
+            assert (out / "logs" / f"{name}.log").is_file()
+    # the same supervisor said the same things, in the same order
+    said = [re.sub(r"[\d.]+", "#", ln) for ln in r1.stdout.splitlines() if ln.startswith("launch:")]
+    said2 = [
+        re.sub(r"[\d.]+", "#", ln) for ln in r2.stdout.splitlines() if ln.startswith("launch:")
+    ]
+    assert [s.split(" ")[1] for s in said][1:] == [s.split(" ")[1] for s in said2][1:], (
+        said,
+        said2,
+    )
+
+
+@pytest.mark.skipif(ROS2 is None, reason="no ros2 command (make setup builds it)")
+def test_a_failed_run_is_exit_1_on_both_paths(tmp_path):
+    """A rerun_recorder slowed down (test_delay_s) with a record timeout of 1 s: it has not
+    caught up in time, a FAILED line on both paths, exit code 1 on both (ros2 launch: launch's
+    own non-zero code)."""
+    slow = "rerun_recorder:test_delay_s:=0.05"
+    a, b = tmp_path / "ros2_launch", tmp_path / "cli"
+    r1 = _ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=220", "rtf:=100",
+                      f"node_param:={slow}", "record_timeout:=1", "standby:=false")  # fmt: skip
+    r2 = _cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "220",
+                     "--rtf", "100", "--node-param", slow, "--record-timeout", "1",
+                     "--no-standby")  # fmt: skip
+    assert r1.returncode == r2.returncode == 1, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
+    for r in (r1, r2):
+        assert "FAILED: rerun_recorder had received" in r.stdout, r.stdout
