@@ -263,7 +263,7 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
     the player by at most 10 % of the play time at the end (sustained, not merely buffered; the
     recorders may finish later, reported). Each run also gives each node's CPU time per flight
     state, which bounds what the machine's cores can sustain."""
-    from reentry_advisory.launcher import run_launch
+    from reentry_advisory.suite_launch import run_launch
 
     best, runs = 0.0, []
     for rtf in candidates:

@@ -21,7 +21,7 @@ from __future__ import annotations
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from reentry_advisory.launch_arguments import ARGUMENTS
-from reentry_advisory.launcher import suite
+from reentry_advisory.suite_launch import suite
 
 
 def generate_launch_description() -> LaunchDescription:

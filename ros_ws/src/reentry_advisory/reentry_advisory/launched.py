@@ -19,6 +19,14 @@ from reentry_gms.io import safe_paths
 TAIL_LINES = 400
 
 
+class LaunchError(Exception):
+    """A node failed; str() names it and shows its last log lines."""
+
+    def __init__(self, message: str, exit_code: int = 1):
+        super().__init__(message)
+        self.exit_code = exit_code
+
+
 class LaunchedNode:
     """A node action and what its events told: pid, exit code, output lines."""
 

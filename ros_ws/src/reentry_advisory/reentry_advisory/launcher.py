@@ -32,45 +32,33 @@ from __future__ import annotations
 
 import collections
 import importlib.util
-import os
 import shutil
-import signal
-import sys
 import tempfile
-import threading
 import time
-import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from reentry_advisory.dds import (
     PACKAGE,
-    apply_env,
-    dds_env,
     default_params_file,
     domain_id_from_env,
     node_env,
     own_domain_id,
 )
-from reentry_advisory.launched import LaunchedNode
+from reentry_advisory.launched import LaunchedNode, LaunchError
+from reentry_advisory.ordered_stop import STOP_TIMEOUTS_S, OrderedStop
 from reentry_advisory.preflight import RESTARTABLE, Preflight, prepare_out
 from reentry_advisory.run_report import RunReport, _count
-from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV, standby_node_name
-from reentry_gms.errors import InputError
+from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV
+from reentry_advisory.suite_graph import SuiteGraph
 from reentry_gms.io import safe_paths
 
 RECORDERS = ("mcap_recorder", "rerun_recorder")
 PRODUCERS = ("trajectory_player", "gms_analyzer", "hq_monitor")
-# [s] launch's escalation for a node asked to stop: SIGTERM this long after SIGINT (a node's
-# clean exit, with its publishers flushed, can take seconds on a loaded machine; it ignores
-# further stop signals while it cleans up), SIGKILL this long after that.
-STOP_TIMEOUTS_S = {"producer": (10.0, 10.0), "recorder": (120.0, 10.0), "viewer": (3.0, 3.0)}
 
 # [s] no published state for this long is a stalled player (at its end it waits up to 30 s for
 # its readers' acknowledgements, publishing nothing: longer than that).
 PLAYER_STALL_S = 45.0
-# [s] no recorder received anything new for this long while behind: what is missing is lost.
-RECORDER_STALL_S = 60.0
 # [s] delay before a restart after 0, 1, 2, ... earlier deaths in a row, each within
 # STABLE_RUN_S of its process' start (a crash loop); a node that ran longer restarts at once.
 RESTART_BACKOFF_S = (0.0, 1.0, 2.0, 4.0, 8.0)
@@ -78,34 +66,6 @@ STABLE_RUN_S = 30.0
 # [s wall] after a standby was promoted, its successor starts this much later: its imports and
 # model build must not take the CPU from the promoted node while it catches up.
 NEXT_STANDBY_DELAY_S = 5.0
-
-# Which recorder takes which topic (the launcher waits for these counts before stopping it).
-RECORDER_TOPICS = {
-    "mcap_recorder": (
-        "/reentry/plan",
-        "/clock",
-        "/reentry/flight_state",
-        "/reentry/fix",
-        "/reentry/stability",
-        "/reentry/modes",
-        "/reentry/handling_qualities",
-    ),
-    "rerun_recorder": (
-        "/reentry/flight_state",
-        "/reentry/stability",
-        "/reentry/modes",
-        "/reentry/handling_qualities",
-    ),
-}
-RECORDER_STATUS = {r: f"reentry_advisory: {r}" for r in RECORDERS}
-
-
-class LaunchError(Exception):
-    """A node failed; str() names it and shows its last log lines."""
-
-    def __init__(self, message: str, exit_code: int = 1):
-        super().__init__(message)
-        self.exit_code = exit_code
 
 
 @dataclass
@@ -151,7 +111,7 @@ class Incarnation:
     exit_code: int | None
 
 
-class Launcher(Preflight, RunReport):
+class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
     def __init__(self, opts: LaunchOptions, log=print):
         self.opts = opts
         self.log = log
@@ -235,6 +195,8 @@ class Launcher(Preflight, RunReport):
         if self.opts.standby:
             for name in RESTARTABLE:
                 self._start(name, self.params_of[name], spare=True)
+        from reentry_advisory.suite_launch import SuperviseSuite
+
         return [*self._initial, SuperviseSuite(self)]
 
     def _summary_param(self, name: str) -> list[str]:
@@ -506,163 +468,7 @@ class Launcher(Preflight, RunReport):
             if again:
                 self._spare_due[name] = now + NEXT_STANDBY_DELAY_S
 
-    def _spare_ready(self, name: str) -> bool:
-        """The standby's hidden node is in the graph: prepared, its participant discovered."""
-        if self.ros is None:
-            return False
-        _, _, node, _ = self.ros
-        return standby_node_name(name) in {n for n, _ in node.get_node_names_and_namespaces()}
-
-    def _retire_spares(self) -> None:
-        """Each standby exits 0 on SIGINT without having created its node."""
-        spares, self.spares = list(self.spares.values()), {}
-        self._spare_due.clear()
-        for c in spares:
-            c.shutdown()
-        for c in spares:
-            c.exited.wait(STOP_TIMEOUTS_S["producer"][0])
-
     # ---- ROS side of the launcher -------------------------------------------------------------
-    def _ros_init(self) -> None:
-        apply_env(os.environ, dds_env(self.opts.network))  # before this process' participant
-        import rclpy
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.signals import SignalHandlerOptions
-
-        from reentry_advisory import qos
-
-        ctx = rclpy.Context()
-        rclpy.init(
-            context=ctx,
-            domain_id=self.domain_id,
-            args=["--ros-args", "--disable-rosout-logs"],
-            signal_handler_options=SignalHandlerOptions.NO,  # the launcher's own handlers
-        )
-        node = rclpy.create_node("advisory_launcher", context=ctx)
-        ex = SingleThreadedExecutor(context=ctx)
-        ex.add_node(node)
-        node.create_subscription(
-            DiagnosticArray, f"{self.ns}/diagnostics", self._on_diag, qos.DIAGNOSTICS
-        )
-        self.ros = (rclpy, ctx, node, ex)
-
-    def _on_diag(self, msg) -> None:
-        for s in msg.status:
-            self.diag[s.name] = {kv.key: kv.value for kv in s.values}
-
-    def _poll_interrupt(self) -> None:
-        """A first stop signal, seen in the supervisor's thread: the run stops in order."""
-        if self.interrupted and not self.stopping:
-            raise KeyboardInterrupt("stop signal")
-
-    def _spin(self, seconds: float) -> None:
-        self._poll_interrupt()
-        if self.ros is None:
-            time.sleep(seconds)
-            return
-        _, _, _, ex = self.ros
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=max(0.0, min(0.05, deadline - time.monotonic())))
-
-    def _subscribed(self, node_name: str, topic: str | None) -> bool:
-        _, _, node, _ = self.ros
-        try:
-            subs = node.get_subscriber_names_and_types_by_node(node_name, self.ns or "/")
-        except Exception:  # node not (yet) in the graph
-            return False
-        return bool(subs) if topic is None else any(t == self.ns + topic for t, _ in subs)
-
-    def _wait_ready(self, recorders: list[str]) -> None:
-        deadline = time.monotonic() + self.opts.ready_timeout_s
-        need = {
-            "gms_analyzer": "/reentry/flight_state",
-            "hq_monitor": "/reentry/modes",
-            **dict.fromkeys(recorders),
-        }
-        while True:
-            self._check_alive()
-            pending = [n for n, topic in need.items() if not self._subscribed(n, topic)]
-            pending += [
-                f"{n} (plan analysis)"
-                for n in ("gms_analyzer", "hq_monitor")
-                if self.diag.get(n, {}).get("ready") != "true"
-            ]
-            self._supervise_spares(time.monotonic())
-            pending += [f"{n} (warm standby)" for n in self.spares if not self._spare_ready(n)]
-            if not pending:
-                return
-            if time.monotonic() > deadline:
-                raise LaunchError(
-                    f"launch: not ready after {self.opts.ready_timeout_s:.0f} s: "
-                    f"waiting for {', '.join(pending)}"
-                )
-            self._spin(0.2)
-
-    def _declared_parameters(self, name: str) -> set[str] | None:
-        """The parameter names node ``name`` declared (its list_parameters service), or None
-        if it does not answer within 10 s."""
-        from rcl_interfaces.srv import ListParameters
-
-        _, _, node, ex = self.ros
-        client = node.create_client(ListParameters, f"{self.ns}/{name}/list_parameters")
-        try:
-            if not client.wait_for_service(timeout_sec=10.0):
-                return None
-            future = client.call_async(ListParameters.Request(depth=0))  # 0: recursive
-            deadline = time.monotonic() + 10.0
-            while not future.done() and time.monotonic() < deadline:
-                ex.spin_once(timeout_sec=0.1)
-            return set(future.result().result.names) if future.done() else None
-        finally:
-            node.destroy_client(client)
-
-    def _check_wildcard_keys(self) -> None:
-        """The params file's ``/**`` keys that no node of the run declared: one warning line
-        naming file and keys; with --strict a LaunchError (exit 2) before the entry is played.
-        (Each node checks the sections with its own name itself: run.check_unknown_parameters.)"""
-        from reentry_advisory.parameters import WILDCARD, unknown_keys
-        from reentry_advisory.run import check_params_file
-
-        doc = check_params_file(str(self.params))
-        if WILDCARD not in doc:
-            return
-        declared: set[str] = set()
-        for name in self.children:
-            names = self._declared_parameters(name)
-            if names is None:
-                self.log(f"launch: warning: {name} did not list its parameters; {WILDCARD} of "
-                         f"{self.params} not checked")  # fmt: skip
-                return
-            declared |= names
-        unknown = [k.split(": ", 1)[1] for k in unknown_keys(doc, None, declared)]
-        if not unknown:
-            return
-        text = (
-            f"{self.params}: unknown parameter(s) in {WILDCARD} (no node declares them): "
-            + ", ".join(unknown)
-        )
-        if self.opts.strict:
-            raise LaunchError(f"launch: error: {text}", exit_code=2)
-        self.log(f"launch: warning: {text} (ignored; --strict makes this an error)")
-
-    def _resume_player(self) -> None:
-        from std_srvs.srv import Trigger
-
-        rclpy, _, node, ex = self.ros
-        client = node.create_client(Trigger, f"{self.ns}/trajectory_player/resume")
-        deadline = time.monotonic() + 30.0
-        while not client.wait_for_service(timeout_sec=0.5):
-            self._check_alive()
-            if time.monotonic() > deadline:
-                raise LaunchError("launch: trajectory_player's resume service did not appear")
-        future = client.call_async(Trigger.Request())
-        while not future.done():
-            self._check_alive()
-            ex.spin_once(timeout_sec=0.1)
-        if not future.result().success:
-            raise LaunchError(f"launch: resume refused: {future.result().message}")
 
     def _published(self, name: str) -> int:
         """Messages published by the analyzer / monitor so far, over all its processes."""
@@ -787,262 +593,3 @@ class Launcher(Preflight, RunReport):
     def cleanup(self) -> None:
         if self.state_dir is not None:
             shutil.rmtree(self.state_dir, ignore_errors=True)
-
-    def _stop_group(self, group: list[str], code: int) -> int:
-        """Shut the group's nodes down at once (launch's escalation) and wait for their exits."""
-        running = {n: self.children[n] for n in group if n in self.children}
-        was_running = {n: c.returncode is None for n, c in running.items()}
-        for c in running.values():
-            c.shutdown()
-        for name, c in running.items():
-            term, kill = STOP_TIMEOUTS_S["viewer" if name in dict(self.live_nodes) else "producer"]
-            rc = c.stop(term + kill + 10.0)
-            if rc in (0, None) or name in self.recorders_dead:
-                continue
-            how = "at shutdown" if was_running[name] else "before shutdown"
-            msg = f"{name} failed {how} (exit code {rc})"
-            self.failures.append(msg)
-            self.log(f"launch: {msg}; its last log lines:\n{c.last_lines()}")
-            if code == 0:
-                code = 2 if rc == 2 else 1
-        return code
-
-    def _shutdown(self, code: int) -> int:
-        """Producers stop producing first; the recorders are stopped once they hold what was
-        published.
-
-        The player has ended (or is stopped now); the analyzer and monitor have drained. While
-        the recorders catch up, the analyzer and monitor stay alive: a reliable DDS writer is
-        what retransmits a message still in flight to a lagging reader, and it dies with its
-        process. Then they are stopped (SIGINT: each flushes its publishers, run.FLUSH_TIMEOUT_S,
-        and writes its summary; launch's SIGTERM and SIGKILL only after STOP_TIMEOUTS_S), the
-        recorders get what those last seconds sent, and are stopped last."""
-        self._pending_restart.clear()
-        self._retire_spares()
-        code = self._stop_group(["trajectory_player"], code)
-        recorders = [n for n in RECORDERS if n in self.children]
-        t0 = time.monotonic()
-        caught_up = bool(recorders) and self.ros is not None
-        if caught_up:
-            caught_up = self._await_recorders(recorders, live=True)
-        if self.hurry:  # a second stop signal: the recorders finish their files now, meanwhile
-            for r in recorders:
-                for _ in range(2):
-                    self.children[r].signal(signal.SIGINT)
-        code = self._stop_group(["gms_analyzer", "hq_monitor"], code)
-        if caught_up:
-            self._await_recorders(recorders)
-        self._stop_recorders(recorders)
-        self.record_s = time.monotonic() - t0
-        code = self._stop_group([n for n, _ in self.live_nodes], code)  # after the recorders
-        if self.viewer is not None:
-            self.viewer.stop()
-            self.viewer = None
-        if self.ros is not None:
-            rclpy, ctx, node, ex = self.ros
-            ex.shutdown()
-            node.destroy_node()
-            rclpy.try_shutdown(context=ctx)
-            self.ros = None
-        return code
-
-    def _final_published(self, live: bool = False) -> dict[str, int]:
-        """Per topic, what the producers published in total (their final summaries; ``live``:
-        the analyzer's and monitor's /diagnostics counters while they still run)."""
-        player = self._summary("trajectory_player") or {}
-        an, mon = self._counters("gms_analyzer", live), self._counters("hq_monitor", live)
-        out = dict(player.get("published", {}))
-        if not out:  # no summary (killed): its last /diagnostics
-            d = self.diag.get("trajectory_player", {})
-            out = {
-                k[len("published ") :]: int(v) for k, v in d.items() if k.startswith("published /")
-            }
-        out["/reentry/stability"] = out["/reentry/modes"] = an.get("published", 0)
-        out["/reentry/handling_qualities"] = mon.get("published", 0)
-        return out
-
-    def _await_recorders(self, recorders: list[str], live: bool = False) -> bool:
-        """Until each live recorder has received every message published on its topics (True),
-        or ``record_timeout_s`` ran out or nothing came for RECORDER_STALL_S (a failure,
-        reported), or a second stop signal."""
-        deadline = time.monotonic() + self.opts.record_timeout_s
-        next_report = time.monotonic() + 5.0
-        last, last_change = None, time.monotonic()
-        while not self.hurry:
-            expected = self._final_published(live)
-            behind = {}
-            for r in recorders:
-                if self.children[r].returncode is not None:
-                    continue
-                got = self.diag.get(RECORDER_STATUS[r], {})
-                for topic in RECORDER_TOPICS[r]:
-                    n = _count(got, f"received {topic}")
-                    if n < expected.get(topic, 0):
-                        behind[(r, topic)] = n
-            if not behind:
-                return True
-            now = time.monotonic()
-            if behind != last:
-                last, last_change = behind, now
-            stalled = now - last_change > RECORDER_STALL_S
-            if now > deadline or stalled:
-                why = (
-                    f"no progress for {RECORDER_STALL_S:g} s"
-                    if stalled
-                    else f"after {self.opts.record_timeout_s:g} s (record_timeout_s)"
-                )
-                for (r, topic), n in behind.items():
-                    self.failures.append(f"{r} had received {n} of {expected[topic]} {topic} {why}")
-                self.log(f"launch: the recorders did not catch up ({why}); stopping them")
-                return False
-            if now > next_report:
-                (r, topic), n = next(iter(behind.items()))
-                self.log(f"launch: waiting for {r}: {n} of {expected[topic]} {topic}")
-                next_report = now + 5.0
-            self._spin(0.2)
-        msg = "stopped by a second stop signal before the recorders caught up"
-        if msg not in self.failures:
-            self.failures.append(msg)
-        return False
-
-    def _stop_recorders(self, recorders: list[str]) -> None:
-        """SIGINT (they drain what is queued and finish their files); a second signal from the
-        user sends a second SIGINT at once (drain cut short, files still finished); SIGKILL
-        only if one has not exited after a long wait."""
-        live = [self.children[r] for r in recorders if self.children[r].returncode is None]
-        for c in live:
-            c.signal(signal.SIGINT)
-        deadline = time.monotonic() + 120.0
-        hurried = False
-        while any(c.returncode is None for c in live):
-            if self.hurry and not hurried:
-                hurried = True
-                deadline = min(deadline, time.monotonic() + 20.0)
-                for c in live:
-                    c.signal(signal.SIGINT)
-            if time.monotonic() > deadline:
-                for c in live:
-                    if c.returncode is None:
-                        self.failures.append(f"{c.name} did not finish its file; killed")
-                        c.signal(signal.SIGKILL)
-                break
-            time.sleep(0.1)
-        for c in live:
-            c.stop(15.0)  # launch's escalation if one is still running
-            rc = c.returncode
-            if rc not in (0, None) and c.name not in self.recorders_dead:
-                self.recorders_dead[c.name] = rc
-                self.failures.append(f"{c.name} failed at shutdown (exit code {rc})")
-                self.log(f"launch: {c.name} failed at shutdown (exit code {rc}):\n{c.last_lines()}")
-
-
-def _action_base():
-    from launch import Action
-
-    return Action
-
-
-class SuiteFailed(RuntimeError):
-    """The run ended with a non-zero exit code (launch's own exit code is then 1)."""
-
-
-class SuperviseSuite(_action_base()):
-    """The launch action that runs ``Launcher.supervise`` in a thread; done (its future) when
-    the run has ended, then the launch shuts down. Stop signals to the launch process go to
-    ``Launcher.on_signal`` (launch's own handler also sees them and emits Shutdown: its
-    processes, each in a session of its own, get no SIGINT from that, only its late SIGTERM)."""
-
-    def __init__(self, launcher: Launcher, **kwargs) -> None:
-        super().__init__(**kwargs)
-        self.launcher = launcher
-        self._future = None
-
-    def execute(self, context):
-        loop = context.asyncio_loop
-        self._future = loop.create_future()
-        self.launcher.attach(context)
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGHUP):
-                signal.signal(sig, self.launcher.on_signal)
-
-        def body() -> None:
-            try:
-                code = self.launcher.supervise()
-            except Exception:  # noqa: BLE001 (reported, the launch must still end)
-                self.launcher.log(f"launch: supervisor failed:\n{traceback.format_exc()}")
-                code = 1
-            finally:
-                self.launcher.cleanup()
-            loop.call_soon_threadsafe(self._finish, context, code)
-
-        threading.Thread(target=body, name="suite-supervisor", daemon=True).start()
-        return None
-
-    def _finish(self, context, code: int) -> None:
-        from launch.events import Shutdown
-
-        if code and RUNS.get("raise_on_failure", True):
-            self._future.set_exception(SuiteFailed(f"the suite ended with exit code {code}"))
-        else:
-            self._future.set_result(None)
-        context.emit_event_sync(Shutdown(reason=f"the suite ended (exit code {code})"))
-
-    def get_asyncio_future(self):
-        return self._future
-
-
-# The Launcher of the last run in this process, for `reentry-advisory launch` (and the bench),
-# which run the launch file through LaunchService and then read its exit code and report.
-RUNS: dict = {}
-
-
-def suite(context, *_args, **_kwargs) -> list:
-    """The launch file's OpaqueFunction: the run's entities from its launch arguments."""
-    from reentry_advisory.launch_arguments import ARGUMENTS, options
-
-    args = {name: context.launch_configurations.get(name, d) for name, (d, *_) in ARGUMENTS.items()}
-    opts = options(args)
-    launcher = Launcher(opts, log=RUNS.get("log", print))
-    RUNS["launcher"] = launcher
-    try:
-        return launcher.entities()
-    except InputError as exc:
-        if not RUNS.get("cli"):
-            raise
-        launcher.error = exc  # `reentry-advisory launch`: one line and exit 2, nothing started
-        return []
-
-
-def launch_file() -> Path:
-    from ament_index_python.packages import get_package_share_directory
-
-    return Path(get_package_share_directory(PACKAGE)) / "launch" / "reentry_advisory.launch.py"
-
-
-def run_launch(arguments: dict[str, str], log=print) -> tuple[int, Launcher | None]:
-    """Run the launch file with these launch arguments through LaunchService (what
-    ``ros2 launch`` does); the run's exit code and its Launcher. InputError: nothing started."""
-    import logging
-
-    import launch
-    from launch.actions import IncludeLaunchDescription
-    from launch.launch_description_sources import PythonLaunchDescriptionSource
-
-    RUNS.clear()
-    RUNS.update(cli=True, raise_on_failure=False, log=log)
-    service = launch.LaunchService(argv=[f"{k}:={v}" for k, v in arguments.items()])
-    launch.logging.launch_config.level = logging.WARNING  # the run's own lines on the console
-    include = IncludeLaunchDescription(
-        PythonLaunchDescriptionSource(str(launch_file())), launch_arguments=arguments.items()
-    )
-    service.include_launch_description(launch.LaunchDescription([include]))
-    rc = service.run()
-    launcher = RUNS.get("launcher")
-    if launcher is not None and launcher.error is not None:
-        if isinstance(launcher.error, InputError):
-            raise launcher.error
-        print(str(launcher.error), file=sys.stderr)
-        return 2, launcher
-    if launcher is None or launcher.code is None:
-        return rc or 1, launcher
-    return launcher.code, launcher
