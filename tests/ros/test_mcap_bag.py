@@ -286,3 +286,34 @@ def test_cli_recover_and_info(tmp_path):
         timeout=60,
     )
     assert p.returncode == 0 and "/reentry/stability" in p.stdout, p.stderr
+
+
+def test_a_bag_written_with_lz4_is_read_and_replayed(tmp_path):
+    """BagWriter offers lz4 (mcap_recorder's compression: lz4): the project's own reader, which
+    the replay and recover use, reads it back (it refused lz4 chunks before), bounded like zstd."""
+    from rclpy.serialization import deserialize_message
+    from reentry_msgs.msg import StabilityAdvisory
+
+    bag = tmp_path / "bag"
+    sent = _write_bag(bag, 120, compression="lz4", chunk_size=4096)
+    with open(bag / "bag_0.mcap", "rb") as f:
+        chunks = [r for r in mb.iter_records(f, "bag") if type(r).__name__ == "Message"]
+    assert len(chunks) == 240  # every record of every lz4 chunk, CRCs checked
+    opened = mb.open_bag(bag)
+    assert opened.counts == {"/reentry/stability": 120, "/reentry/handling_qualities": 120}
+    got = [deserialize_message(m.data, StabilityAdvisory)
+           for m in opened.messages(["/reentry/stability"])]  # fmt: skip
+    assert [g.p for g in got] == [a.p for a, _ in sent]
+
+
+def test_an_lz4_chunk_that_inflates_beyond_its_stated_size_is_refused(tmp_path):
+    """An lz4 chunk whose data decompress to more than its uncompressed_size says: one BagError
+    naming the chunk, the decompression stopped at the stated size."""
+    import lz4.frame
+    from mcap.records import Chunk
+
+    big = lz4.frame.compress(b"\0" * (1 << 20))
+    chunk = Chunk(compression="lz4", data=big, message_start_time=0, message_end_time=0,
+                  uncompressed_crc=0, uncompressed_size=1000)  # fmt: skip
+    with pytest.raises(mb.BagError, match="chunk 1"):
+        mb._chunk_records(chunk, "bag: chunk 1")
