@@ -531,6 +531,21 @@ def check_mcap(path: Path) -> None:
         )
 
 
+def _lz4_bounded(data: bytes, size: int, where: str) -> bytes:
+    """An lz4 frame decompressed to at most ``size`` bytes (what the chunk says it holds; mcap's
+    own reader decompresses without a bound, so a small chunk could inflate to any size)."""
+    import lz4.frame
+
+    d = lz4.frame.LZ4FrameDecompressor()
+    try:
+        out = d.decompress(data, max_length=size)
+    except RuntimeError as exc:  # lz4's error type for a damaged frame
+        raise BagError(f"{where}: damaged (lz4: {exc})") from None
+    if not d.eof:
+        raise BagError(f"{where}: damaged (lz4 data inflate beyond the stated {size} B)")
+    return out
+
+
 def _chunk_records(chunk: Chunk, where: str) -> list:
     """The records of one chunk, after its size, compression and CRC are checked."""
     if chunk.uncompressed_size > MAX_CHUNK_BYTES:
@@ -545,11 +560,13 @@ def _chunk_records(chunk: Chunk, where: str) -> list:
             )
         except zstandard.ZstdError as exc:
             raise BagError(f"{where}: damaged (zstd: {exc})") from None
+    elif chunk.compression == "lz4":
+        data = _lz4_bounded(chunk.data, chunk.uncompressed_size, where)
     elif chunk.compression == "":
         data = chunk.data
     else:
         raise BagError(
-            f"{where}: compression {chunk.compression!r:.40} is not supported (zstd or none)"
+            f"{where}: compression {chunk.compression!r:.40} is not supported (zstd, lz4 or none)"
         )
     if len(data) != chunk.uncompressed_size:
         raise BagError(
