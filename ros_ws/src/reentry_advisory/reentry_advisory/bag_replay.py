@@ -31,7 +31,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosbags.interfaces import QosDurability, QosReliability
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from reentry_advisory import qos
+from reentry_advisory import parameters, qos
 from reentry_advisory.interface_types import message_class
 from reentry_advisory.mcap_bag import BagMessage, BagReader, TopicInfo, open_bag
 from reentry_advisory.names import relative_name
@@ -68,41 +68,50 @@ def replay_qos(info: TopicInfo) -> QoSProfile:
     )
 
 
+RO = {"read_only": True}  # read once at start
+Spec = parameters.Spec
+PARAMETERS = {
+    "bag": Spec("", "the recording: a bag folder or an .mcap file", **RO),
+    "rate": Spec(1.0, "replay speed (1 = as recorded)", (0.001, 10000.0), **RO),
+    "topics": Spec([""], "topics replayed ([''] = all in the recording)", **RO),
+    "exclude_topics": Spec([""], "topics not replayed", **RO),
+    "loop": Spec(False, "start again at the end", **RO),
+    "wait_for_subscribers": Spec(
+        0, "hold the first message until this many subscribers match each topic", (0, 1000), **RO
+    ),
+    "wait_timeout": Spec(10.0, "[s wall] at most this long for them", (0.0, 86400.0), **RO),
+    "start_delay": Spec(0.0, "[s wall] before the first message", (0.0, 86400.0), **RO),
+    "exit_at_end": Spec(True, "exit 0 after the last message", **RO),
+    "linger": Spec(
+        1.0, "[s wall] stay after the end (latched topics reach late readers)", (0.0, 86400.0), **RO
+    ),  # fmt: skip
+}
+
+
 class BagReplay(Node):
     def __init__(self) -> None:
         super().__init__("bag_replay")
-        self.declare_parameter("bag", "")
-        self.declare_parameter("rate", 1.0)
-        self.declare_parameter("topics", [""])
-        self.declare_parameter("exclude_topics", [""])
-        self.declare_parameter("loop", False)
-        self.declare_parameter("wait_for_subscribers", 0)
-        self.declare_parameter("wait_timeout", 10.0)
-        self.declare_parameter("start_delay", 0.0)
-        self.declare_parameter("exit_at_end", True)
-        self.declare_parameter("linger", 1.0)
-        path = str(self.get_parameter("bag").value)
+        p = parameters.declare(self, PARAMETERS)
+        path = p["bag"]
         if not path:
             raise InputError("parameter bag: no recording given")
-        self.rate = float(self.get_parameter("rate").value)
-        if not self.rate > 0:
-            raise InputError(f"parameter rate: {self.rate} must be > 0")
+        self.rate = p["rate"]
         self.bag: BagReader = open_bag(path)
-        wanted = [t for t in self.get_parameter("topics").value if t] or list(self.bag.topics)
-        excluded = {t for t in self.get_parameter("exclude_topics").value if t}
+        wanted = [t for t in p["topics"] if t] or list(self.bag.topics)
+        excluded = {t for t in p["exclude_topics"] if t}
         unknown = [t for t in wanted if t not in self.bag.topics]
         if unknown:
             raise InputError(
                 f"{self.bag.mcap_path}: no topic {', '.join(unknown)} in the recording"
             )
         self.topics = [t for t in wanted if t not in excluded]
-        self.loop = bool(self.get_parameter("loop").value)
-        self.exit_at_end = bool(self.get_parameter("exit_at_end").value)
-        self.linger = float(self.get_parameter("linger").value)
+        self.loop = p["loop"]
+        self.exit_at_end = p["exit_at_end"]
+        self.linger = p["linger"]
         self.ack_timeout = 10.0  # [s] at exit, per topic (see _tick's "done")
-        self.wait_for = int(self.get_parameter("wait_for_subscribers").value)
-        self.wait_timeout = float(self.get_parameter("wait_timeout").value)
-        self.start_delay = float(self.get_parameter("start_delay").value)
+        self.wait_for = p["wait_for_subscribers"]
+        self.wait_timeout = p["wait_timeout"]
+        self.start_delay = p["start_delay"]
 
         self.pubs = {}
         self.latched: list[str] = []

@@ -190,8 +190,8 @@ def launch_arguments(args: argparse.Namespace) -> dict[str, str]:
 def run(args: argparse.Namespace) -> int:
     from reentry_advisory import parameters
     from reentry_advisory.launch_arguments import node_params, record_topics
-    from reentry_advisory.suite_launch import run_launch
     from reentry_advisory.preflight import prepare_out
+    from reentry_advisory.suite_launch import run_launch
 
     if args.network:
         print(NETWORK_WARNING, file=sys.stderr)

@@ -22,6 +22,7 @@ import time
 import foxglove
 from rclpy.node import Node
 
+from reentry_advisory import parameters
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
 from reentry_advisory.mcap_bag import message_definition
 from reentry_advisory.mcap_recorder import CHATTER, SUITE_TOPICS, recording_qos
@@ -46,12 +47,22 @@ class _Listener(foxglove.ServerListener):
             self.bridge.channels[channel.topic].log(last[0], log_time=last[1])
 
 
+PARAMETERS = {
+    "port": parameters.Spec(
+        DEFAULT_FOXGLOVE_PORT,
+        "TCP port of the WebSocket server on 127.0.0.1",
+        (1, 65535),
+        read_only=True,
+    ),
+    "topics": parameters.Spec(list(SUITE_TOPICS), "suite topics bridged", read_only=True),
+}
+
+
 class FoxgloveBridge(Node):
     def __init__(self) -> None:
         super().__init__("foxglove_bridge")
-        self.declare_parameter("port", DEFAULT_FOXGLOVE_PORT)
-        self.declare_parameter("topics", list(SUITE_TOPICS))
-        port = int(self.get_parameter("port").value)
+        p = parameters.declare(self, PARAMETERS)
+        port = p["port"]
         topics = SUITE_TOPICS
         self.last_rx = time.monotonic()
         self.forwarded = 0
@@ -65,7 +76,7 @@ class FoxgloveBridge(Node):
             raise BridgePortError(
                 f"foxglove_bridge: cannot serve on {HOST}:{port}: {exc}"
             ) from None
-        for topic in [str(t) for t in self.get_parameter("topics").value]:
+        for topic in [str(t) for t in p["topics"]]:
             if topic not in topics:
                 self.get_logger().warning(f"{topic}: not a suite topic, not bridged")
                 continue

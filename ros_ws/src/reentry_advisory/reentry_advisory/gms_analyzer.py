@@ -44,34 +44,33 @@ from reentry_gms.advisory.input_checks import StampGate, input_problem
 from reentry_gms.advisory.window import CockpitWindow, SeriesP
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
+from reentry_gms.stability.model import MODELS
 
 LOOK_AHEAD = ("plan", "predictor")
 __all__ = ["GmsAnalyzer", "SeriesP", "main"]
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
-ABOUT = {  # ros2 param describe: description, range, read-only
-    "look_ahead": parameters.Spec(
-        "source of the future bars", constraints="plan | predictor", **RO
-    ),
+Spec = parameters.Spec
+PARAMETERS = {
+    "look_ahead": Spec("plan", "source of the future bars", choices=LOOK_AHEAD, **RO),
     # the window's bounds are checked together (at most 10000 bars: CockpitWindow)
-    "window_past_s": parameters.Spec("[s] the bar graph's past", **RO),
-    "window_future_s": parameters.Spec("[s] the bar graph's future", **RO),
-    "window_step_s": parameters.Spec("[s] bar spacing", **RO),
-    "predictor_period_s": parameters.Spec(
-        "[s] at most one prediction per this mission time", (0.0, 3600.0), **RO
+    "window_past_s": Spec(30.0, "[s] the bar graph's past", **RO),
+    "window_future_s": Spec(60.0, "[s] the bar graph's future", **RO),
+    "window_step_s": Spec(1.0, "[s] bar spacing", **RO),
+    "predictor_period_s": Spec(
+        1.0, "[s] at most one prediction per this mission time", (0.0, 3600.0), **RO
     ),
-    "predictor_dt_s": parameters.Spec(
-        "[s] output spacing of the predicted trajectory", (0.001, 3600.0), **RO
+    "predictor_dt_s": Spec(
+        1.0, "[s] output spacing of the predicted trajectory", (0.001, 60.0), **RO
     ),
-    "max_batch": parameters.Spec("states analysed in one batch when behind", (1, 100000), **RO),
-    "queue_depth": parameters.Spec("flight-state reader queue", (1, 1000000), **RO),
-    "summary_file": parameters.Spec("JSON summary written at exit ('' = none)", **RO),
-    "diagnostics_period_s": parameters.Spec("[s wall]", (0.1, 3600.0), **RO),
-    "model": parameters.Spec(
-        "stability model (docs/stability.md)", constraints="thesis | consistent", **RO
-    ),
-    "dispersion_summary": parameters.Spec(
+    "max_batch": Spec(100, "states analysed in one batch when behind", (1, 100000), **RO),
+    "queue_depth": Spec(10000, "flight-state reader queue", (1, 1000000), **RO),
+    "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "model": Spec("consistent", "stability model (docs/stability.md)", choices=MODELS, **RO),
+    "dispersion_summary": Spec(
+        "",
         "summary.json of `reentry-gms dispersion` of the plan: P band and P(Level >= 3) per bar "
         "('' = none)",
         **RO,
@@ -85,40 +84,15 @@ class GmsAnalyzer(Node):
 
     def __init__(self) -> None:
         super().__init__("gms_analyzer")
-        p = parameters.declare(
-            self,
-            {
-                "look_ahead": "plan",
-                "window_past_s": 30.0,
-                "window_future_s": 60.0,
-                "window_step_s": 1.0,
-                "predictor_period_s": 1.0,
-                "predictor_dt_s": 1.0,
-                "max_batch": 100,
-                "queue_depth": 10000,
-                "summary_file": "",
-                "diagnostics_period_s": 1.0,
-                "model": "consistent",  # thesis | consistent (docs/stability.md)
-                "dispersion_summary": "",  # summary.json of `reentry-gms dispersion` of the plan
-            },
-            ABOUT,
-        )
+        p = parameters.declare(self, PARAMETERS)
         self.max_batch = max(1, p["max_batch"])
         self.summary_file = p["summary_file"]
         self.p_min, self.p_min_time = math.inf, 0.0
         self.look_ahead = p["look_ahead"]
-        if self.look_ahead not in LOOK_AHEAD:
-            raise InputError(
-                f"parameter look_ahead: {self.look_ahead!r} is not one of {LOOK_AHEAD}"
-            )
         self.window = CockpitWindow(p["window_past_s"], p["window_future_s"], p["window_step_s"])
         self._rel_seq = conversions.float64_seq(self.window.rel)
-        self.predictor_period = parameters.check_range(
-            "parameter predictor_period_s", p["predictor_period_s"], 0.0, 3600.0, low_open=False
-        )
-        self.predictor_dt = parameters.check_range(
-            "parameter predictor_dt_s", p["predictor_dt_s"], 0.0, 60.0
-        )
+        self.predictor_period = p["predictor_period_s"]
+        self.predictor_dt = p["predictor_dt_s"]
 
         self.model = standby.stability_model(p["model"])  # InputError if the vehicle data is bad
         # the plan's dispersion (issue 14): loaded and its model checked now (InputError: one

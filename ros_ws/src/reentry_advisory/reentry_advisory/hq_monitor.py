@@ -56,25 +56,22 @@ from reentry_gms.advisory.hq_regions import (
 from reentry_gms.advisory.input_checks import StampGate, modes_problem
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
+from reentry_gms.stability.model import MODELS
 
 MAX_BATCH = 200  # messages taken per callback when the monitor has fallen behind
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
-ABOUT = {  # ros2 param describe: description, range, read-only
-    "debounce_s": parameters.Spec(
-        "[s] a Level-3-or-worse change needs this long", (0.0, 3600.0), **RO
-    ),
-    "look_ahead_s": parameters.Spec(
-        "[s] predicted regions within this horizon", (0.0, 3600.0), **RO
-    ),
-    "summary_file": parameters.Spec("JSON summary written at exit ('' = none)", **RO),
-    "queue_depth": parameters.Spec("modes reader queue", (1, 1000000), **RO),
-    "diagnostics_period_s": parameters.Spec("[s wall]", (0.1, 3600.0), **RO),
-    "model": parameters.Spec(
-        "stability model (docs/stability.md)", constraints="thesis | consistent", **RO
-    ),
-    "dispersion_summary": parameters.Spec(
+Spec = parameters.Spec
+PARAMETERS = {
+    "debounce_s": Spec(1.0, "[s] a Level-3-or-worse change needs this long", (0.0, 3600.0), **RO),
+    "look_ahead_s": Spec(60.0, "[s] predicted regions within this horizon", (0.0, 3600.0), **RO),
+    "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
+    "queue_depth": Spec(10000, "modes reader queue", (1, 1000000), **RO),
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "model": Spec("consistent", "stability model (docs/stability.md)", choices=MODELS, **RO),
+    "dispersion_summary": Spec(
+        "",
         "summary.json of `reentry-gms dispersion` of the plan: P(Level >= 3) ahead ('' = none)",
         **RO,
     ),
@@ -87,25 +84,9 @@ class HqMonitor(Node):
 
     def __init__(self) -> None:
         super().__init__("hq_monitor")
-        p = parameters.declare(
-            self,
-            {
-                "debounce_s": 1.0,
-                "look_ahead_s": 60.0,
-                "summary_file": "",
-                "queue_depth": 10000,
-                "diagnostics_period_s": 1.0,
-                "model": "consistent",  # thesis | consistent (docs/stability.md)
-                "dispersion_summary": "",  # summary.json of `reentry-gms dispersion` of the plan
-            },
-            ABOUT,
-        )
-        self.debounce = parameters.check_range(
-            "parameter debounce_s", p["debounce_s"], 0.0, 3600.0, low_open=False
-        )
-        self.horizon = parameters.check_range(
-            "parameter look_ahead_s", p["look_ahead_s"], 0.0, 3600.0, low_open=False
-        )
+        p = parameters.declare(self, PARAMETERS)
+        self.debounce = p["debounce_s"]
+        self.horizon = p["look_ahead_s"]
         self.summary_file = p["summary_file"]
 
         from reentry_gms.stability.handling_qualities import include_phugoid_in_overall

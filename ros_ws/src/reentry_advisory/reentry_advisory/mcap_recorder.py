@@ -174,35 +174,38 @@ def _hash_string(h) -> str:
     return "RIHS01_" + bytes(value).hex()
 
 
+Spec = parameters.Spec
+PARAMETERS = {
+    "output_path": Spec("bags/reentry_advisory", "the bag folder (rosbag2 layout)", read_only=True),
+    "flush_interval": Spec(
+        1.0, "[s wall] chunk finished and file flushed this often", (0.001, 3600.0), read_only=True
+    ),
+    "topics": Spec(
+        list(SUITE_TOPICS), "topics recorded (suite topics and any other)", read_only=True
+    ),  # fmt: skip
+    "compression": Spec("zstd", "chunk compression", choices=COMPRESSIONS, read_only=True),
+    "chunk_size": Spec(
+        1 << 20,
+        "[bytes] uncompressed size of a chunk before it is written",
+        (1, 1 << 30),
+        read_only=True,
+    ),
+    "overwrite": Spec(True, "replace a bag already in output_path", read_only=True),
+    "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), read_only=True),
+    "test_delay_s": Spec(
+        0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
+    ),  # fmt: skip
+}
+
+
 class McapRecorder(Node):
     def __init__(self) -> None:
         super().__init__("mcap_recorder")
-        p = parameters.declare(
-            self,
-            {
-                "output_path": "bags/reentry_advisory",
-                "flush_interval": 1.0,
-                "topics": list(SUITE_TOPICS),
-                "compression": "zstd",
-                "chunk_size": 1 << 20,
-                "overwrite": True,
-                "summary_file": "",
-                "diagnostics_period_s": 1.0,
-                "test_delay_s": 0.0,
-            },
-        )
-        if p["compression"] not in COMPRESSIONS:
-            raise InputError(
-                f"parameter compression: {p['compression']!r:.40} is not one of "
-                f"{', '.join(COMPRESSIONS)}"
-            )
+        p = parameters.declare(self, PARAMETERS)
         self.output = Path(p["output_path"]).expanduser()
-        self.flush_interval = parameters.check_range(
-            "parameter flush_interval", p["flush_interval"], 0.0, 3600.0
-        )
-        chunk_size = int(
-            parameters.check_range("parameter chunk_size", p["chunk_size"], 0, 1 << 30)
-        )
+        self.flush_interval = p["flush_interval"]
+        chunk_size = p["chunk_size"]
         self.summary_file = p["summary_file"]
         self.test_delay_s = p["test_delay_s"]
         self.hurry = False  # set by run_recorder on a second stop signal

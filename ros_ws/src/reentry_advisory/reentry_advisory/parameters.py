@@ -1,9 +1,11 @@
 """Node parameters, declared and checked in one place: types, rates and unknown keys.
 
-``declare(node, defaults)`` declares each parameter with its default and returns the values: a
-float parameter accepts an int (``flush_interval: 1`` means 1.0), any other type mismatch is one
-InputError naming the parameter (exit 2 through run_node). ``check_rate``/``check_rtf`` bound the
-player's rate and real-time factor (its parameters and the launcher's ``--rate``/``--rtf``).
+``declare(node, specs)`` declares each parameter from its ``Spec`` (default, description, range,
+read-only, choices) and returns the values: a float parameter accepts an int (``flush_interval:
+1`` means 1.0), any other type mismatch, a number out of its range or a string not among its
+choices is one InputError naming the parameter (exit 2 through run_node).
+``check_rate``/``check_rtf`` bound the player's rate and real-time factor (its parameters and
+the launcher's ``--rate``/``--rtf``).
 ``unknown_keys`` lists a params file's keys for a node that the node does not declare (and, given
 what every node of a run declares, the ``/**`` keys none of them does).
 """
@@ -42,47 +44,58 @@ def _coerce(name: str, value, default):
 
 @dataclass(frozen=True)
 class Spec:
-    """What ``ros2 param describe`` shows of a parameter: a description, an inclusive range for a
-    number (rclpy refuses a ``ros2 param set`` outside it with the reason) and read_only where
-    the node reads it once at start, so a change at runtime could not take effect."""
+    """One parameter, written once: its default, what ``ros2 param describe`` shows (a
+    description, an inclusive range for a number: rclpy refuses a ``ros2 param set`` outside it
+    with the reason; read_only where the node reads it once at start, so a change at runtime
+    could not take effect) and, for a string, the values allowed. ``declare`` checks the value
+    at start against the same range and choices (one line naming it, exit 2)."""
 
+    default: object
     description: str
     range: tuple[float, float] | None = None
     read_only: bool = False
-    constraints: str = ""
+    choices: tuple[str, ...] = ()
 
-    def descriptor(self, default) -> ParameterDescriptor:
+    def descriptor(self) -> ParameterDescriptor:
         d = ParameterDescriptor(
             dynamic_typing=True,
             description=self.description,
             read_only=self.read_only,
-            additional_constraints=self.constraints,
+            additional_constraints=" | ".join(self.choices),
         )
         if self.range is not None:
             lo, hi = self.range
-            if isinstance(default, float):
+            if isinstance(self.default, float):
                 d.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi)]
-            elif isinstance(default, int) and not isinstance(default, bool):
+            elif isinstance(self.default, int) and not isinstance(self.default, bool):
                 d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=1)]
         return d
 
+    def check(self, name: str, value):
+        """``value`` (already of the default's type) if in range and among the choices."""
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if self.range is not None and number:
+            check_range(f"parameter {name}", value, *self.range, low_open=False)
+        if self.choices and value not in self.choices:
+            raise InputError(
+                f"parameter {name}: {value!r:.40} is not one of {', '.join(self.choices)}"
+            )
+        return value
 
-def declare(
-    node: Node, defaults: Mapping[str, object], about: Mapping[str, Spec] | None = None
-) -> dict[str, object]:
-    """Declare the parameters (name -> default, with the descriptor of ``about[name]``) and
-    return their checked values."""
-    about = about or {}
 
-    def descriptor(name, default):
-        spec = about.get(name)
-        return spec.descriptor(default) if spec else ParameterDescriptor(dynamic_typing=True)
-
+def declare(node: Node, specs: Mapping[str, Spec]) -> dict[str, object]:
+    """Declare the parameters (each with its spec's default and descriptor) and return their
+    values, checked against the specs."""
     return {
-        name: _coerce(
-            name, node.declare_parameter(name, default, descriptor(name, default)).value, default
+        name: spec.check(
+            name,
+            _coerce(
+                name,
+                node.declare_parameter(name, spec.default, spec.descriptor()).value,
+                spec.default,
+            ),
         )
-        for name, default in defaults.items()
+        for name, spec in specs.items()
     }
 
 

@@ -51,7 +51,7 @@ from reentry_msgs.msg import (
     TrajectoryPlan,
 )
 
-from reentry_advisory import qos
+from reentry_advisory import parameters, qos
 from reentry_advisory.batching import take_more
 from reentry_advisory.diagnostics import report_summary
 from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorder
@@ -212,6 +212,36 @@ def _octet(value) -> int:
     return value[0] if isinstance(value, bytes | bytearray) else int(value)
 
 
+Spec = parameters.Spec
+PARAMETERS = {
+    "output_path": Spec("bags/reentry_advisory.rrd", "the .rrd file", read_only=True),
+    "recording_id": Spec("", "Rerun recording id ('' = a fresh UUID)", read_only=True),
+    "cockpit_period_s": Spec(
+        1.0,
+        "[s mission] cockpit bars and readout at most this often (0 = every step)",
+        (0.0, 3600.0),
+        read_only=True,
+    ),
+    "cockpit_p_ref": Spec(
+        P_REF, "[-] bar graph base: bars show P - cockpit_p_ref", read_only=True
+    ),  # fmt: skip
+    "flush_interval": Spec(
+        1.0,
+        "[s wall] buffered series sent to the .rrd this often",
+        (0.001, 3600.0),
+        read_only=True,
+    ),
+    "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), read_only=True),
+    "test_delay_s": Spec(
+        0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
+    ),  # fmt: skip
+    "live_url": Spec(
+        "", "gRPC URL of a Rerun viewer to stream to as well ('' = none)", read_only=True
+    ),  # fmt: skip
+}
+
+
 class RerunRecorder(Node):
     TOPICS = (
         "/reentry/stability",
@@ -222,21 +252,13 @@ class RerunRecorder(Node):
 
     def __init__(self) -> None:
         super().__init__("rerun_recorder")
-        self.declare_parameter("output_path", "bags/reentry_advisory.rrd")
-        self.declare_parameter("recording_id", "")
-        self.declare_parameter("cockpit_period_s", 1.0)
-        self.declare_parameter("cockpit_p_ref", P_REF)
-        self.declare_parameter("flush_interval", 1.0)
-        self.declare_parameter("summary_file", "")
-        self.declare_parameter("diagnostics_period_s", 1.0)
-        self.declare_parameter("test_delay_s", 0.0)
-        self.declare_parameter("live_url", "")
+        p = parameters.declare(self, PARAMETERS)
         self.last_rx = time.monotonic()
-        self.output = Path(str(self.get_parameter("output_path").value)).expanduser()
-        self.summary_file = str(self.get_parameter("summary_file").value)
-        self.test_delay_s = float(self.get_parameter("test_delay_s").value)
+        self.output = Path(p["output_path"]).expanduser()
+        self.summary_file = p["summary_file"]
+        self.test_delay_s = p["test_delay_s"]
         self.hurry = False  # set by run_recorder on a second stop signal
-        self.recording_id = str(self.get_parameter("recording_id").value) or str(uuid.uuid4())
+        self.recording_id = p["recording_id"] or str(uuid.uuid4())
         self.review: ReviewRecording | None = None
         self.error = ""
         self.received: Counter[str] = Counter()
@@ -249,15 +271,15 @@ class RerunRecorder(Node):
         self._diag_seen: dict[str, tuple[int, str]] = {}
         self._t = 0.0
         self._early_logs: list[tuple[str, str, int]] = []  # /rosout lines before any advisory
-        self.cockpit_period_s = float(self.get_parameter("cockpit_period_s").value)
-        p_ref = check_p_ref(self.get_parameter("cockpit_p_ref").value)  # InputError: exit 2
+        self.cockpit_period_s = p["cockpit_period_s"]
+        p_ref = check_p_ref(p["cockpit_p_ref"])  # InputError: exit 2
         try:
             self.review = ReviewRecording(
                 self.output,
                 recording_id=self.recording_id,
                 cockpit_period_s=self.cockpit_period_s,
                 p_ref=p_ref,
-                live_url=str(self.get_parameter("live_url").value) or None,
+                live_url=p["live_url"] or None,
             )
         except Exception as exc:  # noqa: BLE001 (rerun raises its own types for I/O errors)
             self.error = f"cannot open {self.output}: {exc}"
@@ -283,13 +305,11 @@ class RerunRecorder(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", qos.DIAGNOSTICS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(
-            float(self.get_parameter("diagnostics_period_s").value),
+            p["diagnostics_period_s"],
             self._publish_diagnostics,
             clock=steady,
         )
-        self.create_timer(
-            float(self.get_parameter("flush_interval").value), self._flush, clock=steady
-        )
+        self.create_timer(p["flush_interval"], self._flush, clock=steady)
         if self.review is not None:
             self.get_logger().info(
                 f"logging the review to {self.output} (recording_id {self.recording_id})"

@@ -56,36 +56,40 @@ DRAIN_STALL_S = 10.0
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
-# Descriptors (ros2 param describe): description, range, read-only. rate_hz, real_time_factor and
-# loop change at runtime (_on_set_parameters).
-ABOUT = {
-    "trajectory_file": parameters.Spec("trajectory CSV ('' = the embedded entry)", **RO),
-    "rate_hz": parameters.Spec("flight states per mission second", (0.1, parameters.MAX_RATE_HZ)),
-    "real_time_factor": parameters.Spec(
-        "mission seconds per wall second", (0.01, parameters.MAX_RTF)
+Spec = parameters.Spec
+# rate_hz, real_time_factor and loop change at runtime (_on_set_parameters). The params file sets
+# 100x for make run; a player started by hand plays at 1x.
+PARAMETERS = {
+    "trajectory_file": Spec("", "trajectory CSV ('' = the embedded entry)", **RO),
+    "rate_hz": Spec(5.0, "flight states per mission second", (0.1, parameters.MAX_RATE_HZ)),
+    "real_time_factor": Spec(1.0, "mission seconds per wall second", (0.01, parameters.MAX_RTF)),
+    "start_time": Spec(0.0, "first mission time played [s]", **RO),
+    "end_time": Spec(-1.0, "last mission time played [s] (-1 = end of file)", **RO),
+    "loop": Spec(False, "start again at start_time after the end"),
+    "start_paused": Spec(False, "wait for ~/resume before the first state", **RO),
+    "exit_at_end": Spec(False, "exit 0 after the last state", **RO),
+    "min_subscribers": Spec(
+        0, "hold the first state until this many flight-state subscribers match", (0, 100), **RO
     ),
-    "start_time": parameters.Spec("first mission time played [s]", **RO),
-    "end_time": parameters.Spec("last mission time played [s] (-1 = end of file)", **RO),
-    "loop": parameters.Spec("start again at start_time after the end"),
-    "start_paused": parameters.Spec("wait for ~/resume before the first state", **RO),
-    "exit_at_end": parameters.Spec("exit 0 after the last state", **RO),
-    "min_subscribers": parameters.Spec(
-        "hold the first state until this many flight-state subscribers match", (0, 100), **RO
+    "clock_max_hz": Spec(
+        100.0, "most clock messages per wall second (0 = one per state)", (0.0, 10000.0), **RO
     ),
-    "clock_max_hz": parameters.Spec(
-        "most clock messages per wall second (0 = one per state)", (0.0, 10000.0), **RO
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "summary_file": Spec("", "JSON counts written at exit ('' = none)", **RO),
+    "end_ack_timeout_s": Spec(
+        30.0,
+        "[s wall] at the end, wait this long for readers to acknowledge",
+        (0.0, 86400.0),
+        **RO,
     ),
-    "diagnostics_period_s": parameters.Spec("[s wall]", (0.1, 3600.0), **RO),
-    "summary_file": parameters.Spec("JSON counts written at exit ('' = none)", **RO),
-    "end_ack_timeout_s": parameters.Spec(
-        "[s wall] at the end, wait this long for readers to acknowledge", **RO
-    ),
-    "wait_for_ready": parameters.Spec(
+    "wait_for_ready": Spec(
+        [""],
         "hold the first state until these nodes (in this namespace) report ready: true on "
         "diagnostics (gms_analyzer, hq_monitor: plan analysed)",
         **RO,
     ),
-    "wait_for_subscribed": parameters.Spec(
+    "wait_for_subscribed": Spec(
+        [""],
         "hold the first state until these nodes (in this namespace) are in the graph with "
         "their subscriptions (the recorders)",
         **RO,
@@ -96,27 +100,7 @@ ABOUT = {
 class TrajectoryPlayer(Node):
     def __init__(self) -> None:
         super().__init__("trajectory_player")
-        p = parameters.declare(
-            self,
-            {
-                "trajectory_file": "",
-                "rate_hz": 10.0,
-                "real_time_factor": 1.0,
-                "start_time": 0.0,
-                "end_time": -1.0,
-                "loop": False,
-                "start_paused": False,
-                "exit_at_end": False,
-                "min_subscribers": 0,
-                "clock_max_hz": 100.0,
-                "diagnostics_period_s": 1.0,
-                "summary_file": "",
-                "end_ack_timeout_s": 30.0,
-                "wait_for_ready": [""],
-                "wait_for_subscribed": [""],
-            },
-            ABOUT,
-        )
+        p = parameters.declare(self, PARAMETERS)
         path = p["trajectory_file"] or str(default_trajectory())
         self.traj = load_trajectory(path)  # InputError -> main() logs it and exits 2
         self.rate_hz = parameters.check_rate("parameter rate_hz", p["rate_hz"])
@@ -144,9 +128,7 @@ class TrajectoryPlayer(Node):
         self.plan_published = 0
         self.fix_published = 0
         self.summary_file = p["summary_file"]
-        self.end_ack_timeout_s = parameters.check_range(
-            "parameter end_ack_timeout_s", p["end_ack_timeout_s"], 0.0, 86400.0
-        )
+        self.end_ack_timeout_s = p["end_ack_timeout_s"]
         self.max_behind = 0  # most samples that were due at one wake-up (lag)
         self._last_clock_wall = -1e9
         self._holding_since: float | None = None

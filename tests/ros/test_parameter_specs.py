@@ -1,0 +1,95 @@
+"""Each node's parameters are written once (``PARAMETERS``: default, description, range,
+read-only, choices); config/advisory.yaml and the launch arguments are checked against them
+(they had drifted: predictor_dt_s allowed up to 3600 s by its descriptor but 60 s by the
+start-up check; the player's rate_hz was 10 in code and 5 in the params file; rerun_recorder
+and bag_replay declared parameters without descriptors)."""
+
+from __future__ import annotations
+
+import importlib
+
+import pytest
+import yaml
+
+from tests.ros.harness import ROOT
+
+NODES = (
+    "trajectory_player",
+    "gms_analyzer",
+    "hq_monitor",
+    "mcap_recorder",
+    "rerun_recorder",
+    "bag_replay",
+    "foxglove_bridge",
+)
+# Where the params file deliberately differs from a node's own default (docs/nodes.md): make run
+# plays at 100x; a player started by hand plays at 1x.
+PARAMS_FILE_DIFFERS = {("trajectory_player", "real_time_factor"): (1.0, 100.0)}
+FILE_ONLY = {"use_sim_time", "strict_parameters"}  # declared by rclpy / run.py for every node
+
+
+def _specs(node: str) -> dict:
+    return importlib.import_module(f"reentry_advisory.{node}").PARAMETERS
+
+
+@pytest.mark.parametrize("node", NODES)
+def test_every_parameter_has_one_spec_whose_default_it_satisfies(node):
+    from reentry_advisory.parameters import Spec
+
+    specs = _specs(node)
+    assert specs
+    for name, spec in specs.items():
+        assert isinstance(spec, Spec), name
+        assert spec.description.strip(), f"{node}.{name}: no description"
+        spec.check(name, spec.default)  # the default is in its own range and choices
+        if spec.range is not None:
+            assert isinstance(spec.default, int | float), f"{node}.{name}: range on a non-number"
+            d = spec.descriptor()
+            assert d.floating_point_range or d.integer_range, f"{node}.{name}"
+        if spec.choices:
+            assert spec.descriptor().additional_constraints == " | ".join(spec.choices)
+
+
+def test_params_file_gives_only_declared_parameters_within_their_specs():
+    from reentry_advisory.parameters import _coerce
+
+    doc = yaml.safe_load((ROOT / "config" / "advisory.yaml").read_text())
+    seen = set()
+    for section, body in doc.items():
+        node = section.removeprefix("/**/")
+        assert node in NODES, section
+        specs = _specs(node)
+        for name, value in body["ros__parameters"].items():
+            if name in FILE_ONLY:
+                continue
+            assert name in specs, f"{section}: {name} is declared by no spec"
+            spec = specs[name]
+            spec.check(name, _coerce(name, value, spec.default))
+            default, given = PARAMS_FILE_DIFFERS.get((node, name), (spec.default, spec.default))
+            assert spec.default == default and value == given, (
+                f"{section}: {name}: params file {value!r}, node default {spec.default!r}"
+            )
+            seen.add((node, name))
+    assert ("trajectory_player", "rate_hz") in seen and ("gms_analyzer", "predictor_dt_s") in seen
+
+
+def test_launch_arguments_have_the_players_ranges():
+    from reentry_advisory.launch_arguments import ARGUMENTS
+
+    player = _specs("trajectory_player")
+    assert ARGUMENTS["rtf"][2] == player["real_time_factor"].range
+    assert ARGUMENTS["rate"][2] == player["rate_hz"].range
+
+
+def test_a_value_outside_its_spec_is_one_line_naming_it():
+    from reentry_advisory.parameters import Spec
+
+    from reentry_gms.errors import InputError
+
+    with pytest.raises(
+        InputError, match=r"parameter predictor_dt_s 61.0: must be in \[0.001, 60\]"
+    ):
+        _specs("gms_analyzer")["predictor_dt_s"].check("predictor_dt_s", 61.0)
+    with pytest.raises(InputError, match="parameter compression: 'gzip' is not one of zstd, lz4"):
+        _specs("mcap_recorder")["compression"].check("compression", "gzip")
+    assert Spec(1.0, "x", (0.0, 2.0)).check("x", 2.0) == 2.0  # inclusive
