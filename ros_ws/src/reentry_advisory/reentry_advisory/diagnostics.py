@@ -40,8 +40,9 @@ ERROR = DiagnosticStatus.ERROR
 
 
 def level_value(level: bytes | int) -> int:
-    """DiagnosticStatus.level as an int (rclpy gives the byte constants as bytes)."""
-    return level[0] if isinstance(level, bytes) else int(level)
+    """A message's byte field (DiagnosticStatus.level, Log.level) as an int (rclpy gives byte
+    fields as bytes)."""
+    return level[0] if isinstance(level, bytes | bytearray) else int(level)
 
 
 def status_values(status: DiagnosticStatus) -> dict[str, str]:

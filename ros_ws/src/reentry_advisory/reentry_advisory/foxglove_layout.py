@@ -22,7 +22,9 @@ import sys
 
 import foxglove.layouts as fl
 
-MODES = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
+from reentry_gms.stability.modes import MODE_NAMES
+
+MODES = MODE_NAMES
 LEVEL_STATES = fl.StateTransitionsDiscreteCustomStates(
     states=[
         fl.StateTransitionsDiscreteCustomState(value=str(v), label=lab, color=c)

@@ -53,7 +53,7 @@ from reentry_msgs.msg import (
 
 from reentry_advisory import parameters, qos
 from reentry_advisory.batching import take_more
-from reentry_advisory.diagnostics import report_summary
+from reentry_advisory.diagnostics import level_value, report_summary
 from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.names import relative_name
 from reentry_advisory.rerun_review import (
@@ -205,11 +205,6 @@ def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
 
 
 ROSOUT = "/rosout"
-
-
-def _octet(value) -> int:
-    """A message's byte field (DiagnosticStatus.level, Log.level) as an int."""
-    return value[0] if isinstance(value, bytes | bytearray) else int(value)
 
 
 Spec = parameters.Spec
@@ -376,7 +371,7 @@ class RerunRecorder(Node):
         self.received[ROSOUT] += 1
         if not self.review:
             return
-        self._early_logs.append((m.name, m.msg, _octet(m.level)))
+        self._early_logs.append((m.name, m.msg, level_value(m.level)))
         if self.logged["/reentry/stability"]:  # _t is an advisory's mission time
             self._log_ros_lines()
 
@@ -396,7 +391,7 @@ class RerunRecorder(Node):
         if not self.review:
             return
         for s in m.status:
-            level = _octet(s.level)
+            level = level_value(s.level)
             if s.name == "reentry_advisory: rerun_recorder":
                 continue
             key = (level, s.message)

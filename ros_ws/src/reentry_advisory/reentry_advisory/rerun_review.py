@@ -50,8 +50,10 @@ import rerun.blueprint as rrb
 from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, bar_graph, check_p_ref
 from reentry_gms.advisory.dispersion_band import level3_ahead_text
 from reentry_gms.io import safe_paths
+from reentry_gms.stability.handling_qualities import LEVEL_TEXT
+from reentry_gms.stability.modes import MODE_NAMES
 
-MODES = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
+MODES = MODE_NAMES
 MODE_LABELS = {
     "short_period": "short period",
     "phugoid": "phugoid",
@@ -130,9 +132,8 @@ def hq_state_labels(mode: str) -> list[str]:
 
 
 def level_text(level: int) -> str:
-    return {1: "Level 1", 2: "Level 2", 3: "Level 3", 4: "worse than Level 3"}.get(
-        int(level), "not assessed"
-    )
+    """A Level as words (LEVEL_TEXT; anything else is "not assessed")."""
+    return LEVEL_TEXT.get(int(level), LEVEL_TEXT[0])
 
 
 def root_xy(re: np.ndarray, im: np.ndarray) -> np.ndarray:
