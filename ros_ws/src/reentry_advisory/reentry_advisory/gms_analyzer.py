@@ -111,7 +111,8 @@ class GmsAnalyzer(Node):
         self.prediction: SeriesP | None = None
         self._epoch = 0  # incremented by every new epoch (player start, seek, loop)
         self._plan_generation = 0
-        self._predict_busy = False
+        # held while a prediction runs in its worker thread: at most one at a time
+        self._predicting = threading.Lock()
         self._next_predict_t = -math.inf
 
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
@@ -302,13 +303,17 @@ class GmsAnalyzer(Node):
 
     # ---- optional predictor look-ahead --------------------------------------------------------
     def _maybe_predict(self, sample: dict[str, float]) -> None:
-        if self._predict_busy or self.plan is None or sample["t"] < self._next_predict_t:
+        if self.plan is None or sample["t"] < self._next_predict_t:
             return
-        self._predict_busy = True
+        if not self._predicting.acquire(blocking=False):
+            return
         self._next_predict_t = sample["t"] + self.predictor_period
         plan = self.plan
         args = (dict(sample), plan, self._epoch)
-        threading.Thread(target=self._run_predictor, args=args, daemon=True).start()
+        try:
+            threading.Thread(target=self._run_predictor, args=args, daemon=True).start()
+        except RuntimeError:  # no thread to be had: no prediction this time
+            self._predicting.release()
 
     def _run_predictor(self, sample: dict[str, float], plan: Trajectory, epoch: int) -> None:
         try:
@@ -322,7 +327,7 @@ class GmsAnalyzer(Node):
         except Exception as exc:  # a failed prediction falls back to the plan for that bar
             self.diag.problem("predictor_failed", f"predictor at t = {sample['t']:.1f} s: {exc}")
         finally:
-            self._predict_busy = False
+            self._predicting.release()
 
 
 def main(args: list[str] | None = None) -> int:
