@@ -35,6 +35,7 @@ from reentry_advisory import parameters, qos
 from reentry_advisory.interface_types import message_class
 from reentry_advisory.mcap_bag import BagMessage, BagReader, TopicInfo, open_bag
 from reentry_advisory.names import relative_name
+from reentry_advisory.readiness import readers_matched
 from reentry_gms.errors import InputError
 
 
@@ -168,7 +169,7 @@ class BagReplay(Node):
                 # every /clock reader the graph knows (sim-time nodes; there may be none) must be
                 # matched, or the first recorded times go to nobody: a volatile late joiner
                 # (found: 76 of 200 /clock messages arrived when the machine was busy)
-                if pub.get_subscription_count() < self.count_subscribers(pub.topic_name):
+                if not readers_matched(self, pub):
                     return False
             elif pub.get_subscription_count() < self.wait_for:
                 return False

@@ -48,6 +48,7 @@ from reentry_advisory.dds import (
 from reentry_advisory.launched import LaunchedNode, LaunchError
 from reentry_advisory.ordered_stop import STOP_TIMEOUTS_S, OrderedStop
 from reentry_advisory.preflight import RESTARTABLE, Preflight, prepare_out
+from reentry_advisory.readiness import Drain
 from reentry_advisory.run_report import RunReport, _count
 from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV
 from reentry_advisory.suite_graph import SuiteGraph
@@ -478,17 +479,16 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
 
     def _drain(self, n_states: int) -> None:
         """Until analyzer and monitor have published n_states messages (or stop progressing)."""
-        last, last_change = None, time.monotonic()
+        drain = Drain(self.opts.drain_timeout_s)
         while True:
-            counts = (self._published("gms_analyzer"), self._published("hq_monitor"))
-            if min(counts) >= n_states:
+            counts = {n: self._published(n) for n in RESTARTABLE}
+            state = drain.update({n: c for n, c in counts.items() if c < n_states})
+            if state == "done":
                 return
-            if counts != last:
-                last, last_change = counts, time.monotonic()
-            elif time.monotonic() - last_change > self.opts.drain_timeout_s:
+            if state == "stalled":
                 self.log(
-                    f"launch: warning: drain stalled: analyzer {counts[0]}, monitor {counts[1]} "
-                    f"of {n_states} states"
+                    f"launch: warning: drain stalled: analyzer {counts['gms_analyzer']}, monitor "
+                    f"{counts['hq_monitor']} of {n_states} states"
                 )
                 return
             self._supervise()

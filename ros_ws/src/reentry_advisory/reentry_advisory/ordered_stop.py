@@ -6,6 +6,7 @@ from __future__ import annotations
 import signal
 import time
 
+from reentry_advisory.readiness import Drain
 from reentry_advisory.run_report import _count
 
 RECORDERS = ("mcap_recorder", "rerun_recorder")
@@ -126,7 +127,7 @@ class OrderedStop:
         reported), or a second stop signal."""
         deadline = time.monotonic() + self.opts.record_timeout_s
         next_report = time.monotonic() + 5.0
-        last, last_change = None, time.monotonic()
+        drain = Drain(RECORDER_STALL_S)
         while not self.hurry:
             expected = self._final_published(live)
             behind = {}
@@ -138,12 +139,11 @@ class OrderedStop:
                     n = _count(got, f"received {topic}")
                     if n < expected.get(topic, 0):
                         behind[(r, topic)] = n
-            if not behind:
+            state = drain.update(behind)
+            if state == "done":
                 return True
             now = time.monotonic()
-            if behind != last:
-                last, last_change = behind, now
-            stalled = now - last_change > RECORDER_STALL_S
+            stalled = state == "stalled"
             if now > deadline or stalled:
                 why = (
                     f"no progress for {RECORDER_STALL_S:g} s"

@@ -9,6 +9,7 @@ import time
 
 from reentry_advisory.dds import apply_env, dds_env
 from reentry_advisory.launched import LaunchError
+from reentry_advisory.readiness import node_subscribed
 from reentry_advisory.standby import standby_node_name
 
 
@@ -58,11 +59,7 @@ class SuiteGraph:
 
     def _subscribed(self, node_name: str, topic: str | None) -> bool:
         _, _, node, _ = self.ros
-        try:
-            subs = node.get_subscriber_names_and_types_by_node(node_name, self.ns or "/")
-        except Exception:  # node not (yet) in the graph
-            return False
-        return bool(subs) if topic is None else any(t == self.ns + topic for t, _ in subs)
+        return node_subscribed(node, node_name, self.ns, None if topic is None else self.ns + topic)
 
     def _spare_ready(self, name: str) -> bool:
         """The standby's hidden node is in the graph: prepared, its participant discovered."""

@@ -39,6 +39,7 @@ from std_srvs.srv import Trigger
 
 from reentry_advisory import conversions, parameters, qos
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
+from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
@@ -117,7 +118,7 @@ class TrajectoryPlayer(Node):
         self.wait_subscribed = {n for n in p["wait_for_subscribed"] if n}
         self.ready_nodes: set[str] = set()
         self.node_published: dict[str, int] = {}
-        self._drain_counts: dict[str, int] = {}
+        self._drain: Drain | None = None  # exit_at_end: analyzer and monitor catching up
         self._last_wait_log = time.monotonic()
         clock_hz = p["clock_max_hz"]
         self.clock_min_wall_s = 1.0 / clock_hz if clock_hz > 0 else 0.0
@@ -199,13 +200,7 @@ class TrajectoryPlayer(Node):
         """The nodes of wait_for_ready / wait_for_subscribed that are not ready yet."""
         pending = sorted(self.wait_ready - self.ready_nodes)
         ns = self.get_namespace()
-        for name in sorted(self.wait_subscribed):
-            try:
-                subscribed = bool(self.get_subscriber_names_and_types_by_node(name, ns))
-            except Exception:  # not (yet) in the graph
-                subscribed = False
-            if not subscribed:
-                pending.append(name)
+        pending += [n for n in sorted(self.wait_subscribed) if not node_subscribed(self, n, ns)]
         return pending
 
     def _subscribers_ready(self) -> bool:
@@ -216,10 +211,9 @@ class TrajectoryPlayer(Node):
                 self._last_wait_log = now
                 self.get_logger().info(f"waiting for {', '.join(pending)} to be ready")
             return False
-        matched = self.state_pub.get_subscription_count()
-        if matched < self.min_subscribers:
+        if self.state_pub.get_subscription_count() < self.min_subscribers:
             return False
-        if matched >= self.count_subscribers(STATE_TOPIC):
+        if readers_matched(self, self.state_pub, self.min_subscribers):
             return True
         now = time.monotonic()
         if self._holding_since is None:
@@ -299,7 +293,7 @@ class TrajectoryPlayer(Node):
         if self.exit_at_end:
             if not self.wait_ready:
                 raise SystemExit(0)
-            self._drain_since = time.monotonic()
+            self._drain = Drain(DRAIN_STALL_S)
             self._drain_timer = self.create_timer(
                 0.1, self._exit_when_drained, clock=Clock(clock_type=ClockType.STEADY_TIME)
             )
@@ -310,10 +304,7 @@ class TrajectoryPlayer(Node):
         player has every state answered), or when their counts stop moving for DRAIN_STALL_S."""
         counts = {n: self.node_published.get(n, 0) for n in sorted(self.wait_ready)}
         behind = {n: c for n, c in counts.items() if c < self.published}
-        now = time.monotonic()
-        if counts != self._drain_counts:
-            self._drain_counts, self._drain_since = counts, now
-        if behind and now - self._drain_since < DRAIN_STALL_S:
+        if self._drain.update(behind) == "waiting":
             return
         if behind:
             self.get_logger().warning(

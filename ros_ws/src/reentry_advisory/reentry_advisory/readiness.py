@@ -1,0 +1,50 @@
+"""The suite's two waiting rules, written once: "subscribed" (a node is in the graph with its
+subscriptions, a publisher has matched every reader the graph shows) and "drained" (counts
+catching up with what they must reach, or stalled).
+
+Used by the player (wait_for_subscribed, its flight-state readers, its exit when drained), the
+bag replay (its /clock readers), the launch's supervisor (readiness before play, the drain of
+analyzer and monitor, the recorders catching up)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Hashable, Mapping
+
+
+def node_subscribed(node, name: str, namespace: str, topic: str | None = None) -> bool:
+    """Node ``name`` in ``namespace`` is in ``node``'s graph with a subscription (to ``topic``,
+    a fully qualified name, if given)."""
+    try:
+        subs = node.get_subscriber_names_and_types_by_node(name, namespace or "/")
+    except Exception:  # noqa: BLE001 (rclpy raises when the node is not in the graph yet)
+        return False
+    return bool(subs) if topic is None else any(t == topic for t, _ in subs)
+
+
+def readers_matched(node, pub, at_least: int = 0) -> bool:
+    """``pub`` has matched at least ``at_least`` readers and every reader of its topic that the
+    graph shows (a reader the graph knows but DDS has not matched yet would miss messages)."""
+    matched = pub.get_subscription_count()
+    return matched >= at_least and matched >= node.count_subscribers(pub.topic_name)
+
+
+class Drain:
+    """What is still short of its target (``behind``: key -> count), watched over time:
+    ``update`` says "done" when nothing is behind, "stalled" when what is behind has not changed
+    for ``stall_s`` seconds, else "waiting"."""
+
+    def __init__(self, stall_s: float, clock=time.monotonic) -> None:
+        self.stall_s = float(stall_s)
+        self._clock = clock
+        self._last: Mapping[Hashable, int] | None = None
+        self._since = clock()
+
+    def update(self, behind: Mapping[Hashable, int]) -> str:
+        if not behind:
+            return "done"
+        now = self._clock()
+        if dict(behind) != self._last:
+            self._last, self._since = dict(behind), now
+            return "waiting"
+        return "stalled" if now - self._since > self.stall_s else "waiting"
