@@ -5,10 +5,20 @@ from __future__ import annotations
 import array
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from reentry_msgs.msg import FlightState, ModalState, Mode, TrajectoryPlan
+from reentry_msgs.msg import (
+    FlightState,
+    HandlingQualities,
+    HqRegion,
+    ModalState,
+    Mode,
+    ModeLevel,
+    StabilityAdvisory,
+    TrajectoryPlan,
+)
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 
@@ -177,3 +187,116 @@ def modal_state_msg(state: FlightState, result, invalid_reason: str = "") -> Mod
     msg.invalid_reason = invalid_reason or "; ".join(result.reasons)
     msg.modes = [mode_msg(m) for m in result.modes.values()]
     return msg
+
+
+@dataclass(frozen=True)
+class BandAtBars:
+    """The dispersion band at the cockpit window's bars (reentry_gms.advisory.dispersion_band):
+    5 % and 95 % P, where valid, P(Level 3 or worse) per bar, and its peak ahead [-, s]."""
+
+    draws: int
+    low: np.ndarray
+    high: np.ndarray
+    valid: np.ndarray
+    level3_probability: np.ndarray
+    ahead: float
+    ahead_time: float
+
+
+def stability_advisory_msg(
+    state: FlightState,
+    result,
+    invalid_reason: str,
+    look_ahead: str,
+    window_time: array.array,
+    bars,
+    band: BandAtBars | None = None,
+) -> StabilityAdvisory:
+    """StabilityAdvisory answering ``state``: P now from a core SampleResult (None: input
+    rejected, with ``invalid_reason``), the cockpit window's bars (advisory.window.Bars) at the
+    relative times ``window_time`` [s], and the dispersion band where there is one."""
+    adv = StabilityAdvisory()
+    adv.header = state.header
+    adv.sequence = state.sequence
+    adv.mission_time = finite(state.mission_time)
+    adv.xi = finite(state.xi)
+    adv.look_ahead = look_ahead
+    if result is None:
+        adv.valid, adv.invalid_reason, adv.p = False, invalid_reason, 0.0
+    else:
+        adv.valid = bool(result.valid) and math.isfinite(result.p)
+        adv.invalid_reason = "" if adv.valid else "; ".join(result.reasons) or "model: not valid"
+        adv.p = float(result.p) if adv.valid else 0.0
+        adv.aero_extrapolated = bool(result.aero_extrapolated)
+        adv.turning_point = bool(result.turning_point)
+    adv.window_time = window_time  # array.array('d'): the setter copies it
+    adv.window_p = float64_seq(finite_array(bars.p))
+    adv.window_valid = bars.valid.tolist()
+    adv.window_source = uint8_seq(bars.source)
+    adv.window_min_p, adv.window_min_time = bars.min_p, bars.min_time
+    n = len(adv.window_time)
+    if band is None:  # never empty: rmw_fastrtps sizes an empty float64[] 8 bytes long
+        adv.window_p_low = adv.window_p_high = adv.window_level3_probability = [0.0] * n
+        adv.window_band_valid = [False] * n
+        return adv
+    adv.has_dispersion = True
+    adv.dispersion_draws = band.draws
+    adv.window_p_low = float64_seq(finite_array(band.low))
+    adv.window_p_high = float64_seq(finite_array(band.high))
+    adv.window_band_valid = np.asarray(band.valid, bool).tolist()
+    adv.window_level3_probability = float64_seq(finite_array(band.level3_probability))
+    adv.level3_probability_ahead_valid = math.isfinite(band.ahead)
+    adv.level3_probability_ahead = band.ahead if math.isfinite(band.ahead) else 0.0
+    adv.level3_probability_ahead_time = band.ahead_time if math.isfinite(band.ahead) else 0.0
+    return adv
+
+
+def hq_region_msg(r) -> HqRegion:
+    """HqRegion of a predicted Level-3-or-worse region (advisory.hq_regions.PredictedRegion)."""
+    return HqRegion(
+        mode=r.mode,
+        level=r.level,
+        predicted=True,
+        start_time=r.start,
+        end_time=r.end,
+        open_ended=r.open_ended,
+    )
+
+
+def mode_level_msg(name: str, level: int, reason: str, tracker=None) -> ModeLevel:
+    """ModeLevel of one mode: its Level, the figures behind it, and whether it is in a
+    Level-3-or-worse region (advisory.hq_regions.RegionTracker; None: not tracked)."""
+    ml = ModeLevel(name=name, level=int(level), reason=reason)
+    if tracker is not None:
+        ml.level3_or_worse = ml.in_region = tracker.in_region
+        ml.region_start_time = tracker.start if tracker.in_region else 0.0
+    return ml
+
+
+def handling_qualities_msg(
+    modes: ModalState,
+    mode_levels: list[ModeLevel],
+    overall_level: int,
+    overall,
+    predicted: list | None = None,
+    level3_ahead: tuple[int, float, float] | None = None,
+) -> HandlingQualities:
+    """HandlingQualities answering ``modes``: the Level per mode, the overall Level and its
+    Level-3-or-worse region (``overall``: the RegionTracker), the predicted regions ahead, and
+    (draws, P(Level 3 or worse) ahead [-], its time [s]) where a dispersion band is loaded."""
+    hq = HandlingQualities()
+    hq.header, hq.sequence, hq.mission_time = modes.header, modes.sequence, modes.mission_time
+    hq.modes = mode_levels
+    hq.overall_level = int(overall_level)
+    hq.level3_or_worse = overall.in_region
+    hq.region_start_time = overall.start if overall.in_region else 0.0
+    if predicted is not None:
+        hq.predicted = [hq_region_msg(r) for r in predicted]
+    if level3_ahead is not None:
+        draws, prob, when = level3_ahead
+        hq.has_dispersion = True
+        hq.dispersion_draws = draws
+        hq.level3_probability_valid = math.isfinite(prob)
+        if hq.level3_probability_valid:
+            hq.level3_probability_ahead, hq.level3_probability_ahead_time = prob, when
+    return hq

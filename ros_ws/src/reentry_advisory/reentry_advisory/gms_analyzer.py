@@ -236,58 +236,28 @@ class GmsAnalyzer(Node):
         # Modes first: the monitor (the latency-critical path) needs only them.
         self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
         now = float(msg.mission_time) if math.isfinite(msg.mission_time) else 0.0
-        adv = StabilityAdvisory()
-        adv.header = msg.header
-        adv.sequence = msg.sequence
-        adv.mission_time = now
-        adv.xi = conversions.finite(msg.xi)
-        adv.look_ahead = self.look_ahead
-        if result is None:
-            adv.valid, adv.invalid_reason, adv.p = False, reason, 0.0
-        else:
-            adv.valid = bool(result.valid) and math.isfinite(result.p)
-            adv.invalid_reason = (
-                "" if adv.valid else "; ".join(result.reasons) or "model: not valid"
-            )
-            adv.p = float(result.p) if adv.valid else 0.0
-            adv.aero_extrapolated = bool(result.aero_extrapolated)
-            adv.turning_point = bool(result.turning_point)
         p_now = float(result.p) if result is not None and result.valid else None
         pred = self.prediction  # read once: the predictor thread may replace it meanwhile
         bars = self.window.bars(now, p_now, self.history, self.plan_series, pred)
-        adv.window_time = self._rel_seq  # array.array('d'): the setter copies it
-        adv.window_p = conversions.float64_seq(conversions.finite_array(bars.p))
-        adv.window_valid = bars.valid.tolist()
-        adv.window_source = conversions.uint8_seq(bars.source)
-        adv.window_min_p, adv.window_min_time = bars.min_p, bars.min_time
         band = self.band  # read once (the plan callback may replace it)
-        if band is not None:
-            self._add_band(adv, band, now, bars.source)
-        else:  # never empty: rmw_fastrtps sizes an empty float64[] 8 bytes long (rosbags refuses)
-            n = len(adv.window_time)
-            adv.window_p_low = adv.window_p_high = adv.window_level3_probability = [0.0] * n
-            adv.window_band_valid = [False] * n
-        self.stability_pub.publish(adv)
+        at_bars = None if band is None else self._band_at_bars(band, now, bars.source)
+        self.stability_pub.publish(
+            conversions.stability_advisory_msg(
+                msg, result, reason, self.look_ahead, self._rel_seq, bars, at_bars
+            )
+        )
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", now)
 
-    def _add_band(self, adv: StabilityAdvisory, band: DispersionBand, now: float, source) -> None:
-        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times (issue 14); none
-        at a bar from the predictor (DispersionBand.at_bars)."""
+    def _band_at_bars(self, band: DispersionBand, now: float, source) -> conversions.BandAtBars:
+        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times; none at a bar from
+        the predictor (DispersionBand.at_bars)."""
         times = now + self.window.rel
         low, high, ok = band.at_bars(times, source)
         prob, _ = band.level3_probability(times)
         ahead, ahead_t = band.level3_peak(now, self.window.future_s)
-        adv.has_dispersion = True
-        adv.dispersion_draws = band.draws
-        adv.window_p_low = conversions.float64_seq(conversions.finite_array(low))
-        adv.window_p_high = conversions.float64_seq(conversions.finite_array(high))
-        adv.window_band_valid = ok.tolist()
-        adv.window_level3_probability = conversions.float64_seq(conversions.finite_array(prob))
-        adv.level3_probability_ahead_valid = math.isfinite(ahead)
-        adv.level3_probability_ahead = ahead if math.isfinite(ahead) else 0.0
-        adv.level3_probability_ahead_time = ahead_t if math.isfinite(ahead) else 0.0
+        return conversions.BandAtBars(band.draws, low, high, ok, prob, ahead, ahead_t)
 
     def summary(self) -> dict:
         ok = math.isfinite(self.p_min)

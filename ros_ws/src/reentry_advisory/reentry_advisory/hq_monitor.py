@@ -34,9 +34,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from reentry_msgs.msg import (
     HandlingQualities,
-    HqRegion,
     ModalState,
-    ModeLevel,
     TrajectoryPlan,
 )
 
@@ -50,7 +48,6 @@ from reentry_gms.advisory.hq_regions import (
     OVERALL,
     LiveRegions,
     PlanRegions,
-    PredictedRegion,
     plan_regions,
 )
 from reentry_gms.advisory.input_checks import StampGate, modes_problem
@@ -190,42 +187,29 @@ class HqMonitor(Node):
         else:
             self.diag.count("modes_invalid")
         overall = self.regions.update(t, self.levels)
-        hq = HandlingQualities()
-        hq.header, hq.sequence, hq.mission_time = msg.header, msg.sequence, t
-        hq.modes = [self._mode_level(name) for name in self.levels]
-        hq.overall_level = overall
-        ov = self.trackers[OVERALL]
-        hq.level3_or_worse = ov.in_region
-        hq.region_start_time = ov.start if ov.in_region else 0.0
-        if self.plan_regions is not None:
-            hq.predicted = [_region_msg(r) for r in self.plan_regions.ahead(t, self.horizon)]
-        self._add_dispersion(hq, t)
-        self.hq_pub.publish(hq)
+        levels = [
+            conversions.mode_level_msg(n, lv, self.reasons[n], self.trackers.get(n))
+            for n, lv in self.levels.items()
+        ]
+        ahead = None if self.plan_regions is None else self.plan_regions.ahead(t, self.horizon)
+        self.hq_pub.publish(
+            conversions.handling_qualities_msg(
+                msg, levels, overall, self.trackers[OVERALL], ahead, self._level3_ahead(t)
+            )
+        )
         self.handled += 1
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", t)
 
-    def _add_dispersion(self, hq: HandlingQualities, t: float) -> None:
+    def _level3_ahead(self, t: float) -> tuple[int, float, float] | None:
+        """(draws, P(Level 3 or worse) within the horizon, its time) of the dispersion band."""
         band = self.band  # read once (the plan callback may replace it)
         if band is None:
             self.level3_ahead = (math.nan, math.nan)
-            return
-        prob, when = self.level3_ahead = band.level3_peak(t, self.horizon)
-        hq.has_dispersion = True
-        hq.dispersion_draws = band.draws
-        hq.level3_probability_valid = math.isfinite(prob)
-        if hq.level3_probability_valid:
-            hq.level3_probability_ahead, hq.level3_probability_ahead_time = prob, when
-
-    def _mode_level(self, name: str) -> ModeLevel:
-        tr = self.trackers.get(name)
-        ml = ModeLevel()
-        ml.name, ml.level, ml.reason = name, self.levels[name], self.reasons[name]
-        if tr is not None:
-            ml.level3_or_worse = ml.in_region = tr.in_region
-            ml.region_start_time = tr.start if tr.in_region else 0.0
-        return ml
+            return None
+        self.level3_ahead = band.level3_peak(t, self.horizon)
+        return (band.draws, *self.level3_ahead)
 
     # ---- verdicts and summary -----------------------------------------------------------------
     def _verdicts(self) -> list[DiagnosticStatus]:
@@ -271,17 +255,6 @@ class HqMonitor(Node):
 
     def close(self) -> None:
         report_summary(self, self.summary(), self.summary_file)
-
-
-def _region_msg(r: PredictedRegion) -> HqRegion:
-    return HqRegion(
-        mode=r.mode,
-        level=r.level,
-        predicted=True,
-        start_time=r.start,
-        end_time=r.end,
-        open_ended=r.open_ended,
-    )
 
 
 def _describe(mode) -> str:
