@@ -180,7 +180,8 @@ class GmsAnalyzer(Node):
 
     def _handle(self, msgs: list[FlightState]) -> None:
         self.diag.count("states_received", len(msgs))
-        accepted: list[tuple[FlightState, bool, str]] = []  # (state, new epoch, input problem)
+        # (state, its sample as the core takes it, new epoch, input problem)
+        accepted: list[tuple[FlightState, dict[str, float], bool, str]] = []
         clock = conversions.mission_clock(self)
         for msg in msgs:
             verdict = self.gate.check(conversions.seconds(msg.header.stamp), msg.sequence, clock)
@@ -197,9 +198,9 @@ class GmsAnalyzer(Node):
             key, reason = input_problem({**sample, "reference_length": msg.reference_length})
             if key:
                 self.diag.problem(key, f"state {msg.sequence}: {reason}")
-            accepted.append((msg, epoch, reason))
-        results = self._evaluate([m for m, _, reason in accepted if not reason])
-        for msg, epoch, reason in accepted:
+            accepted.append((msg, sample, epoch, reason))
+        results = self._evaluate([(m, s) for m, s, _, reason in accepted if not reason])
+        for msg, sample, epoch, reason in accepted:
             if epoch:
                 self._new_epoch()
             if reason:
@@ -212,17 +213,17 @@ class GmsAnalyzer(Node):
             if result.valid and result.p < self.p_min:
                 self.p_min, self.p_min_time = float(result.p), float(msg.mission_time)
             if self.look_ahead == "predictor":
-                self._maybe_predict(conversions.flight_state_dict(msg))
+                self._maybe_predict(sample)
             self._publish(msg, result, "")
 
-    def _evaluate(self, msgs: list[FlightState]) -> list:
+    def _evaluate(self, states: list[tuple[FlightState, dict[str, float]]]) -> list:
         """SampleResults of the states, in order (one by one, or one batch: the core's call)."""
-        if not msgs:
+        if not states:
             return []
-        if len(msgs) > 1:
+        if len(states) > 1:
             self.diag.count("batches")
-        samples = [conversions.flight_state_dict(m) for m in msgs]
-        return evaluate_samples(self.model, samples, [m.reference_length for m in msgs])
+        samples = [sample for _, sample in states]
+        return evaluate_samples(self.model, samples, [m.reference_length for m, _ in states])
 
     def _new_epoch(self) -> None:
         if len(self.history):
