@@ -26,7 +26,6 @@ import os
 import re
 import struct
 import time
-import zlib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -547,47 +546,43 @@ def _lz4_bounded(data: bytes, size: int, where: str) -> bytes:
 
 
 def _chunk_records(chunk: Chunk, where: str) -> list:
-    """The records of one chunk, after its size, compression and CRC are checked."""
+    """The records of one chunk, after its size, compression and CRC are checked: mcap's own
+    ``breakup_chunk(validate_crc=True)`` (its zstd decompression is bounded by the chunk's
+    stated size); an lz4 chunk is decompressed here first, bounded the same way (mcap's lz4 path
+    has no bound)."""
     if chunk.uncompressed_size > MAX_CHUNK_BYTES:
         raise BagError(
             f"{where}: uncompressed size {chunk.uncompressed_size} B over the limit "
             f"{MAX_CHUNK_BYTES} B"
         )
-    if chunk.compression == "zstd":
-        try:
-            data = zstandard.ZstdDecompressor().decompress(
-                chunk.data, max_output_size=chunk.uncompressed_size
-            )
-        except zstandard.ZstdError as exc:
-            raise BagError(f"{where}: damaged (zstd: {exc})") from None
-    elif chunk.compression == "lz4":
+    if chunk.compression == "lz4":
         data = _lz4_bounded(chunk.data, chunk.uncompressed_size, where)
-    elif chunk.compression == "":
-        data = chunk.data
-    else:
+        chunk = Chunk(
+            compression="",
+            data=data,
+            message_end_time=chunk.message_end_time,
+            message_start_time=chunk.message_start_time,
+            uncompressed_crc=chunk.uncompressed_crc,
+            uncompressed_size=chunk.uncompressed_size,
+        )
+    elif chunk.compression not in ("zstd", ""):
         raise BagError(
             f"{where}: compression {chunk.compression!r:.40} is not supported (zstd, lz4 or none)"
         )
-    if len(data) != chunk.uncompressed_size:
+    if chunk.compression == "" and len(chunk.data) != chunk.uncompressed_size:
         raise BagError(
-            f"{where}: damaged ({len(data)} B where the chunk says {chunk.uncompressed_size} B)"
+            f"{where}: damaged ({len(chunk.data)} B where the chunk says "
+            f"{chunk.uncompressed_size} B)"
         )
-    crc = zlib.crc32(data)
-    if chunk.uncompressed_crc != 0 and crc != chunk.uncompressed_crc:
-        raise BagError(
-            f"{where}: CRC mismatch (recorded {chunk.uncompressed_crc:#010x}, computed "
-            f"{crc:#010x}): the chunk is damaged, nothing was replayed"
-        )
-    plain = Chunk(
-        compression="",
-        data=data,
-        message_end_time=chunk.message_end_time,
-        message_start_time=chunk.message_start_time,
-        uncompressed_crc=0,
-        uncompressed_size=len(data),
-    )
     try:
-        return breakup_chunk(plain)
+        return breakup_chunk(chunk, validate_crc=True)
+    except CRCValidationError as exc:
+        raise BagError(
+            f"{where}: CRC mismatch (recorded {exc.expected:#010x}, computed {exc.actual:#010x}): "
+            "the chunk is damaged, nothing was replayed"
+        ) from None
+    except zstandard.ZstdError as exc:
+        raise BagError(f"{where}: damaged (zstd: {exc})") from None
     except (McapError, ValueError, UnicodeDecodeError, EOFError, struct.error) as exc:
         raise BagError(f"{where}: damaged records ({type(exc).__name__}: {exc})") from None
 
