@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 import yaml
 from reentry_advisory import mcap_bag as mb
+from reentry_advisory.bag_recover import recover
+from reentry_advisory.bag_schema import interface_file
 
 from tests.ros.harness import ROOT
 
@@ -19,7 +21,7 @@ HQ = "reentry_msgs/msg/HandlingQualities"
 
 
 def _installed_msg(type_name: str) -> str:
-    return mb.interface_file(type_name, ".msg").read_text()
+    return interface_file(type_name, ".msg").read_text()
 
 
 def _advisory(k: int):
@@ -194,13 +196,13 @@ def test_recover_gets_every_complete_chunk_back(tmp_path):
         )
         broken = _truncate(mcap, tmp_path / f"cut{cut}.mcap", int(cut))
         out = tmp_path / f"fixed{cut}.mcap"
-        r = mb.recover(broken, out)
+        r = recover(broken, out)
         assert not r.complete
         assert r.message_count == expected, (cut, r)
         with AnyReader([out]) as ar:
             assert sum(c.msgcount for c in ar.connections) == expected
     # a complete file is copied whole
-    r = mb.recover(mcap, tmp_path / "whole.mcap")
+    r = recover(mcap, tmp_path / "whole.mcap")
     assert r.complete and r.message_count == 600
 
 

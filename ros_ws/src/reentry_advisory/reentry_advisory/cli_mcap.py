@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import argparse
 
-from reentry_advisory.mcap_bag import BagError, open_bag, recover
+from reentry_advisory.bag_recover import recover
+from reentry_advisory.mcap_bag import BagError, open_bag
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -23,8 +23,8 @@ import foxglove
 from rclpy.node import Node
 
 from reentry_advisory import parameters
+from reentry_advisory.bag_schema import message_definition
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
-from reentry_advisory.mcap_bag import message_definition
 from reentry_advisory.mcap_recorder import CHATTER, SUITE_TOPICS, recording_qos
 from reentry_gms.errors import InputError
 

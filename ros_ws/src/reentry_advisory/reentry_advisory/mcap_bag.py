@@ -21,8 +21,6 @@ streams every complete chunk of a truncated file into a new, finished one.
 
 from __future__ import annotations
 
-import json
-import os
 import re
 import struct
 import time
@@ -34,34 +32,28 @@ import yaml
 import zstandard
 from mcap.exceptions import McapError, RecordLengthLimitExceeded
 from mcap.reader import SeekingReader
-from mcap.records import Attachment, Channel, Chunk, Header, Message, Metadata, Schema
+from mcap.records import Channel, Chunk, Message, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 from rosbags.interfaces import (
     Qos,
-    QosDurability,
-    QosHistory,
-    QosLiveliness,
-    QosReliability,
-    QosTime,
 )
 from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 
+from reentry_advisory.bag_schema import (  # noqa: F401 (qos, message_definition: the bag API)
+    DefinitionNotFoundError,
+    _split_type,
+    message_definition,
+    qos,
+    qos_yaml,
+    type_hash,
+)
 from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
-SEPARATOR = "=" * 80
 ROS_DISTRO = "jazzy"
 LIBRARY = "reentry-advisory mcap_bag"
-# rosbag2's regex for field types in .msg text ("foo_msgs/Bar" in "foo_msgs/Bar[] bar").
-_MSG_FIELD_TYPE = re.compile(r"(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+")
-_PRIMITIVES = frozenset(
-    "bool byte char float32 float64 int8 uint8 int16 uint16 int32 uint32 int64 uint64 "
-    "string".split()
-)
-# "Infinite" QoS durations as rmw reports them and rosbag2 v9 writes them.
-INFINITE = QosTime(9223372036, 854775807)
 # Bounds on what a recording may hold (the suite's largest message, the plan, is ~0.2 MB).
 MAX_RECORD_BYTES = 256 << 20  # the length field of any record, chunks included
 MAX_CHUNK_BYTES = 256 << 20  # a chunk's uncompressed size
@@ -77,114 +69,10 @@ class BagError(InputError):
     and, for a damaged record, its offset."""
 
 
-class DefinitionNotFoundError(LookupError):
-    """No installed .msg for a type under any AMENT_PREFIX_PATH prefix."""
-
-
 # ---- message definitions and type hashes from the installed interface packages -----------------
 
 
-def _prefixes(prefixes: Sequence[str | Path] | None) -> list[Path]:
-    if prefixes is None:
-        prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
-    return [Path(p) for p in prefixes]
-
-
-def _split_type(type_name: str) -> tuple[str, str, str]:
-    """("pkg", "msg", "Type") from "pkg/msg/Type" or "pkg/Type"."""
-    parts = type_name.split("/")
-    if len(parts) == 2:
-        return parts[0], "msg", parts[1]
-    if len(parts) == 3:
-        return parts[0], parts[1], parts[2]
-    raise ValueError(f"not a ROS interface type name: {type_name!r}")
-
-
-def interface_file(
-    type_name: str, suffix: str, prefixes: Sequence[str | Path] | None = None
-) -> Path:
-    """The installed ``share/<pkg>/<ns>/<Type><suffix>`` of the first prefix that has it."""
-    pkg, ns, name = _split_type(type_name)
-    for prefix in _prefixes(prefixes):
-        path = prefix / "share" / pkg / ns / f"{name}{suffix}"
-        if path.is_file():
-            return path
-    raise DefinitionNotFoundError(
-        f"{pkg}/{ns}/{name}{suffix} not found under AMENT_PREFIX_PATH (is the workspace sourced?)"
-    )
-
-
-def msg_dependencies(text: str, package: str) -> set[str]:
-    """Non-primitive field types of a .msg text as "pkg/Type" (rosbag2 parse_msg_dependencies)."""
-    deps = set()
-    for m in _MSG_FIELD_TYPE.finditer(text):
-        t = m.group(1)
-        if t in _PRIMITIVES:
-            continue
-        deps.add(t if "/" in t else f"{package}/{t}")
-    return deps
-
-
-def message_definition(type_name: str, prefixes: Sequence[str | Path] | None = None) -> str:
-    """The ``ros2msg`` full text of a type, byte for byte as rosbag2 writes it into a schema."""
-    seen: set[str] = set()
-
-    def append(name: str, depth: int) -> str:
-        if depth <= 0:
-            raise RecursionError(f"message definition of {type_name} nests too deeply")
-        text = interface_file(name, ".msg", prefixes).read_text(encoding="utf-8")
-        out = text
-        for dep in sorted(msg_dependencies(text, _split_type(name)[0])):
-            if dep not in seen:
-                seen.add(dep)
-                out += f"\n{SEPARATOR}\nMSG: {dep}\n" + append(dep, depth - 1)
-        return out
-
-    return append(type_name, 50)
-
-
-def type_hash(type_name: str, prefixes: Sequence[str | Path] | None = None) -> str:
-    """RIHS01 hash of a type from its installed type description (rosidl, Jazzy)."""
-    doc = json.loads(interface_file(type_name, ".json", prefixes).read_text(encoding="utf-8"))
-    pkg, ns, name = _split_type(type_name)
-    full = f"{pkg}/{ns}/{name}"
-    for entry in doc.get("type_hashes", []):
-        if entry.get("type_name") == full:
-            return str(entry["hash_string"])
-    raise DefinitionNotFoundError(f"no type hash for {full} in its type description")
-
-
 # ---- QoS ----------------------------------------------------------------------------------------
-
-
-def qos(
-    *,
-    depth: int,
-    reliable: bool = True,
-    transient_local: bool = False,
-    keep_all: bool = False,
-) -> Qos:
-    """An offered QoS profile (rosbags form), durations infinite as rmw reports them."""
-    return Qos(
-        QosHistory.KEEP_ALL if keep_all else QosHistory.KEEP_LAST,
-        depth,
-        QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
-        QosDurability.TRANSIENT_LOCAL if transient_local else QosDurability.VOLATILE,
-        INFINITE,
-        INFINITE,
-        QosLiveliness.AUTOMATIC,
-        INFINITE,
-        False,
-    )
-
-
-def qos_yaml(profiles: Sequence[Qos]) -> str:
-    """``offered_qos_profiles`` channel metadata: YAML list, v9 string enums, as rosbag2 writes."""
-    if not profiles:
-        return ""
-    return yaml.safe_dump(
-        dump_qos_v9(list(profiles)), default_flow_style=False, sort_keys=False
-    ).strip()
 
 
 # ---- writing ------------------------------------------------------------------------------------
@@ -702,110 +590,3 @@ def open_bag(path: str | Path) -> BagReader:
     if stats:
         bag.start_ns, bag.end_ns = stats.message_start_time, stats.message_end_time
     return bag
-
-
-# ---- recovery -----------------------------------------------------------------------------------
-
-
-@dataclass
-class RecoveryResult:
-    source: Path
-    out: Path
-    message_count: int
-    counts: dict[str, int]
-    start_ns: int
-    end_ns: int
-    complete: bool  # the source had its footer (nothing was lost)
-    stopped_by: str  # why streaming stopped ("" if at the footer)
-
-
-def recover(broken: str | Path, out: str | Path) -> RecoveryResult:
-    """Copy every record of every complete chunk of ``broken`` into a new, finished ``out``.
-
-    The chunk in progress when the writer died (and anything after a corrupt record: a CRC
-    mismatch, a record over the size limits) is lost; everything before it is kept, in file order,
-    with its schemas, channels and metadata. A new rosbag2 metadata record is written for what was
-    recovered. ``out`` must not be ``broken`` under any name (same path, hard or symbolic link)
-    and is written without following links (reentry_gms.io.safe_paths)."""
-    src, dst = Path(broken), Path(out)
-    if not src.is_file():
-        raise BagError(f"{src}: no such file")
-    if dst.is_dir():
-        raise BagError(f"{dst}: is a folder; --out names the .mcap file to write")
-    safe_paths.refuse_same_file(dst, [src])
-    with open(src, "rb") as f:
-        if f.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            raise BagError(f"{src}: not an MCAP file (bad magic)")
-    schemas: dict[int, int] = {}  # old schema id -> new
-    schema_names: dict[int, str] = {}
-    channels: dict[int, TopicInfo] = {}
-    complete, stopped_by = False, ""
-    start_ns, end_ns = None, 0
-    with open(src, "rb") as f, safe_paths.open_output(dst, "wb") as g:
-        w = Writer(g, compression=CompressionType.ZSTD)
-        started = False
-        try:
-            for rec in iter_records(f, src):
-                if isinstance(rec, Header):
-                    w.start(profile=rec.profile, library=rec.library)
-                    started = True
-                    continue
-                if not started:
-                    w.start(profile="ros2", library=LIBRARY)
-                    started = True
-                if isinstance(rec, Schema):
-                    if rec.id not in schemas:
-                        schemas[rec.id] = w.register_schema(rec.name, rec.encoding, rec.data)
-                        schema_names[rec.id] = rec.name
-                elif isinstance(rec, Channel):
-                    if rec.id not in channels and rec.schema_id in schemas:
-                        info = TopicInfo(
-                            rec.topic,
-                            schema_names[rec.schema_id],
-                            parse_qos(rec.metadata.get("offered_qos_profiles", "")),
-                            rec.metadata.get("topic_type_hash", ""),
-                            "",
-                        )
-                        info.channel_id = w.register_channel(
-                            rec.topic, rec.message_encoding, schemas[rec.schema_id], rec.metadata
-                        )
-                        channels[rec.id] = info
-                elif isinstance(rec, Message):
-                    info = channels.get(rec.channel_id)
-                    if info is None or len(rec.data) > MAX_MESSAGE_BYTES:
-                        continue
-                    w.add_message(
-                        info.channel_id,
-                        log_time=rec.log_time,
-                        data=rec.data,
-                        publish_time=rec.publish_time,
-                        sequence=rec.sequence,
-                    )
-                    info.message_count += 1
-                    start_ns = rec.log_time if start_ns is None else min(start_ns, rec.log_time)
-                    end_ns = max(end_ns, rec.log_time)
-                elif isinstance(rec, Metadata) and rec.name != "rosbag2":
-                    w.add_metadata(rec.name, rec.metadata)
-                elif isinstance(rec, Attachment):
-                    w.add_attachment(
-                        rec.create_time, rec.log_time, rec.name, rec.media_type, rec.data
-                    )
-            complete = True
-        except BagError as exc:  # EndOfFile, CRC error, over a limit, garbage: the tail is lost
-            stopped_by = str(exc).removeprefix(f"{src}: ")
-        if not started:
-            w.start(profile="ros2", library=LIBRARY)
-        topics = list(channels.values())
-        meta = bag_metadata(dst.name, topics, start_ns or 0, end_ns)
-        w.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False)})
-        w.finish()
-    return RecoveryResult(
-        src,
-        dst,
-        sum(t.message_count for t in topics),
-        {t.name: t.message_count for t in topics},
-        start_ns or 0,
-        end_ns,
-        complete,
-        stopped_by,
-    )
