@@ -194,9 +194,9 @@ def run(ctx) -> list[dict]:
             f"rate {np.median([e['publish_rate'] for e in e2e]):.0f} msg/s",
         )
     )
-    from reentry_advisory import rerun_review as rv
+    from reentry_advisory import review_steps
 
-    steps = rv.synthetic_steps(300 if ctx.quick else 1000, dt=0.1)
+    steps = review_steps.synthetic_steps(300 if ctx.quick else 1000, dt=0.1)
     batched, naive = [], []
     for _ in range(reps):
         batched.append(_review_step_ms(steps, True))

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from reentry_advisory import live_view as lv
 from reentry_advisory import rerun_review as rv
+from reentry_advisory import review_blueprint, review_steps
 
 from tests.ros.browser import browser_problem, chromium, color_count, screenshot_when_stable
 from tests.ros.harness import ROOT, NodeProcess
@@ -28,8 +29,8 @@ VIEW_CHECKS = {
     "Levels now, Level 1 label": ((0.18, 0.07, 0.34, 0.34), (46, 125, 50)),
     "Levels now, Level 3 label": ((0.18, 0.07, 0.34, 0.34), (229, 57, 53)),
     "P vs mission time, P line": ((0.0, 0.40, 0.32, 0.66), (255, 80, 0)),
-    "roots, Level-1 boundary": ((0.32, 0.40, 0.68, 0.66), rv.BOUNDARY_COLORS[1]),
-    "roots, Level-2 boundary": ((0.32, 0.40, 0.68, 0.66), rv.BOUNDARY_COLORS[2]),
+    "roots, Level-1 boundary": ((0.32, 0.40, 0.68, 0.66), review_blueprint.BOUNDARY_COLORS[1]),
+    "roots, Level-2 boundary": ((0.32, 0.40, 0.68, 0.66), review_blueprint.BOUNDARY_COLORS[2]),
     "HQ timeline, Level 1": ((0.68, 0.40, 1.0, 0.66), (46, 125, 50)),
     "altitude": ((0.0, 0.70, 0.19, 0.81), rv.FLIGHT_COLORS["altitude"]),
     "heat rate": ((0.57, 0.84, 0.76, 0.95), rv.FLIGHT_COLORS["heat_rate"]),
@@ -75,7 +76,7 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     browser (one Chromium: the viewer's wasm is compiled once)."""
     _skip_without_browser()
     rrd = tmp_path / "r.rrd"
-    rv.record_steps(rrd, rv.synthetic_steps(80))
+    rv.record_steps(rrd, review_steps.synthetic_steps(80))
     web, grpc = lv.free_port(), lv.free_port()
     served = subprocess.Popen(
         [lv.rerun_cli(), "--serve-web", "--bind", lv.HOST, "--port", str(grpc),
@@ -86,7 +87,9 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     viewer = lv.RerunWebViewer(lv.free_port(), log_file=tmp_path / "web.log").start()
     try:
         assert viewer.url.startswith("http://127.0.0.1:")
-        rv.record_steps(tmp_path / "live.rrd", rv.synthetic_steps(80), live_url=viewer.grpc_url)
+        rv.record_steps(
+            tmp_path / "live.rrd", review_steps.synthetic_steps(80), live_url=viewer.grpc_url
+        )
         lv._wait_listening(web, served, 60)
         file_url = f"http://{lv.HOST}:{web}/?url=rerun%2Bhttp%3A%2F%2F{lv.HOST}%3A{grpc}%2Fproxy"
         with chromium() as browser:

@@ -9,6 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 from reentry_advisory import rerun_review as rv
+from reentry_advisory import review_steps, review_style
 
 from tests.ros.harness import ROOT, NodeProcess
 
@@ -57,7 +58,10 @@ def test_roots_view_boundaries_are_the_mil_f_8785c_limits():
         (ray,), _ = grid[f"short_period_level{lv}"]
         k = complex(*ray[1])
         assert -k.real / abs(k) == pytest.approx(spec["short_period"]["zeta"][f"level{lv}"]["min"])
-        assert ray[1][1] <= rv.ROOT_IM_RANGE[1] + 1e-12 and ray[1][0] >= rv.ROOT_RE_RANGE[0] - 1e-12
+        assert (
+            ray[1][1] <= review_style.ROOT_IM_RANGE[1] + 1e-12
+            and ray[1][0] >= review_style.ROOT_RE_RANGE[0] - 1e-12
+        )
     strips, _ = grid["dutch_roll_level1"]
     dr = spec["dutch_roll"]["level1"]
     zray, vline, circle = strips
@@ -67,12 +71,15 @@ def test_roots_view_boundaries_are_the_mil_f_8785c_limits():
     np.testing.assert_allclose(np.hypot(circle[:, 0], circle[:, 1]), dr["omega_n_min"])
     # view coordinates: Re stretched, Im up (Rerun's 2D y axis points down)
     np.testing.assert_allclose(
-        rv.root_xy(np.array([-0.1]), np.array([0.5])), [[-0.1 * rv.ROOT_RE_STRETCH, -0.5]]
+        rv.root_xy(np.array([-0.1]), np.array([0.5])), [[-0.1 * review_style.ROOT_RE_STRETCH, -0.5]]
     )
 
 
 def test_next_level3_text():
-    regions = [rv.HqRegion("roll", 4, 300.0, 360.0), rv.HqRegion("dutch_roll", 3, 142.0, 160.0)]
+    regions = [
+        review_steps.HqRegion("roll", 4, 300.0, 360.0),
+        review_steps.HqRegion("dutch_roll", 3, 142.0, 160.0),
+    ]
     assert rv.next_level3_text(rv.next_level3(regions, 100.0), 100.0) == (
         "in 42 s: dutch roll Level 3"
     )
@@ -83,7 +90,7 @@ def test_next_level3_text():
 def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     from rerun.chunk import RrdReader
 
-    steps = rv.synthetic_steps(300)
+    steps = review_steps.synthetic_steps(300)
     path = tmp_path / "review.rrd"
     p_ref = 0.4  # not the default: what is drawn and stated is the value given
     review = rv.record_steps(path, steps, recording_id="test-run", p_ref=p_ref)
@@ -286,7 +293,7 @@ def test_render_png_of_the_review(tmp_path):
     if reason:
         pytest.skip(f"renderer cannot run on this machine: {reason}")
     rrd = tmp_path / "r.rrd"
-    rv.record_steps(rrd, rv.synthetic_steps(200))
+    rv.record_steps(rrd, review_steps.synthetic_steps(200))
     png = tmp_path / "r.png"
     p = subprocess.run(
         [str(ROOT / "bin" / "reentry-advisory"), "render", str(rrd), "--out", str(png)],

@@ -56,14 +56,14 @@ from reentry_advisory.batching import take_more
 from reentry_advisory.diagnostics import level_value, report_summary
 from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.names import relative_name
-from reentry_advisory.rerun_review import (
+from reentry_advisory.rerun_review import ReviewRecording
+from reentry_advisory.review_steps import (
     AdvisoryStep,
     FlightStep,
     HqRegion,
     HqStep,
     ModeRoots,
     ModesStep,
-    ReviewRecording,
 )
 from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
 

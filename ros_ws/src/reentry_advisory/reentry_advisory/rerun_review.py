@@ -39,400 +39,53 @@ column batching shifts) is disabled, so a re-run gives the same file content.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 
-from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, bar_graph, check_p_ref
+from reentry_advisory.review_blueprint import (
+    _root_legend,
+    _ticks,
+    blueprint,
+    root_grid,
+)
+from reentry_advisory.review_steps import (
+    AdvisoryStep,
+    FlightStep,
+    HqStep,
+    ModesStep,
+    next_level3,
+    next_level3_text,
+)
+from reentry_advisory.review_style import (
+    BOUNDARY_BAND_COLOR,
+    COCKPIT_SCALE,
+    FLIGHT_COLORS,
+    FLIGHT_SERIES,
+    HQ_ENTITY,
+    LEVEL_COLORS,
+    LEVEL_STATES,
+    MIN_COLOR,
+    MODE_COLORS,
+    MODE_LABELS,
+    MODES,
+    ROS_LOG_LEVELS,
+    TRACK_PERIOD_S,
+    WINDOW_SPAN,
+    _bar_widths,
+    hq_state_labels,
+    level_color,
+    level_state,
+    level_text,
+    root_xy,
+)
+from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
 from reentry_gms.advisory.dispersion_band import level3_ahead_text
 from reentry_gms.io import safe_paths
-from reentry_gms.stability.handling_qualities import LEVEL_TEXT
-from reentry_gms.stability.modes import MODE_NAMES
 
-MODES = MODE_NAMES
-MODE_LABELS = {
-    "short_period": "short period",
-    "phugoid": "phugoid",
-    "roll": "roll",
-    "spiral": "spiral",
-    "dutch_roll": "dutch roll",
-    "overall": "overall",
-}
-MODE_COLORS = {
-    "short_period": (31, 119, 180),
-    "phugoid": (255, 127, 14),
-    "roll": (44, 160, 44),
-    "spiral": (148, 103, 189),
-    "dutch_roll": (214, 39, 40),
-}
-# the state timeline heads its lanes by entity path (no lane name in Rerun 0.41): the states
-# carry the mode's name (hq_state_labels)
-HQ_ENTITY = {m: f"hq/{m}" for m in MODE_LABELS}
-LEVEL_STATES = ("L1", "L2", "L3", "worse than L3", "not assessed")
-LEVEL_COLORS = (0x2E7D32FF, 0xF9A825FF, 0xE53935FF, 0xC2185BFF, 0x9E9E9EFF)
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
-MIN_COLOR = (255, 170, 0)
-BOUNDARY_BAND_COLOR = (229, 57, 53, 60)  # the band 0 < P < p_ref of the bar graph
-COCKPIT_SCALE = P_RANGE  # [-] fixed P scale of the bars and the P plot
-ROS_LOG_LEVELS = {10: "DEBUG", 20: "INFO", 30: "WARN", 40: "ERROR", 50: "CRITICAL"}
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
-WINDOW_SPAN = (-30.5, 60.5)  # [s] the bar graph's x extent (the default 91-bar window)
-ROOT_RE_RANGE = (-0.3, 0.1)  # [1/s] fixed real-axis range of the roots view
-ROOT_IM_RANGE = (0.0, 1.0)  # [1/s] fixed imaginary-axis range: the upper half-plane
-ROOT_RE_STRETCH = 5.0  # the real axis drawn this much longer (lightly damped roots)
-TRACK_PERIOD_S = 10.0  # [s] mission time between points of the flown ground track
-# (entity, label, factor from SI, unit); the view title carries label and unit
-FLIGHT_SERIES = (
-    ("altitude", "altitude", 1e-3, "km"),
-    ("speed", "speed", 1e-3, "km/s"),
-    ("flight_path_angle", "flight-path angle", 180.0 / math.pi, "deg"),
-    ("mach", "Mach", 1.0, "-"),
-    ("dynamic_pressure", "dynamic pressure", 1e-3, "kPa"),
-    ("alpha", "alpha", 180.0 / math.pi, "deg"),
-    ("bank", "bank", 180.0 / math.pi, "deg"),
-    ("load_factor", "load factor", 1.0, "g"),
-    ("heat_rate", "stagnation heat rate", 1e-3, "kW/m^2"),
-)
-FLIGHT_COLORS = {
-    "altitude": (31, 119, 180),
-    "speed": (44, 160, 44),
-    "flight_path_angle": (127, 127, 127),
-    "mach": (148, 103, 189),
-    "dynamic_pressure": (140, 86, 75),
-    "alpha": (255, 127, 14),
-    "bank": (23, 190, 207),
-    "load_factor": (188, 189, 34),
-    "heat_rate": (214, 39, 40),
-}
-
-
-def _bar_widths(abscissa: np.ndarray) -> np.ndarray:
-    """Bar widths: the abscissa spacing (1 s for the default window; a lone bar gets 1)."""
-    d = np.diff(abscissa)
-    w = float(np.median(d)) if d.size else 1.0
-    return np.full(abscissa.size, 0.9 * w, dtype=np.float32)
-
-
-def level_state(level: int) -> str:
-    """State label of a MIL-F-8785C level (1..3, 4 = worse than Level 3, 0 = not assessed)."""
-    return {1: "L1", 2: "L2", 3: "L3", 4: "worse than L3"}.get(int(level), "not assessed")
-
-
-def level_color(level: int) -> int:
-    return LEVEL_COLORS[LEVEL_STATES.index(level_state(level))]
-
-
-def hq_state_labels(mode: str) -> list[str]:
-    """The state timeline's label per LEVEL_STATES entry: 'short period: L3', ..."""
-    return [f"{MODE_LABELS[mode]}: {state}" for state in LEVEL_STATES]
-
-
-def level_text(level: int) -> str:
-    """A Level as words (LEVEL_TEXT; anything else is "not assessed")."""
-    return LEVEL_TEXT.get(int(level), LEVEL_TEXT[0])
-
-
-def root_xy(re: np.ndarray, im: np.ndarray) -> np.ndarray:
-    """View coordinates of complex-plane points: (ROOT_RE_STRETCH Re, -Im) (2D view: y down)."""
-    return np.c_[ROOT_RE_STRETCH * np.asarray(re, float), -np.asarray(im, float)]
-
-
-@dataclass
-class AdvisoryStep:
-    """One StabilityAdvisory: P now and the cockpit window (relative times [s], P [-])."""
-
-    mission_time: float  # [s]
-    xi: float  # [-]
-    p: float
-    valid: bool
-    window_time: np.ndarray  # [s] relative to now, -30..+60
-    window_p: np.ndarray
-    window_valid: np.ndarray
-    invalid_reason: str = ""
-    turning_point: bool = False
-    aero_extrapolated: bool = False
-    log_time_ns: int | None = None  # ROS reception time at the recorder [ns since epoch]
-    # dispersion band (issue 14; None without one): per bar 5 % / 95 % P, validity, and the
-    # largest probability of overall Level 3 or worse in the look-ahead
-    band_low: np.ndarray | None = None
-    band_high: np.ndarray | None = None
-    band_valid: np.ndarray | None = None
-    level3_probability_ahead: float | None = None
-    level3_probability_ahead_time: float | None = None  # [s] mission time of that largest value
-    dispersion_draws: int = 0
-
-
-@dataclass
-class ModeRoots:
-    name: str
-    roots: np.ndarray  # complex [1/s]; conjugates listed once (Im >= 0)
-    level: int = 0
-
-
-@dataclass
-class ModesStep:
-    mission_time: float
-    xi: float
-    valid: bool
-    modes: list[ModeRoots]
-    log_time_ns: int | None = None
-
-
-@dataclass
-class HqRegion:
-    """A (predicted) Level-3-or-worse interval of one mode, mission times [s]."""
-
-    mode: str
-    level: int
-    start_time: float
-    end_time: float
-    open_ended: bool = False
-    predicted: bool = True
-
-
-@dataclass
-class HqStep:
-    """One HandlingQualities: level per mode (1..4, 0 n/a), debounced level3 flags."""
-
-    mission_time: float
-    levels: dict[str, int]
-    level3_or_worse: dict[str, bool]
-    overall_level: int
-    overall_level3: bool
-    reasons: dict[str, str] = field(default_factory=dict)
-    predicted: list[HqRegion] = field(default_factory=list)
-    log_time_ns: int | None = None
-
-
-@dataclass
-class FlightStep:
-    """One FlightState, SI (REP 103): the flight context of the review."""
-
-    mission_time: float  # [s]
-    xi: float  # [-]
-    altitude: float  # [m]
-    speed: float  # [m/s]
-    flight_path_angle: float  # [rad] gamma, positive climbing
-    mach: float  # [-]
-    dynamic_pressure: float  # [Pa]
-    alpha: float  # [rad]
-    bank: float  # [rad]
-    load_factor: float  # [-] aerodynamic acceleration / g0
-    heat_rate: float  # [W/m^2]
-    latitude: float  # [rad]
-    longitude: float  # [rad]
-    log_time_ns: int | None = None
-
-
-def next_level3(predicted: Sequence[HqRegion], now: float) -> HqRegion | None:
-    """The predicted Level-3-or-worse region that starts first after ``now`` (or is under way)."""
-    ahead = [r for r in predicted if r.end_time >= now and r.mode != "overall"]
-    return min(ahead, key=lambda r: (r.start_time, -r.level)) if ahead else None
-
-
-def next_level3_text(region: HqRegion | None, now: float) -> str:
-    """'in 42 s: dutch roll Level 3' (or 'now: ...', or none predicted)."""
-    if region is None:
-        return "no Level-3 region predicted in the look-ahead"
-    what = f"{MODE_LABELS.get(region.mode, region.mode)} {level_text(region.level)}"
-    dt = region.start_time - now
-    return f"in {dt:.0f} s: {what}" if dt > 0.5 else f"now: {what}"
-
-
-def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
-    lo, hi = COCKPIT_SCALE
-    return {
-        "cockpit": (
-            f"Cockpit P: bar = P - {p_ref:.2f} | red band: 0 < P < {p_ref:.2f}, bottom edge "
-            f"P = 0 (stability boundary) | amber: window min | x: s from now | fixed P "
-            f"{lo:+.2f}..{hi:+.2f}"
-        ),
-        "p": "P [-] (Eq. 4.29) vs mission time (timeline xi: vs vehicle lengths)",
-        "roots": (
-            f"Roots [1/s]: Re (x, drawn {ROOT_RE_STRETCH:g}x) vs Im (y, up); "
-            "MIL-F-8785C Level boundaries"
-        ),
-    }
-
-
-_TEXT_LOG_COLUMNS = tuple(rrb.encodings.TextLogColumnKind)
-_ENTITY_COLUMN = rrb.encodings.TextLogColumnKind.EntityPath
-
-
-def blueprint(p_ref: float = P_REF) -> rrb.Blueprint:
-    """The review layout: cockpit row, analysis row, flight-context row (``p_ref``: the bar
-    graph's base P, stated in its title)."""
-    trail = rrb.VisibleTimeRange(
-        "mission_time",
-        start=rrb.TimeRangeBoundary.cursor_relative(seconds=-30.0),
-        end=rrb.TimeRangeBoundary.cursor_relative(),
-    )
-    whole = rrb.TimeAxis(
-        view_range=rrb.TimeRange(
-            start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
-        )
-    )
-    titles = _view_titles(check_p_ref(p_ref))
-    lo, hi = COCKPIT_SCALE
-    re0, re1 = (ROOT_RE_STRETCH * x for x in ROOT_RE_RANGE)
-    flight = [
-        rrb.TimeSeriesView(
-            origin=f"/flight/{key}" if key not in ("alpha", "bank") else "/flight/angles",
-            name=f"{label} [{unit}]" if key not in ("alpha", "bank") else "alpha, bank [deg]",
-            axis_x=whole,
-            plot_legend=rrb.PlotLegend(visible=key in ("alpha", "bank")),
-        )
-        for key, label, _f, unit in FLIGHT_SERIES
-        if key != "bank"
-    ]
-    return rrb.Blueprint(
-        rrb.Vertical(
-            rrb.Horizontal(
-                rrb.TextDocumentView(origin="/cockpit/readout", name="Elapsed time, P, ahead"),
-                rrb.Spatial2DView(
-                    origin="/levels",
-                    name="Level now per mode (MIL-F-8785C)",
-                    visual_bounds=rrb.VisualBounds2D(x_range=[-0.3, 4.0], y_range=[-0.6, 6.6]),
-                ),
-                rrb.BarChartView(
-                    origin="/cockpit",
-                    contents=[
-                        f"/cockpit/{k}"
-                        for k in ("boundary", "past", "now", "min", "ahead", "scale")
-                    ],
-                    name=titles["cockpit"],
-                    plot_legend=rrb.PlotLegend(visible=False),
-                ),
-                rrb.TextLogView(
-                    origin="/advisory",
-                    name="Advisories (text log)",
-                    columns=rrb.TextLogColumns(
-                        text_log_columns=[
-                            rrb.encodings.TextLogColumn(kind, visible=kind != _ENTITY_COLUMN)
-                            for kind in _TEXT_LOG_COLUMNS
-                        ]
-                    ),
-                ),
-                column_shares=[1.3, 1.2, 3, 1.8],
-            ),
-            rrb.Horizontal(
-                rrb.TimeSeriesView(
-                    origin="/stability",
-                    name=titles["p"],
-                    axis_x=whole,
-                    axis_y=rrb.ScalarAxis(range=(lo, hi)),
-                    plot_legend=rrb.PlotLegend(rrb.Corner2D.LeftBottom),
-                ),
-                rrb.Spatial2DView(
-                    origin="/roots",
-                    name=titles["roots"],
-                    time_ranges=trail,
-                    visual_bounds=rrb.VisualBounds2D(
-                        x_range=[re0 - 0.9, re1 + 0.15],
-                        y_range=[-ROOT_IM_RANGE[1] - 0.05, -ROOT_IM_RANGE[0] + 0.12],
-                    ),
-                ),
-                rrb.StateTimelineView(
-                    origin="/hq", name="Handling-quality Level per mode", time_view=whole
-                ),
-                column_shares=[1.8, 2, 1.8],
-            ),
-            rrb.Horizontal(
-                rrb.Grid(*flight, grid_columns=4),
-                rrb.MapView(origin="/flight/map", name="Ground track (lat/lon [deg])", zoom=2.0),
-                column_shares=[4, 1.3],
-            ),
-            row_shares=[3.4, 3.3, 3],
-        ),
-        rrb.TimePanel(timeline="mission_time", play_state="following", state="collapsed"),
-        collapse_panels=True,
-    )
-
-
-def _ray(zeta: float, r_max: float) -> np.ndarray:
-    """Upper half of the constant-damping line zeta: k = wn (-zeta + i sqrt(1 - zeta^2))."""
-    wn = np.array([0.0, r_max])
-    return np.c_[-zeta * wn, wn * math.sqrt(max(1.0 - zeta * zeta, 0.0))]
-
-
-def _clip(seg: np.ndarray) -> np.ndarray:
-    """A 2-point segment from the origin clipped to the fixed axes (complex-plane units)."""
-    (x0, y0), (x1, y1) = seg
-    s = 1.0
-    for v0, v1, lo, hi in ((x0, x1, *ROOT_RE_RANGE), (y0, y1, *ROOT_IM_RANGE)):
-        d = v1 - v0
-        if d > 0:
-            s = min(s, (hi - v0) / d)
-        elif d < 0:
-            s = min(s, (lo - v0) / d)
-    return np.array([[x0, y0], [x0 + s * (x1 - x0), y0 + s * (y1 - y0)]])
-
-
-BOUNDARY_COLORS = {1: (46, 125, 50), 2: (249, 168, 37), 3: (229, 57, 53)}
-DAMPING_GRID = (0.1, 0.5, 0.7)
-
-
-def root_grid(spec=None) -> dict[str, tuple[list[np.ndarray], tuple]]:
-    """The static roots-view geometry in complex-plane units [1/s], upper half-plane:
-    entity -> (line strips, colour). Axes, constant-damping lines (zeta 0.1, 0.5, 0.7, grey),
-    and the MIL-F-8785C boundaries (Class III, Cat. B, config/handling_qualities/
-    mil_f_8785c.yaml; green Level 1, amber Level 2, red Level 3) of the short period (zeta
-    minimum: a constant-damping line) and the dutch roll (zeta minimum; zeta*omega_n minimum:
-    a vertical line; omega_n minimum: a half circle)."""
-    from reentry_gms.stability.handling_qualities import load_spec
-
-    spec = spec or load_spec()
-    (x0, x1), (y0, y1) = ROOT_RE_RANGE, ROOT_IM_RANGE
-    r = 2 * max(abs(x0), abs(x1), abs(y0), abs(y1))
-    out: dict[str, tuple[list[np.ndarray], tuple]] = {
-        "axes": ([np.array([[x0, 0.0], [x1, 0.0]]), np.array([[0.0, y0], [0.0, y1]])], (200,) * 3),
-        "damping": ([_clip(_ray(z, r)) for z in DAMPING_GRID], (110, 110, 110)),
-    }
-    sp, dr = spec["short_period"]["zeta"], spec["dutch_roll"]
-    for lv in (1, 2, 3):
-        zs = sp[f"level{lv}"]["min"]
-        if zs:
-            out[f"short_period_level{lv}"] = ([_clip(_ray(zs, r))], BOUNDARY_COLORS[lv])
-        d = dr[f"level{lv}"]
-        strips = [_clip(_ray(d["zeta_min"], r))] if d.get("zeta_min") else []
-        if d.get("zeta_omega_n_min"):
-            x = -float(d["zeta_omega_n_min"])
-            strips.append(np.array([[x, y0], [x, y1]]))
-        if d.get("omega_n_min") and lv == 1:  # the same omega_n floor for every Level
-            th = np.linspace(math.pi / 2, math.pi, 31)
-            strips.append(float(d["omega_n_min"]) * np.c_[np.cos(th), np.sin(th)])
-        if strips:
-            out[f"dutch_roll_level{lv}"] = (strips, BOUNDARY_COLORS[lv])
-    return out
-
-
-def _ticks() -> tuple[np.ndarray, list[str]]:
-    xs = np.arange(ROOT_RE_RANGE[0], ROOT_RE_RANGE[1] + 1e-9, 0.1)
-    ys = np.arange(0.25, ROOT_IM_RANGE[1] + 1e-9, 0.25)
-    pts = [root_xy(x, -0.04)[0] for x in xs] + [root_xy(0.0, y)[0] for y in ys]
-    labels = [f"{x:+.1f}" for x in xs] + [f"{y:.2f}i" for y in ys]
-    return np.array(pts), labels
-
-
-def _root_legend() -> tuple[np.ndarray, list[str], list]:
-    """The key of the roots view, left of the plane: modes, then boundary colours."""
-    labels = [MODE_LABELS[m] for m in MODES] + [
-        "Level-1 boundary",
-        "Level-2 boundary",
-        "Level-3 boundary",
-        "zeta 0.1 / 0.5 / 0.7",
-        "(SP: zeta rays; DR: zeta,",
-        " zeta wn lines, wn circle)",
-    ]
-    colors = [MODE_COLORS[m] for m in MODES] + [BOUNDARY_COLORS[i] for i in (1, 2, 3)]
-    colors += [(110, 110, 110), (200, 200, 200), (200, 200, 200)]
-    x = ROOT_RE_STRETCH * ROOT_RE_RANGE[0] - 0.45
-    pos = np.array([[x, -ROOT_IM_RANGE[1] + 0.08 * i] for i in range(len(labels))])
-    return pos, labels, colors
 
 
 class ReviewRecording:
@@ -890,50 +543,3 @@ def record_steps(path: str | Path, steps, **kw) -> ReviewRecording:
         review.log_hq(hq)
     review.close()
     return review
-
-
-def synthetic_steps(
-    n: int, dt: float = 0.5
-) -> Sequence[tuple[AdvisoryStep, ModesStep, HqStep, FlightStep]]:
-    """A deterministic advisory sequence for tests and benchmarks (not physics): P dips below 0,
-    one window sample is invalid, the phugoid pair crosses into Level 3 and back, a dutch-roll
-    Level-3 region is predicted ahead, the vehicle descends along a great circle."""
-    out = []
-    wt = np.arange(-30.0, 61.0)
-    for k in range(n):
-        t = k * dt
-        p = np.cos(2 * np.pi * t / 60.0) + 0.3
-        valid = not (40 <= k < 44)
-        window = np.cos(2 * np.pi * (t + wt) / 60.0) + 0.3
-        wv = np.ones(wt.size, dtype=bool)
-        wv[0] = k % 2 == 0
-        adv = AdvisoryStep(t, 100.0 * t, p, valid, wt, window, wv, "" if valid else "test gap")
-        zeta = 0.3 * np.cos(2 * np.pi * t / 40.0)
-        wn = 0.05
-        ph = complex(-zeta * wn, wn * np.sqrt(max(1 - zeta**2, 0.0)))
-        modes = [
-            ModeRoots("short_period", np.array([complex(-0.06, 0.2)]), 1),
-            ModeRoots("phugoid", np.array([ph]), 1 if zeta > 0.04 else 3),
-            ModeRoots("roll", np.array([complex(-0.03, 0)]), 1),
-            ModeRoots("spiral", np.array([complex(0.005, 0)]), 2),
-            ModeRoots("dutch_roll", np.array([complex(-0.01, 0.8)]), 1),
-        ]
-        levels = {m.name: m.level for m in modes}
-        hq = HqStep(
-            t,
-            levels,
-            {m: lv >= 3 for m, lv in levels.items()},
-            max(levels.values()),
-            max(levels.values()) >= 3,
-            {"phugoid": f"zeta {zeta:.3f}"},
-            [HqRegion("dutch_roll", 3, 80.0, 95.0)] if t < 95.0 else [],
-        )
-        flight = FlightStep(
-            t, 100.0 * t, 120e3 - 50.0 * t, 7500.0 - 2.0 * t, math.radians(-1.0),
-            25.0 - 0.007 * t, 2e3 + 10.0 * t,
-            math.radians(40.0), math.radians(60.0 * math.sin(t / 50.0)), 1.0 + 0.001 * t,
-            4e5 * math.exp(-t / 300.0), math.radians(-20.0 + 0.02 * t),
-            math.radians(150.0 + 0.05 * t),
-        )  # fmt: skip
-        out.append((adv, ModesStep(t, 100.0 * t, True, modes), hq, flight))
-    return out
