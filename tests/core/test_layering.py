@@ -107,3 +107,59 @@ def test_the_check_catches_a_violation(tmp_path):
             test_import_direction(bad)
     finally:
         bad.unlink()
+
+
+# ---- the ROS packages ---------------------------------------------------------------------------
+ROS_PKG = SRC.parents[1] / "ros_ws" / "src" / "reentry_advisory" / "reentry_advisory"
+ROS_IMPORTS = (*ROS_MODULES, "rcl_interfaces", "diagnostic_msgs", "sensor_msgs", "rosgraph_msgs",
+               "std_srvs", "launch", "launch_ros")  # fmt: skip
+# reentry_advisory modules that import no ROS (bags, the review, the run's checks, the
+# waiting rules, stopping processes): usable and tested without a ROS environment. They import
+# only each other and the core.
+ROS_FREE = {
+    "bag_schema", "mcap_bag", "bag_recover", "review_style", "review_steps",
+    "review_blueprint", "rerun_review", "readiness", "processes", "preflight", "names",
+}  # fmt: skip
+NODES = {"trajectory_player", "gms_analyzer", "hq_monitor", "mcap_recorder", "rerun_recorder",
+         "bag_replay", "foxglove_bridge"}  # fmt: skip
+
+
+def _ros_imports(path: Path) -> list[tuple[int, str]]:
+    tree = ast.parse(path.read_text(), filename=str(path))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, a.name) for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            found.append((node.lineno, node.module or ""))
+    return found
+
+
+def test_ros_free_modules_import_no_ros():
+    assert ROS_FREE <= {p.stem for p in ROS_PKG.glob("*.py")}, "a listed module is missing"
+    bad = []
+    for name in sorted(ROS_FREE):
+        for line, mod in _ros_imports(ROS_PKG / f"{name}.py"):
+            top, _, rest = mod.partition(".")
+            if top in ROS_IMPORTS:
+                bad.append(f"{name}.py:{line}: {mod} (imports no ROS)")
+            elif top == "reentry_advisory" and rest.split(".")[0] not in ROS_FREE:
+                bad.append(f"{name}.py:{line}: {mod} (imports only the ROS-free modules)")
+    assert not bad, "\n".join(bad)
+
+
+def test_nodes_do_not_import_the_launch_and_the_core_not_the_nodes():
+    """The direction: core <- helper layer <- nodes <- launch; a node imports no launch module,
+    the core no ROS package module."""
+    launch_side = {"launcher", "suite_launch", "suite_graph", "ordered_stop", "run_report",
+                   "launched", "launch_arguments", "cli_launch"}  # fmt: skip
+    bad = []
+    for name in sorted(NODES):
+        for line, mod in _ros_imports(ROS_PKG / f"{name}.py"):
+            if mod.startswith("reentry_advisory.") and mod.split(".")[1] in launch_side:
+                bad.append(f"{name}.py:{line}: {mod}")
+    for path in MODULES:
+        for line, mod in _imports(path):
+            if mod.split(".")[0] == "reentry_advisory":
+                bad.append(f"{path.relative_to(SRC)}:{line}: {mod}")
+    assert not bad, "\n".join(bad)

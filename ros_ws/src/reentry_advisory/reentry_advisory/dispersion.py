@@ -1,4 +1,4 @@
-"""The plan's dispersion in a node (issue 14): the band of a `reentry-gms dispersion` summary is
+"""The plan's dispersion in a node: the band of a `reentry-gms dispersion` summary is
 applied only while the plan received is the trajectory dispersed (its digest); otherwise the node
 reports why on /diagnostics, logs it once and publishes no band."""
 

@@ -95,7 +95,7 @@ class GmsAnalyzer(Node):
         self.predictor_dt = p["predictor_dt_s"]
 
         self.model = standby.stability_model(p["model"])  # InputError if the vehicle data is bad
-        # the plan's dispersion (issue 14): loaded and its model checked now (InputError: one
+        # the plan's dispersion: loaded and its model checked now (InputError: one
         # line, exit 2); applied only while the plan received is the trajectory dispersed
         self.band_file = DispersionBand.for_model(p["dispersion_summary"], self.model.model_name)
         self.band: DispersionBand | None = None

@@ -13,7 +13,7 @@ batch analysis' ``level3_or_worse_intervals``) and, from the plan analysed once 
 interval that ends after now and starts within ``look_ahead_s``. Stamps and sequences pass the
 core's ``input_checks.StampGate`` (duplicate and older stamps dropped, sequence 0 a new epoch).
 
-With ``dispersion_summary`` (a `reentry-gms dispersion` summary.json of the plan, issue 14) each
+With ``dispersion_summary`` (a `reentry-gms dispersion` summary.json of the plan) each
 message also says how likely Level 3 or worse is within ``look_ahead_s`` given the aero and
 mass-property uncertainty: the largest fraction of the dispersion's draws with overall Level 3
 or worse over now .. now + look_ahead_s and when it is reached (``level3_probability_ahead``,

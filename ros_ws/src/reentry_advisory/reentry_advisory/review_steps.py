@@ -31,7 +31,7 @@ class AdvisoryStep:
     turning_point: bool = False
     aero_extrapolated: bool = False
     log_time_ns: int | None = None  # ROS reception time at the recorder [ns since epoch]
-    # dispersion band (issue 14; None without one): per bar 5 % / 95 % P, validity, and the
+    # dispersion band (None without one): per bar 5 % / 95 % P, validity, and the
     # largest probability of overall Level 3 or worse in the look-ahead
     band_low: np.ndarray | None = None
     band_high: np.ndarray | None = None
