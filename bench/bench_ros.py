@@ -17,6 +17,13 @@
    nothing missing on any topic in any column) with the analysis keeping up, and each node's CPU
    time per flight state (what bounds it). Side by side with the echo throughput of (2),
    measured in the same run. Target: 10 Hz at >= 100.
+5. ``ros_transport_floor_cpu_per_state``: what rclpy's transport alone costs per flight state,
+   measured in the same run: a source process publishes the five messages of a state
+   (FlightState, NavSatFix, StabilityAdvisory with its 91 bars, ModalState, HandlingQualities:
+   real payload sizes) and a sink process takes them with the suite's readers (FLOOR_READERS:
+   the analyzer's, the monitor's and both recorders', no work in the callbacks); CPU time of
+   both processes per state [ms]. Each max-rtf run then reports its total CPU per state against
+   it (``cpu_to_transport_floor``; the target is at most 2).
 """
 
 from __future__ import annotations
@@ -34,6 +41,126 @@ E2E_WINDOW = (
     150.0,
     250.0,
 )  # [s] mission time window played for the 1x latency (P minimum near 225 s)
+
+
+# Readers per topic in a run with both recorders (analyzer, monitor, mcap_recorder, rerun_recorder).
+FLOOR_READERS = {
+    "/reentry/flight_state": 3,
+    "/reentry/fix": 1,
+    "/reentry/stability": 2,
+    "/reentry/modes": 3,
+    "/reentry/handling_qualities": 2,
+}
+
+
+def _floor_messages():
+    """One state's five messages, at the suite's real payload sizes."""
+    from reentry_advisory import conversions
+    from reentry_msgs.msg import (
+        HandlingQualities,
+        ModalState,
+        Mode,
+        ModeLevel,
+        StabilityAdvisory,
+    )
+
+    from reentry_gms.io.trajectory_file import load_trajectory
+    from reentry_gms.paths import default_trajectory
+
+    traj = load_trajectory(default_trajectory())
+    state = conversions.flight_state_msg(traj.at(500.0), traj.reference_length, 0)
+    n = 91
+    adv = StabilityAdvisory(header=state.header, p=0.7, valid=True)
+    adv.window_time = adv.window_p = adv.window_p_low = adv.window_p_high = [0.5] * n
+    adv.window_level3_probability = [0.0] * n
+    adv.window_valid = adv.window_band_valid = [True] * n
+    adv.window_source = bytes(n)
+    names = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
+    modes = ModalState(header=state.header, valid=True)
+    modes.modes = [Mode(name=m, roots_real=[-0.1], roots_imag=[0.5], level=2) for m in names]
+    hq = HandlingQualities(header=state.header)
+    hq.modes = [ModeLevel(name=m, level=2, reason="Level 2: zeta 0.300") for m in names]
+    return {
+        "/reentry/flight_state": state,
+        "/reentry/fix": conversions.nav_sat_fix(state),
+        "/reentry/stability": adv,
+        "/reentry/modes": modes,
+        "/reentry/handling_qualities": hq,
+    }
+
+
+def _floor_main(role: str, n: int) -> int:
+    """--floor-source N: publish N states once every reader has matched; --floor-sink N: take
+    them with FLOOR_READERS readers. Each prints its CPU time for the N states [s]."""
+    import rclpy
+    from reentry_advisory import qos
+
+    rclpy.init()
+    node = rclpy.create_node(f"bench_floor_{role}")
+    msgs = _floor_messages()
+    if role == "source":
+        pubs = {t: node.create_publisher(type(m), t, qos.STREAM) for t, m in msgs.items()}
+        while any(pubs[t].get_subscription_count() < k for t, k in FLOOR_READERS.items()):
+            rclpy.spin_once(node, timeout_sec=0.05)
+        time.sleep(0.5)
+        t0 = time.process_time()
+        for k in range(n):
+            for topic, m in msgs.items():
+                pubs[topic].publish(m)
+            if k % 50 == 49:
+                time.sleep(0.01)  # no burst beyond the readers' queues: nothing is lost
+        cpu = time.process_time() - t0
+        for pub in pubs.values():
+            pub.wait_for_all_acked()
+    else:
+        got = {"n": 0}
+
+        def take(_msg) -> None:
+            got["n"] += 1
+
+        for topic, k in FLOOR_READERS.items():
+            for _ in range(k):
+                node.create_subscription(type(msgs[topic]), topic, take, qos.STREAM)
+        print("floor sink ready", flush=True)
+        total = n * sum(FLOOR_READERS.values())
+        while got["n"] == 0:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        t0 = time.process_time()
+        while got["n"] < total:
+            rclpy.spin_once(node, timeout_sec=1.0)
+        cpu = time.process_time() - t0
+    print(f"floor cpu {cpu:.6f}", flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+def _transport_floor(env: dict, tmp: Path, n: int) -> float:
+    """CPU per state of the transport alone [ms]: source + sink processes (see FLOOR_READERS)."""
+    import re
+
+    me = str(Path(__file__).resolve())
+    sink = Child("floor_sink", [sys.executable, me, "--floor-sink", str(n)], env, tmp / "sink.log")
+    sink.start()
+    try:
+        _wait_line(sink, "floor sink ready", 60)
+        src = Child(
+            "floor_source", [sys.executable, me, "--floor-source", str(n)], env, tmp / "src.log"
+        )
+        src.start()
+        try:
+            _wait_line(src, "floor cpu", 300)
+            _wait_line(sink, "floor cpu", 300)
+        finally:
+            src.stop()
+    finally:
+        sink.stop()
+
+    def cpu(c) -> float:
+        line = next(ln for ln in c.lines if ln.startswith("floor cpu"))
+        return float(re.search(r"floor cpu ([\d.]+)", line).group(1))
+
+    return 1e3 * (cpu(src) + cpu(sink)) / n
 
 
 def _echo_main() -> int:
@@ -407,10 +534,28 @@ def run(ctx) -> list[dict]:
             )
         }
     echo_median = float(np.median(rates))
+    n_floor = 500 if ctx.quick else 2000
+    floor = [_transport_floor(env, tmp, n_floor) for _ in range(1 if ctx.quick else 3)]
+    floor_ms = float(np.median(floor))
+    results.append(
+        summarize(
+            floor,
+            "ms",
+            "ros_transport_floor_cpu_per_state",
+            states=n_floor,
+            readers=FLOOR_READERS,
+            notes="CPU (source + sink process) per flight state of rclpy's transport alone: the "
+            "five publications of a state and the suite's readers taking them, no work",
+        )
+    )
     for rate_hz, candidates in plan.items():
         if not candidates:
             continue
         best, runs = _max_rtf(candidates, rate_hz, tmp)
+        for r in runs:
+            r["transport_floor_ms_per_state"] = round(floor_ms, 3)
+            total = r.get("cpu_ms_per_state_total")
+            r["cpu_to_transport_floor"] = round(total / floor_ms, 2) if total else None
         results.append(
             {
                 "name": f"advisory_max_rtf_zero_loss_{rate_hz:g}hz",
@@ -424,6 +569,9 @@ def run(ctx) -> list[dict]:
                 "reference": {"name": "ros_echo_throughput", "median": echo_median},
                 "states_per_s_at_best": best * rate_hz,
                 "cpu_ms_per_state_total_last": runs[-1].get("cpu_ms_per_state_total"),
+                "transport_floor_ms_per_state": round(floor_ms, 3),
+                "cpu_to_transport_floor_last": runs[-1].get("cpu_to_transport_floor"),
+                "cpu_target": "total CPU per state <= 2 x the transport floor (same run)",
                 "cpu_bound_states_per_s": (
                     round((os.cpu_count() or 1) * 1e3 / runs[-1]["cpu_ms_per_state_total"], 1)
                     if runs[-1].get("cpu_ms_per_state_total")
@@ -459,6 +607,9 @@ def _e2e_latency_after_plan(ros, traj, procs, t0, t1):
 if __name__ == "__main__":
     if "--echo" in sys.argv:
         sys.exit(_echo_main())
+    for role in ("source", "sink"):
+        if f"--floor-{role}" in sys.argv:
+            sys.exit(_floor_main(role, int(sys.argv[sys.argv.index(f"--floor-{role}") + 1])))
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from run import main
 
