@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import collections
 import os
+import signal
 import threading
 from pathlib import Path
 
@@ -30,7 +31,15 @@ class LaunchError(Exception):
 class LaunchedNode:
     """A node action and what its events told: pid, exit code, output lines."""
 
-    def __init__(self, name: str, action, log_path: Path, echo: bool = False, launch_soon=None):
+    def __init__(
+        self,
+        name: str,
+        action,
+        log_path: Path,
+        echo: bool = False,
+        launch_soon=None,
+        launch_is_shutting_down=lambda: False,
+    ):
         from launch.actions import RegisterEventHandler
         from launch.event_handlers import OnProcessExit, OnProcessIO, OnProcessStart
 
@@ -46,6 +55,7 @@ class LaunchedNode:
         self._partial = {"stdout": "", "stderr": ""}
         self._log = None
         self._launch_soon = launch_soon
+        self._shutting_down = launch_is_shutting_down
         self.handlers = [
             RegisterEventHandler(OnProcessStart(target_action=action, on_start=self._on_start)),
             RegisterEventHandler(
@@ -150,11 +160,17 @@ class LaunchedNode:
             )
 
     def shutdown(self) -> None:
-        """launch's escalating stop (ShutdownProcess); returns at once."""
+        """launch's escalating stop (ShutdownProcess); returns at once. Once launch itself is
+        shutting down (a Ctrl-C) it has armed every process' SIGTERM and SIGKILL timers already
+        and ignores ShutdownProcess: the SIGINT is then sent here."""
         from launch.events.matchers import matches_action
         from launch.events.process import ShutdownProcess
 
-        if self._rc is None:
+        if self._rc is not None:
+            return
+        if self._shutting_down():
+            self.signal(signal.SIGINT)
+        else:
             self._launch_soon(ShutdownProcess(process_matcher=matches_action(self.action)))
 
     def stop(self, timeout_s: float) -> int | None:

@@ -249,6 +249,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
             self._node_action(name, params, spare),
             self.out / "logs" / (f"{name}.log" if k == 1 else f"{name}.{k}.log"),
             launch_soon=self._launch_soon,
+            launch_is_shutting_down=lambda: self._context is not None and self._context.is_shutdown,
         )
         if self._context is None:
             self._initial += handle.entities
