@@ -115,3 +115,52 @@ def test_a_failed_run_is_exit_1_on_both_paths(tmp_path):
     assert r1.returncode == r2.returncode == 1, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
     for r in (r1, r2):
         assert "FAILED: rerun_recorder had received" in r.stdout, r.stdout
+
+
+@pytest.mark.skipif(ROS2 is None, reason="no ros2 command (make setup builds it)")
+def test_ctrl_c_at_the_terminal_of_ros2_launch_stops_the_suite_in_order(tmp_path):
+    """A terminal's Ctrl-C reaches the whole foreground process group; the nodes sit in sessions
+    of their own (lifeline.py), so only the launch sees it and stops them in order: the run is
+    reported interrupted, both recordings are finished files holding what was published, and
+    no node is left."""
+    import signal
+    import time
+
+    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.rerun_review import rows_per_entity
+
+    from tests.ros.test_launcher import _no_leftover_nodes
+
+    out, domain = tmp_path / "run", new_domain_id()
+    log = tmp_path / "launch.log"
+    with open(log, "w") as f:
+        p = subprocess.Popen(
+            [ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py", f"out:={out}",
+             "node_output:=log", "start_time:=200", "end_time:=400", "rtf:=2", "standby:=false"],
+            env=ros_env(domain), stdout=f, stderr=subprocess.STDOUT, cwd=ROOT,
+            start_new_session=True,
+        )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 300
+        while "; playing" not in log.read_text() and time.monotonic() < deadline:
+            assert p.poll() is None, log.read_text()
+            time.sleep(0.5)
+        time.sleep(5.0)
+        os.killpg(p.pid, signal.SIGINT)  # what the terminal does
+        rc = p.wait(timeout=300)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+    text = log.read_text()
+    assert rc == 1, text[-4000:]
+    assert "interrupted; stopping the producers, then the recorders" in text, text[-4000:]
+    run = json.loads((out / "run_summary.json").read_text())
+    assert "interrupted by the user" in run["failures"], run["failures"]
+    rows = {r["topic"]: r for r in run["rows"]}
+    published = rows["/reentry/flight_state"]["published"]
+    assert 0 < published < 1001  # stopped mid-window
+    bag = open_bag(out / "reentry_advisory")  # finished: summary and footer written
+    assert bag.counts["/reentry/flight_state"] == published
+    assert rows_per_entity(out / "reentry_advisory.rrd")["/recorder/reentry/flight_state"] > 0
+    _no_leftover_nodes(domain)
