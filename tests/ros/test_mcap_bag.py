@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 import yaml
 from reentry_advisory import mcap_bag as mb
+from reentry_advisory.bag_recover import recover
+from reentry_advisory.bag_schema import interface_file
 
 from tests.ros.harness import ROOT
 
@@ -19,7 +21,7 @@ HQ = "reentry_msgs/msg/HandlingQualities"
 
 
 def _installed_msg(type_name: str) -> str:
-    return mb.interface_file(type_name, ".msg").read_text()
+    return interface_file(type_name, ".msg").read_text()
 
 
 def _advisory(k: int):
@@ -194,13 +196,13 @@ def test_recover_gets_every_complete_chunk_back(tmp_path):
         )
         broken = _truncate(mcap, tmp_path / f"cut{cut}.mcap", int(cut))
         out = tmp_path / f"fixed{cut}.mcap"
-        r = mb.recover(broken, out)
+        r = recover(broken, out)
         assert not r.complete
         assert r.message_count == expected, (cut, r)
         with AnyReader([out]) as ar:
             assert sum(c.msgcount for c in ar.connections) == expected
     # a complete file is copied whole
-    r = mb.recover(mcap, tmp_path / "whole.mcap")
+    r = recover(mcap, tmp_path / "whole.mcap")
     assert r.complete and r.message_count == 600
 
 
@@ -286,3 +288,34 @@ def test_cli_recover_and_info(tmp_path):
         timeout=60,
     )
     assert p.returncode == 0 and "/reentry/stability" in p.stdout, p.stderr
+
+
+def test_a_bag_written_with_lz4_is_read_and_replayed(tmp_path):
+    """BagWriter offers lz4 (mcap_recorder's compression: lz4): the project's own reader, which
+    the replay and recover use, reads it back (it refused lz4 chunks before), bounded like zstd."""
+    from rclpy.serialization import deserialize_message
+    from reentry_msgs.msg import StabilityAdvisory
+
+    bag = tmp_path / "bag"
+    sent = _write_bag(bag, 120, compression="lz4", chunk_size=4096)
+    with open(bag / "bag_0.mcap", "rb") as f:
+        chunks = [r for r in mb.iter_records(f, "bag") if type(r).__name__ == "Message"]
+    assert len(chunks) == 240  # every record of every lz4 chunk, CRCs checked
+    opened = mb.open_bag(bag)
+    assert opened.counts == {"/reentry/stability": 120, "/reentry/handling_qualities": 120}
+    got = [deserialize_message(m.data, StabilityAdvisory)
+           for m in opened.messages(["/reentry/stability"])]  # fmt: skip
+    assert [g.p for g in got] == [a.p for a, _ in sent]
+
+
+def test_an_lz4_chunk_that_inflates_beyond_its_stated_size_is_refused(tmp_path):
+    """An lz4 chunk whose data decompress to more than its uncompressed_size says: one BagError
+    naming the chunk, the decompression stopped at the stated size."""
+    import lz4.frame
+    from mcap.records import Chunk
+
+    big = lz4.frame.compress(b"\0" * (1 << 20))
+    chunk = Chunk(compression="lz4", data=big, message_start_time=0, message_end_time=0,
+                  uncompressed_crc=0, uncompressed_size=1000)  # fmt: skip
+    with pytest.raises(mb.BagError, match="chunk 1"):
+        mb._chunk_records(chunk, "bag: chunk 1")

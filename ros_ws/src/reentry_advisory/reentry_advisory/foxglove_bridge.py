@@ -27,8 +27,9 @@ import foxglove
 from foxglove.websocket import Capability
 from rclpy.node import Node
 
+from reentry_advisory import parameters
+from reentry_advisory.bag_schema import message_definition
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
-from reentry_advisory.mcap_bag import message_definition
 from reentry_advisory.mcap_recorder import CHATTER, SUITE_TOPICS, recording_qos
 from reentry_advisory.mission_clock import MissionClock
 from reentry_gms.errors import InputError
@@ -52,14 +53,24 @@ class _Listener(foxglove.ServerListener):
             self.bridge.channels[channel.topic].log(last[0], log_time=last[1])
 
 
+PARAMETERS = {
+    "port": parameters.Spec(
+        DEFAULT_FOXGLOVE_PORT,
+        "TCP port of the WebSocket server on 127.0.0.1",
+        (1, 65535),
+        read_only=True,
+    ),
+    "topics": parameters.Spec(list(SUITE_TOPICS), "suite topics bridged", read_only=True),
+}
+
+
 class FoxgloveBridge(Node):
     def __init__(self) -> None:
         super().__init__("foxglove_bridge")
         # the node clock and the server's time from a validated /clock
         self.mission = MissionClock(self, on_accept=self._mission_time)
-        self.declare_parameter("port", DEFAULT_FOXGLOVE_PORT)
-        self.declare_parameter("topics", list(SUITE_TOPICS))
-        port = int(self.get_parameter("port").value)
+        p = parameters.declare(self, PARAMETERS)
+        port = p["port"]
         topics = SUITE_TOPICS
         self.last_rx = time.monotonic()
         self.forwarded = 0
@@ -78,7 +89,7 @@ class FoxgloveBridge(Node):
             raise BridgePortError(
                 f"foxglove_bridge: cannot serve on {HOST}:{port}: {exc}"
             ) from None
-        for topic in [str(t) for t in self.get_parameter("topics").value]:
+        for topic in [str(t) for t in p["topics"]]:
             if topic not in topics:
                 self.get_logger().warning(f"{topic}: not a suite topic, not bridged")
                 continue

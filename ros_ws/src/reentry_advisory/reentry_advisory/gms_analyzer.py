@@ -45,34 +45,38 @@ from reentry_gms.advisory.input_checks import StampGate, input_problem
 from reentry_gms.advisory.window import CockpitWindow, SeriesP
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
+from reentry_gms.stability.model import MODELS
 
 LOOK_AHEAD = ("plan", "predictor")
 __all__ = ["GmsAnalyzer", "SeriesP", "main"]
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
-ABOUT = {  # ros2 param describe: description, range, read-only
-    "look_ahead": parameters.Spec(
-        "source of the future bars", constraints="plan | predictor", **RO
-    ),
+Spec = parameters.Spec
+PARAMETERS = {
+    "look_ahead": Spec("plan", "source of the future bars", choices=LOOK_AHEAD, **RO),
     # the window's bounds are checked together (at most 10000 bars: CockpitWindow)
-    "window_past_s": parameters.Spec("[s] the bar graph's past", **RO),
-    "window_future_s": parameters.Spec("[s] the bar graph's future", **RO),
-    "window_step_s": parameters.Spec("[s] bar spacing", **RO),
-    "predictor_period_s": parameters.Spec(
-        "[s] at most one prediction per this mission time", (0.0, 3600.0), **RO
+    "window_past_s": Spec(30.0, "[s] the bar graph's past", **RO),
+    "window_future_s": Spec(60.0, "[s] the bar graph's future", **RO),
+    "window_step_s": Spec(1.0, "[s] bar spacing", **RO),
+    "predictor_period_s": Spec(
+        1.0, "[s] at most one prediction per this mission time", (0.0, 3600.0), **RO
     ),
-    "predictor_dt_s": parameters.Spec(
-        "[s] output spacing of the predicted trajectory", (0.001, 3600.0), **RO
+    "predictor_dt_s": Spec(
+        1.0, "[s] output spacing of the predicted trajectory", (0.001, 60.0), **RO
     ),
-    "max_batch": parameters.Spec("states analysed in one batch when behind", (1, 100000), **RO),
-    "queue_depth": parameters.Spec("flight-state reader queue", (1, 1000000), **RO),
-    "summary_file": parameters.Spec("JSON summary written at exit ('' = none)", **RO),
-    "diagnostics_period_s": parameters.Spec("[s wall]", (0.1, 3600.0), **RO),
-    "model": parameters.Spec(
-        "stability model (docs/stability.md)", constraints="thesis | consistent", **RO
+    "max_batch": Spec(100, "states analysed in one batch when behind", (1, 100000), **RO),
+    "queue_depth": Spec(10000, "flight-state reader queue", (1, 1000000), **RO),
+    "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "model": Spec(
+        "sixdof",
+        "stability model: sixdof, consistent, thesis (docs/stability.md)",
+        choices=MODELS,
+        **RO,
     ),
-    "dispersion_summary": parameters.Spec(
+    "dispersion_summary": Spec(
+        "",
         "summary.json of `reentry-gms dispersion` of the plan: P band and P(Level >= 3) per bar "
         "('' = none)",
         **RO,
@@ -86,43 +90,18 @@ class GmsAnalyzer(Node):
 
     def __init__(self) -> None:
         super().__init__("gms_analyzer")
-        p = parameters.declare(
-            self,
-            {
-                "look_ahead": "plan",
-                "window_past_s": 30.0,
-                "window_future_s": 60.0,
-                "window_step_s": 1.0,
-                "predictor_period_s": 1.0,
-                "predictor_dt_s": 1.0,
-                "max_batch": 100,
-                "queue_depth": 10000,
-                "summary_file": "",
-                "diagnostics_period_s": 1.0,
-                "model": "sixdof",  # sixdof | consistent | thesis (docs/stability.md)
-                "dispersion_summary": "",  # summary.json of `reentry-gms dispersion` of the plan
-            },
-            ABOUT,
-        )
+        p = parameters.declare(self, PARAMETERS)
         self.max_batch = max(1, p["max_batch"])
         self.summary_file = p["summary_file"]
         self.p_min, self.p_min_time = math.inf, 0.0
         self.look_ahead = p["look_ahead"]
-        if self.look_ahead not in LOOK_AHEAD:
-            raise InputError(
-                f"parameter look_ahead: {self.look_ahead!r} is not one of {LOOK_AHEAD}"
-            )
         self.window = CockpitWindow(p["window_past_s"], p["window_future_s"], p["window_step_s"])
         self._rel_seq = conversions.float64_seq(self.window.rel)
-        self.predictor_period = parameters.check_range(
-            "parameter predictor_period_s", p["predictor_period_s"], 0.0, 3600.0, low_open=False
-        )
-        self.predictor_dt = parameters.check_range(
-            "parameter predictor_dt_s", p["predictor_dt_s"], 0.0, 60.0
-        )
+        self.predictor_period = p["predictor_period_s"]
+        self.predictor_dt = p["predictor_dt_s"]
 
         self.model = standby.stability_model(p["model"])  # InputError if the vehicle data is bad
-        # the plan's dispersion (issue 14): loaded and its model checked now (InputError: one
+        # the plan's dispersion: loaded and its model checked now (InputError: one
         # line, exit 2); applied only while the plan received is the trajectory dispersed
         self.band_file = DispersionBand.for_model(p["dispersion_summary"], self.model.model_name)
         self.band: DispersionBand | None = None
@@ -138,7 +117,8 @@ class GmsAnalyzer(Node):
         self.prediction: SeriesP | None = None
         self._epoch = 0  # incremented by every new epoch (player start, seek, loop)
         self._plan_generation = 0
-        self._predict_busy = False
+        # held while a prediction runs in its worker thread: at most one at a time
+        self._predicting = threading.Lock()
         self._next_predict_t = -math.inf
 
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
@@ -208,7 +188,8 @@ class GmsAnalyzer(Node):
 
     def _handle(self, msgs: list[FlightState]) -> None:
         self.diag.count("states_received", len(msgs))
-        accepted: list[tuple[FlightState, bool, str]] = []  # (state, new epoch, input problem)
+        # (state, its sample as the core takes it, new epoch, input problem)
+        accepted: list[tuple[FlightState, dict[str, float], bool, str]] = []
         clock = conversions.mission_clock(self)
         for msg in msgs:
             stamp = conversions.seconds(msg.header.stamp)
@@ -228,9 +209,9 @@ class GmsAnalyzer(Node):
             )
             if key:
                 self.diag.problem(key, f"state {msg.sequence}: {reason}")
-            accepted.append((msg, epoch, reason))
-        results = self._evaluate([m for m, _, reason in accepted if not reason])
-        for msg, epoch, reason in accepted:
+            accepted.append((msg, sample, epoch, reason))
+        results = self._evaluate([(m, s) for m, s, _, reason in accepted if not reason])
+        for msg, sample, epoch, reason in accepted:
             if epoch:
                 self._new_epoch()
             if reason:
@@ -243,17 +224,17 @@ class GmsAnalyzer(Node):
             if result.valid and result.p < self.p_min:
                 self.p_min, self.p_min_time = float(result.p), float(msg.mission_time)
             if self.look_ahead == "predictor":
-                self._maybe_predict(conversions.flight_state_dict(msg))
+                self._maybe_predict(sample)
             self._publish(msg, result, "")
 
-    def _evaluate(self, msgs: list[FlightState]) -> list:
+    def _evaluate(self, states: list[tuple[FlightState, dict[str, float]]]) -> list:
         """SampleResults of the states, in order (one by one, or one batch: the core's call)."""
-        if not msgs:
+        if not states:
             return []
-        if len(msgs) > 1:
+        if len(states) > 1:
             self.diag.count("batches")
-        samples = [conversions.flight_state_dict(m) for m in msgs]
-        return evaluate_samples(self.model, samples, [m.reference_length for m in msgs])
+        samples = [sample for _, sample in states]
+        return evaluate_samples(self.model, samples, [m.reference_length for m, _ in states])
 
     def _new_epoch(self) -> None:
         if len(self.history):
@@ -267,58 +248,28 @@ class GmsAnalyzer(Node):
         # Modes first: the monitor (the latency-critical path) needs only them.
         self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
         now = float(msg.mission_time) if math.isfinite(msg.mission_time) else 0.0
-        adv = StabilityAdvisory()
-        adv.header = msg.header
-        adv.sequence = msg.sequence
-        adv.mission_time = now
-        adv.xi = conversions.finite(msg.xi)
-        adv.look_ahead = self.look_ahead
-        if result is None:
-            adv.valid, adv.invalid_reason, adv.p = False, reason, 0.0
-        else:
-            adv.valid = bool(result.valid) and math.isfinite(result.p)
-            adv.invalid_reason = (
-                "" if adv.valid else "; ".join(result.reasons) or "model: not valid"
-            )
-            adv.p = float(result.p) if adv.valid else 0.0
-            adv.aero_extrapolated = bool(result.aero_extrapolated)
-            adv.turning_point = bool(result.turning_point)
         p_now = float(result.p) if result is not None and result.valid else None
         pred = self.prediction  # read once: the predictor thread may replace it meanwhile
         bars = self.window.bars(now, p_now, self.history, self.plan_series, pred)
-        adv.window_time = self._rel_seq  # array.array('d'): the setter copies it
-        adv.window_p = conversions.float64_seq(conversions.finite_array(bars.p))
-        adv.window_valid = bars.valid.tolist()
-        adv.window_source = conversions.uint8_seq(bars.source)
-        adv.window_min_p, adv.window_min_time = bars.min_p, bars.min_time
         band = self.band  # read once (the plan callback may replace it)
-        if band is not None:
-            self._add_band(adv, band, now, bars.source)
-        else:  # never empty: rmw_fastrtps sizes an empty float64[] 8 bytes long (rosbags refuses)
-            n = len(adv.window_time)
-            adv.window_p_low = adv.window_p_high = adv.window_level3_probability = [0.0] * n
-            adv.window_band_valid = [False] * n
-        self.stability_pub.publish(adv)
+        at_bars = None if band is None else self._band_at_bars(band, now, bars.source)
+        self.stability_pub.publish(
+            conversions.stability_advisory_msg(
+                msg, result, reason, self.look_ahead, self._rel_seq, bars, at_bars
+            )
+        )
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", now)
 
-    def _add_band(self, adv: StabilityAdvisory, band: DispersionBand, now: float, source) -> None:
-        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times (issue 14); none
-        at a bar from the predictor (DispersionBand.at_bars)."""
+    def _band_at_bars(self, band: DispersionBand, now: float, source) -> conversions.BandAtBars:
+        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times; none at a bar from
+        the predictor (DispersionBand.at_bars)."""
         times = now + self.window.rel
         low, high, ok = band.at_bars(times, source)
         prob, _ = band.level3_probability(times)
         ahead, ahead_t = band.level3_peak(now, self.window.future_s)
-        adv.has_dispersion = True
-        adv.dispersion_draws = band.draws
-        adv.window_p_low = conversions.float64_seq(conversions.finite_array(low))
-        adv.window_p_high = conversions.float64_seq(conversions.finite_array(high))
-        adv.window_band_valid = ok.tolist()
-        adv.window_level3_probability = conversions.float64_seq(conversions.finite_array(prob))
-        adv.level3_probability_ahead_valid = math.isfinite(ahead)
-        adv.level3_probability_ahead = ahead if math.isfinite(ahead) else 0.0
-        adv.level3_probability_ahead_time = ahead_t if math.isfinite(ahead) else 0.0
+        return conversions.BandAtBars(band.draws, low, high, ok, prob, ahead, ahead_t)
 
     def summary(self) -> dict:
         ok = math.isfinite(self.p_min)
@@ -334,13 +285,17 @@ class GmsAnalyzer(Node):
 
     # ---- optional predictor look-ahead --------------------------------------------------------
     def _maybe_predict(self, sample: dict[str, float]) -> None:
-        if self._predict_busy or self.plan is None or sample["t"] < self._next_predict_t:
+        if self.plan is None or sample["t"] < self._next_predict_t:
             return
-        self._predict_busy = True
+        if not self._predicting.acquire(blocking=False):
+            return
         self._next_predict_t = sample["t"] + self.predictor_period
         plan = self.plan
         args = (dict(sample), plan, self._epoch)
-        threading.Thread(target=self._run_predictor, args=args, daemon=True).start()
+        try:
+            threading.Thread(target=self._run_predictor, args=args, daemon=True).start()
+        except RuntimeError:  # no thread to be had: no prediction this time
+            self._predicting.release()
 
     def _run_predictor(self, sample: dict[str, float], plan: Trajectory, epoch: int) -> None:
         try:
@@ -354,7 +309,7 @@ class GmsAnalyzer(Node):
         except Exception as exc:  # a failed prediction falls back to the plan for that bar
             self.diag.problem("predictor_failed", f"predictor at t = {sample['t']:.1f} s: {exc}")
         finally:
-            self._predict_busy = False
+            self._predicting.release()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -13,7 +13,7 @@ batch analysis' ``level3_or_worse_intervals``) and, from the plan analysed once 
 interval that ends after now and starts within ``look_ahead_s``. Stamps and sequences pass the
 core's ``input_checks.StampGate`` (duplicate and older stamps dropped, sequence 0 a new epoch).
 
-With ``dispersion_summary`` (a `reentry-gms dispersion` summary.json of the plan, issue 14) each
+With ``dispersion_summary`` (a `reentry-gms dispersion` summary.json of the plan) each
 message also says how likely Level 3 or worse is within ``look_ahead_s`` given the aero and
 mass-property uncertainty: the largest fraction of the dispersion's draws with overall Level 3
 or worse over now .. now + look_ahead_s and when it is reached (``level3_probability_ahead``,
@@ -34,9 +34,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from reentry_msgs.msg import (
     HandlingQualities,
-    HqRegion,
     ModalState,
-    ModeLevel,
     TrajectoryPlan,
 )
 
@@ -51,32 +49,33 @@ from reentry_gms.advisory.hq_regions import (
     OVERALL,
     LiveRegions,
     PlanRegions,
-    PredictedRegion,
     plan_regions,
 )
 from reentry_gms.advisory.input_checks import StampGate, modes_problem
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
+from reentry_gms.stability.model import MODELS
 from reentry_gms.stability.verdict import StabilityVerdict, stability_verdict
 
 MAX_BATCH = 200  # messages taken per callback when the monitor has fallen behind
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
-ABOUT = {  # ros2 param describe: description, range, read-only
-    "debounce_s": parameters.Spec(
-        "[s] a Level-3-or-worse change needs this long", (0.0, 3600.0), **RO
+Spec = parameters.Spec
+PARAMETERS = {
+    "debounce_s": Spec(1.0, "[s] a Level-3-or-worse change needs this long", (0.0, 3600.0), **RO),
+    "look_ahead_s": Spec(60.0, "[s] predicted regions within this horizon", (0.0, 3600.0), **RO),
+    "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
+    "queue_depth": Spec(10000, "modes reader queue", (1, 1000000), **RO),
+    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "model": Spec(
+        "sixdof",
+        "stability model: sixdof, consistent, thesis (docs/stability.md)",
+        choices=MODELS,
+        **RO,
     ),
-    "look_ahead_s": parameters.Spec(
-        "[s] predicted regions within this horizon", (0.0, 3600.0), **RO
-    ),
-    "summary_file": parameters.Spec("JSON summary written at exit ('' = none)", **RO),
-    "queue_depth": parameters.Spec("modes reader queue", (1, 1000000), **RO),
-    "diagnostics_period_s": parameters.Spec("[s wall]", (0.1, 3600.0), **RO),
-    "model": parameters.Spec(
-        "stability model (docs/stability.md)", constraints="thesis | consistent", **RO
-    ),
-    "dispersion_summary": parameters.Spec(
+    "dispersion_summary": Spec(
+        "",
         "summary.json of `reentry-gms dispersion` of the plan: P(Level >= 3) ahead ('' = none)",
         **RO,
     ),
@@ -89,25 +88,9 @@ class HqMonitor(Node):
 
     def __init__(self) -> None:
         super().__init__("hq_monitor")
-        p = parameters.declare(
-            self,
-            {
-                "debounce_s": 1.0,
-                "look_ahead_s": 60.0,
-                "summary_file": "",
-                "queue_depth": 10000,
-                "diagnostics_period_s": 1.0,
-                "model": "sixdof",  # sixdof | consistent | thesis (docs/stability.md)
-                "dispersion_summary": "",  # summary.json of `reentry-gms dispersion` of the plan
-            },
-            ABOUT,
-        )
-        self.debounce = parameters.check_range(
-            "parameter debounce_s", p["debounce_s"], 0.0, 3600.0, low_open=False
-        )
-        self.horizon = parameters.check_range(
-            "parameter look_ahead_s", p["look_ahead_s"], 0.0, 3600.0, low_open=False
-        )
+        p = parameters.declare(self, PARAMETERS)
+        self.debounce = p["debounce_s"]
+        self.horizon = p["look_ahead_s"]
         self.summary_file = p["summary_file"]
 
         from reentry_gms.stability.handling_qualities import include_phugoid_in_overall
@@ -218,45 +201,29 @@ class HqMonitor(Node):
             self.diag.count("modes_invalid")
         self.verdict = verdict
         overall = self.regions.update(t, self.levels)
-        hq = HandlingQualities()
-        hq.header, hq.sequence, hq.mission_time = msg.header, msg.sequence, t
-        hq.modes = [self._mode_level(name) for name in self.levels]
-        hq.overall_level = overall
-        hq.assessed = bool(msg.valid and msg.hq_assessed)
-        hq.not_assessed_reason = "" if hq.assessed else (msg.hq_reason or "state not valid")
-        _add_verdict(hq, verdict)
-        ov = self.trackers[OVERALL]
-        hq.level3_or_worse = ov.in_region
-        hq.region_start_time = ov.start if ov.in_region else 0.0
-        if self.plan_regions is not None:
-            hq.predicted = [_region_msg(r) for r in self.plan_regions.ahead(t, self.horizon)]
-        self._add_dispersion(hq, t)
-        self.hq_pub.publish(hq)
+        levels = [
+            conversions.mode_level_msg(n, lv, self.reasons[n], self.trackers.get(n))
+            for n, lv in self.levels.items()
+        ]
+        ahead = None if self.plan_regions is None else self.plan_regions.ahead(t, self.horizon)
+        self.hq_pub.publish(
+            conversions.handling_qualities_msg(
+                msg, levels, overall, self.trackers[OVERALL], ahead, self._level3_ahead(t), verdict
+            )
+        )
         self.handled += 1
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", t)
 
-    def _add_dispersion(self, hq: HandlingQualities, t: float) -> None:
+    def _level3_ahead(self, t: float) -> tuple[int, float, float] | None:
+        """(draws, P(Level 3 or worse) within the horizon, its time) of the dispersion band."""
         band = self.band  # read once (the plan callback may replace it)
         if band is None:
             self.level3_ahead = (math.nan, math.nan)
-            return
-        prob, when = self.level3_ahead = band.level3_peak(t, self.horizon)
-        hq.has_dispersion = True
-        hq.dispersion_draws = band.draws
-        hq.level3_probability_valid = math.isfinite(prob)
-        if hq.level3_probability_valid:
-            hq.level3_probability_ahead, hq.level3_probability_ahead_time = prob, when
-
-    def _mode_level(self, name: str) -> ModeLevel:
-        tr = self.trackers.get(name)
-        ml = ModeLevel()
-        ml.name, ml.level, ml.reason = name, self.levels[name], self.reasons[name]
-        if tr is not None:
-            ml.level3_or_worse = ml.in_region = tr.in_region
-            ml.region_start_time = tr.start if tr.in_region else 0.0
-        return ml
+            return None
+        self.level3_ahead = band.level3_peak(t, self.horizon)
+        return (band.draws, *self.level3_ahead)
 
     # ---- verdicts and summary -----------------------------------------------------------------
     def _verdicts(self) -> list[DiagnosticStatus]:
@@ -304,28 +271,6 @@ class HqMonitor(Node):
 
     def close(self) -> None:
         report_summary(self, self.summary(), self.summary_file)
-
-
-def _region_msg(r: PredictedRegion) -> HqRegion:
-    return HqRegion(
-        mode=r.mode,
-        level=r.level,
-        predicted=True,
-        start_time=r.start,
-        end_time=r.end,
-        open_ended=r.open_ended,
-    )
-
-
-def _add_verdict(hq: HandlingQualities, verdict: StabilityVerdict | None) -> None:
-    """The core's verdict (from the roots) into the message; none for an invalid state."""
-    if verdict is None:
-        hq.verdict = "no verdict: state not valid"
-        return
-    hq.unstable, hq.verdict = verdict.unstable, verdict.text
-    if verdict.fastest is not None:
-        hq.unstable_mode = verdict.fastest.mode
-        hq.unstable_time_to_double = verdict.fastest.time_to_double
 
 
 def _describe(mode) -> str:
