@@ -20,7 +20,12 @@ from reentry_gms.io import safe_paths
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.stability import handling_qualities as hq
 from reentry_gms.stability.longitudinal import FORCE_SCALES, VARIANTS
-from reentry_gms.stability.model import MODELS, StabilityModel, TrajectoryAnalysis
+from reentry_gms.stability.model import (
+    DEFAULT_MODEL,
+    MODELS,
+    StabilityModel,
+    TrajectoryAnalysis,
+)
 from reentry_gms.stability.modes import MODE_NAMES
 
 MODE_FIELDS = (
@@ -98,7 +103,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--model",
         choices=MODELS,
-        default="sixdof",
+        default=DEFAULT_MODEL,
         help="sixdof (default: modes from the Jacobian of the nonlinear 6-DOF rigid body about "
         "the trimmed, banked reference), consistent (the 4-state models with the actual dynamic "
         "pressure, trim by decree, V^2/r, Ixz) or thesis (App. A as printed, the thesis' fits); "

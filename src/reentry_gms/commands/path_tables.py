@@ -17,14 +17,13 @@ import numpy as np
 from reentry_gms.commands.analyze import trim_counts
 from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
 from reentry_gms.paths import config_dir
-from reentry_gms.stability.model import StabilityModel
+from reentry_gms.stability.handling_qualities import load_spec
+from reentry_gms.stability.model import MODELS, StabilityModel
 from reentry_gms.trajectory.dynamics import track_ranges
 from reentry_gms.trajectory.path_following import flyability
 from reentry_gms.units import BTU_PER_FT2_S, NMI
 
 PATHS = ("orbiter049_min_heat", "ghame_orbiter049", "ghame_min_heat")
-MODELS = ("thesis", "consistent", "sixdof")
-QBAR_AERO = 479.0  # [Pa] the handling-quality applicability threshold (10 psf)
 BEGIN, END = "<!-- path_tables:begin -->", "<!-- path_tables:end -->"
 
 
@@ -87,7 +86,7 @@ def stability_rows() -> list[str]:
                 ok = np.array(
                     [r.sixdof is not None and r.sixdof.trim == "trimmed" for r in a.results]
                 )
-                aero = tr.dynamic_pressure >= QBAR_AERO
+                aero = tr.dynamic_pressure >= load_spec().min_dynamic_pressure
                 trim = f"{100 * ok.mean():.1f} % / {100 * ok[aero].mean():.1f} %"
             out.append(
                 f"| {name} | {m} | {pmin:.3f} ({tmin:.0f} s) | "

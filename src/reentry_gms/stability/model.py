@@ -204,6 +204,8 @@ def _companion_roots(w: np.ndarray) -> np.ndarray:
 
 
 MODELS = ("thesis", "consistent", "sixdof")
+#: the model of the live advisory and of ``reentry-gms analyze`` (docs/stability.md, "Model sixdof")
+DEFAULT_MODEL = "sixdof"
 #: the models with an array-at-a-time path (analyze_batch: the dispersion)
 BATCH_MODELS = ("thesis", "consistent")
 #: the models that take the deck extended by impact theory and the actual dynamic pressure

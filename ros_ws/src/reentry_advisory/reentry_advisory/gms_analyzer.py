@@ -45,7 +45,7 @@ from reentry_gms.advisory.input_checks import StampGate, input_problem
 from reentry_gms.advisory.window import CockpitWindow, SeriesP
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
-from reentry_gms.stability.model import MODELS
+from reentry_gms.stability.model import DEFAULT_MODEL, MODELS
 
 LOOK_AHEAD = ("plan", "predictor")
 __all__ = ["GmsAnalyzer", "SeriesP", "main"]
@@ -70,7 +70,7 @@ PARAMETERS = {
     "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
     "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
     "model": Spec(
-        "sixdof",
+        DEFAULT_MODEL,
         "stability model: sixdof, consistent, thesis (docs/stability.md)",
         choices=MODELS,
         **RO,

@@ -54,7 +54,7 @@ from reentry_gms.advisory.hq_regions import (
 from reentry_gms.advisory.input_checks import StampGate, modes_problem
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
-from reentry_gms.stability.model import MODELS
+from reentry_gms.stability.model import DEFAULT_MODEL, MODELS
 from reentry_gms.stability.verdict import StabilityVerdict, stability_verdict
 
 MAX_BATCH = 200  # messages taken per callback when the monitor has fallen behind
@@ -69,7 +69,7 @@ PARAMETERS = {
     "queue_depth": Spec(10000, "modes reader queue", (1, 1000000), **RO),
     "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
     "model": Spec(
-        "sixdof",
+        DEFAULT_MODEL,
         "stability model: sixdof, consistent, thesis (docs/stability.md)",
         choices=MODELS,
         **RO,

@@ -64,8 +64,10 @@ class Preflight:
             return []
         traj_path = Path(self.opts.trajectory) if self.opts.trajectory else default_trajectory()
         traj = load_trajectory(traj_path)
+        from reentry_gms.stability.model import DEFAULT_MODEL
+
         for node, value in files.items():
-            model = self._param(params_doc, node, "model") or "sixdof"
+            model = self._param(params_doc, node, "model") or DEFAULT_MODEL
             band = DispersionBand.for_model(value, model)
             band.check_plan(traj, f"the trajectory {traj_path}")
         return [f"dispersion_summary:={given.resolve()}"] if given else []

@@ -8,20 +8,14 @@ import math
 import numpy as np
 
 from reentry_gms.advisory.bar_graph import P_RANGE
+from reentry_gms.stability import verdict
 from reentry_gms.stability.handling_qualities import LEVEL_TEXT
 from reentry_gms.stability.modes import MODE_NAMES
 
 MODES = MODE_NAMES
 
 
-MODE_LABELS = {
-    "short_period": "short period",
-    "phugoid": "phugoid",
-    "roll": "roll",
-    "spiral": "spiral",
-    "dutch_roll": "dutch roll",
-    "overall": "overall",
-}
+MODE_LABELS = {**verdict.MODE_LABELS, "overall": "overall"}
 
 
 MODE_COLORS = {
