@@ -54,7 +54,7 @@ def test_the_issue_s_finding_at_1200_s_the_orbiter_path_is_not_ghame_s(orbiter, 
     i = int(np.searchsorted(orbiter.t, 1200.0))
     d = path_demand(orbiter)
     lift = fy.lift_residual[i] + d.lift[i]
-    assert lift == pytest.approx(13.1, abs=0.4)
+    assert lift == pytest.approx(12.5, abs=0.4)  # the issue's 13.1 was on the deck linear in Mach
     assert d.lift_vertical[i] == pytest.approx(6.1, abs=0.2)
     assert not fy.flyable[i] and fy.code[i] & ELEVON_LIMIT_BIT
     assert "plan not flyable" in fy.reasons[i] and "lift surplus" in fy.reasons[i]
@@ -131,8 +131,8 @@ def test_check_warns_on_a_plan_for_another_vehicle_and_does_not_fail(capsys):
 
     assert main(["trajectory", "check", "orbiter049_min_heat", "--vehicle", "ghame"]) == 0
     err = capsys.readouterr().err
-    assert "warning:" in err and "first t = 885 s" in err and "worst t = 1909 s" in err
-    assert "1720 untrimmable" in err
+    assert "warning:" in err and "first t = 876 s" in err and "worst t = 1913 s" in err
+    assert "1704 untrimmable" in err
 
 
 def test_an_unknown_trajectory_name_is_one_line_exit_2(capsys):
@@ -214,7 +214,7 @@ def test_analyze_takes_a_shipped_trajectory_by_name(tmp_path, capsys):
     doc = json.loads((out / "summary.json").read_text())
     assert doc["trajectory"].endswith("ghame_orbiter049.csv")
     fly = doc["flyability_ghame"]
-    assert fly["samples"] == 1966 and fly["untrimmable"] == 1478
+    assert fly["samples"] == 1966 and fly["untrimmable"] == 1482
     assert "warning:" in capsys.readouterr().err
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import time
 
 import numpy as np
@@ -162,8 +163,15 @@ def test_killed_analyzer_and_monitor_restarted_cold_rebuild_their_window(ros, do
 
         t_ready, first, _ = _restart(ros, domain_id, c, procs, "hq_monitor", c.hq)
         assert first.mission_time - t_ready <= RESTART_ANSWER_S, (t_ready, first.mission_time)
-        assert len(first.modes) == 5 and first.overall_level in (1, 2, 3, 4)
-        assert c.hq[-1].predicted, "predicted regions from the re-analysed plan"
+        assert len(first.modes) == 5
+        if first.assessed:  # rated; here (~320 s, qbar < 10 psf) usually not, with the reason
+            assert first.overall_level in (1, 2, 3, 4)
+        else:
+            assert first.overall_level == 0 and "reaction-control" in first.not_assessed_reason
+        # the re-received plan re-analysed: its Level-3-or-worse regions found again (they lie
+        # later than this window's 60 s look-ahead: aerodynamic flight starts at 857 s)
+        analysed = re.findall(r"plan analysed: (\d+) Level-3", procs["hq_monitor"].output)
+        assert analysed and int(analysed[-1]) >= 1, procs["hq_monitor"].output[-2000:]
     finally:
         for p in procs.values():
             p.stop()

@@ -225,26 +225,30 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
         assert ros.spin_until(lambda: clock.get_subscription_count() >= 2, 30)
         times = []
 
-        def read_times(until: int) -> None:
+        def publish_until_broadcast(sec: int, nanosec: int) -> None:
+            """Publish one /clock every 0.5 s until the server broadcasts it: the bridge's clock
+            subscription is best effort with depth 1, as rclpy's, so one message may be lost."""
+            want = sec * 1_000_000_000 + nanosec
             deadline = time.monotonic() + 30
-            while time.monotonic() < deadline and until not in times:
-                ws.settimeout(1.0)
+            while time.monotonic() < deadline and want not in times:
+                clock.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
+                ws.settimeout(0.5)
                 try:
-                    msg = ws.recv()
+                    while True:
+                        msg = ws.recv()
+                        if isinstance(msg, bytes) and msg[0] == 2:  # Time
+                            times.append(struct.unpack_from("<Q", msg, 1)[0])
                 except websocket.WebSocketTimeoutException:
-                    continue
-                if isinstance(msg, bytes) and msg[0] == 2:  # Time
-                    times.append(struct.unpack_from("<Q", msg, 1)[0])
+                    pass
 
-        # one at a time: the clock subscription keeps only the latest (depth 1, as rclpy's)
-        for sec, nanosec, broadcast in ((10, 0, 10_000_000_000), (-1, 0, None),
-                                        (12, 500_000_000, 12_500_000_000)):  # fmt: skip
-            clock.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
-            if broadcast is None:
-                time.sleep(1.0)  # a negative /clock: not used, not broadcast
-            else:
-                read_times(broadcast)
-        assert times == [10_000_000_000, 12_500_000_000], times
+        publish_until_broadcast(10, 0)
+        for _ in range(3):  # a negative /clock: counted, not used, never broadcast
+            clock.publish(Clock(clock=Time(sec=-1)))
+            time.sleep(0.5)
+        publish_until_broadcast(12, 500_000_000)
+        assert 10_000_000_000 in times and 12_500_000_000 in times, times
+        assert set(times) == {10_000_000_000, 12_500_000_000}, times
+        assert times == sorted(times), times
         sent = StabilityAdvisory(
             header=header(12.5), sequence=3, mission_time=12.5, xi=99.0, valid=True, p=0.8125,
             window_time=[0.0, 1.0], window_p=[0.8125, 0.8], window_valid=[True, True],
@@ -272,7 +276,8 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
         node.proc.send_signal(15)
         node.proc.wait(timeout=30)
     assert node.proc.returncode == 0, node.output
-    assert "1 invalid /clock not used" in node.output
+    rejected = re.search(r"(\d+) invalid /clock not used", node.output)
+    assert rejected and int(rejected.group(1)) >= 1, node.output[-1000:]
 
 
 def test_foxglove_layout_is_the_shipped_file_and_uses_suite_topics():

@@ -97,7 +97,8 @@ def test_every_state_answered_once_and_p_equals_batch(flown):
             lv = r.modes[ml.name].level if ml.name in r.modes else 0
             assert ml.level == lv and ml.level3_or_worse == (lv >= 3)
     # 200-300 s: qbar 0.5-40 Pa, below 10 psf: reaction control, no Level, the reason stated;
-    # the spiral root diverges, so the verdict (from the roots) is unstable
+    # a root diverges (sixdof: the split dutch roll; consistent: the spiral), so the verdict
+    # (from the roots) is unstable, naming the fastest-diverging mode as the core does
     for modes, hq, r in zip(c.modes, c.hq, batch.results, strict=True):
         assert not modes.hq_assessed and modes.hq_reason == r.hq_reason
         assert modes.hq_reason.startswith("not assessed: reaction-control regime")
@@ -105,7 +106,8 @@ def test_every_state_answered_once_and_p_equals_batch(flown):
         assert not hq.assessed and hq.not_assessed_reason == r.hq_reason
         assert hq.overall_level == 0 and all(ml.level == 0 for ml in hq.modes)
         assert all(ml.reason == r.hq_reason for ml in hq.modes)
-        assert hq.unstable and hq.unstable_mode == "spiral" and hq.verdict == r.verdict.text
+        assert hq.unstable and r.verdict.unstable and hq.verdict == r.verdict.text
+        assert hq.unstable_mode == r.verdict.fastest.mode
         assert hq.unstable_time_to_double == pytest.approx(r.verdict.fastest.time_to_double)
     intervals = batch.level3_or_worse_intervals()
     for mode, spans in intervals.items():

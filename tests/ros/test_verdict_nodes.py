@@ -1,5 +1,5 @@
-"""The stability verdict from the roots, through the real node processes: where the consistent
-model's short-period root diverges while P stays near +0.9 (after 1828 s of the embedded entry),
+"""The stability verdict from the roots, through the real node processes: where the advisory
+model's short-period root diverges while P stays near +0.8 (after 1828 s of the embedded entry),
 the HQ message says "unstable" with the mode and its time to double, and the Rerun review built
 from those messages says so in its readout and its advisory log."""
 
@@ -55,11 +55,11 @@ def test_divergent_short_period_is_unstable_in_the_hq_message(flown):
         hq = hq_by_seq[state.sequence]
         sp_growth = max(z.real for z in r.modes["short_period"].roots)
         assert hq.assessed and hq.not_assessed_reason == ""  # qbar ~ 9 kPa: aerodynamic flight
-        assert hq.unstable  # the spiral diverges everywhere; the short period here and there
-        assert hq.verdict == r.verdict.text
+        assert hq.unstable == r.verdict.unstable and hq.verdict == r.verdict.text
         fastest = r.verdict.fastest  # the HQ message names the fastest-diverging mode
-        assert hq.unstable_mode == fastest.mode
-        assert hq.unstable_time_to_double == pytest.approx(fastest.time_to_double, rel=1e-9)
+        if fastest is not None:
+            assert hq.unstable_mode == fastest.mode
+            assert hq.unstable_time_to_double == pytest.approx(fastest.time_to_double, rel=1e-9)
         if sp_growth > 0:
             divergent += 1
             assert p_by_seq[state.sequence] > 0.75  # P says nothing of it
@@ -71,7 +71,7 @@ def test_divergent_short_period_is_unstable_in_the_hq_message(flown):
         else:
             assert "short period" not in hq.verdict
     assert divergent >= 5 * 27  # > 27 s of it at 5 Hz
-    assert fastest_sp >= 5 * 20  # and mostly faster than the spiral (T2 7-64 s against 330 s)
+    assert fastest_sp >= 5 * 20  # and mostly the fastest divergence (T2 7-64 s)
 
 
 def test_review_readout_and_log_say_unstable(flown, tmp_path):

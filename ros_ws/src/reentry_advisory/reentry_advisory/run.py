@@ -154,7 +154,10 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     if as_standby:  # a warm spare of the launcher (standby.py): prepared, then waits for "go"
         spare = standby.hold(name, getattr(factory, "prepare", None))
         if spare is None:  # retired
-            rclpy.try_shutdown()
+            rclpy.try_shutdown()  # (restores the handlers rclpy found at its init)
+            # the stop may signal it again while the interpreter winds down: that is no error
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, signal.SIG_IGN)
             return 0
     stop: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -30,6 +30,17 @@ PROMOTE_SIGNAL = signal.SIGUSR1
 POLL_S = 0.02  # [s] between looks at the signals received (a sleep: no CPU while waiting)
 
 _MODELS: dict = {}
+_RECEIVED: list[int] = []  # signals a spare received, from its first import on
+_DEFAULTS: dict = {}  # the handlers before catch_early_signals
+
+
+def catch_early_signals() -> None:
+    """Record SIGINT/SIGTERM/PROMOTE_SIGNAL from the package's import on (reentry_advisory's
+    __init__ calls this in a spare). A run that ends while its spares still import the node's
+    modules signals them then; under the default handler they would die with -SIGINT instead
+    of retiring with 0."""
+    for sig in (PROMOTE_SIGNAL, signal.SIGINT, signal.SIGTERM):
+        _DEFAULTS.setdefault(sig, signal.signal(sig, lambda num, _f: _RECEIVED.append(num)))
 
 
 def requested() -> bool:
@@ -73,12 +84,13 @@ def hold(name: str, prepare=None):
     the context has a node) or None if retired (SIGINT or SIGTERM)."""
     import rclpy
 
-    received: list[int] = []
+    received = _RECEIVED  # what arrived since the package's import
     waited = (PROMOTE_SIGNAL, signal.SIGINT, signal.SIGTERM)
     previous = {sig: signal.signal(sig, lambda num, _f: received.append(num)) for sig in waited}
+    previous.update(_DEFAULTS)  # restore what was there before the early handlers
     try:
         t0 = time.monotonic()
-        if prepare is not None:
+        if prepare is not None and not received:
             prepare()
         hidden = rclpy.create_node(
             standby_node_name(name),
@@ -96,8 +108,12 @@ def hold(name: str, prepare=None):
         while not received:
             time.sleep(POLL_S)
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        # A retired spare keeps its handlers to the end: the launch's stop may signal it twice
+        # (SIGINT, then again), and the second, under the default handler, would end it with
+        # -SIGINT instead of 0 (a spare still preparing when the run ends sees both).
+        if not received or received[0] == PROMOTE_SIGNAL:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     if received[0] != PROMOTE_SIGNAL:
         hidden.destroy_node()
         return None
