@@ -93,3 +93,24 @@ def test_a_value_outside_its_spec_is_one_line_naming_it():
     with pytest.raises(InputError, match="parameter compression: 'gzip' is not one of zstd, lz4"):
         _specs("mcap_recorder")["compression"].check("compression", "gzip")
     assert Spec(1.0, "x", (0.0, 2.0)).check("x", 2.0) == 2.0  # inclusive
+
+
+@pytest.mark.parametrize("node", NODES)
+@pytest.mark.parametrize("flag", [["--help"], ["--ros-args", "--help"]])
+def test_help_lists_every_parameter_and_exits_0_without_starting(node, flag):
+    """`ros2 run reentry_advisory NODE --help` (and `--ros-args --help`, which rclpy refused with
+    an UnknownROSArgsError traceback): the node's parameters with their defaults and ranges,
+    exit 0, no node started."""
+    import subprocess
+
+    exe = ROOT / "ros_ws" / "install" / "reentry_advisory" / "lib" / "reentry_advisory" / node
+    p = subprocess.run([str(exe), *flag], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "Traceback" not in p.stderr and p.stdout.startswith(
+        f"usage: ros2 run reentry_advisory {node}"
+    )
+    for name, spec in _specs(node).items():
+        line = next(ln for ln in p.stdout.splitlines() if ln.startswith(f"  {name}: "))
+        assert spec.description in line and f"default {spec.default!r}" in line, line
+        if spec.range is not None:
+            assert f"range {spec.range[0]:g}..{spec.range[1]:g}" in line, line

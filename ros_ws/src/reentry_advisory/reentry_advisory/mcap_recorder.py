@@ -459,7 +459,7 @@ def run_recorder(
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     from reentry_advisory.lifeline import die_with_parent
-    from reentry_advisory.run import check_unknown_parameters, init_node_process
+    from reentry_advisory.run import check_unknown_parameters, init_node_process, print_help
     from reentry_gms.errors import InputError
 
     die_with_parent()
@@ -470,6 +470,8 @@ def run_recorder(
     except OSError:
         pass
     argv = sys.argv if args is None else args
+    if print_help(os.path.basename(argv[0]) if argv else "recorder", factory, argv):
+        return 0
     docs = init_node_process(os.path.basename(argv[0]) if argv else "recorder", argv)
     if docs is None:
         return 2

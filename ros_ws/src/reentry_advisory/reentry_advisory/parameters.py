@@ -154,3 +154,34 @@ def unknown_keys(
             if k not in known and not (node is not None and node.has_parameter(k))
         ]
     return sorted(set(keys))
+
+
+def help_requested(argv: list[str]) -> bool:
+    """``--help``/``-h`` among a node process' arguments, plain or after ``--ros-args`` (where
+    rclpy would refuse it as an unknown ROS argument, with a traceback)."""
+    return any(a in ("--help", "-h") for a in argv[1:])
+
+
+def help_text(name: str, specs: Mapping[str, Spec], doc: str | None = None) -> str:
+    """What ``<node> --help`` prints: the node's first docstring paragraph, how to pass
+    parameters, and every parameter with its default, range or choices, description and
+    whether it is read-only."""
+    lines = [f"usage: ros2 run reentry_advisory {name} [--help] [--ros-args ...]", ""]
+    if doc:
+        lines += [doc.strip().split("\n\n")[0], ""]
+    lines += [
+        "ROS arguments (rcl): --ros-args -p NAME:=VALUE, --params-file FILE, -r FROM:=TO,",
+        f"  --log-level LEVEL (the suite's: config/advisory.yaml, section /**/{name})",
+        "",
+        "parameters:",
+    ]
+    for key, spec in specs.items():
+        bounds = (
+            f"range {spec.range[0]:g}..{spec.range[1]:g}"
+            if spec.range is not None
+            else (f"one of {', '.join(spec.choices)}" if spec.choices else "")
+        )
+        facts = ", ".join(x for x in (f"default {spec.default!r}", bounds) if x)
+        ro = "; read-only" if spec.read_only else ""
+        lines.append(f"  {key}: {spec.description} ({facts}{ro})")
+    return "\n".join(lines) + "\n"

@@ -16,7 +16,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from reentry_advisory import standby
+from reentry_advisory import parameters, standby
 from reentry_advisory.lifeline import die_with_parent
 from reentry_gms.errors import InputError
 
@@ -135,6 +135,17 @@ def flush_publishers(node: Node, timeout_s: float = FLUSH_TIMEOUT_S) -> bool:
     return ok
 
 
+def print_help(name: str, factory, argv: list[str]) -> bool:
+    """``--help`` (or ``-h``, also after ``--ros-args``): print the node's parameters from its
+    module's PARAMETERS spec and return True (the caller exits 0 without starting ROS)."""
+    if not parameters.help_requested(argv):
+        return False
+    module = sys.modules.get(getattr(factory, "__module__", ""))
+    specs = getattr(module, "PARAMETERS", {})
+    sys.stdout.write(parameters.help_text(name, specs, getattr(module, "__doc__", None)))
+    return True
+
+
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until a stop signal, flush, destroy it. Returns the exit code.
 
@@ -145,6 +156,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     raise SystemExit(code) from a callback to finish."""
     argv = sys.argv if args is None else args
     name = os.path.basename(argv[0]) if argv else getattr(factory, "__name__", "node")
+    if print_help(name, factory, argv):
+        return 0
     die_with_parent()
     as_standby = standby.requested()
     docs = init_node_process(name, argv)
