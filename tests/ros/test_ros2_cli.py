@@ -292,3 +292,14 @@ def test_interface_show_gives_the_documented_fields(cli):
         assert field in r.stdout, r.stdout
     r = cli.run("interface", "package", "reentry_msgs")
     assert "reentry_msgs/msg/StabilityAdvisory" in r.stdout and "reentry_msgs/srv/Seek" in r.stdout
+
+
+def test_pkg_executables_are_the_node_executables_only(domain_id):
+    """`ros2 pkg executables reentry_advisory` lists the nodes, not the suite's CLI (which is
+    bin/reentry-advisory, `python -m reentry_advisory.cli`)."""
+    text = (ROOT / "ros_ws" / "src" / PKG / "setup.py").read_text()
+    nodes = re.findall(r'^\s+"(\w+)": "reentry_advisory\.\w+:main",$', text, re.M)
+    p = Cli(domain_id).run("pkg", "executables", PKG)
+    assert p.returncode == 0, p.stderr
+    listed = sorted(line.split()[1] for line in p.stdout.splitlines() if line.strip())
+    assert listed == sorted(nodes) and PKG not in listed, p.stdout

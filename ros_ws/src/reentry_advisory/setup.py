@@ -17,7 +17,6 @@ NODES = {
     "rerun_recorder": "reentry_advisory.rerun_recorder:main",
     "bag_replay": "reentry_advisory.bag_replay:main",
     "foxglove_bridge": "reentry_advisory.foxglove_bridge:main",
-    "reentry_advisory": "reentry_advisory.cli:main",
 }
 
 setup(
