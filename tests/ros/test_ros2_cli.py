@@ -276,7 +276,11 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
         tmp_path / "rerun.log"
     )
 
-    r = cli.run("run", PKG, "reentry_advisory", "--help")
+    # the suite's CLI is not a package executable (only the nodes are): bin/reentry-advisory
+    r = subprocess.run(
+        [str(ROOT / "bin" / "reentry-advisory"), "--help"],
+        env=cli.env, capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
     assert r.returncode == 0 and "launch" in r.stdout, r.stdout + r.stderr
 
 
