@@ -307,3 +307,49 @@ def test_pkg_executables_are_the_node_executables_only(domain_id):
     assert p.returncode == 0, p.stderr
     listed = sorted(line.split()[1] for line in p.stdout.splitlines() if line.strip())
     assert listed == sorted(nodes) and PKG not in listed, p.stdout
+
+
+def _echo_once(cli: Cli, topic: str, msg_type: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [ROS2, "topic", "echo", "--once", topic, msg_type],
+        env=cli.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+
+
+def _first_stamp(text: str) -> float:
+    """The first ``sec:``/``nanosec:`` pair of a ``ros2 topic echo`` YAML document [s]."""
+    m = re.search(r"\bsec: (-?\d+)\s+nanosec: (\d+)", text)
+    assert m, text
+    return int(m.group(1)) + 1e-9 * int(m.group(2))
+
+
+def test_diagnostics_is_volatile_and_echo_once_shows_a_current_status(cli, tmp_path):
+    """/diagnostics as ROS 2 tools expect (diagnostic_updater's profile): its writer VOLATILE in
+    ``ros2 topic info -v``, and ``ros2 topic echo --once`` gets the next status, stamped near
+    /clock, not the oldest kept one (transient-local gave stamp ~0 with /clock at 223 s). The
+    player runs at rtf 5 for ~12 s of wall time first: 12 statuses behind the current one."""
+    rtf, period = 5.0, 1.0
+    log = tmp_path / "player.log"
+    player = cli.start(
+        log, ROS2, "run", PKG, "trajectory_player", "--ros-args", "-p", "use_sim_time:=true",
+        "-p", f"real_time_factor:={rtf}", "-p", f"diagnostics_period_s:={period}",
+        "-p", "start_time:=100.0",
+    )  # fmt: skip
+    cli.wait_for(log, "started at t =")
+    info = cli.topic_info("/diagnostics")
+    pub = info.split("Subscription count")[0]
+    assert "Node name: trajectory_player" in pub, info
+    assert re.search(r"Durability: VOLATILE", pub) and "TRANSIENT_LOCAL" not in pub, info
+    assert "Reliability: RELIABLE" in pub, info
+    time.sleep(12.0)
+    diag = _echo_once(cli, "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray")
+    clock = _echo_once(cli, "/clock", "rosgraph_msgs/msg/Clock")
+    d_out, _ = diag.communicate(timeout=60)
+    c_out, _ = clock.communicate(timeout=60)
+    assert diag.returncode == 0 and clock.returncode == 0, d_out + c_out
+    t_diag, t_clock = _first_stamp(d_out), _first_stamp(c_out)
+    # both echoes start together; the next status is at most one period (plus the echo's own
+    # start-up, ~2 s wall) after the next /clock: rtf * (period + 2 s) of mission time apart
+    assert abs(t_diag - t_clock) <= rtf * (period + 2.0), (t_diag, t_clock, d_out)
+    assert t_diag > 100.0 + rtf * 6.0, (t_diag, d_out)  # not one of the first statuses
+    assert player.poll() is None, _tail(log)

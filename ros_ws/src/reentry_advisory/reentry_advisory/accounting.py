@@ -74,6 +74,32 @@ class FileCount:
     readable: bool = False
     finished: bool = False
     note: str = ""
+    # /diagnostics is volatile: per node, the statuses its processes published before the
+    # recorder matched them (DiagStatuses), which the bag cannot hold and are not a loss
+    diag_before_match: dict[str, int] = field(default_factory=dict)
+
+
+class DiagStatuses:
+    """Per node, the statuses a recording holds and those sent before it matched their writer.
+
+    Each status states its own number (``diagnostics_published``, counting from 1 per process),
+    so a process whose first recorded status is number k published k - 1 before the recorder
+    matched it (a volatile topic delivers from the match on); a number lower than the one before
+    starts a new process (a restart). A gap after the first recorded status stays a loss."""
+
+    def __init__(self) -> None:
+        self.counts: Counter[str] = Counter()
+        self.before_match: Counter[str] = Counter()
+        self._last: dict[str, int] = {}
+
+    def add(self, data: bytes) -> None:
+        name, number = _diag_source(data)
+        self.counts[f"/diagnostics {name}"] += 1
+        if number is None:
+            return
+        if name not in self._last or number <= self._last[name]:
+            self.before_match[name] += number - 1
+        self._last[name] = number
 
 
 def losses(rows: list[Row]) -> list[Loss]:
@@ -108,12 +134,18 @@ def as_json(rows: list[Row]) -> list[dict]:
 # ---- reading the recordings back ----------------------------------------------------------------
 
 
-def _diag_source(data: bytes) -> str:
+def _diag_source(data: bytes) -> tuple[str, int | None]:
+    """The publishing node of a recorded /diagnostics message and its status number (None: the
+    node does not number its statuses)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
 
     msg = deserialize_message(data, DiagnosticArray)
-    return msg.status[0].name if msg.status else ""
+    if not msg.status:
+        return "", None
+    first = msg.status[0]
+    number = next((kv.value for kv in first.values if kv.key == "diagnostics_published"), "")
+    return first.name, int(number) if number.isdigit() else None
 
 
 def bag_counts(bag_dir: Path) -> FileCount:
@@ -129,6 +161,7 @@ def bag_counts(bag_dir: Path) -> FileCount:
 
     fc = FileCount(str(bag_dir))
     counts: Counter[str] = Counter()
+    diag = DiagStatuses()
     try:
         mcap_path = resolve_mcap(bag_dir)
         fc.path = str(mcap_path)
@@ -138,7 +171,7 @@ def bag_counts(bag_dir: Path) -> FileCount:
     try:
         bag = open_bag(mcap_path)
         for m in bag.messages(["/diagnostics"]):
-            counts[f"/diagnostics {_diag_source(m.data)}"] += 1
+            diag.add(m.data)
         counts.update(bag.counts)
         fc.readable = fc.finished = True
     except BagError as exc:  # truncated: count the complete chunks
@@ -154,12 +187,14 @@ def bag_counts(bag_dir: Path) -> FileCount:
                         topic = topics[rec.channel_id]
                         counts[topic] += 1
                         if topic == "/diagnostics":
-                            counts[f"/diagnostics {_diag_source(rec.data)}"] += 1
+                            diag.add(rec.data)
             fc.readable = True
         except Exception as exc2:  # noqa: BLE001 (EndOfFile, CRC error: the tail is lost)
             fc.readable = bool(counts)
             fc.note += f"; read up to {type(exc2).__name__}"
+    counts.update(diag.counts)
     fc.counts = dict(counts)
+    fc.diag_before_match = dict(diag.before_match)
     return fc
 
 

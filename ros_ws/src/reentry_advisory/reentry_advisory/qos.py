@@ -39,17 +39,17 @@ CLOCK = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-# /diagnostics: diagnostic_updater's depth and reliability, but transient-local (as rcl's /rosout):
-# a node's first statuses go out while it may not have discovered the recorders yet, and a
-# volatile writer gives a late-matched reader nothing (found: the player's status #1 missing
-# from the bag, a LOSS line, at load 8-10). A transient-local writer still serves volatile
-# readers (ros2 topic echo, diagnostic_aggregator); a volatile writer elsewhere does not match
-# the suite's transient-local readers.
+# /diagnostics: diagnostic_updater's profile (reliable, volatile, depth 100), as ROS 2 tools and
+# diagnostic_aggregator expect: a late joiner (`ros2 topic echo --once`) gets the next, current
+# status, never a backlog of old ones. Every status is periodic and carries the node's whole
+# state (counters, ``ready``), so what the launcher and the player wait for comes with the next
+# one; a recorder misses what a node sent before they matched, which the accounting tells from
+# loss by the status's own number (``diagnostics_published``: accounting.DiagStatuses).
 DIAGNOSTICS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    durability=DurabilityPolicy.VOLATILE,
 )
 
 # /rosout: the profile rcl's logger publishes with (rcl_qos_profile_rosout_default: reliable,

@@ -79,7 +79,9 @@ class RunReport:
         diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
         if bag is not None:
             diag_bag = sum(bag.counts.get(f"/diagnostics {n}", 0) for n in PRODUCERS)
-            rows.append(acc.Row(acc.DIAGNOSTICS_ROW, diag_pub, bag=diag_bag))
+            early = sum(bag.diag_before_match.get(n, 0) for n in PRODUCERS)
+            note = f"{early} sent before the bag matched (volatile: not delivered)" if early else ""
+            rows.append(acc.Row(acc.DIAGNOSTICS_ROW, diag_pub - early, bag=diag_bag, note=note))
         rsum = self._summary("rerun_recorder") if rrd is not None else None
         if rrd is not None and "first_mission_time" in player:
             import numpy as np
