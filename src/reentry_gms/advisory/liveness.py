@@ -103,6 +103,11 @@ class LivenessWatch:
     def stalled(self) -> list[str]:
         return [n for n, w in self._nodes.items() if w.stalled_since is not None]
 
+    def stalled_since(self, node: str) -> float | None:
+        """When ``node``'s open stall began (None: not stalled)."""
+        w = self._nodes.get(node)
+        return None if w is None else w.stalled_since
+
     def finish(self, now: float) -> list[Stall]:
         """End the watch: stalls still open end now ("run ended"). Returns every stall."""
         for node in list(self._nodes):

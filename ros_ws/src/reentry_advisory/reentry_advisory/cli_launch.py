@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from reentry_advisory.launch_arguments import LaunchArgumentError
+from reentry_gms.advisory.liveness import STALL_S
 
 NETWORK_WARNING = (
     "launch: warning: --network: the suite's nodes and topics are open to every host on the "
@@ -88,6 +89,14 @@ def add_parser(sub) -> None:
         help="summary.json of `reentry-gms dispersion` of the trajectory: the analyzer "
         "publishes the 5-95 %% P band per bar and the monitor the probability of Level 3 or "
         "worse ahead (a summary of another trajectory or model: one line, exit 2)",
+    )
+    p.add_argument(
+        "--stall-timeout",
+        metavar="S",
+        type=float,
+        default=STALL_S,
+        help="gms_analyzer or hq_monitor with no status, or input unanswered, for S seconds of "
+        f"wall time has stalled: reported and replaced like a crashed node (default {STALL_S:g})",
     )
     p.add_argument(
         "--record-timeout",
@@ -176,6 +185,7 @@ def launch_arguments(args: argparse.Namespace) -> dict[str, str]:
         "end_time": text(args.end_time),
         "dispersion_summary": text(args.dispersion_summary),
         "record_timeout": repr(float(args.record_timeout)),
+        "stall_timeout": repr(float(args.stall_timeout)),
         "record_topic": ",".join(args.record_topic),
         "node_param": ";".join(args.node_param),
         "view": port(args.view),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from reentry_gms.advisory.liveness import STALL_RANGE_S, STALL_S
 from reentry_gms.errors import InputError
 
 # name: (default, description, (lowest, highest) for numbers or None)
@@ -31,6 +32,9 @@ ARGUMENTS = {
     ),
     "record_timeout": ("300", "most seconds the recorders may take to catch up at the end",
                        (1e-3, 1e6)),
+    "stall_timeout": (repr(STALL_S), "[s wall] gms_analyzer or hq_monitor with no status, or input "
+                      "unanswered, this long has stalled: reported, replaced like a crashed node",
+                      STALL_RANGE_S),
     "record_topic": ("", "extra topics for the bag, comma-separated", None),
     "node_param": ("", "extra node parameters NODE:NAME:=VALUE, ';'-separated", None),
     "view": ("", "Rerun web viewer live: '' no, 'default' port 9090, or a port", None),
@@ -141,6 +145,7 @@ def options(args: dict[str, str]):
         end_time=number(args, "end_time"),
         dispersion_summary=Path(disp).expanduser() if disp else None,
         record_timeout_s=number(args, "record_timeout") or 300.0,
+        stall_timeout_s=number(args, "stall_timeout") or STALL_S,
         node_params=node_params([p for p in args["node_param"].split(";") if p.strip()]),
         record_topics=record_topics([t for t in args["record_topic"].split(",") if t.strip()]),
         strict=flag(args, "strict"),

@@ -50,8 +50,10 @@ from reentry_advisory.ordered_stop import STOP_TIMEOUTS_S, OrderedStop
 from reentry_advisory.preflight import RESTARTABLE, Preflight, prepare_out
 from reentry_advisory.readiness import Drain
 from reentry_advisory.run_report import RunReport, _count
+from reentry_advisory.stall_watch import StallWatch
 from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV
 from reentry_advisory.suite_graph import SuiteGraph
+from reentry_gms.advisory.liveness import STALL_S
 from reentry_gms.io import safe_paths
 
 RECORDERS = ("mcap_recorder", "rerun_recorder")
@@ -102,6 +104,8 @@ class LaunchOptions:
     strict: bool = False  # unknown params-file keys are errors (exit 2), not warnings
     namespace: str = ""  # of every node and topic ("" = the root)
     node_output: str = "log"  # launch's output of the nodes: "screen" or "log" (OUT/logs always)
+    # [s wall] no status, or input unanswered, this long: the node stalled (stall_watch.py)
+    stall_timeout_s: float = STALL_S
 
 
 @dataclass
@@ -112,7 +116,7 @@ class Incarnation:
     exit_code: int | None
 
 
-class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
+class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
     def __init__(self, opts: LaunchOptions, log=print):
         self.opts = opts
         self.log = log
@@ -164,6 +168,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         self._context = None  # launch's context once SuperviseSuite runs
         self._initial: list = []  # entities of the launch description (before it runs)
         self._t_start = time.monotonic()
+        self._init_liveness()
 
     # ---- the launch description ---------------------------------------------------------------
     def entities(self) -> list:
@@ -410,20 +415,25 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
                 streak = self.crash_streak[name] if quick else 0
                 self.crash_streak[name] = streak + 1
                 delay = RESTART_BACKOFF_S[min(streak, len(RESTART_BACKOFF_S) - 1)]
-                self.failures.append(f"{name} died (exit code {rc}) and was restarted")
-                self.log(
-                    f"launch: {name} died (exit code {rc}); restarting in {delay:g} s; "
-                    f"its last log lines:\n{c.last_lines(5)}"
-                )
+                if self.stall_kills.pop(name, None) == c.pid:  # reported as a stall already
+                    self.log(f"launch: {name} (stalled) stopped; restarting in {delay:g} s")
+                else:
+                    self.failures.append(f"{name} died (exit code {rc}) and was restarted")
+                    self.log(
+                        f"launch: {name} died (exit code {rc}); restarting in {delay:g} s; "
+                        f"its last log lines:\n{c.last_lines(5)}"
+                    )
                 self._pending_restart[name] = now + delay
                 continue
             raise self._failed(name, rc)
         self._supervise_spares(now)
+        self._watch_liveness(now)
 
     def _restart(self, name: str, now: float) -> None:
         """Promote the node's warm standby (PROMOTE_SIGNAL; it is prepared and already in the DDS
         graph), or start a fresh process where there is none; a new standby follows later."""
         self.restarts[name] += 1
+        self.liveness.forget(name, now)  # its successor is watched from its first status
         spare = self.spares.pop(name, None)
         if spare is not None and spare.running:
             spare.signal(PROMOTE_SIGNAL)

@@ -127,6 +127,7 @@ class RunReport:
                 )
             elif doc is None:
                 self.failures.append(f"{r}: no final summary (killed?)")
+        stalls = self._stall_report()
         if code == 0 and (lost or self.failures):
             code = 1
         self.log("")
@@ -145,6 +146,14 @@ class RunReport:
                 if n
             ]
             self.log("launch: restarts: " + ", ".join(parts))
+        for st in stalls:
+            mt = st["start_mission_time_s"]
+            self.log(
+                f"launch: stall: {st['node']} from mission time "
+                + (f"~{mt:.1f} s" if mt is not None else "?")
+                + f" ({st['start_s']:.1f} s after play) for {st['duration_s']:.1f} s of wall time, "
+                f"detected after {st['detected_after_s']:.1f} s; {st['ended']}"
+            )
         self._print_summary()
         asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
         self._print_pace(player, asked)
@@ -159,6 +168,7 @@ class RunReport:
             "failures": self.failures,
             "restarts": dict(self.restarts),
             "standby_promotions": dict(self.promoted),
+            "stalls": stalls,
             "files": files,
             "recorders": recorder_docs,
             "wall_s": {

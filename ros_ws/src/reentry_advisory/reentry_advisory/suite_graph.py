@@ -36,11 +36,14 @@ class SuiteGraph:
         node.create_subscription(
             DiagnosticArray, f"{self.ns}/diagnostics", self._on_diag, qos.DIAGNOSTICS
         )
+        self._create_liveness_publisher(node)
         self.ros = (rclpy, ctx, node, ex)
 
     def _on_diag(self, msg) -> None:
         for s in msg.status:
             self.diag[s.name] = {kv.key: kv.value for kv in s.values}
+        if msg.status:
+            self._heard(msg.status[0].name, self.diag[msg.status[0].name])
 
     def _poll_interrupt(self) -> None:
         """A first stop signal, seen in the supervisor's thread: the run stops in order."""

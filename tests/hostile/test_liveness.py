@@ -1,0 +1,105 @@
+"""A hung node (issue: `kill -STOP` of gms_analyzer for 15 s at rtf 1 went unnoticed: no advisory
+for 15.18 s, /diagnostics silent, late answers shown as current, exit 0 "complete").
+
+Real launch, real nodes over DDS, real bag: the analyzer is stopped with SIGSTOP for 15 s of wall
+time. The supervisor must detect it within the stall timeout (reentry_gms.advisory.liveness),
+say so on /diagnostics, replace it through its warm standby as after a kill, list the stall in
+the summary and end the run not complete (exit 1); no advisory may arrive late."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from tests.ros.test_launcher import _no_leftover_nodes
+from tests.ros.test_run_accounting import _node_pid, _rows, _start_launch, _summary, _wait_output
+
+STOP_S = 15.0  # [s wall] how long the analyzer is held with SIGSTOP
+RATE_HZ = 5.0  # the params file's flight-state rate
+
+
+@pytest.mark.slow
+def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domain_id, tmp_path):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+    from reentry_advisory.diagnostics import level_value
+    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.stall_watch import LIVENESS_STATUS
+    from reentry_msgs.msg import FlightState, StabilityAdvisory
+
+    from reentry_gms.advisory.liveness import STALL_S
+
+    out = tmp_path / "run"
+    p = _start_launch(
+        out, domain_id, "--start-time", "300", "--end-time", "340", "--rtf", "1", standby=True
+    )
+    lines: list[str] = []
+    try:
+        _wait_output(p, "warm standby of gms_analyzer ready", lines, 300)
+        _wait_output(p, "playing", lines, 300)
+        pid = _node_pid("gms_analyzer", domain_id)
+        time.sleep(5.0)
+        os.kill(pid, signal.SIGSTOP)
+        t_stop = time.monotonic()
+        _wait_output(p, "gms_analyzer stalled", lines, 60)
+        detected_after = time.monotonic() - t_stop
+        time.sleep(max(0.0, STOP_S - (time.monotonic() - t_stop)))
+        try:
+            os.kill(pid, signal.SIGCONT)  # what a hung node would do later: come back
+        except ProcessLookupError:
+            pass  # replaced (SIGKILL) meanwhile
+        rest, _ = p.communicate(timeout=300)
+    finally:
+        p.kill()
+    text = "".join(lines) + rest
+    assert detected_after <= STALL_S + 1.0, (detected_after, text)
+    assert p.returncode == 1, text
+    assert "restarts: gms_analyzer 1 (1 by its warm standby)" in text, text
+    assert "FAILED: gms_analyzer stalled: no status or answer for" in text, text
+    assert "launch: stall: gms_analyzer from mission time ~" in text, text
+    doc = _summary(out)
+    assert not doc["complete"] and doc["exit_code"] == 1
+    assert doc["standby_promotions"] == {"gms_analyzer": 1}, doc["standby_promotions"]
+    (stall,) = doc["stalls"]
+    assert stall["node"] == "gms_analyzer" and stall["ended"] == "replaced", stall
+    assert STALL_S <= stall["detected_after_s"] <= STALL_S + 0.5, stall
+    assert 300.0 <= stall["start_mission_time_s"] <= 340.0, stall
+    _no_leftover_nodes(domain_id)
+
+    bag = open_bag(out / "reentry_advisory")
+    states = {
+        deserialize_message(m.data, FlightState).mission_time: m.log_time_ns
+        for m in bag.messages(["/reentry/flight_state"])
+    }
+    answers = [
+        (deserialize_message(m.data, StabilityAdvisory).mission_time, m.log_time_ns)
+        for m in bag.messages(["/reentry/stability"])
+    ]
+    # late: recorded more than the stall timeout after its state (the hung process, resumed,
+    # would answer 15 s late); none may exist, the hung process is gone
+    late = [t for t, ns in answers if t in states and (ns - states[t]) * 1e-9 > STALL_S]
+    unanswered = len(states) - len({t for t, _ in answers})
+    statuses = [
+        s
+        for m in bag.messages(["/diagnostics"])
+        for s in deserialize_message(m.data, DiagnosticArray).status
+        if s.name == LIVENESS_STATUS
+    ]
+    errors = [s for s in statuses if level_value(s.level) == 2 and "gms_analyzer" in s.message]
+    rows = _rows(doc)
+    print(
+        f"SIGSTOP {STOP_S:g} s at rtf 1: detected after {detected_after:.2f} s (summary "
+        f"{stall['detected_after_s']} s), stall {stall['duration_s']} s until replaced; states "
+        f"published {rows['/reentry/flight_state']['published']}, answered "
+        f"{rows['/reentry/stability']['published']}, unanswered {unanswered}, late {len(late)}, "
+        f"in the bag {rows['/reentry/stability']['bag']}; liveness statuses {len(statuses)} "
+        f"({len(errors)} ERROR naming gms_analyzer)"
+    )
+    assert late == [], late
+    assert errors, [s.message for s in statuses]
+    assert any(level_value(s.level) == 0 for s in statuses)  # and OK again after
+    # what was not answered: the stall until detected and the promotion, not the 15 s held
+    assert 0 < unanswered <= RATE_HZ * (STALL_S + 3.0), (unanswered, text)
