@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from reentry_gms.advisory.liveness import STALL_S, LivenessWatch, advisory_age_state
+from reentry_gms.advisory.liveness import STALL_S, LivenessWatch, overdue
 
 
 def _statuses(w: LivenessWatch, node: str, t0: float, t1: float, period: float, rate: float):
@@ -62,10 +62,7 @@ def test_finish_closes_an_open_stall_and_the_range_is_checked():
             LivenessWatch(stall_s=bad)
 
 
-def test_advisory_stale_after_stall_s_of_wall_time_at_the_runs_pace():
-    # rtf 1: 2 s of mission time; rtf 10: 20 s
-    assert advisory_age_state(301.9, 300.0, rtf=1.0) == "current"
-    assert advisory_age_state(302.1, 300.0, rtf=1.0) == "stale"
-    assert advisory_age_state(319.0, 300.0, rtf=10.0) == "current"
-    assert advisory_age_state(321.0, 300.0, rtf=10.0) == "stale"
-    assert advisory_age_state(300.0, None, rtf=1.0) == "stale"
+def test_an_answer_more_than_stall_s_after_its_input_is_overdue():
+    assert not overdue(100.0, 100.0 + STALL_S)
+    assert overdue(100.0, 100.0 + STALL_S + 1e-3)
+    assert overdue(0.0, 1.5, stall_s=1.0) and not overdue(0.0, 0.9, stall_s=1.0)

@@ -99,6 +99,13 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
         f"({len(errors)} ERROR naming gms_analyzer)"
     )
     assert late == [], late
+    from reentry_advisory.rerun_review import rows_per_entity
+
+    rrd = rows_per_entity(out / "reentry_advisory.rrd")
+    rec = doc["recorders"]["rerun_recorder"]
+    print(f"cockpit: stale marks {rec['stale_marks']}, late answers {rec['late_answers']}")
+    assert rrd.get("/cockpit/stale", 0) == rec["stale_marks"] >= 1, (rrd, rec)
+    assert rec["late_answers"] == 0, rec
     assert errors, [s.message for s in statuses]
     assert any(level_value(s.level) == 0 for s in statuses)  # and OK again after
     # what was not answered: the stall until detected and the promotion, not the 15 s held

@@ -9,10 +9,10 @@ late):
   answered nothing more (both counts its own: what was lost upstream or before a restart is not
   owed). A node is watched from its first status on (start-up and plan analysis are not stalls: the
   supervisor's readiness wait covers them).
-- An advisory is **stale** at mission time ``now`` when the newest one is older than
-  ``stall_s`` of wall time at the run's pace, i.e. ``now - t_advisory > stall_s * rtf``
-  [s mission]; an answer whose own mission time is that far behind ``now`` when it arrives is
-  **late** (shown as such, never as current).
+- An answer is **overdue** when more than ``stall_s`` of wall time has passed since its input
+  arrived (``overdue``): the advisory on display is **stale** when the oldest input still
+  unanswered is overdue, and an answer that arrives overdue is **late** (shown as such, never
+  as current). Wall time, not mission time, so the rule holds at any real-time factor.
 
 ``STALL_S`` is the default; the launch's ``stall_timeout`` argument sets it for a run.
 """
@@ -120,16 +120,8 @@ class LivenessWatch:
         w.stalled_since = w.detected_at = None
 
 
-def stale_after_s(rtf: float, stall_s: float = STALL_S) -> float:
-    """Mission seconds after which the newest advisory is stale (``stall_s`` of wall time at the
-    run's pace ``rtf`` [mission s per wall s])."""
-    return stall_s * rtf
-
-
-def advisory_age_state(now: float, t_advisory: float | None, rtf: float, stall_s: float = STALL_S):
-    """``"current"``, or ``"stale"`` (the newest advisory, of mission time ``t_advisory``, is older
-    than stale_after_s at mission time ``now``; None: no advisory yet) [s mission]. Applied when an
-    answer arrives, "stale" means that answer is late."""
-    if t_advisory is None or not math.isfinite(t_advisory):
-        return "stale"
-    return "stale" if now - t_advisory > stale_after_s(rtf, stall_s) else "current"
+def overdue(since_s: float, now_s: float, stall_s: float = STALL_S) -> bool:
+    """An answer owed since ``since_s`` (its input's reception) is overdue at ``now_s``: more
+    than ``stall_s`` later [s wall]. Applied to the oldest unanswered input, "overdue" means the
+    advisory on display is stale; applied to an answer on its arrival, that it is late."""
+    return now_s - since_s > stall_s

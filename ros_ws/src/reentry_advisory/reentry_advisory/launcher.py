@@ -306,7 +306,10 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         common = ["diagnostics_period_s:=0.5"]
         wanted = {
             "mcap_recorder": [f"output_path:={self._out_file('reentry_advisory')}"],
-            "rerun_recorder": [f"output_path:={self._out_file('reentry_advisory.rrd')}"],
+            "rerun_recorder": [
+                f"output_path:={self._out_file('reentry_advisory.rrd')}",
+                f"stall_timeout_s:={float(self.opts.stall_timeout_s)!r}",
+            ],
         }
         for name in RECORDERS:
             if importlib.util.find_spec(f"{PACKAGE}.{name}") is None:

@@ -30,6 +30,8 @@ Like mcap_recorder, the first SIGINT/SIGTERM drains what is queued, then finishe
 
 from __future__ import annotations
 
+import collections
+import dataclasses
 import math
 import sys
 import time
@@ -68,6 +70,7 @@ from reentry_advisory.review_steps import (
 )
 from reentry_gms.advisory import input_checks as checks
 from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
+from reentry_gms.advisory.liveness import STALL_RANGE_S, STALL_S, overdue
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_trajectory
 
@@ -216,6 +219,7 @@ def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
 
 
 ROSOUT = "/rosout"
+MAX_OWED = 20000  # flight states waiting for their advisory, kept for the stale/late marks
 
 
 Spec = parameters.Spec
@@ -238,6 +242,12 @@ PARAMETERS = {
         read_only=True,
     ),
     "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
+    "stall_timeout_s": Spec(
+        STALL_S,
+        "[s wall] an advisory this long after its flight state is late; none for this long: stale",
+        STALL_RANGE_S,
+        read_only=True,
+    ),
     "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), read_only=True),
     "test_delay_s": Spec(
         0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
@@ -278,6 +288,12 @@ class RerunRecorder(Node):
         self._t = 0.0
         self._early_logs: list[tuple[str, str, int]] = []  # /rosout lines before any advisory
         self.cockpit_period_s = p["cockpit_period_s"]
+        self.stall_s = p["stall_timeout_s"]
+        # flight states not answered yet: mission time -> reception [ns]; stale/late marks
+        self._owed: collections.OrderedDict[float, int] = collections.OrderedDict()
+        self._stale = False
+        self._last_answered: float | None = None
+        self.stale_marks = self.late_answers = 0
         p_ref = check_p_ref(p["cockpit_p_ref"])  # InputError: exit 2
         try:
             self.review = ReviewRecording(
@@ -362,7 +378,16 @@ class RerunRecorder(Node):
 
     def _log_stability(self, m: StabilityAdvisory, ns: int | None) -> None:
         self._t = float(m.mission_time)
-        self.review.log_advisory(advisory_step(m, ns))
+        step = advisory_step(m, ns)
+        rx = self._owed.pop(self._t, None)
+        while self._owed and next(iter(self._owed)) < self._t:  # never answered: not owed now
+            self._owed.popitem(last=False)
+        if rx is not None and ns is not None and overdue(rx * 1e-9, ns * 1e-9, self.stall_s):
+            step = dataclasses.replace(step, late_s=(ns - rx) * 1e-9)
+            self.late_answers += 1
+        self._stale = step.late_s > 0  # a late answer does not end the stale display
+        self._last_answered = self._t
+        self.review.log_advisory(step)
         if self._early_logs:  # only before the first advisory: later lines are logged at once
             self._log_ros_lines()
 
@@ -374,6 +399,16 @@ class RerunRecorder(Node):
 
     def _log_flight(self, m: FlightState, ns: int | None) -> None:
         self.review.log_flight(flight_step(m, ns))
+        if ns is None:
+            return
+        self._owed[float(m.mission_time)] = ns
+        while len(self._owed) > MAX_OWED:
+            self._owed.popitem(last=False)
+        oldest = next(iter(self._owed.values()))
+        if not self._stale and overdue(oldest * 1e-9, ns * 1e-9, self.stall_s):
+            self._stale = True
+            self.stale_marks += 1
+            self.review.mark_stale(float(m.mission_time), self._last_answered, (ns - oldest) * 1e-9)
 
     def _on_plan(self, m: TrajectoryPlan) -> None:
         topic = "/reentry/plan"
@@ -452,6 +487,8 @@ class RerunRecorder(Node):
             "written": dict(self.logged),
             "malformed": dict(self.malformed),
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,
+            "stale_marks": self.stale_marks,
+            "late_answers": self.late_answers,
             "cockpit_period_s": self.cockpit_period_s,
             "error": self.error,
             "clock": dict(self.mission.counters),

@@ -241,6 +241,17 @@ class ReviewRecording:
         self.rec.log("advisory", rr.TextLog(message, level=level))
         self.events += 1
 
+    def mark_stale(self, mission_time: float, last_answered: float | None, waited_s: float) -> None:
+        """The advisory on display is stale (reentry_gms.advisory.liveness): ``cockpit/stale``
+        and a WARN line in the advisory log, at the mission time of the newest state."""
+        since = "none yet" if last_answered is None else f"last answered T+ {last_answered:.1f} s"
+        text = f"ADVISORY STALE: no answer for {waited_s:.1f} s of wall time ({since})"
+        self._time(mission_time)
+        self.rec.log(
+            "cockpit/stale", rr.TextDocument(f"**{text}**", media_type=rr.MediaType.MARKDOWN)
+        )
+        self.text(mission_time, text, "WARN")
+
     def ros_log(self, mission_time: float, node: str, message: str, level: int) -> None:
         """A node's log line (/rosout, rcl_interfaces/Log ``level``) in the same text log view,
         entity ``advisory/ros``, at the mission time of the latest advisory step."""
@@ -364,6 +375,8 @@ class ReviewRecording:
             f"### ELAPSED TIME T+\u00a0{s.mission_time:.1f}\u00a0s",
             f"xi = {s.xi:,.0f} vehicle lengths",
         ]
+        if s.late_s > 0:
+            lines.insert(1, f"**LATE ANSWER ({s.late_s:.1f} s after its state): not current**")
         if hq is not None and hq.verdict:  # the verdict from the roots, above P
             text = hq.verdict
             if hq.unstable and text.startswith("unstable"):

@@ -39,6 +39,7 @@ class AdvisoryStep:
     level3_probability_ahead: float | None = None
     level3_probability_ahead_time: float | None = None  # [s] mission time of that largest value
     dispersion_draws: int = 0
+    late_s: float = 0.0  # [s wall] > 0: arrived this long after its state (liveness.overdue)
 
 
 @dataclass
