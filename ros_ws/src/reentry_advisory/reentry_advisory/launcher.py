@@ -69,6 +69,7 @@ STABLE_RUN_S = 30.0
 # [s wall] after a standby was promoted, its successor starts this much later: its imports and
 # model build must not take the CPU from the promoted node while it catches up.
 NEXT_STANDBY_DELAY_S = 5.0
+WATCHED_STATUS_PERIOD_S = 0.5  # [s wall] /diagnostics period of gms_analyzer and hq_monitor
 
 
 @dataclass
@@ -193,8 +194,10 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
             f"logs in {self.out / 'logs'}"
         )
         self.recorders = self._recorders()
-        self._start("gms_analyzer", self.dispersion)
-        self._start("hq_monitor", list(self.dispersion))
+        # the watched nodes report twice per second: a stall (stall_watch.py) is 4 missed statuses
+        watched = [f"diagnostics_period_s:={WATCHED_STATUS_PERIOD_S!r}"]
+        self._start("gms_analyzer", [*self.dispersion, *watched])
+        self._start("hq_monitor", [*self.dispersion, *watched])
         for name, params in self.recorders + self.live_nodes:
             self._start(name, params)
         self._start("trajectory_player", self._player_params())
