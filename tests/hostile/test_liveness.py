@@ -110,3 +110,53 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
     assert any(level_value(s.level) == 0 for s in statuses)  # and OK again after
     # what was not answered: the stall until detected and the promotion, not the 15 s held
     assert 0 < unanswered <= RATE_HZ * (STALL_S + 3.0), (unanswered, text)
+
+
+def test_answers_of_an_analyzer_resumed_after_a_stall_are_marked_late_in_the_cockpit(
+    domain_id, tmp_path
+):
+    """No supervisor to replace it (nodes started by hand): the analyzer is held 5 s with SIGSTOP,
+    then resumed. The rerun_recorder marks the advisory stale while it is held and every answer
+    that arrives more than the stall timeout after its state as LATE (not current)."""
+    import json
+
+    from reentry_advisory.rerun_review import rows_per_entity
+
+    from tests.ros import suite
+
+    rrd, summary = tmp_path / "review.rrd", tmp_path / "rerun_summary.json"
+    analyzer = suite.node("gms_analyzer", domain_id)
+    recorder = suite.node(
+        "rerun_recorder", domain_id, f"output_path:={rrd}", f"summary_file:={summary}"
+    )
+    player = suite.node(
+        "trajectory_player", domain_id, "real_time_factor:=1.0", "start_time:=300.0",
+        "end_time:=318.0", "exit_at_end:=true", "wait_for_ready:=[gms_analyzer]",
+        "wait_for_subscribed:=[rerun_recorder]", "end_ack_timeout_s:=30.0",
+    )  # fmt: skip
+    held = 5.0
+    try:
+        player.wait_for_line(lambda line: "started at t =" in line, timeout=180)
+        time.sleep(3.0)
+        os.kill(analyzer.proc.pid, signal.SIGSTOP)
+        time.sleep(held)
+        os.kill(analyzer.proc.pid, signal.SIGCONT)
+        assert player.wait(timeout=120) == 0, player.output
+        time.sleep(2.0)  # the last answers reach the recorder
+    finally:
+        for n in (player, analyzer, recorder):
+            if n.proc.poll() is None:
+                os.kill(n.proc.pid, signal.SIGCONT)
+            n.stop()
+    doc = json.loads(summary.read_text())
+    rows = rows_per_entity(rrd)
+    print(
+        f"SIGSTOP {held:g} s, resumed: stale marks {doc['stale_marks']}, late answers "
+        f"{doc['late_answers']} of {rows.get('/recorder/reentry/stability')} advisories logged"
+    )
+    assert doc["stale_marks"] >= 1 and rows.get("/cockpit/stale", 0) == doc["stale_marks"], doc
+    # the states of the held seconds, less those answered within the timeout: about
+    # RATE_HZ * (held - STALL_S); none before or after the stall
+    from reentry_gms.advisory.liveness import STALL_S
+
+    assert RATE_HZ * (held - STALL_S - 1.5) <= doc["late_answers"] <= RATE_HZ * held + 2, doc
