@@ -160,3 +160,20 @@ def test_answers_of_an_analyzer_resumed_after_a_stall_are_marked_late_in_the_coc
     from reentry_gms.advisory.liveness import STALL_S
 
     assert RATE_HZ * (held - STALL_S - 1.5) <= doc["late_answers"] <= RATE_HZ * held + 2, doc
+
+
+@pytest.mark.parametrize("value", ["0", "nan", "1e9"])
+def test_a_stall_timeout_out_of_range_is_one_line_exit_2(tmp_path, value):
+    import subprocess
+    import sys
+
+    from tests.ros.harness import ROOT
+
+    r = subprocess.run(
+        [sys.executable, "-m", "reentry_advisory.cli", "launch", "--out", str(tmp_path / "o"),
+         "--stall-timeout", value],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stdout + r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "--stall-timeout" in lines[0] and "[0.5, 600]" in lines[0], lines

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from reentry_advisory.launch_arguments import LaunchArgumentError
-from reentry_gms.advisory.liveness import STALL_S
+from reentry_gms.advisory.liveness import STALL_RANGE_S, STALL_S
 
 NETWORK_WARNING = (
     "launch: warning: --network: the suite's nodes and topics are open to every host on the "
@@ -218,6 +218,11 @@ def run(args: argparse.Namespace) -> int:
         raise LaunchArgumentError(f"{args.params_file}: params file: no such file")
     if not args.record_timeout > 0:
         raise LaunchArgumentError(f"--record-timeout {args.record_timeout}: must be > 0")
+    lo, hi = STALL_RANGE_S
+    if not lo <= args.stall_timeout <= hi:  # also nan
+        raise LaunchArgumentError(
+            f"--stall-timeout {args.stall_timeout}: must be in [{lo:g}, {hi:g}] s"
+        )
     for item in args.node_param:
         if ";" in item:
             raise LaunchArgumentError(f"--node-param {item}: one parameter each (no ';')")
