@@ -106,6 +106,7 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
     print(f"cockpit: stale marks {rec['stale_marks']}, late answers {rec['late_answers']}")
     assert rrd.get("/cockpit/stale", 0) == rec["stale_marks"] >= 1, (rrd, rec)
     assert rec["late_answers"] == 0, rec
+    assert "launch: cockpit: 0 advisories shown LATE" in text, text
     assert errors, [s.message for s in statuses]
     assert any(level_value(s.level) == 0 for s in statuses)  # and OK again after
     # what was not answered: the stall until detected and the promotion, not the 15 s held

@@ -146,6 +146,13 @@ class RunReport:
                 if n
             ]
             self.log("launch: restarts: " + ", ".join(parts))
+        rdoc = recorder_docs.get("rerun_recorder") or {}
+        if rdoc.get("late_answers") or rdoc.get("stale_marks"):
+            self.log(
+                f"launch: cockpit: {rdoc.get('late_answers', 0)} advisories shown LATE (more than "
+                f"{self.opts.stall_timeout_s:g} s of wall time after their state), "
+                f"{rdoc.get('stale_marks', 0)} time(s) marked stale"
+            )
         for st in stalls:
             mt = st["start_mission_time_s"]
             self.log(
