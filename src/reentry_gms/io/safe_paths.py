@@ -22,10 +22,12 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import fcntl
 import io
 import os
 import stat
 from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
@@ -38,6 +40,12 @@ FILE_MODE = 0o644
 
 class UnsafeOutputError(InputError):
     """An output path that would write through a link, or onto an input. str() names it."""
+
+
+class UnwritableOutputError(UnsafeOutputError, OSError):
+    """An output folder or file the system refuses to create (read-only file system, immutable
+    or unwritable folder). Also an OSError: a writer that reports a full disk and goes on
+    (``except OSError``) treats it the same way; before a run it is one line and exit 2."""
 
 
 def _relative_parts(path: Path, root: Path) -> tuple[str, ...]:
@@ -64,8 +72,12 @@ def _link_error(shown: Path) -> UnsafeOutputError:
 def _open_dir(parent_fd: int, name: str, shown: Path, create: bool) -> int:
     """The descriptor of folder ``name`` in ``parent_fd``, never following a link."""
     if create:
-        with contextlib.suppress(FileExistsError):
+        try:
             os.mkdir(name, 0o755, dir_fd=parent_fd)
+        except FileExistsError:
+            pass
+        except OSError as exc:  # read-only file system, immutable or unwritable folder, ENOSPC
+            raise UnwritableOutputError(f"{shown}: cannot create folder ({exc.strerror})") from None
     try:
         return os.open(name, _DIR_FLAGS, dir_fd=parent_fd)
     except OSError as exc:
@@ -74,7 +86,7 @@ def _open_dir(parent_fd: int, name: str, shown: Path, create: bool) -> int:
             if stat.S_ISLNK(st.st_mode):
                 raise _link_error(shown) from None
             raise UnsafeOutputError(f"{shown}: exists and is not a folder") from None
-        raise UnsafeOutputError(f"{shown}: cannot open folder ({exc.strerror})") from None
+        raise UnwritableOutputError(f"{shown}: cannot open folder ({exc.strerror})") from None
 
 
 @contextlib.contextmanager
@@ -84,13 +96,22 @@ def _parent_fd(path: Path, root: Path | None, create: bool) -> Iterator[tuple[in
     root = Path(os.path.abspath(root)) if root is not None else path.parent
     parts = _relative_parts(path, root)
     if create:
-        root.mkdir(parents=True, exist_ok=True)
+        try:
+            root.mkdir(parents=True, exist_ok=True)
+        except (FileExistsError, NotADirectoryError):
+            raise UnsafeOutputError(f"{root}: the output folder or a parent is a file") from None
+        except OSError as exc:
+            raise UnwritableOutputError(f"{root}: cannot create folder ({exc.strerror})") from None
     try:
         fd = os.open(root, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
     except NotADirectoryError:
         raise UnsafeOutputError(f"{root}: the output folder is a file") from None
     except FileNotFoundError:
         raise UnsafeOutputError(f"{root}: no such output folder") from None
+    except OSError as exc:
+        raise UnwritableOutputError(
+            f"{root}: cannot open the output folder ({exc.strerror})"
+        ) from None
     try:
         shown = root
         for name in parts[:-1]:
@@ -123,13 +144,16 @@ def _check_existing(dir_fd: int, name: str, shown: Path) -> bool:
 
 def _create(dir_fd: int, name: str, shown: Path) -> int:
     if _check_existing(dir_fd, name, shown):
-        os.unlink(name, dir_fd=dir_fd)
+        try:
+            os.unlink(name, dir_fd=dir_fd)
+        except OSError as exc:
+            raise UnwritableOutputError(f"{shown}: cannot replace it ({exc.strerror})") from None
     try:
         return os.open(name, _NEW_FILE_FLAGS, FILE_MODE, dir_fd=dir_fd)
     except FileExistsError:
         raise UnsafeOutputError(f"{shown}: appeared while it was being written; refusing") from None
     except OSError as exc:
-        raise UnsafeOutputError(f"{shown}: cannot write ({exc.strerror})") from None
+        raise UnwritableOutputError(f"{shown}: cannot write ({exc.strerror})") from None
 
 
 def check_output(path: str | Path, *, root: str | Path | None = None) -> Path:
@@ -208,3 +232,88 @@ def refuse_same_file(out: str | Path, inputs: Iterable[str | Path]) -> None:
             continue
         if (st_out.st_dev, st_out.st_ino) == (st_in.st_dev, st_in.st_ino):
             raise UnsafeOutputError(f"{out}: is the input {src} (same file); choose another output")
+
+
+LOCK_NAME = ".reentry_advisory.lock"
+
+
+class FolderInUseError(UnsafeOutputError):
+    """The output folder is locked by another run. str() names the folder and the holder."""
+
+
+@dataclass
+class FolderLock:
+    """An exclusive ``flock`` on ``folder/LOCK_NAME``, held while the descriptor is open. The
+    kernel releases it when the holder exits, also on ``kill -9``: no stale lock to clean up."""
+
+    folder: Path
+    fd: int | None
+
+    def release(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+
+def lock_folder(folder: str | Path, what: str = "--out") -> FolderLock:
+    """Take the exclusive lock of output folder ``folder`` (which exists), or raise: a second run
+    on the same folder (FolderInUseError, naming the holder's pid), a folder the system refuses
+    to write in (UnwritableOutputError: read-only file system, immutable, no permission), a lock
+    file that is a link or has other names (UnsafeOutputError). The lock file holds the pid."""
+    folder = Path(folder)
+    shown = folder / LOCK_NAME
+    try:
+        dfd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+    except OSError as exc:
+        raise UnwritableOutputError(f"{what} {folder}: cannot open it ({exc.strerror})") from None
+    try:
+        fd = os.open(LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC,
+                     FILE_MODE, dir_fd=dfd)  # fmt: skip
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise _link_error(shown) from None
+        raise UnwritableOutputError(
+            f"{what} {folder}: cannot write in it ({exc.strerror})"
+        ) from None
+    finally:
+        os.close(dfd)
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode) or st.st_nlink > 1:
+            raise UnsafeOutputError(f"{shown}: not a plain file with one name; refusing it")
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "?"
+            raise FolderInUseError(
+                f"{what} {folder}: in use by another run (pid {holder:.20}); wait for it to "
+                "end or choose another folder"
+            ) from None
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError as exc:
+            raise UnwritableOutputError(
+                f"{what} {folder}: cannot write in it ({exc.strerror})"
+            ) from None
+        _probe_write(folder, what)
+    except BaseException:
+        os.close(fd)
+        raise
+    return FolderLock(folder, fd)
+
+
+def _probe_write(folder: Path, what: str) -> None:
+    """UnwritableOutputError unless a new file can be created and removed in ``folder`` (an
+    existing lock file opens in an immutable folder; new files do not)."""
+    name = f".probe{os.getpid()}"
+    try:
+        fd = os.open(folder / name, _NEW_FILE_FLAGS, FILE_MODE)
+        os.close(fd)
+        os.unlink(folder / name)
+    except FileExistsError:
+        raise UnsafeOutputError(f"{folder / name}: exists (planted?); refusing") from None
+    except OSError as exc:
+        raise UnwritableOutputError(
+            f"{what} {folder}: cannot write in it ({exc.strerror})"
+        ) from None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -206,6 +207,10 @@ def run(args: argparse.Namespace) -> int:
         raise LaunchArgumentError(f"--domain-id {args.domain_id}: must be in 0..232")
     if args.params_file is not None and not args.params_file.is_file():
         raise LaunchArgumentError(f"{args.params_file}: params file: no such file")
+    for flag in ("start_time", "end_time"):
+        value = getattr(args, flag)
+        if value is not None and not math.isfinite(value):
+            raise LaunchArgumentError(f"--{flag.replace('_', '-')} {value}: not a finite time")
     if not args.record_timeout > 0:
         raise LaunchArgumentError(f"--record-timeout {args.record_timeout}: must be > 0")
     for item in args.node_param:

@@ -1,8 +1,11 @@
 """`reentry-advisory mcap recover BROKEN.mcap --out FIXED.mcap` and `mcap info BAG`.
 
-``recover`` rewrites every complete chunk of a file whose writer was killed (no summary, no
-footer) into a new, finished MCAP that every reader opens; it reports how many messages per topic
-it got back. ``info`` prints a finished recording's topics, types and message counts.
+``recover`` rewrites every intact chunk of a file whose writer was killed (no summary, no
+footer) or that was damaged (a chunk with a CRC mismatch is skipped, the walk resumes at the
+next intact chunk; a duplicated chunk is dropped) into a new, finished MCAP that every reader
+opens; it reports how many messages per topic it got back, and exits 1 if that is none or
+fewer than the intact chunks held. ``info`` prints a finished recording's topics, types and
+message counts.
 """
 
 from __future__ import annotations
@@ -31,6 +34,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run_recover(args: argparse.Namespace) -> int:
+    """Exit 0 when every intact message was recovered, 1 when none was or fewer than were
+    intact (one line on stderr says how many and why), 2 for a file that is not an MCAP."""
+    import sys
     from pathlib import Path
 
     from reentry_advisory.mcap_bag import resolve_mcap
@@ -39,12 +45,40 @@ def run_recover(args: argparse.Namespace) -> int:
     if not src.exists():
         raise BagError(f"{src}: no such file")
     r = recover(src, args.out)
-    state = "complete file (nothing lost)" if r.complete else f"truncated ({r.stopped_by})"
+    if r.complete:
+        state = "complete file (nothing lost)"
+    elif r.stopped_by and not r.damaged:
+        state = f"truncated ({r.stopped_by})"
+    else:
+        state = f"damaged: {len(r.damaged)} stretch(es) skipped"
     print(f"{r.source}: {state}")
+    for line in r.damaged:
+        print(f"  skipped: {line}")
+    if r.duplicate_chunks:
+        print(
+            f"  dropped {r.duplicate_chunks} duplicated chunk(s) ({r.duplicate_messages} "
+            "messages already recovered from the first copy)"
+        )
     for topic, n in sorted(r.counts.items()):
         print(f"  {topic}: {n}")
     span = (r.end_ns - r.start_ns) / 1e9 if r.message_count else 0.0
-    print(f"recovered {r.message_count} messages ({span:.3f} s of log time) into {r.out}")
+    print(
+        f"recovered {r.message_count} of {r.intact} messages in {r.chunks_intact} intact "
+        f"chunk(s) ({span:.3f} s of log time) into {r.out}"
+    )
+    if r.message_count == 0 or r.message_count < r.intact:
+        why = []
+        if r.unknown_channel:
+            why.append(f"{r.unknown_channel} of a channel no intact record or summary names")
+        if r.lost_intact - r.unknown_channel > 0:
+            why.append(f"{r.lost_intact - r.unknown_channel} over the message size limit")
+        reason = f" ({'; '.join(why)})" if why else ""
+        print(
+            f"reentry-advisory: error: {src}: recovered {r.message_count} of {r.intact} intact "
+            f"messages{reason}",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

@@ -137,7 +137,11 @@ class LaunchedNode:
         return None
 
     def last_lines(self, n: int = 15) -> str:
-        return "\n".join(f"    {line}" for line in self.lines()[-n:])
+        """Its last ``n`` log lines, indented; a process that logged nothing says so."""
+        lines = self.lines()[-n:]
+        if not lines:
+            return f"    (none: it logged nothing; its log file: {self.log_path})"
+        return "\n".join(f"    {line}" for line in lines)
 
     def cpu_s(self) -> float | None:
         """The running process' CPU time so far (user + system) [s], from /proc; None if gone."""

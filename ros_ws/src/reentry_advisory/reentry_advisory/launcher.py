@@ -164,6 +164,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         self._context = None  # launch's context once SuperviseSuite runs
         self._initial: list = []  # entities of the launch description (before it runs)
         self._t_start = time.monotonic()
+        self.out_lock: safe_paths.FolderLock | None = None
 
     # ---- the launch description ---------------------------------------------------------------
     def entities(self) -> list:
@@ -172,9 +173,15 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         from reentry_advisory.run import check_params_file
 
         params_doc = check_params_file(str(self.params))
+        self._check_play_window(params_doc)
         self.dispersion = self._check_dispersion(params_doc)
         prepare_out(self.out)
-        self._check_outputs()
+        self.out_lock = safe_paths.lock_folder(self.out)  # a second run on --out: exit 2
+        try:
+            self._check_outputs()
+        except BaseException:
+            self.release_out()
+            raise
         for f in (self.summary_path, self.analyzer_summary_path, self.run_summary_path):
             try:
                 f.unlink(missing_ok=True)
@@ -590,6 +597,12 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
                 safe_paths.write_text(dst, text)
             except OSError as exc:
                 self.log(f"launch: warning: cannot write {dst}: {exc.strerror or exc}")
+
+    def release_out(self) -> None:
+        """Release the lock on --out (taken in ``entities``; the process' exit releases it too)."""
+        if self.out_lock is not None:
+            self.out_lock.release()
+            self.out_lock = None
 
     def cleanup(self) -> None:
         if self.state_dir is not None:

@@ -41,6 +41,29 @@ class Preflight:
             safe_paths.refuse_same_file(f, inputs)
             safe_paths.check_output(f, root=self.out)
 
+    def _check_play_window(self, params_doc: dict) -> None:
+        """The player's trajectory and play window, checked the way the player checks them
+        (load_trajectory, check_play_window) before any node starts: a file the player would
+        refuse (negative or absurd times, ...) or a start/end it cannot play is one InputError
+        line naming the file and row or the parameter (exit 2)."""
+        from reentry_gms.io.trajectory_file import check_play_window, load_trajectory
+        from reentry_gms.paths import default_trajectory
+
+        player = "trajectory_player"
+        path = self.opts.trajectory or self._param(params_doc, player, "trajectory_file")
+        traj = load_trajectory(Path(path) if path else default_trajectory())
+        window = []
+        for name, given, default in (
+            ("start_time", self.opts.start_time, 0.0),
+            ("end_time", self.opts.end_time, -1.0),
+        ):
+            text = self._param(params_doc, player, name) if given is None else given
+            try:
+                window.append(float(text) if text not in (None, "") else default)
+            except ValueError:
+                return  # not a number: the player's parameter check names it
+        check_play_window(float(traj.t[0]), float(traj.t[-1]), *window)
+
     def _check_dispersion(self, params_doc: dict) -> list[str]:
         """The analyzer's and monitor's dispersion_summary (--dispersion-summary, else the params
         file's or --node-param's), checked before any node starts: a summary that is malformed,

@@ -80,7 +80,13 @@ def suite(context, *_args, **_kwargs) -> list:
     from reentry_advisory.launch_arguments import ARGUMENTS, options
 
     args = {name: context.launch_configurations.get(name, d) for name, (d, *_) in ARGUMENTS.items()}
-    opts = options(args)
+    try:
+        opts = options(args)
+    except InputError as exc:
+        if not RUNS.get("cli"):
+            raise
+        RUNS["error"] = exc  # a launch argument out of range: one line and exit 2
+        return []
     launcher = Launcher(opts, log=RUNS.get("log", print))
     RUNS["launcher"] = launcher
     try:
@@ -117,6 +123,10 @@ def run_launch(arguments: dict[str, str], log=print) -> tuple[int, Launcher | No
     service.include_launch_description(launch.LaunchDescription([include]))
     rc = service.run()
     launcher = RUNS.get("launcher")
+    if launcher is not None:
+        launcher.release_out()
+    if RUNS.get("error") is not None:
+        raise RUNS["error"]
     if launcher is not None and launcher.error is not None:
         if isinstance(launcher.error, InputError):
             raise launcher.error
