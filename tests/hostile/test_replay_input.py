@@ -257,7 +257,7 @@ def test_crafted_schema_records_are_one_line(tmp_path, crafted, expected):
 
 def test_mcap_info_and_recover_survive_crafted_records(tmp_path):
     """The other readers of a bag: `mcap info` refuses a damaged file in one line; `mcap recover`
-    keeps the chunks before the damage and says where it stopped."""
+    skips the damaged chunk, keeps every other one and says which it skipped."""
     bag = write_bag(tmp_path / "damaged.mcap", n=120)
     offsets = chunk_offsets(bag)
     raw = bytearray(bag.read_bytes())
@@ -276,8 +276,9 @@ def test_mcap_info_and_recover_survive_crafted_records(tmp_path):
     from reentry_advisory.mcap_bag import open_bag
 
     kept = open_bag(fixed).counts[FS_TOPIC]
-    print(f"sent 120, recovered {kept} (the chunks before the damaged one)")
+    print(f"sent 120, recovered {kept} (every chunk but the damaged one)")
     assert 0 < kept < 120
+    assert kept > 120 - 120 // len(offsets) * 2  # the chunks after the damaged one too
 
 
 # ---- the bag folder ------------------------------------------------------------------------------
