@@ -9,10 +9,11 @@ Messages go out byte for byte (serialized CDR) in log-time order, paced by their
 times divided by ``rate``. ``/clock`` is republished as recorded, so nodes running with
 use_sim_time see the recorded mission time; a bag without ``/clock`` gets one generated from the
 log times (as ``ros2 bag play --clock`` does). Latched topics (offered transient-local, e.g.
-``/reentry/plan``) are published first, before the timed stream, so a fresh analyzer has the
-plan before the first state; then the node waits for ``wait_for_subscribers`` matched
-subscriptions on every replayed non-clock topic, and every /clock reader in the ROS graph matched
-(at most ``wait_timeout`` s), and ``start_delay`` s.
+``/reentry/plan``, ``/rosout``) are published first, every recorded message of them in log-time
+order, before the timed stream, so a fresh analyzer has the plan before the first state; their
+publishers keep all of them (up to MAX_LATCHED_DEPTH) for late joiners; then the node waits for
+``wait_for_subscribers`` matched subscriptions on every replayed non-clock topic, and every
+/clock reader in the ROS graph matched (at most ``wait_timeout`` s), and ``start_delay`` s.
 
 Parameters: bag (folder or .mcap), rate (1.0), topics (empty: all), exclude_topics, loop (false),
 wait_for_subscribers (0), wait_timeout [s] (10), start_delay [s] (0), exit_at_end (true),
@@ -38,9 +39,14 @@ from reentry_advisory.names import relative_name
 from reentry_advisory.readiness import readers_matched
 from reentry_gms.errors import InputError
 
+# A transient-local topic's publisher keeps this many of its messages for late joiners at most.
+MAX_LATCHED_DEPTH = 10_000
+
 
 def replay_qos(info: TopicInfo) -> QoSProfile:
-    """Publisher QoS from the recorded offered profile: its reliability/durability, deep queue."""
+    """Publisher QoS from the recorded offered profile: its reliability/durability, deep queue.
+    A transient-local topic keeps every message the recording holds of it (at most
+    MAX_LATCHED_DEPTH), so a late-joining reader gets all of them, not only the last."""
     offered = info.offered_qos[0] if info.offered_qos else None
     if info.name == "/clock":
         base = qos.CLOCK
@@ -63,7 +69,7 @@ def replay_qos(info: TopicInfo) -> QoSProfile:
     latched = base.durability == DurabilityPolicy.TRANSIENT_LOCAL
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
-        depth=1 if latched else 1000,
+        depth=min(max(info.message_count, 1), MAX_LATCHED_DEPTH) if latched else 1000,
         reliability=base.reliability,
         durability=base.durability,
     )
@@ -143,15 +149,22 @@ class BagReplay(Node):
 
     # ---- playback -------------------------------------------------------------------------------
     def _publish_latched(self) -> None:
-        """Latched topics go out first (their last recorded message); late joiners get them too."""
+        """Latched topics go out first: every recorded message, in log-time order (they are the
+        state a reader needs before the stream, e.g. the plan, not paced with it); the
+        publisher's depth holds them all for late joiners (beyond MAX_LATCHED_DEPTH only the
+        last ones, said in one warning)."""
         if not self.latched:
             return
-        last: dict[str, BagMessage] = {}
+        for t in self.latched:
+            n = self.bag.counts.get(t, 0)
+            if n > MAX_LATCHED_DEPTH:
+                self.get_logger().warning(
+                    f"{t}: {n} transient-local messages; all are republished, a reader that "
+                    f"joins later gets the last {MAX_LATCHED_DEPTH} only"
+                )
         for m in self.bag.messages(self.latched):
-            last[m.topic] = m
-        for t, m in last.items():
-            self.pubs[t].publish(m.data)
-            self.published[t] += 1
+            self.pubs[m.topic].publish(m.data)
+            self.published[m.topic] += 1
 
     def _start(self) -> None:
         timed = [t for t in self.topics if t not in self.latched]
@@ -197,7 +210,10 @@ class BagReplay(Node):
                     if not pub.wait_for_all_acked(Duration(seconds=self.ack_timeout)):
                         self.get_logger().warning(f"{t}: not all readers acknowledged")
                 total = sum(self.published.values())
-                self.get_logger().info(f"end of recording: {total} messages republished")
+                per_topic = ", ".join(f"{t} {n}" for t, n in self.published.items())
+                self.get_logger().info(
+                    f"end of recording: {total} messages republished ({per_topic})"
+                )
                 self.timer.cancel()
                 if self.exit_at_end:
                     raise SystemExit(0)
