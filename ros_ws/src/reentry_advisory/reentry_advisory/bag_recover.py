@@ -205,6 +205,9 @@ class _Walk:
             else:
                 reason = f"damaged record at offset {pos} (opcode {op:#04x}, length {length})"
             nxt = self._next_chunk(pos)
+            if nxt is None and end > size:
+                self.stopped_by = f"the file ends inside the record at offset {pos}"
+                return
             if nxt is None:
                 self.stopped_by = f"{reason}; no intact chunk after it"
                 yield _Piece(pos, damaged=f"{reason}: skipped to the end ({size - pos} B)")
@@ -241,6 +244,8 @@ def recover(broken: str | Path, out: str | Path) -> RecoveryResult:
     with open(src, "rb") as f:
         if f.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
             raise BagError(f"{src}: not an MCAP file (bad magic)")
+        f.seek(-len(MCAP_MAGIC), 2)
+        whole = f.read() == MCAP_MAGIC  # its writer finished it
     summary_records, chunk_offsets = _summary_records(src)
     with open(src, "rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
         header = None
@@ -257,7 +262,11 @@ def recover(broken: str | Path, out: str | Path) -> RecoveryResult:
         for rec in summary_records:
             (schemas if isinstance(rec, Schema) else channels).setdefault(rec.id, rec)
         with safe_paths.open_output(dst, "wb") as g:
-            return _write(src, dst, g, mm, chunk_offsets, header, schemas, channels)
+            r = _write(src, dst, g, mm, chunk_offsets, header, schemas, channels)
+    r.complete = r.complete and whole
+    if not whole and not r.stopped_by:
+        r.stopped_by = "no footer"
+    return r
 
 
 def _write(src, dst, g, mm, chunk_offsets, header, schemas, channels) -> RecoveryResult:

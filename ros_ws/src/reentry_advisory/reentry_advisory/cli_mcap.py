@@ -45,12 +45,10 @@ def run_recover(args: argparse.Namespace) -> int:
     if not src.exists():
         raise BagError(f"{src}: no such file")
     r = recover(src, args.out)
-    if r.complete:
-        state = "complete file (nothing lost)"
-    elif r.stopped_by and not r.damaged:
-        state = f"truncated ({r.stopped_by})"
-    else:
-        state = f"damaged: {len(r.damaged)} stretch(es) skipped"
+    parts = [f"damaged: {len(r.damaged)} stretch(es) skipped"] if r.damaged else []
+    parts += [f"truncated ({r.stopped_by})"] if r.stopped_by else []
+    parts += [f"{r.duplicate_chunks} duplicated chunk(s)"] if r.duplicate_chunks else []
+    state = "complete file (nothing lost)" if r.complete else "; ".join(parts)
     print(f"{r.source}: {state}")
     for line in r.damaged:
         print(f"  skipped: {line}")
