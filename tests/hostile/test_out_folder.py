@@ -184,3 +184,18 @@ def test_two_launches_on_one_out_do_not_interleave(tmp_path, domain_id):
     assert first.returncode == 0, first_out
     assert (out / "logs" / "trajectory_player.log").stat().st_ino == player_log
     print(f"second launch on a running --out: {line}; the first ended {first.returncode}")
+
+
+def test_a_planted_lock_file_link_is_refused(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    target = tmp_path / "target"
+    target.write_text("keep me\n")
+    (out / safe_paths.LOCK_NAME).symlink_to(target)
+    with pytest.raises(safe_paths.UnsafeOutputError, match="is a symbolic link"):
+        safe_paths.lock_folder(out)
+    (out / safe_paths.LOCK_NAME).unlink()
+    os.link(target, out / safe_paths.LOCK_NAME)
+    with pytest.raises(safe_paths.UnsafeOutputError, match="one name"):
+        safe_paths.lock_folder(out)
+    assert target.read_text() == "keep me\n"
