@@ -96,12 +96,18 @@ def test_launch_reports_the_node_that_failed(tmp_path):
     bad.write_text("t,xi\n0,0\n")
     out = tmp_path / "run"
     domain = new_domain_id()
+    # A file the player would refuse is refused by the launcher before any node starts.
     r = _launch("--trajectory", str(bad), "--no-record", "--no-standby", "--out", str(out),
                 "--domain-id", str(domain))  # fmt: skip
     assert r.returncode == 2, r.stdout + r.stderr
+    assert str(bad) in r.stderr and "ROS_DOMAIN_ID" not in r.stdout, r.stdout + r.stderr
+    # A parameter only the player checks: the player fails, the launcher names it.
+    r = _launch("--node-param", "trajectory_player:rate_hz:=0", "--no-record", "--no-standby",
+                "--out", str(out), "--domain-id", str(domain))  # fmt: skip
+    assert r.returncode == 2, r.stdout + r.stderr
     text = r.stdout + r.stderr
     assert "trajectory_player failed (exit code 2)" in text
-    assert str(bad) in text  # its last log line names the file
+    assert "rate_hz" in text  # its last log line names the parameter
     _no_leftover_nodes(domain)
 
 
