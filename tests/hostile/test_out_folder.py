@@ -199,3 +199,17 @@ def test_a_planted_lock_file_link_is_refused(tmp_path):
     with pytest.raises(safe_paths.UnsafeOutputError, match="one name"):
         safe_paths.lock_folder(out)
     assert target.read_text() == "keep me\n"
+
+
+def test_recover_onto_a_read_only_file_system_is_one_line_exit_2(tmp_path):
+    from tests.hostile.test_replay_input import write_bag
+
+    src = write_bag(tmp_path / "in.mcap", n=20)
+    with read_only_mount(tmp_path / "ro") as ro:
+        p = subprocess.run(
+            [str(CLI), "mcap", "recover", str(src), "--out", str(ro / "fixed.mcap")],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+    err = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert p.returncode == 2 and len(err) == 1, (p.returncode, p.stdout, err)
+    assert "fixed.mcap: cannot write (Read-only file system)" in err[0], err
