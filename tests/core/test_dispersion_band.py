@@ -122,3 +122,58 @@ def test_level3_peak_is_the_first_time_of_the_largest_probability(summary_path):
         inside = (band.t >= now) & (band.t < when)
         assert not np.any(band.level3[inside] >= prob)  # nothing as high before it
     assert all(np.isnan(band.level3_peak(band.t[-1] + 1.0, 60.0)))
+
+
+def test_overall_probability_is_only_0_or_1_the_per_mode_probabilities_inform(summary_path):
+    """The overall Level is the worst mode's and the roll mode is Level 3 or worse in every
+    draw wherever assessed, so P(overall Level >= 3) is 0 or 1 at every sample; the summary says
+    which series inform, and the band gives each mode's look-ahead peak."""
+    doc = json.loads(summary_path.read_text())
+    prob = doc["probability_level3_or_worse"]
+    overall = np.array(prob["overall"])
+    assert np.all((overall == 0.0) | (overall == 1.0))
+    assert prob["informative"]["overall"] is False
+    varies = [m for m, v in prob["informative"].items() if v]
+    assert varies, prob["informative"]
+    for m in prob["informative"]:
+        a = np.array(prob[m])
+        assert prob["informative"][m] == bool(np.any((a > 0) & (a < 1)))
+    band = DispersionBand.load(summary_path)
+    assert set(band.level3_by_mode) == set(prob) - {"t_s", "max", "nominal_fraction", "overall",
+                                                      "informative"}  # fmt: skip
+    m = varies[0]
+    series = np.array(prob[m])
+    i = int(np.argmax((series > 0) & (series < 1)))  # a sample where the mode varies
+    now = float(band.t[max(i - 10, 0)])
+    peaks = band.mode_peaks(now, 60.0)
+    inside = (band.t >= now) & (band.t <= now + 60.0)
+    assert peaks[m][0] == pytest.approx(series[inside].max())
+    got, ok = band._interp(band.level3_by_mode[m], np.array([peaks[m][1]]))
+    assert ok[0] and got[0] == pytest.approx(peaks[m][0])
+    assert peaks[m][0] == band.mode_peaks(now, 60.0)[m][0]
+
+
+def test_level3_line_gives_the_modes_then_the_overall():
+    from reentry_gms.advisory.dispersion_band import level3_ahead_text
+
+    modes = {"short_period": (1.0, 100.0), "phugoid": (0.25, 812.0), "spiral": (0.0, 800.0)}
+    text = level3_ahead_text(1.0, 790.0, 60.0, 200, modes)
+    assert text == (
+        "P(Level 3 or worse) within 60 s: short period 100 %, phugoid 25 % (peak at t = 812.0 s),"
+        " spiral 0 %; overall 100 % (peak at t = 790.0 s; 200 draws)"
+    )
+    assert level3_ahead_text(0.23, 812.0, 60.0, 200) == (
+        "P(Level 3 or worse) within 60 s: 23 % (peak at t = 812.0 s; 200 draws)"
+    )
+    assert "not covered" in level3_ahead_text(float("nan"), float("nan"), 60.0, 200, modes)
+
+
+def test_dispersion_command_prints_the_per_mode_probabilities(summary_path):
+    from reentry_gms.commands.dispersion import level3_line
+
+    prob = json.loads(summary_path.read_text())["probability_level3_or_worse"]
+    line = level3_line(prob)
+    assert line.startswith("P(Level >= 3) max per mode: short period ")
+    for m, v in prob["informative"].items():
+        assert (f"{m.replace('_', ' ')} {prob['max'][m]:.3g}" + (" (varies)" if v else "")) in line
+    assert line.endswith(f"; overall {prob['max']['overall']:.3g}")

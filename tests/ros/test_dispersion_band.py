@@ -121,7 +121,12 @@ def test_monitor_says_how_likely_level3_is_ahead(summary, flown):
     t = float(kv["mission_time"])
     want, when = band.level3_peak(t, 60.0)
     assert float(kv["dispersion.level3_probability_ahead"]) == pytest.approx(want, abs=1e-4)
-    assert f"P(Level 3 or worse) within 60 s: {100 * want:.0f} %" in last.message
+    assert "P(Level 3 or worse) within 60 s: short period " in last.message
+    assert f"; overall {100 * want:.0f} % (peak at" in last.message
+    for m, (p_mode, _) in band.mode_peaks(t, 60.0).items():
+        key = f"dispersion.level3_probability_ahead.{m}"
+        assert float(kv[key]) == pytest.approx(p_mode, abs=1e-4), key
+        assert f"{m.replace('_', ' ')} {100 * p_mode:.0f} %" in last.message
     assert f"{DRAWS} draws" in last.message
 
 

@@ -1,13 +1,15 @@
-"""The dispersion band for the cockpit (issue 14): the 5 %-95 % band of P and the probability
-of Level 3 or worse, read from a `reentry-gms dispersion` summary.json of the plan, at the
-window's bar times.
+"""The dispersion band for the cockpit: the 5 %-95 % band of P and the probability of Level 3
+or worse (overall and per mode), read from a `reentry-gms dispersion` summary.json of the plan,
+at the window's bar times.
 
 The band belongs to the plan's trajectory (a dispersion is of one trajectory): a bar at mission
 time t takes the band at t (linear between the dispersion's samples, valid inside its time span
 where both neighbours are finite); a bar from the predictor has none (``at_bars``).
 ``level3_ahead`` is the largest probability of overall Level 3 or worse over [now, now +
 future]: "how likely is the next minute to be Level 3 or worse" (the plan's, whatever the bars'
-source).
+source); ``mode_peaks`` the same per mode. The overall Level is the worst mode's, so where one
+mode is Level 3 or worse in every draw (the GHAME roll mode on this entry) the overall probability
+is 1 everywhere and says nothing: the per-mode probabilities are what the pilot reads.
 
 The summary names its trajectory by ``trajectory_digest`` (``Trajectory.digest()``):
 ``check_plan`` refuses a plan that is not the trajectory dispersed, ``check_model`` a stability
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +29,7 @@ import numpy as np
 from reentry_gms.advisory.window import SOURCE_PREDICTOR
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory
+from reentry_gms.stability.modes import MODE_NAMES
 
 
 class DispersionSummaryError(InputError):
@@ -40,7 +43,8 @@ ACCEPTED_DISPERSION = {"sixdof": ("sixdof", "consistent")}
 @dataclass(frozen=True)
 class DispersionBand:
     """t [s] mission time of the dispersion's samples; p_low, p_high [-] the 5 % and 95 % P;
-    level3 [-] per sample the fraction of draws with overall Level 3 or worse; draws; source."""
+    level3 [-] per sample the fraction of draws with overall Level 3 or worse; draws; source;
+    level3_by_mode [-] the same per mode (the modes the summary gives)."""
 
     t: np.ndarray
     p_low: np.ndarray
@@ -51,6 +55,7 @@ class DispersionBand:
     source: str
     trajectory_digest: str = ""
     trajectory: str = ""  # the trajectory file the dispersion was run on (as it says)
+    level3_by_mode: dict[str, np.ndarray] = field(default_factory=dict)
 
     @classmethod
     def load(cls, path: str | Path) -> DispersionBand:
@@ -83,10 +88,20 @@ class DispersionBand:
             raise DispersionSummaryError(f"{path}: p_percentiles/probability lengths differ or < 2")
         if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
             raise DispersionSummaryError(f"{path}: p_percentiles.t_s: not increasing finite times")
-        if np.any((l3 < 0) | (l3 > 1)):
-            raise DispersionSummaryError(
-                f"{path}: probability_level3_or_worse.overall: not in 0..1"
-            )
+        by_mode = {
+            m: series("probability_level3_or_worse", m)
+            for m in MODE_NAMES
+            if m in (doc.get("probability_level3_or_worse") or {})
+        }
+        for key, a in {"overall": l3, **by_mode}.items():
+            if a.size != t.size:
+                raise DispersionSummaryError(
+                    f"{path}: probability_level3_or_worse.{key}: {a.size} values, {t.size} times"
+                )
+            if np.any((a < 0) | (a > 1)):
+                raise DispersionSummaryError(
+                    f"{path}: probability_level3_or_worse.{key}: not in 0..1"
+                )
         draws = doc.get("draws")
         if not isinstance(draws, int) or isinstance(draws, bool) or draws < 1:
             raise DispersionSummaryError(f"{path}: draws: missing or < 1")
@@ -100,7 +115,7 @@ class DispersionBand:
         if not isinstance(model, dict):
             raise DispersionSummaryError(f"{path}: model: not a mapping")
         trajectory = str(doc.get("trajectory") or "")
-        return cls(t, low, high, l3, draws, dict(model), str(path), digest, trajectory)
+        return cls(t, low, high, l3, draws, dict(model), str(path), digest, trajectory, by_mode)
 
     @classmethod
     def for_model(cls, path: str | Path, model_name: str) -> DispersionBand | None:
@@ -180,11 +195,18 @@ class DispersionBand:
     def level3_peak(self, now: float, future_s: float) -> tuple[float, float]:
         """(largest probability of overall Level 3 or worse over [now, now + future_s], the
         mission time [s] where it is first reached); (nan, nan) when not covered."""
+        return self._peak(self.level3, now, future_s)
+
+    def mode_peaks(self, now: float, future_s: float) -> dict[str, tuple[float, float]]:
+        """Per mode of the summary, :meth:`level3_peak` of that mode's probability."""
+        return {m: self._peak(v, now, future_s) for m, v in self.level3_by_mode.items()}
+
+    def _peak(self, values: np.ndarray, now: float, future_s: float) -> tuple[float, float]:
         if not math.isfinite(now):
             return math.nan, math.nan
         inner = self.t[(self.t >= now) & (self.t <= now + future_s)]
         times = np.concatenate([[now], inner, [now + future_s]])
-        prob, ok = self.level3_probability(times)
+        prob, ok = self._interp(values, times)
         if not ok.any():
             return math.nan, math.nan
         prob = np.where(ok, prob, -1.0)
@@ -192,12 +214,34 @@ class DispersionBand:
         return float(prob[i]), float(times[i])
 
 
-def level3_ahead_text(prob: float, when: float, horizon: float, draws: int) -> str:
-    """The line for the pilot: 'P(Level 3 or worse) within 60 s: 23 % (peak at t = 812.0 s;
-    200 draws)' (prob [-], when and horizon [s]; prob nan: not covered)."""
+def level3_ahead_text(
+    prob: float,
+    when: float,
+    horizon: float,
+    draws: int,
+    modes: dict[str, tuple[float, float]] | None = None,
+) -> str:
+    """The line for the pilot (prob [-], when and horizon [s]; prob nan: not covered). Without
+    ``modes``: 'P(Level 3 or worse) within 60 s: 23 % (peak at t = 812.0 s; 200 draws)'. With
+    ``modes`` (mode -> (prob, when), :meth:`DispersionBand.mode_peaks`) the per-mode
+    probabilities first, then the overall: 'P(Level 3 or worse) within 60 s: short period 23 %
+    (peak at t = 812.0 s), phugoid 0 %, roll 100 %, ...; overall 100 % (peak at t = 790.0 s;
+    200 draws)'."""
+    head = f"P(Level 3 or worse) within {horizon:g} s"
     if not math.isfinite(prob):
-        return f"P(Level 3 or worse) within {horizon:g} s: not covered by the dispersion"
-    return (
-        f"P(Level 3 or worse) within {horizon:g} s: {100.0 * prob:.0f} % "
-        f"(peak at t = {when:.1f} s; {draws} draws)"
-    )
+        return f"{head}: not covered by the dispersion"
+    overall = f"{100.0 * prob:.0f} % (peak at t = {when:.1f} s; {draws} draws)"
+    if not modes:
+        return f"{head}: {overall}"
+    per_mode = ", ".join(f"{m.replace('_', ' ')} {_percent(p, w)}" for m, (p, w) in modes.items())
+    return f"{head}: {per_mode}; overall {overall}"
+
+
+def _percent(prob: float, when: float) -> str:
+    """'23 % (peak at t = 812.0 s)'; a probability of 0 or 1 (the same over the whole look-ahead
+    or not) without its time; 'not covered' for nan."""
+    if not math.isfinite(prob):
+        return "not covered"
+    if prob in (0.0, 1.0):
+        return f"{100.0 * prob:.0f} %"
+    return f"{100.0 * prob:.0f} % (peak at t = {when:.1f} s)"

@@ -1,7 +1,7 @@
 """model: thesis vs model: consistent along an entry, with the consistent model run once per aero
 extension variant (the band), and model: sixdof (the 6-DOF Jacobian, the advisory's default): P,
-modal roots and Levels side by side (issues 11, 21; report section and docs/stability.md "Model
-variants", "Model sixdof").
+modal roots and Levels side by side (report section and docs/stability.md "Model variants",
+"Model sixdof").
 
     python -m reentry_gms.analysis.model_comparison [TRAJECTORY.csv]   # the numbers as JSON
     python -m reentry_gms.analysis.model_comparison --markdown          # the docs' tables
@@ -155,9 +155,12 @@ def figures(comp: Comparison, save) -> None:
     ax.plot(th.t, th.p, label="thesis (App. A as printed, least-squares fits)")
     ax.plot(co.t, co.p, label="consistent (impact-theory extension, primary)")
     ax.fill_between(co.t, lo, hi, alpha=0.3, label="consistent: band over the aero variants")
+    if comp.sixdof is not None:
+        six = comp.sixdof
+        ax.plot(six.t, six.p, "k--", lw=1, label="sixdof (6-DOF Jacobian, the advisory's default)")
     ax.set_xlabel("mission time [s]")
     ax.set_ylabel("P, Eq. 4.29 [-]")
-    ax.set_title("P along the entry: thesis vs consistent model")
+    ax.set_title("P along the entry: thesis, consistent and sixdof models")
     ax.legend(fontsize=8)
     save(fig, "model_comparison_p.png")
 
@@ -199,7 +202,7 @@ def section(comp: Comparison) -> str:
     names = list(s["consistent"])
     six_head = ["sixdof (6-DOF Jacobian)"] if six else []
     lines = [
-        "\n## Model variants: thesis vs consistent (issue 11)\n",
+        "\n## Model variants: thesis vs consistent vs sixdof\n",
         "Consistent model (actual qbar, trimmed Cm, V^2/r, Ixz, CAP with g0) with each aero "
         "extension variant; the band of P is the spread over the variants "
         f"(max width {s['p_band_max_width']:.3g}). docs/stability.md explains every choice.\n",

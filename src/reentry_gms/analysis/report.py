@@ -3,9 +3,14 @@ Markdown report with the validation metrics and the comparison with the thesis' 
 
 Everything is computed here from the stability model (reentry_gms.stability.model), the GMS
 solutions (gms, analysis.gms_entry), the sensitivities (gms.sensitivity) and the Sec. 7.3 study
-(analysis.root_paths);
-nothing is tuned to the thesis' numbers. Figures are named after the thesis figures they
-correspond to (fig_4_1... ) and listed in ``ReportResult.figures``.
+(analysis.root_paths); nothing is tuned to the thesis' numbers. Figures are named after the thesis
+figures they correspond to (fig_4_1... ) and listed in ``ReportResult.figures``.
+
+The thesis' analyses run on the thesis model (``model="thesis"``: App. A as printed); the live
+advisory and ``reentry-gms analyze`` default to ``DEFAULT_MODEL``. Every figure carries the name
+of the model it shows (``ReportResult.models``), every section of report.md says which model its
+numbers are of, and where the two models differ (P minimum, cockpit display, Levels) both are
+shown side by side.
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ from reentry_gms.gms import polynomial_roots  # noqa: E402
 from reentry_gms.gms import sensitivity as sens  # noqa: E402
 from reentry_gms.io import safe_paths  # noqa: E402
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory  # noqa: E402
-from reentry_gms.stability.model import StabilityModel  # noqa: E402
+from reentry_gms.stability.model import DEFAULT_MODEL, TrajectoryAnalysis  # noqa: E402
 
 # thesis statements compared in the report
 THESIS_RATIO_CMA_CMQ = 2000.0
@@ -52,6 +57,33 @@ BOUND_MODAL_WINDOW = 0.20
 COCKPIT_TIMES = (30.0, 200.0, 400.0)  # [s] thesis Figs. 4-17..4-19
 COCKPIT_PAST, COCKPIT_AHEAD = 30.0, 60.0  # [s] the display's window (thesis Sec. 4.5)
 DENSE_CROSSINGS = 40  # more zero crossings than this in a panel (20 cycles): plot its envelope
+ENTRY_MARK_STEP = 250.0  # [s] time marks along the entry's paths (Figs. 7-1, 7-2)
+STUDY_MARK_STEP = 25.0  # [s] time marks along the Sec. 7.3 root paths (0..100 s)
+
+#: the model the thesis' analyses are re-done with
+THESIS_MODEL = "thesis"
+#: what each figure's model stamp says, by the model's name
+MODEL_STAMPS = {
+    "thesis": "thesis (App. A as printed)",
+    "consistent": "consistent",
+    "sixdof": "sixdof (6-DOF Jacobian, the advisory's default)",
+}
+STAMP_NO_MODEL = "none (the trajectory flown)"
+STAMP_STUDY = "none (generic second-order roots of Sec. 7.3)"
+
+
+def model_stamp(*models: str) -> str:
+    """The model line of a figure: the stamps of ``models`` joined by " vs "."""
+    return " vs ".join(MODEL_STAMPS.get(m, m) for m in models)
+
+
+@dataclass(frozen=True)
+class TimeMark:
+    """A mission-time mark drawn on a path: t [s] and the point (x, y) in the axes' units."""
+
+    t: float
+    x: float
+    y: float
 
 
 @dataclass(frozen=True)
@@ -61,14 +93,17 @@ class AxesLabels:
     title: str
     xlabel: str
     ylabel: str
+    time_marks: tuple[TimeMark, ...] = ()
 
 
 class FigureList(list):
-    """The figure paths written, with the labels of every axes of each (colour bars apart)."""
+    """The figure paths written, with the labels of every axes of each (colour bars apart) and
+    the model each shows (its stamp)."""
 
     def __init__(self) -> None:
         super().__init__()
         self.axes: dict[str, list[AxesLabels]] = {}
+        self.models: dict[str, str] = {}
 
 
 @dataclass
@@ -79,18 +114,113 @@ class ReportResult:
     metrics: dict = field(default_factory=dict)
     seconds: float = 0.0
     axes: dict[str, list[AxesLabels]] = field(default_factory=dict)
+    models: dict[str, str] = field(default_factory=dict)
 
 
-def _save(fig, out: Path, name: str, figs: list[Path], tight: bool = True) -> None:
+@dataclass(frozen=True)
+class Entry:
+    """The analysed entry every section reads: ``an`` (the thesis model's analysis), its valid
+    samples ``ok`` and there the mission time t [s] and vehicle lengths xi [-]; ``default`` the
+    same trajectory analysed by the advisory's default model."""
+
+    traj: Trajectory
+    an: TrajectoryAnalysis
+    default: TrajectoryAnalysis
+    ok: np.ndarray
+    t: np.ndarray
+    xi: np.ndarray
+
+    @property
+    def c(self):
+        return self.an.coefficients
+
+    @property
+    def so(self):
+        return self.an.coefficients.second_order
+
+
+@dataclass(frozen=True)
+class PMinimum:
+    """The minimum of P (Eq. 4.29) over the valid samples of one model: p [-], t [s]."""
+
+    model: str
+    p: float
+    t: float
+
+    @classmethod
+    def of(cls, a: TrajectoryAnalysis) -> PMinimum:
+        p, t = a.p_minimum()
+        return cls(a.model.model_name, p, t)
+
+
+@dataclass(frozen=True)
+class AlphaSensitivity:
+    """Sec. 4.4: per (parameter, case) the peak |d alpha / dp| and its time [s], the relative
+    errors against the two finite differences, and the ratios of the peaks (Cm_a/Cm_q,
+    Cm_a/CL_a) per case and of the slow solution."""
+
+    peak: dict
+    peak_t: dict
+    fd_checks: dict
+    ratios: dict
+
+
+@dataclass(frozen=True)
+class LateralSensitivity:
+    """Sec. 6.5: per derivative the peak |dy/dp| per mode (SI), and the cross-checks: App. B's
+    chain and FD of the roots against dk/dp, Eq. 6.27 against FD of the numerical solution."""
+
+    peak: dict
+    appendix_b_max_rel_error: float
+    root_fd_max_rel_error: float
+    full_fd_rel_error: float
+
+
+@dataclass(frozen=True)
+class HandlingQualitySummary:
+    """Sec. 7.2 on the valid samples: Level per mode, roll time constant and spiral time to
+    double [s]."""
+
+    levels: dict[str, np.ndarray]
+    roll_time_constant: np.ndarray
+    spiral_time_to_double: np.ndarray
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """Everything report.md states."""
+
+    entry: Entry
+    comparison: model_comparison.Comparison
+    cases: dict
+    alpha: AlphaSensitivity
+    lateral: LateralSensitivity
+    hq: HandlingQualitySummary
+    study: list
+    p_minima: tuple[PMinimum, PMinimum]
+    metrics: dict
+
+
+def _save(fig, out: Path, name: str, figs: list[Path], model: str, tight: bool = True) -> None:
+    """Write the figure, stamped with the model it shows (bottom right), and record its axes'
+    labels and time marks and the stamp in ``figs``."""
     p = out / name
+    fig.text(0.995, 0.003, f"stability model: {model}", ha="right", va="bottom", fontsize=7,
+             color="0.25")  # fmt: skip
     if isinstance(figs, FigureList):
         figs.axes[name] = [
-            AxesLabels(a.get_title() or fig.get_suptitle(), _shared_xlabel(a), a.get_ylabel())
+            AxesLabels(
+                a.get_title() or fig.get_suptitle(),
+                _shared_xlabel(a),
+                a.get_ylabel(),
+                tuple(getattr(a, "report_time_marks", ())),
+            )
             for a in fig.axes
             if a.get_label() != "<colorbar>"
         ]
+        figs.models[name] = model
     if tight:
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.02, 1, 1))
     with safe_paths.open_output(p, "wb", root=out) as f:
         fig.savefig(f, dpi=80, format=p.suffix.lstrip("."))
     plt.close(fig)
@@ -103,6 +233,30 @@ def _shared_xlabel(ax) -> str:
     return ax.get_xlabel() or next(
         (a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()), ""
     )
+
+
+def time_marks(ax, t, x, y, step: float, fmt: str = "{:.0f} s", **style) -> tuple[TimeMark, ...]:
+    """Mark the path (x(t), y(t)) at every multiple of ``step`` [s] inside t's span (at the
+    sample nearest each, skipped where the point is not finite or outside the axes' limits when
+    they are set later): a dot and the time as text. Returns the marks (also kept on the axes
+    as ``report_time_marks`` for the figure list)."""
+    t, x, y = (np.asarray(v, float) for v in (t, x, y))
+    marks = []
+    finite = np.isfinite(t)
+    if finite.any():
+        t0, t1 = float(np.nanmin(t)), float(np.nanmax(t))
+        for tm in np.arange(math.ceil(t0 / step) * step, t1 + 1e-9, step):
+            i = int(np.nanargmin(np.where(finite, np.abs(t - tm), np.inf)))
+            if np.isfinite(x[i]) and np.isfinite(y[i]):
+                marks.append(TimeMark(float(t[i]), float(x[i]), float(y[i])))
+    color = style.pop("color", "k")
+    if marks:
+        ax.plot([m.x for m in marks], [m.y for m in marks], "o", color=color, ms=3, zorder=3)
+    for m in marks:
+        ax.annotate(fmt.format(m.t), (m.x, m.y), xytext=(3, 3), textcoords="offset points",
+                    fontsize=6, color=color, annotation_clip=True)  # fmt: skip
+    ax.report_time_marks = (*getattr(ax, "report_time_marks", ()), *marks)
+    return tuple(marks)
 
 
 def _plot_dense(ax, x, y, *args, **kw) -> None:
@@ -165,17 +319,104 @@ def build_report(
     out.mkdir(parents=True, exist_ok=True)
     figs = FigureList()
     step = _progress(14)
-    model = StabilityModel.default()
-    an = model.analyze(traj)
-    step("stability analysis")
-    c = an.coefficients
-    so = c.second_order
-    ok = gt._valid_grid(c)
-    t, xi = np.asarray(c.t)[ok], np.asarray(c.xi)[ok]
-    M: dict = {"trajectory": str(getattr(traj, "source", "")), "samples": int(ok.sum())}
-    M["t_range"] = (float(t[0]), float(t[-1]))
+    comp = model_comparison.compare(traj)
+    entry = _entry(traj, comp)
+    step("stability analysis (thesis, consistent, sixdof)")
+    _coefficient_figures(entry, out, figs)
+    step("Figs. 4-1..4-3")
+    cases = _alpha_case_figures(entry, out, figs)
+    step("Figs. 4-4, 4-5")
+    alpha = _alpha_sensitivity_figure(entry, cases, out, figs)
+    step("Figs. 4-6..4-14")
+    p_minima = (PMinimum.of(entry.an), PMinimum.of(entry.default))
+    _p_figure(entry, out, figs)
+    _cockpit_figure(entry, out, figs)
+    step("Figs. 4-15..4-19")
+    _longitudinal_root_figure(entry, out, figs)
+    step("Figs. 5-8, 5-9")
+    lat_o = _lateral_root_figure(entry, out, figs)
+    step("Figs. 6-8..6-10")
+    cases.update(_short_period_figure(entry, out, figs))
+    step("Figs. 5-10..5-13")
+    cases.update(_lateral_motion_figure(entry, out, figs))
+    step("Figs. 6-11..6-16")
+    lat_peak = _lateral_sensitivity_figure(entry, lat_o, out, figs)
+    step("Figs. 6-17..6-44")
+    lateral = LateralSensitivity(
+        lat_peak, *_root_derivative_checks(entry, lat_o), _full_lateral_check(entry, lat_o)
+    )
+    step("sensitivity cross-checks")
+    _hq_figure(entry, out, figs)
+    hq = _handling_qualities(entry.an, entry.ok)
+    step("Figs. 7-1, 7-2")
+    study = rps.run_study()
+    _root_path_figures(study, out, figs)
+    _trajectory_figure(traj, out, figs)
+    step("Figs. 7-3..7-10, 2-2")
+    model_comparison.figures(
+        comp, lambda fig, name: _save(fig, out, name, figs, model_stamp(*_compared(comp)))
+    )
+    data = ReportData(
+        entry, comp, cases, alpha, lateral, hq, study, p_minima,
+        _metrics(entry, cases, alpha, lateral, p_minima),
+    )  # fmt: skip
+    md = _markdown(data) + model_comparison.section(comp)
+    report = safe_paths.write_text(out / "report.md", md, root=out)
+    step("report.md")
+    return ReportResult(
+        out, report, list(figs), data.metrics, time.perf_counter() - t_start, figs.axes,
+        figs.models,
+    )  # fmt: skip
 
-    # --- Figs. 4-1..4-3: coefficients and clock roots ----------------------------------------
+
+def _compared(comp: model_comparison.Comparison) -> tuple[str, ...]:
+    """The models model_comparison's figures show."""
+    return ("thesis", "consistent", *(("sixdof",) if comp.sixdof is not None else ()))
+
+
+def _entry(traj: Trajectory, comp: model_comparison.Comparison) -> Entry:
+    """The thesis model's analysis on its valid samples, and the default model's analysis."""
+    an = comp.thesis
+    default = {"thesis": comp.thesis, "consistent": comp.consistent, "sixdof": comp.sixdof}[
+        DEFAULT_MODEL
+    ]
+    c = an.coefficients
+    ok = gt._valid_grid(c)
+    return Entry(traj, an, default, ok, np.asarray(c.t)[ok], np.asarray(c.xi)[ok])
+
+
+def _metrics(e: Entry, cases, alpha: AlphaSensitivity, lateral: LateralSensitivity, p_minima):
+    """ReportResult.metrics: the report's numbers as plain values."""
+    t = e.t
+    ip = int(np.argmin(np.asarray(e.an.p)[e.ok]))
+    tps = e.an.turning_points
+    return {
+        "trajectory": str(getattr(e.traj, "source", "")),
+        "samples": int(e.ok.sum()),
+        "t_range": (float(t[0]), float(t[-1])),
+        "model": THESIS_MODEL,
+        "default_model": DEFAULT_MODEL,
+        "p_min": (float(np.asarray(e.an.p)[e.ok][ip]), float(t[ip]), float(e.xi[ip])),
+        "p_min_by_model": {m.model: (m.p, m.t) for m in p_minima},
+        "turning_points": [(x.mode, float(x.t)) for x in tps] if tps else [],
+        "cases": {k: {m: v.as_dict() for m, v in cs.metrics.items()} for k, cs in cases.items()},
+        "alpha_ratios": alpha.ratios,
+        "alpha_fd": alpha.fd_checks,
+        "alpha_peak_t": alpha.peak_t,
+        "alpha_peak": alpha.peak,
+        "lateral_peak": lateral.peak,
+        "appendix_b_max_rel_error": lateral.appendix_b_max_rel_error,
+        "root_fd_max_rel_error": lateral.root_fd_max_rel_error,
+        "lateral_full_fd_rel_error": lateral.full_fd_rel_error,
+    }
+
+
+THESIS_STAMP = MODEL_STAMPS[THESIS_MODEL]
+
+
+def _coefficient_figures(e: Entry, out: Path, figs: FigureList) -> None:
+    """Figs. 4-1..4-3: the coefficients of Eq. 4.8 and its clock roots along xi."""
+    so, ok, xi = e.so, e.ok, e.xi
     fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     ax[0].semilogy(xi, np.abs(so.omega1[ok]))
     ax[0].set_ylabel("|omega1| [-]")
@@ -183,9 +424,9 @@ def build_report(
     ax[0].set_title("Fig. 4-1: omega1 along the trajectory (per xi)")
     ax[1].semilogy(xi, np.abs(so.omega0[ok]))
     ax[1].set_ylabel("|omega0| [-]")
-    ax[1].set_xlabel(f"xi [vehicle lengths, l = {c.reference_length:.2f} m]")
+    ax[1].set_xlabel(f"xi [vehicle lengths, l = {e.c.reference_length:.2f} m]")
     ax[1].set_title("Fig. 4-2: omega0")
-    _save(fig, out, "fig_4_1_4_2_coefficients.png", figs)
+    _save(fig, out, "fig_4_1_4_2_coefficients.png", figs, THESIS_STAMP)
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(xi, np.abs(so.k1[ok].real), label="|k_r|")
     ax.semilogy(xi, np.abs(so.k1[ok].imag), label="k_i")
@@ -193,12 +434,13 @@ def build_report(
     ax.set_ylabel("clock root [1/xi]")
     ax.legend()
     ax.set_title("Fig. 4-3: clock roots k = k_r +- i k_i of Eq. 4.8")
-    _save(fig, out, "fig_4_3_clock_roots.png", figs)
-    step("Figs. 4-1..4-3")
+    _save(fig, out, "fig_4_3_clock_roots.png", figs, THESIS_STAMP)
 
-    # --- Figs. 4-4, 4-5: alpha solutions -----------------------------------------------------
+
+def _alpha_case_figures(e: Entry, out: Path, figs: FigureList) -> dict:
+    """Figs. 4-4, 4-5: the sine- and cosine-like alpha solutions; returns the cases by name."""
     cases = {}
-    for case in gt.alpha_cases(c):
+    for case in gt.alpha_cases(e.c):
         cases[case.name] = case
         fig, ax = plt.subplots(figsize=(8, 4))
         ax.plot(case.x, case.numerical, "k-", lw=2, label="numerical (DOP853)")
@@ -210,11 +452,15 @@ def build_report(
         ax.set_ylabel("alpha perturbation [-] (unit initial condition)")
         ax.legend(fontsize=8)
         ax.set_title(case.title)
-        _save(fig, out, f"fig_4_{4 if case.name.endswith('_sine') else 5}_{case.name}.png", figs)
+        name = f"fig_4_{4 if case.name.endswith('_sine') else 5}_{case.name}.png"
+        _save(fig, out, name, figs, THESIS_STAMP)
+    return cases
 
-    step("Figs. 4-4, 4-5")
 
-    # --- Figs. 4-6..4-14: alpha sensitivities ------------------------------------------------
+def _alpha_sensitivity_figure(e: Entry, cases: dict, out: Path, figs: FigureList):
+    """Figs. 4-6..4-14: d alpha / dp (Eq. 4.14) of both cases and of the slow solution per
+    parameter, against finite differences of the formula and of the numerical solution."""
+    so, ok, xi, t = e.so, e.ok, e.xi, e.t
     w1, w0 = so.omega1[ok], so.omega0[ok]
     alpha_sens: dict = {}
     fd_checks: dict = {}
@@ -248,45 +494,54 @@ def build_report(
     for a in axes.ravel():
         a.set_xlabel("xi [vehicle lengths]", fontsize=8)
     fig.suptitle("Figs. 4-6..4-14: sensitivity of the alpha perturbation")
-    _save(fig, out, "fig_4_6_to_4_14_alpha_sensitivity.png", figs)
-    step("Figs. 4-6..4-14")
+    _save(fig, out, "fig_4_6_to_4_14_alpha_sensitivity.png", figs, THESIS_STAMP)
     peak = {k: float(np.max(np.abs(v.d_alpha))) for k, v in alpha_sens.items()}
     peak_slow = {
         p: float(np.max(np.abs(alpha_sens[(p, "sine")].d_slow))) for p in sens.ALPHA_PARAMETERS
     }
     peak_t = {k: float(t[int(np.argmax(np.abs(v.d_alpha)))]) for k, v in alpha_sens.items()}
-    ratios = {}
-    for name in ("sine", "cosine"):
-        ratios[name] = (
+    ratios = {
+        name: (
             peak[("cm_alpha", name)] / peak[("cm_q", name)],
             peak[("cm_alpha", name)] / peak[("cl_alpha", name)],
         )
+        for name in ("sine", "cosine")
+    }
     ratios["slow"] = (
         peak_slow["cm_alpha"] / peak_slow["cm_q"],
         peak_slow["cm_alpha"] / peak_slow["cl_alpha"],
     )
+    return AlphaSensitivity(peak, peak_t, fd_checks, ratios)
 
-    # --- Figs. 4-15, 4-16: P -----------------------------------------------------------------
-    P = np.asarray(an.p)[ok]
+
+def _p_figure(e: Entry, out: Path, figs: FigureList) -> None:
+    """Figs. 4-15, 4-16: P (Eq. 4.29) against xi and t, the thesis model and, against t, the
+    advisory's default model beside it (each with its minimum marked)."""
+    P = np.asarray(e.an.p)[e.ok]
     fig, ax = plt.subplots(2, 1, figsize=(7, 6))
-    ax[0].plot(xi, P)
-    ax[0].set_xlabel(f"xi [vehicle lengths, l = {c.reference_length:.2f} m]")
+    ax[0].plot(e.xi, P, label=MODEL_STAMPS[THESIS_MODEL])
+    ax[0].set_xlabel(f"xi [vehicle lengths, l = {e.c.reference_length:.2f} m]")
     ax[0].set_ylabel("P [-] (Eq. 4.29)")
     ax[0].set_title("Fig. 4-15: stability parameter vs vehicle lengths")
-    ax[1].plot(t, P)
+    ax[0].legend(fontsize=7)
+    for a, style in ((e.an, "-"), (e.default, "--")):
+        m = PMinimum.of(a)
+        label = f"{MODEL_STAMPS.get(m.model, m.model)}: min {m.p:.3f} at {m.t:.0f} s"
+        (line,) = ax[1].plot(a.t[a.valid], np.asarray(a.p)[a.valid], style, label=label)
+        ax[1].plot([m.t], [m.p], "v", color=line.get_color())
     ax[1].set_xlabel("t [s]")
     ax[1].set_ylabel("P [-] (Eq. 4.29)")
     ax[1].set_title("Fig. 4-16: stability parameter vs time")
-    _save(fig, out, "fig_4_15_4_16_stability_parameter.png", figs)
-    _cockpit_figure(t, P, out, figs)
-    step("Figs. 4-15..4-19")
-    ip = int(np.argmin(P))
-    M["p_min"] = (float(P[ip]), float(t[ip]), float(xi[ip]))
+    ax[1].legend(fontsize=7)
+    _save(fig, out, "fig_4_15_4_16_stability_parameter.png", figs,
+          model_stamp(THESIS_MODEL, DEFAULT_MODEL))  # fmt: skip
 
-    # --- Figs. 5-8, 5-9, 6-8..6-10: roots ----------------------------------------------------
-    lat_roots = np.asarray(c.lateral.roots)[ok]
-    sp = an.mode_roots("short_period")[ok]
-    ph = an.mode_roots("phugoid")[ok]
+
+def _longitudinal_root_figure(e: Entry, out: Path, figs: FigureList) -> None:
+    """Figs. 5-8, 5-9: short-period and phugoid roots in the complex plane, coloured by t."""
+    t = e.t
+    sp = e.an.mode_roots("short_period")[e.ok]
+    ph = e.an.mode_roots("phugoid")[e.ok]
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
     sc = ax[0].scatter(sp.real.ravel(), sp.imag.ravel(), c=np.repeat(t, 2), s=3, cmap="viridis")
     ax[0].set_title("Fig. 5-8: short-period roots (colour: t)")
@@ -297,9 +552,14 @@ def build_report(
         a.set_ylabel("Im k [1/s]")
         a.axvline(0, color="k", lw=0.5)
     fig.colorbar(sc, ax=list(ax), label="mission time t [s]")
-    _save(fig, out, "fig_5_8_5_9_longitudinal_roots.png", figs, tight=False)
-    step("Figs. 5-8, 5-9")
-    lat_o = sens.order_lateral(lat_roots)
+    _save(fig, out, "fig_5_8_5_9_longitudinal_roots.png", figs, THESIS_STAMP, tight=False)
+
+
+def _lateral_root_figure(e: Entry, out: Path, figs: FigureList) -> np.ndarray:
+    """Figs. 6-8..6-10: the lateral quartic's roots; returns them ordered (roll, spiral, dutch
+    roll pair) on the valid samples."""
+    t = e.t
+    lat_o = sens.order_lateral(np.asarray(e.c.lateral.roots)[e.ok])
     fig, ax = plt.subplots(1, 3, figsize=(13, 4))
     sc = ax[0].scatter(lat_o.real.ravel(), lat_o.imag.ravel(), c=np.repeat(t, 4), s=3)
     fig.colorbar(sc, ax=ax[0], label="mission time t [s]")
@@ -313,16 +573,15 @@ def build_report(
     for a in ax[1:]:
         a.set_xlabel("t [s]")
         a.set_ylabel("k [1/s]")
-    _save(fig, out, "fig_6_8_to_6_10_lateral_roots.png", figs)
-    step("Figs. 6-8..6-10")
-    tps = an.turning_points
-    M["turning_points"] = [(e.mode, float(e.t)) for e in tps] if tps else []
+    _save(fig, out, "fig_6_8_to_6_10_lateral_roots.png", figs, THESIS_STAMP)
+    return lat_o
 
-    # --- Figs. 5-10..5-13: short period ------------------------------------------------------
-    spc = gt.short_period_cases(c)
-    lac = gt.lateral_cases(c)
+
+def _short_period_figure(e: Entry, out: Path, figs: FigureList) -> dict:
+    """Figs. 5-10..5-13: the short-period motions, GMS vs numerical; returns the cases."""
+    cases = {}
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for a, case in zip(ax, spc, strict=True):
+    for a, case in zip(ax, gt.short_period_cases(e.c), strict=True):
         cases[case.name] = case
         a.plot(case.x, case.numerical, "k-", lw=1.5, label="numerical (same modes at t0)")
         a.plot(case.x, case.gms, "r--", lw=1, label="GMS")
@@ -332,12 +591,15 @@ def build_report(
         a.set_xlabel("t [s]")
         a.set_ylabel("short-period response [-]")
     ax[0].legend(fontsize=7)
-    _save(fig, out, "fig_5_10_to_5_13_short_period.png", figs)
-    step("Figs. 5-10..5-13")
+    _save(fig, out, "fig_5_10_to_5_13_short_period.png", figs, THESIS_STAMP)
+    return cases
 
-    # --- Figs. 6-11..6-16: lateral -----------------------------------------------------------
+
+def _lateral_motion_figure(e: Entry, out: Path, figs: FigureList) -> dict:
+    """Figs. 6-11..6-16: the lateral modal and full motions; returns the cases."""
+    cases = {}
     fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
-    for a, case in zip(ax.ravel(), lac, strict=True):
+    for a, case in zip(ax.ravel(), gt.lateral_cases(e.c), strict=True):
         cases[case.name] = case
         _plot_dense(a, case.x, case.numerical, "k-", lw=1.5, label="numerical")
         _plot_dense(a, case.x, case.gms, "r--", lw=1, label="GMS (valid)")
@@ -349,12 +611,16 @@ def build_report(
         a.set_xlabel("t [s]")
         a.set_ylabel("lateral response [-]")
         a.legend(fontsize=6)
-    _save(fig, out, "fig_6_11_to_6_16_lateral_motions.png", figs)
-    step("Figs. 6-11..6-16")
+    _save(fig, out, "fig_6_11_to_6_16_lateral_motions.png", figs, THESIS_STAMP)
+    return cases
 
-    # --- Figs. 6-17..6-44: lateral sensitivities ---------------------------------------------
-    partials = c.lateral.partials
-    wlat = np.asarray(c.lateral.w)[ok]
+
+def _lateral_sensitivity_figure(e: Entry, lat_o: np.ndarray, out: Path, figs: FigureList):
+    """Figs. 6-17..6-44: the lateral modal sensitivities per derivative; returns per derivative
+    the peak |dy/dp| of roll, spiral and dutch roll (SI)."""
+    t, ok = e.t, e.ok
+    partials = e.c.lateral.partials
+    wlat = np.asarray(e.c.lateral.w)[ok]
     lat_sens = {}
     fig, axes = plt.subplots(4, 7, figsize=(18, 9), sharex=True)
     for j, p in enumerate(sens.LATERAL_PARAMETERS):
@@ -378,10 +644,9 @@ def build_report(
         "Figs. 6-17..6-44: sensitivity of the lateral modal motions (per unit of each "
         "derivative, SI; dense oscillations drawn as their envelope)"
     )
-    fig.subplots_adjust(left=0.04, right=0.99, bottom=0.04, top=0.92, wspace=0.35, hspace=0.4)
-    _save(fig, out, "fig_6_17_to_6_44_lateral_sensitivity.png", figs, tight=False)
-    step("Figs. 6-17..6-44")
-    lat_peak = {
+    fig.subplots_adjust(left=0.04, right=0.99, bottom=0.05, top=0.92, wspace=0.35, hspace=0.4)
+    _save(fig, out, "fig_6_17_to_6_44_lateral_sensitivity.png", figs, THESIS_STAMP, tight=False)
+    return {
         p: {
             "roll": float(np.max(np.abs(s.roll))),
             "spiral": float(np.max(np.abs(s.spiral))),
@@ -391,10 +656,16 @@ def build_report(
         }
         for p, s in lat_sens.items()
     }
-    # root-derivative cross-checks on a few samples: App. B chain and FD of the roots
-    idx = np.linspace(0, t.size - 1, 5).astype(int)
+
+
+def _root_derivative_checks(e: Entry, lat_o: np.ndarray) -> tuple[float, float]:
+    """(App. B's chain, FD of the roots): the largest relative error against dk/dp =
+    -(dP/dp)(k)/P_s(k) on 5 samples x 7 derivatives x 4 roots."""
+    ok = e.ok
+    partials = e.c.lateral.partials
+    wlat = np.asarray(e.c.lateral.w)[ok]
     ab_err, fd_err = [], []
-    for i in idx:
+    for i in np.linspace(0, e.t.size - 1, 5).astype(int):
         w3, w2, w1_, w0_ = wlat[i]
         ab = sens.appendix_b_root_derivatives(w3, w2, w1_, w0_)
         for p in sens.LATERAL_PARAMETERS:
@@ -409,73 +680,97 @@ def build_report(
                 float(np.max(np.abs(wlat[i]) / np.maximum(np.abs(dwp), 1e-300))), 1e-12
             )
             hstep = min(hstep, 1e-6)
-            kp = sens.order_lateral(polynomial_roots((wlat[i] + hstep * dwp)[None, ::-1].T.copy()))[
-                0
-            ]
-            km = sens.order_lateral(polynomial_roots((wlat[i] - hstep * dwp)[None, ::-1].T.copy()))[
-                0
-            ]
-            fd = (kp - km) / (2 * hstep)
+            kp = sens.order_lateral(polynomial_roots((wlat[i] + hstep * dwp)[None, ::-1].T.copy()))
+            km = sens.order_lateral(polynomial_roots((wlat[i] - hstep * dwp)[None, ::-1].T.copy()))
+            fd = (kp[0] - km[0]) / (2 * hstep)
             fd_err.append(float(np.max(np.abs(fd - dk) / np.maximum(np.abs(dk), 1e-300))))
-    # full lateral sensitivity (Eq. 6.27) vs FD of the numerical solution, N_v, first 600 s
+    return max(ab_err), max(fd_err)
+
+
+def _full_lateral_check(e: Entry, lat_o: np.ndarray) -> float:
+    """Eq. 6.27 (N_v, y'''(0) = 1, first 600 s) against FD of the numerical solution of the
+    perturbed quartic: max |error| / max |sensitivity|."""
+    t, ok = e.t, e.ok
+    wlat = np.asarray(e.c.lateral.w)[ok]
     win = t - t[0] <= 600.0
     Cf = sens.fast_lateral_constants(lat_o[0], [0.0, 0.0, 0.0, 1.0])
-    tw = t[win]
-    dwp = np.asarray(partials["N_v"])[ok][win]
+    dwp = np.asarray(e.c.lateral.partials["N_v"])[ok][win]
     sw = sens.modal_sensitivity(
-        tw, lat_o[win], sens.root_derivatives(lat_o[win], wlat[win], dwp), "N_v"
+        t[win], lat_o[win], sens.root_derivatives(lat_o[win], wlat[win], dwp), "N_v"
     )
     ana = sens.full_lateral_sensitivity(sw, Cf)
-    hN = 1e-6 * float(np.max(np.abs(np.asarray(c.lateral.derivatives.N_v)[ok])))
-    fdn = sens.lateral_fd_numerical(tw, wlat[win], dwp, Cf, hN)
-    lat_full_fd = float(np.max(np.abs(fdn - ana)) / np.max(np.abs(ana)))
-    step("sensitivity cross-checks")
+    hN = 1e-6 * float(np.max(np.abs(np.asarray(e.c.lateral.derivatives.N_v)[ok])))
+    fdn = sens.lateral_fd_numerical(t[win], wlat[win], dwp, Cf, hN)
+    return float(np.max(np.abs(fdn - ana)) / np.max(np.abs(ana)))
 
-    # --- Figs. 7-1, 7-2: omega_n vs zeta with Level boundaries -------------------------------
+
+def _hq_figure(e: Entry, out: Path, figs: FigureList) -> None:
+    """Figs. 7-1, 7-2: omega_n against zeta of the short period and the dutch roll along the
+    entry with the MIL-F-8785C Level boundaries, the thesis model and the advisory's default
+    model, both paths marked every ENTRY_MARK_STEP s of mission time."""
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
+    models = ((e.an, ".-", "tab:blue"), (e.default, "-", "tab:orange"))
     for a, mode, title in (
         (ax[0], "short_period", "Fig. 7-1: short period"),
         (ax[1], "dutch_roll", "Fig. 7-2: dutch roll"),
     ):
-        z = an.mode_array(mode, "zeta")[ok]
-        wn = an.mode_array(mode, "omega_n")[ok]
-        a.plot(z, wn, "b.-", ms=2)
+        for an, style, color in models:
+            z = an.mode_array(mode, "zeta")[an.valid]
+            wn = an.mode_array(mode, "omega_n")[an.valid]
+            label = MODEL_STAMPS.get(an.model.model_name, an.model.model_name)
+            a.plot(z, wn, style, ms=2, lw=0.8, color=color, label=label)
+            time_marks(a, an.t[an.valid], z, wn, ENTRY_MARK_STEP, color=color)
         a.set_xlabel("zeta [-]")
         a.set_ylabel("omega_n [rad/s]")
-        a.set_title(title)
+        a.set_title(f"{title} (marks: mission time)")
     for zb, lab in ((0.30, "L1"), (0.20, "L2"), (0.15, "L3")):
         ax[0].axvline(zb, color="r", lw=0.8, ls="--")
         ax[0].text(zb, ax[0].get_ylim()[1] * 0.95, lab, color="r", fontsize=8)
+    ax[0].legend(fontsize=7, loc="lower right")
     zz = np.linspace(1e-3, 1.0, 200)
     for zmin, zw, col, lab in ((0.08, 0.15, "g", "Level 1"), (0.02, 0.05, "orange", "Level 2")):
         ax[1].axvline(zmin, color=col, ls="--", lw=0.8)
         ax[1].plot(zz, zw / zz, color=col, lw=0.8, label=f"{lab}: zeta >= {zmin}, zeta wn >= {zw}")
     ax[1].axhline(0.4, color="k", lw=0.5)
-    ax[1].set_ylim(0, max(2.0, float(np.nanmax(an.mode_array("dutch_roll", "omega_n")[ok])) * 1.1))
-    ax[1].set_xlim(0, 0.2)
+    wn_max = max(
+        float(np.nanmax(an.mode_array("dutch_roll", "omega_n")[an.valid])) for an, *_ in models
+    )
+    ax[1].set_ylim(0, max(2.0, wn_max * 1.1))
+    z_min = min(
+        float(np.nanmin(an.mode_array("dutch_roll", "zeta")[an.valid])) for an, *_ in models
+    )
+    ax[1].set_xlim(min(0.0, 1.05 * z_min), 0.2)  # a model's unstable dutch roll stays in view
     ax[1].legend(fontsize=7)
-    _save(fig, out, "fig_7_1_7_2_hq.png", figs)
-    step("Figs. 7-1, 7-2")
-    levels = {
-        m: np.asarray(an.mode_array(m, "level"))[ok]
-        for m in ("short_period", "dutch_roll", "roll", "spiral")
-    }
-    tc_roll = an.mode_array("roll", "time_constant")[ok]
-    t2_spiral = an.mode_array("spiral", "time_to_double")[ok]
+    _save(fig, out, "fig_7_1_7_2_hq.png", figs, model_stamp(THESIS_MODEL, DEFAULT_MODEL))
 
-    # --- Figs. 7-3..7-10: root-path study ----------------------------------------------------
-    study = rps.run_study()
+
+def _handling_qualities(an: TrajectoryAnalysis, ok: np.ndarray) -> HandlingQualitySummary:
+    """Sec. 7.2's numbers of one analysis on the samples ``ok``."""
+    return HandlingQualitySummary(
+        {
+            m: np.asarray(an.mode_array(m, "level"))[ok]
+            for m in ("short_period", "dutch_roll", "roll", "spiral")
+        },
+        an.mode_array("roll", "time_constant")[ok],
+        an.mode_array("spiral", "time_to_double")[ok],
+    )
+
+
+def _root_path_figures(study: list, out: Path, figs: FigureList) -> None:
+    """Figs. 7-3, 7-7, 7-9: the root paths of Cases 6, 10-12 (marked every STUDY_MARK_STEP s);
+    Figs. 7-4..7-10: the GMS and numerical responses of every case."""
     fig, ax = plt.subplots(figsize=(6, 5))
     for r in study:
         if r.spec.number in (6, 10, 11, 12):
-            ax.plot(r.k.real, r.k.imag, label=f"Case {r.spec.number}")
+            (line,) = ax.plot(r.k.real, r.k.imag, label=f"Case {r.spec.number}")
+            time_marks(ax, r.t, r.k.real, r.k.imag, STUDY_MARK_STEP, color=line.get_color())
     ax.plot([rps.K0.real], [rps.K0.imag], "ko")
     ax.plot([rps.K1.real], [rps.K1.imag], "k^")
     ax.set_xlabel("k_r [1/s]")
     ax.set_ylabel("k_i [1/s]")
     ax.legend()
-    ax.set_title("Figs. 7-3, 7-7, 7-9: root paths (Level 2 -> Level 1)")
-    _save(fig, out, "fig_7_3_7_7_7_9_root_paths.png", figs)
+    ax.set_title("Figs. 7-3, 7-7, 7-9: root paths (Level 2 -> Level 1; marks: t)")
+    _save(fig, out, "fig_7_3_7_7_7_9_root_paths.png", figs, STAMP_STUDY)
     groups = (
         ("7-4", (5, 6, 7)),
         ("7-5", (1, 8, 9)),
@@ -493,29 +788,7 @@ def build_report(
         a.legend(fontsize=7, loc="upper right")
         a.set_xlabel("t [s]")
         a.set_ylabel("y [-]")
-    _save(fig, out, "fig_7_4_to_7_10_root_path_responses.png", figs)
-    _trajectory_figure(traj, out, figs)
-    step("Figs. 7-3..7-10, 2-2")
-
-    # --- report ------------------------------------------------------------------------------
-    M.update(
-        cases={k: {m: v.as_dict() for m, v in cs.metrics.items()} for k, cs in cases.items()},
-        alpha_ratios=ratios,
-        alpha_fd=fd_checks,
-        alpha_peak_t=peak_t,
-        alpha_peak=peak,
-        lateral_peak=lat_peak,
-        appendix_b_max_rel_error=max(ab_err),
-        root_fd_max_rel_error=max(fd_err),
-        lateral_full_fd_rel_error=lat_full_fd,
-    )
-    comp = model_comparison.compare(traj)  # thesis vs consistent, aero band (issue 11)
-    model_comparison.figures(comp, lambda fig, name: _save(fig, out, name, figs))
-    md = _markdown(M, cases, an, c, ok, t, xi, study, levels, tc_roll, t2_spiral, figs, out)
-    md += model_comparison.section(comp)
-    report = safe_paths.write_text(out / "report.md", md, root=out)
-    step("report.md")
-    return ReportResult(out, report, list(figs), M, time.perf_counter() - t_start, figs.axes)
+    _save(fig, out, "fig_7_4_to_7_10_root_path_responses.png", figs, STAMP_STUDY)
 
 
 def _trajectory_figure(traj: Trajectory, out: Path, figs: list[Path]) -> None:
@@ -539,49 +812,62 @@ def _trajectory_figure(traj: Trajectory, out: Path, figs: list[Path]) -> None:
             ax[i, j].ticklabel_format(axis="y", useOffset=False)
     ax[0, 0].set_title("Fig. 2-2: the entry against mission time")
     ax[0, 1].set_title("... and against vehicle lengths flown (Eq. 4.7)")
-    _save(fig, out, "fig_2_2_trajectory.png", figs)
+    _save(fig, out, "fig_2_2_trajectory.png", figs, STAMP_NO_MODEL)
 
 
-def _cockpit_figure(t: np.ndarray, P: np.ndarray, out: Path, figs: list[Path]) -> None:
+def _cockpit_figure(e: Entry, out: Path, figs: list[Path]) -> None:
     """Figs. 4-17..4-19: the cockpit display (thesis Sec. 4.5) at COCKPIT_TIMES: P over the last
     30 s and the next 60 s at 1 s spacing (P interpolated on the analysed grid), drawn as the
     live cockpit draws it (advisory.bar_graph: bars of P - p_ref from the base p_ref = P_REF,
-    the fixed scale P_RANGE, the band 0 < P < p_ref, the boundary P = 0, the window minimum)."""
-    lo, hi = P_RANGE
-    colors = {"past": "tab:blue", "now": "red", "min": "orange", "ahead": "0.6"}
-    fig, axes = plt.subplots(1, len(COCKPIT_TIMES), figsize=(15, 4))
-    rel = np.arange(-COCKPIT_PAST, COCKPIT_AHEAD + 1.0)
-    for k, (a, now) in enumerate(zip(axes, COCKPIT_TIMES, strict=True)):
-        tt = now + rel
-        inside = (tt >= t[0]) & (tt <= t[-1])
-        g = bar_graph(rel, np.where(inside, np.interp(tt, t, P), np.nan), inside, P_REF)
-        for group, color in colors.items():
-            m = g.members(group) & g.valid
-            a.bar(g.rel[m], g.height[m], bottom=g.p_ref, width=0.9, color=color)
-        if g.i_min >= 0:
-            p_min = g.p_ref + g.height[g.i_min]
-            a.annotate(
-                f"min {p_min:+.3f}", (g.rel[g.i_min], p_min), xytext=(0, 12),
-                textcoords="offset points", ha="center", fontsize=8, color="darkorange",
-            )  # fmt: skip
-            state = f"P now = {np.interp(now, t, P):+.3f}" if t[0] <= now <= t[-1] else ""
-        else:
-            state = "outside the analysed window"
-        a.axhspan(0.0, g.p_ref, color="red", alpha=0.1, lw=0)  # as /cockpit/boundary
-        a.axhline(0.0, color="k", lw=1)
-        a.axhline(g.p_ref, color="0.4", lw=0.8, ls=":")
-        a.text(-29, 0.03, "P = 0: stability boundary", fontsize=7)
-        a.text(-29, g.p_ref - 0.07, f"bar base p_ref = {g.p_ref:.2f}", fontsize=7, color="0.3")
-        a.set_ylim(lo, hi)
-        a.set_xlim(-COCKPIT_PAST - 1, COCKPIT_AHEAD + 1)
-        a.set_xlabel("time from now [s]")
-        a.set_ylabel("P [-] (Eq. 4.29)")
-        a.set_title(f"Fig. 4-{17 + k}: ELAPSED TIME: {now:.0f} sec   {state}", fontsize=9)
+    the fixed scale P_RANGE, the band 0 < P < p_ref, the boundary P = 0, the window minimum).
+    Top row the thesis model, bottom row the advisory's default model (what the live cockpit
+    shows)."""
+    rows = (e.an, e.default)
+    fig, axes = plt.subplots(len(rows), len(COCKPIT_TIMES), figsize=(15, 7.5), squeeze=False)
+    for row, an in zip(axes, rows, strict=True):
+        t, P = an.t[an.valid], np.asarray(an.p)[an.valid]
+        for k, (a, now) in enumerate(zip(row, COCKPIT_TIMES, strict=True)):
+            _cockpit_panel(a, t, P, now)
+            label = MODEL_STAMPS.get(an.model.model_name, an.model.model_name)
+            a.set_title(f"Fig. 4-{17 + k}, {label}:\n{a.get_title()}", fontsize=8)
     fig.suptitle(
         "Cockpit display: past 30 s (blue), now (red), window minimum (orange), next 60 s (grey);"
         " bars from the base p_ref, as in the live cockpit"
     )
-    _save(fig, out, "fig_4_17_to_4_19_cockpit_display.png", figs)
+    _save(fig, out, "fig_4_17_to_4_19_cockpit_display.png", figs,
+          model_stamp(THESIS_MODEL, DEFAULT_MODEL))  # fmt: skip
+
+
+def _cockpit_panel(a, t: np.ndarray, P: np.ndarray, now: float) -> None:
+    """One cockpit display at mission time ``now`` [s] of P(t) on the axes ``a``."""
+    lo, hi = P_RANGE
+    colors = {"past": "tab:blue", "now": "red", "min": "orange", "ahead": "0.6"}
+    rel = np.arange(-COCKPIT_PAST, COCKPIT_AHEAD + 1.0)
+    tt = now + rel
+    inside = (tt >= t[0]) & (tt <= t[-1])
+    g = bar_graph(rel, np.where(inside, np.interp(tt, t, P), np.nan), inside, P_REF)
+    for group, color in colors.items():
+        m = g.members(group) & g.valid
+        a.bar(g.rel[m], g.height[m], bottom=g.p_ref, width=0.9, color=color)
+    if g.i_min >= 0:
+        p_min = g.p_ref + g.height[g.i_min]
+        a.annotate(
+            f"min {p_min:+.3f}", (g.rel[g.i_min], p_min), xytext=(0, 12),
+            textcoords="offset points", ha="center", fontsize=8, color="darkorange",
+        )  # fmt: skip
+        state = f"P now = {np.interp(now, t, P):+.3f}" if t[0] <= now <= t[-1] else ""
+    else:
+        state = "outside the analysed window"
+    a.axhspan(0.0, g.p_ref, color="red", alpha=0.1, lw=0)  # as /cockpit/boundary
+    a.axhline(0.0, color="k", lw=1)
+    a.axhline(g.p_ref, color="0.4", lw=0.8, ls=":")
+    a.text(-29, 0.03, "P = 0: stability boundary", fontsize=7)
+    a.text(-29, g.p_ref - 0.07, f"bar base p_ref = {g.p_ref:.2f}", fontsize=7, color="0.3")
+    a.set_ylim(lo, hi)
+    a.set_xlim(-COCKPIT_PAST - 1, COCKPIT_AHEAD + 1)
+    a.set_xlabel("time from now [s]")
+    a.set_ylabel("P [-] (Eq. 4.29)")
+    a.set_title(f"ELAPSED TIME: {now:.0f} sec   {state}")
 
 
 def _case_rows(cases, names, bound) -> list[str]:
@@ -602,71 +888,139 @@ def _case_rows(cases, names, bound) -> list[str]:
     return rows
 
 
-def _markdown(M, cases, an, c, ok, t, xi, study, levels, tc_roll, t2_spiral, figs, out) -> str:
-    L = []
-    L.append("# GMS analysis of the GHAME entry (thesis re-analysis)\n")
-    L.append(
-        f"Trajectory: `{M['trajectory']}`, {M['samples']} valid samples, t = {M['t_range'][0]:.0f}.."  # noqa: E501
-        f"{M['t_range'][1]:.0f} s. xi uses the vehicle's l = {c.reference_length:.3f} m (GHAME), "
-        "not the Orbiter length the thesis' xi axis implies (design note): compare times, not xi.\n"
+def _markdown(d: ReportData) -> str:
+    """report.md: the sections in the thesis' order, each naming the model of its numbers."""
+    sections = (
+        _md_header,
+        _md_models,
+        _md_alpha,
+        _md_alpha_sensitivity,
+        _md_modal,
+        _md_lateral_sensitivity,
+        _md_handling_qualities,
+        _md_root_paths,
     )
-    L.append("![](fig_2_2_trajectory.png)\n")
-    L.append(
+    return "\n".join(line for section in sections for line in section(d)) + "\n"
+
+
+def _md_header(d: ReportData) -> list[str]:
+    e, M = d.entry, d.metrics
+    return [
+        "# GMS analysis of the GHAME entry (thesis re-analysis)\n",
+        f"Trajectory: `{M['trajectory']}`, {M['samples']} valid samples, t = "
+        f"{M['t_range'][0]:.0f}..{M['t_range'][1]:.0f} s. xi uses the vehicle's l = "
+        f"{e.c.reference_length:.3f} m (GHAME), not the Orbiter length the thesis' xi axis "
+        "implies (design note): compare times, not xi.\n",
+        "![](fig_2_2_trajectory.png)\n",
         "Numbers below are computed, nothing is tuned to the thesis. Bounds are stated in "
-        "docs/gms.md.\n"
+        "docs/gms.md.\n",
+        f"**Model.** Sections 1-5 re-do the thesis' analyses with the **{THESIS_MODEL}** "
+        "stability model (App. A as printed); the live advisory and `reentry-gms "
+        f"analyze` default to the **{DEFAULT_MODEL}** model, so their P and Levels differ from "
+        "these. Every figure names its model at its bottom right; where the two differ the "
+        "report shows both (the table below, Figs. 4-16..4-19, 7-1, 7-2, the last section).\n",
+    ]
+
+
+def _md_models(d: ReportData) -> list[str]:
+    """The thesis (its text), the thesis model and the advisory's default model side by side."""
+    th, df = d.p_minima
+    fth = model_comparison.figures_of_merit(d.entry.an)
+    fdf = model_comparison.figures_of_merit(d.entry.default)
+
+    def levels(f, mode):
+        return ", ".join(f"{100 * x:.0f} % {k}" for k, x in f["level_share"][mode].items())
+
+    rows = [
+        ("P minimum (Eq. 4.29)", f"at ~{THESIS_P_MIN_T:.0f} s", f"{th.p:.3f} at {th.t:.0f} s",
+         f"{df.p:.3f} at {df.t:.0f} s"),
+        ("P at entry", "", f"{fth['p_entry']:.3f}", f"{fdf['p_entry']:.3f}"),
+        ("roll time constant [s]", "~750 (worse than Level 3)",
+         "{:.3g}..{:.3g}".format(*fth["roll_time_constant_s"]),
+         "{:.3g}..{:.3g}".format(*fdf["roll_time_constant_s"])),
+        ("spiral time to double [s]", "~300 (Level 1)",
+         "{:.3g}..{:.3g}".format(*fth["spiral_time_to_double_s"]),
+         "{:.3g}..{:.3g}".format(*fdf["spiral_time_to_double_s"])),
+        *((f"{m.replace('_', ' ')} Levels", "", levels(fth, m), levels(fdf, m))
+          for m in ("short_period", "dutch_roll", "overall")),
+    ]  # fmt: skip
+    head = f"| | thesis (text) | model: {THESIS_MODEL} | model: {DEFAULT_MODEL} (advisory) |"
+    lines = [
+        "## Thesis, thesis model and the advisory's default model\n",
+        head,
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows]
+    lines.append(
+        f"\nThe cockpit and `reentry-gms analyze` show the {DEFAULT_MODEL} column; the "
+        f"sections below the {THESIS_MODEL} column. Why the models differ: docs/stability.md "
+        "'Model variants'.\n"
     )
-    L.append("## 1. Second-order alpha perturbation (Sec. 4.3)\n")
+    return lines
+
+
+def _md_alpha(d: ReportData) -> list[str]:
+    cases = d.cases
+    L = [f"## 1. Second-order alpha perturbation (Sec. 4.3; model: {THESIS_MODEL})\n"]
     L += _case_rows(cases, ("alpha_sine", "alpha_cosine"), BOUND_SECOND_ORDER)
     L.append("")
     for n in ("alpha_sine", "alpha_cosine"):
         fz = cases[n].metrics["frozen"]
         L.append(
-            f"- {cases[n].title}: the frozen solution diverges after {_fmt(fz.divergence_cycles)} cycles "  # noqa: E501
-            f"(first half-cycle with amplitude error > 25 % or crossing error > 1/8 period); its max error "  # noqa: E501
-            f"{_fmt(fz.max_error)}. Thesis: 'quite invalid after approximately half a cycle'."
+            f"- {cases[n].title}: the frozen solution diverges after "
+            f"{_fmt(fz.divergence_cycles)} cycles (first half-cycle with amplitude error > 25 % "
+            f"or crossing error > 1/8 period); its max error {_fmt(fz.max_error)}. Thesis: "
+            "'quite invalid after approximately half a cycle'."
         )
+    amp = cases["alpha_cosine"].metrics["fast"].max_amplitude_error
     L.append(
         "- The fast-only solution keeps the zero crossings but overshoots the amplitude (max "
-        "amplitude "
-        f"error {_fmt(cases['alpha_cosine'].metrics['fast'].max_amplitude_error)} cosine-like), as the thesis says.\n"  # noqa: E501
+        f"amplitude error {_fmt(amp)} cosine-like), as the thesis says.\n"
     )
     L.append("![](fig_4_1_4_2_coefficients.png)\n![](fig_4_3_clock_roots.png)\n")
     L.append("![](fig_4_4_alpha_sine.png)\n![](fig_4_5_alpha_cosine.png)\n")
-    L.append("## 2. Alpha sensitivities (Sec. 4.4, Eqs. 4.14-4.28)\n")
+    return L
+
+
+def _md_alpha_sensitivity(d: ReportData) -> list[str]:
+    a = d.alpha
+    th, df = d.p_minima
+    L = [f"## 2. Alpha sensitivities (Sec. 4.4, Eqs. 4.14-4.28; model: {THESIS_MODEL})\n"]
     L.append(
         "| parameter | case | max abs d alpha/dp | at t [s] | vs FD of formula | vs FD of "
         "numerical |"
     )
     L.append("|---|---|---|---|---|---|")
-    for (p, name), (e1, e2) in M["alpha_fd"].items():
+    for (p, name), (e1, e2) in a.fd_checks.items():
         L.append(
-            f"| {ALPHA_PARAM_LABEL[p]} | {name} | {_fmt(M['alpha_peak'][(p, name)])} | "
-            f"{M['alpha_peak_t'][(p, name)]:.0f} | {_fmt(e1)} | {_fmt(e2)} |"
+            f"| {ALPHA_PARAM_LABEL[p]} | {name} | {_fmt(a.peak[(p, name)])} | "
+            f"{a.peak_t[(p, name)]:.0f} | {_fmt(e1)} | {_fmt(e2)} |"
         )
-    r = M["alpha_ratios"]
+    r = a.ratios
     L.append("")
     L.append("| ratio of peak sensitivities | sine-like | cosine-like | slow solution | thesis |")
     L.append("|---|---|---|---|---|")
-    L.append(
-        f"| Cm_alpha / Cm_q | {_fmt(r['sine'][0])} | {_fmt(r['cosine'][0])} | {_fmt(r['slow'][0])} | ~{THESIS_RATIO_CMA_CMQ:.0f} |"  # noqa: E501
-    )
-    L.append(
-        f"| Cm_alpha / CL_alpha | {_fmt(r['sine'][1])} | {_fmt(r['cosine'][1])} | {_fmt(r['slow'][1])} | ~{THESIS_RATIO_CMA_CLA:.0f} |"  # noqa: E501
-    )
+    for label, i, thesis in (
+        ("Cm_alpha / Cm_q", 0, THESIS_RATIO_CMA_CMQ),
+        ("Cm_alpha / CL_alpha", 1, THESIS_RATIO_CMA_CLA),
+    ):
+        L.append(
+            f"| {label} | {_fmt(r['sine'][i])} | {_fmt(r['cosine'][i])} | "
+            f"{_fmt(r['slow'][i])} | ~{thesis:.0f} |"
+        )
     L.append(
         "\nParameters in the Vinh-Laitone normalisation of longitudinal.py (CL_a per rad; Cm "
-        "on l; Cm_q per "
-        "rad of q l/V). The ratios depend on that normalisation. Tolerances: formula FD <= "
-        "1e-4 (algebra "
-        "of Eqs. 4.14-4.22); numerical FD: stated bound 0.5 of the peak (the sensitivity of a "
-        "first-order "
-        "GMS solution carries its O(eta) error, eta up to ~0.3 early on this trajectory).\n"
+        "on l; Cm_q per rad of q l/V). The ratios depend on that normalisation. Tolerances: "
+        "formula FD <= 1e-4 (algebra of Eqs. 4.14-4.22); numerical FD: stated bound 0.5 of the "
+        "peak (the sensitivity of a first-order GMS solution carries its O(eta) error, eta up "
+        "to ~0.3 early on this trajectory).\n"
     )
-    pk = max(M["alpha_peak_t"].values())
     L.append(
-        f"Sensitivity peaks at t = {min(M['alpha_peak_t'].values()):.0f}..{pk:.0f} s; the thesis puts the peak at "  # noqa: E501
-        f"50,000-60,000 (Orbiter) lengths, about 200-225 s, coinciding with the P minimum. "
-        f"Here P is minimal at t = {M['p_min'][1]:.0f} s (P = {M['p_min'][0]:.3f}; thesis ~{THESIS_P_MIN_T:.0f} s).\n"  # noqa: E501
+        f"Sensitivity peaks at t = {min(a.peak_t.values()):.0f}..{max(a.peak_t.values()):.0f} s; "
+        "the thesis puts the peak at 50,000-60,000 (Orbiter) lengths, about 200-225 s, "
+        f"coinciding with the P minimum. Here P is minimal at t = {th.t:.0f} s (P = {th.p:.3f}, "
+        f"model: {th.model}; thesis ~{THESIS_P_MIN_T:.0f} s); with the advisory's default model "
+        f"at t = {df.t:.0f} s (P = {df.p:.3f}, model: {df.model}).\n"
     )
     L.append(
         "![](fig_4_6_to_4_14_alpha_sensitivity.png)\n![](fig_4_15_4_16_stability_parameter.png)\n"
@@ -676,81 +1030,85 @@ def _markdown(M, cases, an, c, ok, t, xi, study, levels, tc_roll, t2_spiral, fig
         f"{', '.join(f'{x:.0f}' for x in COCKPIT_TIMES)} s), drawn as the live cockpit draws "
         f"them: bars of P - {P_REF:.2f} from the base P = {P_REF:.2f} (a display reference, not "
         f"a criterion; docs/recording.md), on the fixed P scale "
-        f"{P_RANGE[0]:+.2f}..{P_RANGE[1]:+.2f}:\n"
+        f"{P_RANGE[0]:+.2f}..{P_RANGE[1]:+.2f}; top row model {THESIS_MODEL}, bottom row model "
+        f"{DEFAULT_MODEL} (what the live cockpit shows):\n"
     )
     L.append("![](fig_4_17_to_4_19_cockpit_display.png)\n")
-    L.append("## 3. Short period (Sec. 5.4) and lateral-directional motion (Sec. 6.4)\n")
-    L.append(
-        f"Modal motions are compared within the first {gt.MODAL_WINDOW:.0f} s (see MODAL_WINDOW in "
-        "analysis/gms_entry.py: the numerical reference started from the mode's own initial state "
-        "also carries "
-        "O(eta) of the other modes, which grow relative to a decaying mode); full solutions "
-        "over their "
-        "whole valid range.\n"
-    )
-    L += _case_rows(
-        cases,
-        (
-            "short_period_sine",
-            "short_period_cosine",
-            "roll",
-            "spiral",
-            "dutch_roll_sine",
-            "dutch_roll_cosine",
-        ),
-        BOUND_MODAL_WINDOW,
-    )
+    return L
+
+
+def _md_modal(d: ReportData) -> list[str]:
+    cases = d.cases
+    L = [
+        "## 3. Short period (Sec. 5.4) and lateral-directional motion (Sec. 6.4; model: "
+        f"{THESIS_MODEL})\n",
+        f"Modal motions are compared within the first {gt.MODAL_WINDOW:.0f} s (see MODAL_WINDOW "
+        "in analysis/gms_entry.py: the numerical reference started from the mode's own initial "
+        "state also carries O(eta) of the other modes, which grow relative to a decaying mode); "
+        "full solutions over their whole valid range.\n",
+    ]
+    modal = ("short_period_sine", "short_period_cosine", "roll", "spiral", "dutch_roll_sine",
+             "dutch_roll_cosine")  # fmt: skip
+    L += _case_rows(cases, modal, BOUND_MODAL_WINDOW)
     L += _case_rows(cases, ("lateral_full_1", "lateral_full_2"), BOUND_FULL_QUARTIC)[2:]
     L.append("")
-    for n in (
-        "lateral_full_1",
-        "lateral_full_2",
-        "roll",
-        "short_period_cosine",
-        "dutch_roll_cosine",
-    ):
+    for n in ("lateral_full_1", "lateral_full_2", "roll", "short_period_cosine",
+              "dutch_roll_cosine"):  # fmt: skip
         cs = cases[n]
         gu = cs.metrics.get("gms_unflagged")
         gf = cs.metrics.get("gms_full_range")
         L.append(
-            f"- {cs.title}: whole range {_fmt(gf.max_error) if gf else 'n/a'}; without the eta cut "
-            f"(eta <= {cs.slowness_max:.2f} kept, beyond shown magenta) {_fmt(gu.max_error) if gu else 'n/a'}. "  # noqa: E501
+            f"- {cs.title}: whole range {_fmt(gf.max_error) if gf else 'n/a'}; without the eta "
+            f"cut (eta <= {cs.slowness_max:.2f} kept, beyond shown magenta) "
+            f"{_fmt(gu.max_error) if gu else 'n/a'}. "
             + (f"Notes: {'; '.join(cs.notes)}" if cs.notes else "")
         )
-    L.append(f"\nTurning points found by the stability model: {M['turning_points'] or 'none'}.\n")
+    L.append(
+        f"\nTurning points found by the stability model ({THESIS_MODEL}): "
+        f"{d.metrics['turning_points'] or 'none'}.\n"
+    )
     L.append("![](fig_5_8_5_9_longitudinal_roots.png)\n![](fig_5_10_to_5_13_short_period.png)\n")
     L.append("![](fig_6_8_to_6_10_lateral_roots.png)\n![](fig_6_11_to_6_16_lateral_motions.png)\n")
-    L.append("## 4. Lateral sensitivities (Sec. 6.5, Eqs. 6.23-6.27, App. B)\n")
+    return L
+
+
+def _md_lateral_sensitivity(d: ReportData) -> list[str]:
+    lat = d.lateral
+    L = [f"## 4. Lateral sensitivities (Sec. 6.5, Eqs. 6.23-6.27, App. B; model: {THESIS_MODEL})\n"]
     L.append("| derivative | roll | spiral | dutch roll |")
     L.append("|---|---|---|---|")
-    for p, v in M["lateral_peak"].items():
+    for p, v in lat.peak.items():
         L.append(f"| {p} | {_fmt(v['roll'])} | {_fmt(v['spiral'])} | {_fmt(v['dutch_roll'])} |")
-    order = sorted(M["lateral_peak"], key=lambda p: -M["lateral_peak"][p]["spiral"])
+    order = sorted(lat.peak, key=lambda p: -lat.peak[p]["spiral"])
     L.append(
-        f"\nPeak |dy/dp| per unit of each dimensional derivative (SI). Ranking by the spiral: {', '.join(order)}. "  # noqa: E501
-        "Thesis: N_v most, then L_v; L_p, Y_v, N_p least; spiral most sensitive, dutch roll least. "
-        "Note the derivatives have different units (N_v, L_v per m/s of side velocity), so a "
-        "ranking per unit "
-        "is unit-dependent, as in the thesis.\n"
+        "\nPeak |dy/dp| per unit of each dimensional derivative (SI). Ranking by the spiral: "
+        f"{', '.join(order)}. Thesis: N_v most, then L_v; L_p, Y_v, N_p least; spiral most "
+        "sensitive, dutch roll least. Note the derivatives have different units (N_v, L_v per "
+        "m/s of side velocity), so a ranking per unit is unit-dependent, as in the thesis.\n"
     )
     L.append(
-        f"Root derivatives dk/dp = -(dP/dp)(k)/P_s(k) vs FD of the roots: max rel. error "
-        f"{_fmt(M['root_fd_max_rel_error'])} (5 samples x 7 derivatives x 4 roots; bound 1e-2, FD step limited). "  # noqa: E501
-        f"App. B's chain (implemented independently, typos corrected: {len(sens.APPENDIX_B_TYPOS)} listed in "  # noqa: E501
-        f"sensitivity.APPENDIX_B_TYPOS) on the same samples: max rel. error {_fmt(M['appendix_b_max_rel_error'])}; "  # noqa: E501
-        "on a well-conditioned quartic it agrees to 1e-8 (tests), on the GHAME quartic (roots "
-        "over 3 decades) "
+        "Root derivatives dk/dp = -(dP/dp)(k)/P_s(k) vs FD of the roots: max rel. error "
+        f"{_fmt(lat.root_fd_max_rel_error)} (5 samples x 7 derivatives x 4 roots; bound 1e-2, "
+        "FD step limited). App. B's chain (implemented independently, typos corrected: "
+        f"{len(sens.APPENDIX_B_TYPOS)} listed in sensitivity.APPENDIX_B_TYPOS) on the same "
+        f"samples: max rel. error {_fmt(lat.appendix_b_max_rel_error)}; on a well-conditioned "
+        "quartic it agrees to 1e-8 (tests), on the GHAME quartic (roots over 3 decades) "
         "Ferrari's closed form loses digits to cancellation, which is why the implicit form "
         "is used.\n"
     )
     L.append(
-        f"Full sensitivity Eq. 6.27 (N_v, y'''(0) = 1, first 600 s) vs FD of the numerical solution of the "  # noqa: E501
-        f"perturbed quartic: max rel. error {_fmt(M['lateral_full_fd_rel_error'])} (bound 0.3: Eqs. 6.23-6.26 "  # noqa: E501
-        "differentiate the fast forms only, as the thesis does).\n"
+        "Full sensitivity Eq. 6.27 (N_v, y'''(0) = 1, first 600 s) vs FD of the numerical "
+        f"solution of the perturbed quartic: max rel. error {_fmt(lat.full_fd_rel_error)} "
+        "(bound 0.3: Eqs. 6.23-6.26 differentiate the fast forms only, as the thesis does).\n"
     )
     L.append("![](fig_6_17_to_6_44_lateral_sensitivity.png)\n")
-    L.append("## 5. Handling qualities (Sec. 7.2)\n")
-    for m, lev in levels.items():
+    return L
+
+
+def _md_handling_qualities(d: ReportData) -> list[str]:
+    hq = d.hq
+    L = [f"## 5. Handling qualities (Sec. 7.2; model: {THESIS_MODEL})\n"]
+    for m, lev in hq.levels.items():
         vals, counts = np.unique(lev, return_counts=True)
         share = ", ".join(
             f"{_level_label(int(v))}: {cnt / lev.size:.0%}"
@@ -762,37 +1120,43 @@ def _markdown(M, cases, an, c, ok, t, xi, study, levels, tc_roll, t2_spiral, fig
         "docs/stability.md 'Handling-quality applicability'); the stability verdict is from the "
         "roots, not from P (docs/stability.md 'The stability verdict comes from the roots')."
     )
+    tc, t2 = hq.roll_time_constant, hq.spiral_time_to_double
     L.append(
-        f"- roll time constant {np.nanmin(tc_roll):.0f}..{np.nanmax(tc_roll):.0f} s (thesis ~750 s, worse than Level 3); "  # noqa: E501
-        f"spiral time to double {np.nanmin(t2_spiral):.0f}..{np.nanmax(t2_spiral):.0f} s (thesis ~300 s, Level 1).\n"  # noqa: E501
+        f"- roll time constant {np.nanmin(tc):.0f}..{np.nanmax(tc):.0f} s (thesis ~750 s, worse "
+        f"than Level 3); spiral time to double {np.nanmin(t2):.0f}..{np.nanmax(t2):.0f} s "
+        "(thesis ~300 s, Level 1).\n"
+    )
+    L.append(
+        f"Figs. 7-1, 7-2 draw the paths of both models ({THESIS_MODEL} and {DEFAULT_MODEL}), "
+        f"marked every {ENTRY_MARK_STEP:.0f} s of mission time:\n"
     )
     L.append("![](fig_7_1_7_2_hq.png)\n")
-    L.append("## 6. Generic second-order root paths (Sec. 7.3)\n")
-    L.append(
+    return L
+
+
+def _md_root_paths(d: ReportData) -> list[str]:
+    L = [
+        "## 6. Generic second-order root paths (Sec. 7.3; no vehicle model)\n",
         "Response y(0) = 1, y'(0) = 0 over 0..100 s; Case 10: constant acceleration from Case "
-        "5's speed, "
-        "Cases 11/12: quarter ellipses inside the end-point rectangle (our choices, figures lost). "
-        "Assessment from the numerical response (GMS figures agree except Case 9).\n"
-    )
-    L.append(
+        "5's speed, Cases 11/12: quarter ellipses inside the end-point rectangle (our choices, "
+        "figures lost). Assessment from the numerical response (GMS figures agree except Case "
+        f"9). The root paths are marked every {STUDY_MARK_STEP:.0f} s.\n",
         "| case | path | GMS max err | max eta | equiv. zeta | equiv. omega_n | equiv. Level "
-        "| 5% settling [s] | roots Level 1 from [s] | between Cases 1, 2 |"
-    )
-    L.append("|---|---|---|---|---|---|---|---|---|---|")
-    for r in study:
+        "| 5% settling [s] | roots Level 1 from [s] | between Cases 1, 2 |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in d.study:
         L.append(
-            f"| {r.spec.number} | {r.spec.description} | {_fmt(r.gms_error)} | {r.max_slowness:.3f} | "  # noqa: E501
-            f"{r.equivalent_zeta:.3f} | {r.equivalent_omega_n:.3f} | {r.equivalent_level} | {r.settling_time:.1f} | "  # noqa: E501
-            f"{_fmt(r.time_at_level1)} | {'yes' if r.between_cases_1_and_2 else 'no'} |"
+            f"| {r.spec.number} | {r.spec.description} | {_fmt(r.gms_error)} | "
+            f"{r.max_slowness:.3f} | {r.equivalent_zeta:.3f} | {r.equivalent_omega_n:.3f} | "
+            f"{r.equivalent_level} | {r.settling_time:.1f} | {_fmt(r.time_at_level1)} | "
+            f"{'yes' if r.between_cases_1_and_2 else 'no'} |"
         )
     L.append(
         "\nThesis: responses always fall between the constant Cases 1 and 2; faster roots "
-        "approach Case 1, "
-        "slower Case 2; Case 10 higher frequency and damping than Case 5; Case 11 higher "
-        "frequency, less "
-        "damping than Case 6; Case 12 the opposite. 'between' = settling time, equivalent "
-        "zeta and omega_n "
-        "all within the Case 1-2 range.\n"
+        "approach Case 1, slower Case 2; Case 10 higher frequency and damping than Case 5; "
+        "Case 11 higher frequency, less damping than Case 6; Case 12 the opposite. 'between' = "
+        "settling time, equivalent zeta and omega_n all within the Case 1-2 range.\n"
     )
     L.append("![](fig_7_3_7_7_7_9_root_paths.png)\n![](fig_7_4_to_7_10_root_path_responses.png)\n")
-    return "\n".join(L) + "\n"
+    return L

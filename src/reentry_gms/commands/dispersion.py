@@ -179,7 +179,23 @@ def run(args) -> int:
     )
     print(
         f"P minimum: median {pm['p50']:.4g}, 5-95 % {pm['p5']:.4g}..{pm['p95']:.4g} "
-        f"(nominal {doc['nominal']['p_min']:.4g}); P(overall Level >= 3) max "
-        f"{doc['probability_level3_or_worse']['max']['overall']:.3g}"
+        f"(nominal {doc['nominal']['p_min']:.4g})"
     )
+    print(level3_line(doc["probability_level3_or_worse"]))
     return 0
+
+
+def level3_line(prob: dict) -> str:
+    """'P(Level >= 3) max per mode: short period 1, phugoid 0.25 (varies), ...; overall 1' from
+    summary.json's probability_level3_or_worse (a series that is only ever 0 or 1 is not
+    marked: it says which draws-independent samples are Level 3, not how likely)."""
+
+    def item(k: str) -> str:
+        mark = " (varies)" if prob["informative"][k] else ""
+        return f"{k.replace('_', ' ')} {prob['max'][k]:.3g}{mark}"
+
+    modes = [k for k in prob["max"] if k != "overall"]
+    return (
+        f"P(Level >= 3) max per mode: {', '.join(item(k) for k in modes)}; overall "
+        f"{item('overall')[len('overall ') :]}"
+    )

@@ -73,7 +73,10 @@ def _percentiles(values: np.ndarray) -> dict[float, np.ndarray]:
 
 
 def probability_level3(result: DispersionResult) -> dict[str, np.ndarray]:
-    """Per mode (and overall), per sample: fraction of the draws at Level 3 or worse."""
+    """Per mode (and overall), per sample: fraction of the draws at Level 3 or worse.
+    summary.json's ``informative`` says per series whether it lies strictly between 0 and 1
+    anywhere: the overall Level is the worst mode's, so with a mode at Level 3 or worse in every
+    draw the overall series is 0 (not assessed) or 1 and only the per-mode series inform."""
     return {k: result.level3_count[k] / result.n_draws for k in LEVEL_SERIES}
 
 
@@ -204,6 +207,7 @@ def summary(
             "t_s": t.tolist(),
             **{k: prob[k].tolist() for k in LEVEL_SERIES},
             "max": {k: float(prob[k].max()) for k in LEVEL_SERIES},
+            "informative": {k: bool(np.any((prob[k] > 0) & (prob[k] < 1))) for k in LEVEL_SERIES},
             "nominal_fraction": {k: float(result.nominal_level3[k].mean()) for k in LEVEL_SERIES},
         },
         "level3_fraction_per_draw": {k: _stats(result.level3_fraction[k]) for k in LEVEL_SERIES},

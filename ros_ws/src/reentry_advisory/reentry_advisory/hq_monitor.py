@@ -100,6 +100,7 @@ class HqMonitor(Node):
         self.band_file = DispersionBand.for_model(p["dispersion_summary"], self.model.model_name)
         self.band: DispersionBand | None = None  # applied while the plan is the one dispersed
         self.level3_ahead = (float("nan"), float("nan"))  # the last (probability, time)
+        self.level3_modes: dict[str, tuple[float, float]] = {}  # the same per mode
         self.regions = LiveRegions(self.debounce, include_phugoid_in_overall(self.model.spec))
         self.trackers = self.regions.trackers
         self.levels: dict[str, int] = dict.fromkeys(MODE_NAMES, 0)
@@ -220,9 +221,10 @@ class HqMonitor(Node):
         """(draws, P(Level 3 or worse) within the horizon, its time) of the dispersion band."""
         band = self.band  # read once (the plan callback may replace it)
         if band is None:
-            self.level3_ahead = (math.nan, math.nan)
+            self.level3_ahead, self.level3_modes = (math.nan, math.nan), {}
             return None
         self.level3_ahead = band.level3_peak(t, self.horizon)
+        self.level3_modes = band.mode_peaks(t, self.horizon)
         return (band.draws, *self.level3_ahead)
 
     # ---- verdicts and summary -----------------------------------------------------------------
@@ -241,7 +243,9 @@ class HqMonitor(Node):
             s.message += f"; {self.verdict.text}"
         kv = [KeyValue(key="mission_time", value=f"{self.last_time:.3f}")]
         if self.band is not None:
-            s.message += "; " + level3_ahead_text(*self.level3_ahead, self.horizon, self.band.draws)
+            s.message += "; " + level3_ahead_text(
+                *self.level3_ahead, self.horizon, self.band.draws, self.level3_modes
+            )
             prob, when = self.level3_ahead
             kv.append(KeyValue(key="dispersion.draws", value=str(self.band.draws)))
             kv.append(
@@ -252,6 +256,9 @@ class HqMonitor(Node):
             )
             if math.isfinite(prob):
                 kv.append(KeyValue(key="dispersion.level3_probability_time", value=f"{when:.3f}"))
+            for m, (p_mode, _) in self.level3_modes.items():
+                value = f"{p_mode:.4f}" if math.isfinite(p_mode) else "not covered"
+                kv.append(KeyValue(key=f"dispersion.level3_probability_ahead.{m}", value=value))
         for m in MODE_NAMES:
             tr = self.trackers[m]
             kv.append(KeyValue(key=f"{m}.level", value=str(self.levels[m])))
