@@ -7,6 +7,7 @@ and bag_replay declared parameters without descriptors)."""
 from __future__ import annotations
 
 import importlib
+import re
 
 import pytest
 import yaml
@@ -48,6 +49,35 @@ def test_every_parameter_has_one_spec_whose_default_it_satisfies(node):
             assert d.floating_point_range or d.integer_range, f"{node}.{name}"
         if spec.choices:
             assert spec.descriptor().additional_constraints == " | ".join(spec.choices)
+
+
+UNIT = re.compile(r"^\[[^\]]+\] ")  # a description starts with its unit: "[s wall] ..."
+
+
+@pytest.mark.parametrize("node", NODES)
+def test_every_numeric_parameter_has_a_range_and_a_unit(node):
+    """ros2 param describe shows a unit and a range for every number (window_past_s,
+    window_future_s, window_step_s had no range; diagnostics_period_s said only "[s wall]")."""
+    missing = []
+    for name, spec in _specs(node).items():
+        if isinstance(spec.default, int | float) and not isinstance(spec.default, bool):
+            if spec.range is None:
+                missing.append(f"{node}.{name}: no range")
+            if not UNIT.match(spec.description):
+                missing.append(f"{node}.{name}: no leading [unit] in {spec.description!r}")
+            elif not spec.description[UNIT.match(spec.description).end() :].strip():
+                missing.append(f"{node}.{name}: a unit and nothing else")
+    assert not missing, missing
+
+
+def test_diagnostics_period_is_one_spec_with_the_bounds_the_node_checks():
+    from reentry_advisory import diagnostics
+    from reentry_advisory.parameters import DIAGNOSTICS_PERIOD
+
+    assert DIAGNOSTICS_PERIOD.range == (diagnostics.MIN_PERIOD_S, diagnostics.MAX_PERIOD_S)
+    for node in NODES:
+        spec = _specs(node).get("diagnostics_period_s")
+        assert spec is None or spec is DIAGNOSTICS_PERIOD, node
 
 
 def test_params_file_gives_only_declared_parameters_within_their_specs():

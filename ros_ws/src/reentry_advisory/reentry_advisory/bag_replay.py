@@ -73,12 +73,12 @@ RO = {"read_only": True}  # read once at start
 Spec = parameters.Spec
 PARAMETERS = {
     "bag": Spec("", "the recording: a bag folder or an .mcap file", **RO),
-    "rate": Spec(1.0, "replay speed (1 = as recorded)", (0.001, 10000.0), **RO),
+    "rate": Spec(1.0, "[-] replay speed (1 = as recorded)", (0.001, 10000.0), **RO),
     "topics": Spec([""], "topics replayed ([''] = all in the recording)", **RO),
     "exclude_topics": Spec([""], "topics not replayed", **RO),
     "loop": Spec(False, "start again at the end", **RO),
     "wait_for_subscribers": Spec(
-        0, "hold the first message until this many subscribers match each topic", (0, 1000), **RO
+        0, "[subscribers] hold the first message until this many match each topic", (0, 1000), **RO
     ),
     "wait_timeout": Spec(10.0, "[s wall] at most this long for them", (0.0, 86400.0), **RO),
     "start_delay": Spec(0.0, "[s wall] before the first message", (0.0, 86400.0), **RO),

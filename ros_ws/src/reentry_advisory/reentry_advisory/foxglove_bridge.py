@@ -56,7 +56,7 @@ class _Listener(foxglove.ServerListener):
 PARAMETERS = {
     "port": parameters.Spec(
         DEFAULT_FOXGLOVE_PORT,
-        "TCP port of the WebSocket server on 127.0.0.1",
+        "[port number] TCP port of the WebSocket server on 127.0.0.1",
         (1, 65535),
         read_only=True,
     ),

@@ -56,19 +56,19 @@ Spec = parameters.Spec
 PARAMETERS = {
     "look_ahead": Spec("plan", "source of the future bars", choices=LOOK_AHEAD, **RO),
     # the window's bounds are checked together (at most 10000 bars: CockpitWindow)
-    "window_past_s": Spec(30.0, "[s] the bar graph's past", **RO),
-    "window_future_s": Spec(60.0, "[s] the bar graph's future", **RO),
-    "window_step_s": Spec(1.0, "[s] bar spacing", **RO),
+    "window_past_s": Spec(30.0, "[s] the bar graph's past", (0.0, 3600.0), **RO),
+    "window_future_s": Spec(60.0, "[s] the bar graph's future", (0.0, 3600.0), **RO),
+    "window_step_s": Spec(1.0, "[s] bar spacing", (0.001, 3600.0), **RO),
     "predictor_period_s": Spec(
         1.0, "[s] at most one prediction per this mission time", (0.0, 3600.0), **RO
     ),
     "predictor_dt_s": Spec(
         1.0, "[s] output spacing of the predicted trajectory", (0.001, 60.0), **RO
     ),
-    "max_batch": Spec(100, "states analysed in one batch when behind", (1, 100000), **RO),
-    "queue_depth": Spec(10000, "flight-state reader queue", (1, 1000000), **RO),
+    "max_batch": Spec(100, "[states] analysed in one batch when behind", (1, 100000), **RO),
+    "queue_depth": Spec(10000, "[messages] flight-state reader queue", (1, 1000000), **RO),
     "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
-    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "model": Spec(
         DEFAULT_MODEL,
         "stability model: sixdof, consistent, thesis (docs/stability.md)",

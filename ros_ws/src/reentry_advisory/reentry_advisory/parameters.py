@@ -83,6 +83,12 @@ class Spec:
         return value
 
 
+#: every node's diagnostics_period_s (the bounds of diagnostics.NodeDiagnostics)
+DIAGNOSTICS_PERIOD = Spec(
+    1.0, "[s wall] period of the node's /diagnostics status", (0.1, 3600.0), read_only=True
+)
+
+
 def declare(node: Node, specs: Mapping[str, Spec]) -> dict[str, object]:
     """Declare the parameters (each with its spec's default and descriptor) and return their
     values, checked against the specs."""

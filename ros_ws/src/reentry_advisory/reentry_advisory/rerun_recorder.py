@@ -67,7 +67,7 @@ from reentry_advisory.review_steps import (
     ModesStep,
 )
 from reentry_gms.advisory import input_checks as checks
-from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
+from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, check_p_ref
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_trajectory
 
@@ -229,7 +229,7 @@ PARAMETERS = {
         read_only=True,
     ),
     "cockpit_p_ref": Spec(
-        P_REF, "[-] bar graph base: bars show P - cockpit_p_ref", read_only=True
+        P_REF, "[-] bar graph base: bars show P - cockpit_p_ref", (0.0, P_RANGE[1]), read_only=True
     ),  # fmt: skip
     "flush_interval": Spec(
         1.0,
@@ -238,7 +238,7 @@ PARAMETERS = {
         read_only=True,
     ),
     "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
-    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), read_only=True),
+    "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "test_delay_s": Spec(
         0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
     ),  # fmt: skip

@@ -42,7 +42,7 @@ from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
 from reentry_gms.errors import InputError
-from reentry_gms.io.trajectory_file import check_play_window, load_trajectory
+from reentry_gms.io.trajectory_file import MAX_TIME_S, check_play_window, load_trajectory
 from reentry_gms.paths import default_trajectory
 
 # Relative names: a namespaced suite (__ns:=/vehicle1) has its own topics. The clock too, so two
@@ -63,20 +63,32 @@ Spec = parameters.Spec
 # 100x for make run; a player started by hand plays at 1x.
 PARAMETERS = {
     "trajectory_file": Spec("", "trajectory CSV ('' = the embedded entry)", **RO),
-    "rate_hz": Spec(5.0, "flight states per mission second", (0.1, parameters.MAX_RATE_HZ)),
-    "real_time_factor": Spec(1.0, "mission seconds per wall second", (0.01, parameters.MAX_RTF)),
-    "start_time": Spec(0.0, "first mission time played [s]", **RO),
-    "end_time": Spec(-1.0, "last mission time played [s] (-1 = end of file)", **RO),
+    "rate_hz": Spec(
+        5.0, "[1/s mission] flight states per mission second", (0.1, parameters.MAX_RATE_HZ)
+    ),
+    "real_time_factor": Spec(
+        1.0, "[-] mission seconds per wall second", (0.01, parameters.MAX_RTF)
+    ),
+    "start_time": Spec(0.0, "[s] first mission time played", (0.0, MAX_TIME_S), **RO),
+    "end_time": Spec(
+        -1.0, "[s] last mission time played (-1 = end of file)", (-1.0, MAX_TIME_S), **RO
+    ),
     "loop": Spec(False, "start again at start_time after the end"),
     "start_paused": Spec(False, "wait for ~/resume before the first state", **RO),
     "exit_at_end": Spec(False, "exit 0 after the last state", **RO),
     "min_subscribers": Spec(
-        0, "hold the first state until this many flight-state subscribers match", (0, 100), **RO
+        0,
+        "[subscribers] hold the first state until this many flight-state subscribers match",
+        (0, 100),
+        **RO,
     ),
     "clock_max_hz": Spec(
-        100.0, "most clock messages per wall second (0 = one per state)", (0.0, 10000.0), **RO
+        100.0,
+        "[1/s wall] most clock messages per wall second (0 = one per state)",
+        (0.0, 10000.0),
+        **RO,
     ),
-    "diagnostics_period_s": Spec(1.0, "[s wall]", (0.1, 3600.0), **RO),
+    "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "summary_file": Spec("", "JSON counts written at exit ('' = none)", **RO),
     "end_ack_timeout_s": Spec(
         30.0,
