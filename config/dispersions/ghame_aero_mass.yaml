@@ -1,4 +1,4 @@
-# GHAME aerodynamic and mass-property uncertainty for the Monte Carlo dispersion (issue 14).
+# GHAME aerodynamic and mass-property uncertainty for the Monte Carlo dispersion.
 #
 # x is the draw: multiplicative -> value * (1 + x), additive -> value + x (SI, per rad).
 # Sources of the approach (per-coefficient "variations" with correlations, applied on top of the
@@ -16,8 +16,8 @@
 # HONEST NOTE: the tables of those reports were not available here (only their abstracts), so
 # every MAGNITUDE below is engineering judgement in the spirit of those models, stated as such
 # per parameter; GHAME's deck is a conceptual-design (engineering-method) deck, so its
-# uncertainty is larger than the Shuttle's flight-calibrated one. Replace them with the
-# high-alpha Newtonian band of the physics issue (issue 11) when it lands.
+# uncertainty is larger than the Shuttle's flight-calibrated one. The high-alpha extension's
+# own band is ghame_aero_band.yaml (python -m reentry_gms.dispersion.aero_band).
 description: >-
   GHAME aero and mass-property dispersion, 1-sigma magnitudes by engineering judgement
   (approach of the Orbiter, X-33 and X-43A uncertainty models; see the file header).

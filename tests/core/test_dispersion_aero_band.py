@@ -1,5 +1,5 @@
-"""config/dispersions/ghame_aero_band.yaml: the issue-11 aero band as a dispersion input
-(reentry_gms.dispersion.aero_band): it is what the generator gives for the current model, it
+"""config/dispersions/ghame_aero_band.yaml: the high-alpha aero extension's band as a dispersion
+input (reentry_gms.dispersion.aero_band): it is what the generator gives for the current model, it
 never narrows the band along the entry, and a dispersion with it runs."""
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def test_shipped_file_is_the_generators_output(model, entry):
         assert a.shape == b.shape and np.allclose(a, b, rtol=1e-9, atol=1e-15), (name, stale)
     cfg = load_config(OUT, model.vehicle)
     assert set(cfg.names) == set(BAND_FIELDS)
-    assert all("issue 11" in p.source for p in cfg.parameters)
+    assert all("uncertainty band" in p.source for p in cfg.parameters)
 
 
 def test_the_file_never_narrows_the_band_along_the_entry(model, entry):

@@ -1,6 +1,6 @@
 """The implemented second-order alpha model (Eqs. 4.8-4.11, StabilityModel.coefficients) against
 numerical integration of the nonlinear planar equations (Eqs. 4.1-4.6) with the same GHAME
-aerodynamics (reentry_gms.stability.linearisation_check; method and numbers in docs/stability.md).
+aerodynamics (reentry_gms.validation.linearisation_check; method and numbers in docs/stability.md).
 
 Bounds are the measured values (docs/stability.md, "Linear model vs nonlinear planar simulation")
 with a margin; the negative checks show that a 20 % error in omega0 (or 20 % in omega1) breaks them.
@@ -15,7 +15,8 @@ import pytest
 
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
-from reentry_gms.stability.linearisation_check import (
+from reentry_gms.stability.model import StabilityModel
+from reentry_gms.validation.linearisation_check import (
     ENVELOPE_FLOOR,
     PlanarEntryModel,
     check_window,
@@ -24,7 +25,6 @@ from reentry_gms.stability.linearisation_check import (
     linear_response,
     zero_crossings,
 )
-from reentry_gms.stability.model import StabilityModel
 
 D = (0.1 * math.pi / 180.0, 0.01 * math.pi / 180.0)
 

@@ -1,5 +1,5 @@
 """The consistent fourth-order longitudinal model against the nonlinear planar simulation
-(reentry_gms.stability.linearisation_check_fourth; numbers in docs/stability.md)."""
+(reentry_gms.validation.linearisation_check_fourth; numbers in docs/stability.md)."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import pytest
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
 from reentry_gms.stability import consistent
-from reentry_gms.stability.linearisation_check import PlanarEntryModel
-from reentry_gms.stability.linearisation_check_fourth import check_window
 from reentry_gms.stability.model import StabilityModel
+from reentry_gms.validation.linearisation_check import PlanarEntryModel
+from reentry_gms.validation.linearisation_check_fourth import check_window
 
 
 @pytest.fixture(scope="module")

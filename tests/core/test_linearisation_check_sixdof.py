@@ -8,8 +8,8 @@ import pytest
 
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
-from reentry_gms.stability.linearisation_check_sixdof import check
 from reentry_gms.stability.rigid_body import RigidBody
+from reentry_gms.validation.linearisation_check_sixdof import check
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Monte Carlo dispersion of the aerodynamic and mass-property uncertainty (issue 14).
+"""Monte Carlo dispersion of the aerodynamic and mass-property uncertainty.
 
 ``config`` (config/dispersions/*.yaml: distributions, sources, correlations; validation),
 ``sampling`` (seeded per-draw streams, Gaussian copula), ``run`` (chunks of draws through

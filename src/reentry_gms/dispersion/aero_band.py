@@ -1,4 +1,4 @@
-"""The issue-11 aero uncertainty band as a dispersion file: ``python -m
+"""The high-alpha aero extension's uncertainty band as a dispersion file: ``python -m
 reentry_gms.dispersion.aero_band`` writes config/dispersions/ghame_aero_band.yaml.
 
 The band (``ExtendedGhameAero.coefficients(..., band=True).band``, docs/stability.md
@@ -63,7 +63,7 @@ def band_document(traj: Trajectory, model: StabilityModel, trajectory_name: str)
     mach = np.asarray(traj.data["mach"], dtype=float)
     band = band_along(traj, model)
     source = (
-        "issue 11: the high-alpha aero extension's uncertainty band (docs/stability.md, "
+        "the high-alpha aero extension's uncertainty band (docs/stability.md, "
         "'Uncertainty band': max |Q_variant - Q| over lee law x alpha form x Mach form), along "
         f"{trajectory_name}, largest over Mach windows of +-{STEP:g} (python -m "
         "reentry_gms.dispersion.aero_band)"
@@ -79,7 +79,7 @@ def band_document(traj: Trajectory, model: StabilityModel, trajectory_name: str)
         }
     return {
         "description": (
-            "The consistent model's high-alpha method uncertainty (issue 11) as a dispersion: "
+            "The consistent model's high-alpha method uncertainty as a dispersion: "
             "per coefficient a uniform additive offset within +- the band, the same fraction "
             "of the band along the entry; coefficients independent (the variants move them "
             "together, their joint law is not known). Aero only: for the mass properties and "

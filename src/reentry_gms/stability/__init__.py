@@ -3,8 +3,8 @@
 ``vehicle`` (Table 2.1), ``ghame_aero`` (the aero deck and its extrapolation), ``longitudinal``
 (Eqs. 4.8-4.11, 4.29, App. A), ``lateral`` (Eqs. 6.7, 6.12-6.15), ``modes`` (mode identification,
 turning points), ``handling_qualities`` (MIL-F-8785C Levels), ``model`` (``StabilityModel``: the
-per-sample and whole-trajectory analysis) and ``linearisation_check`` (Eq. 4.8 against the
-nonlinear planar equations).
+per-sample and whole-trajectory analysis). The checks of these models against nonlinear
+simulation are studies in ``reentry_gms.validation`` (``linearisation_check*``).
 Imports: the base modules, ``atmosphere`` and ``io``; nothing from ``gms``, ``trajectory``,
 ``analysis`` or ``advisory``.
 """

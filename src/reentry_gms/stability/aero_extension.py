@@ -1,4 +1,4 @@
-"""The GHAME deck extended beyond its tables with hypersonic impact theory (issue 11).
+"""The GHAME deck extended beyond its tables with hypersonic impact theory.
 
 Inside the tables (alpha -3..21 deg, Mach 0.4..24) the numbers are those of
 :class:`~reentry_gms.stability.ghame_aero.GhameAero` (natural cubic spline in alpha, linear in

@@ -1,4 +1,4 @@
-"""The physically consistent fourth-order models (``model: consistent``, issue 11), elementwise
+"""The physically consistent fourth-order models (``model: consistent``), elementwise
 numpy over flight states.
 
 Differences from the thesis' App. A / Eqs. 5.11-5.21 / 6.7 (``model: thesis``), each because the

@@ -16,9 +16,9 @@ Decisions on the garbled text (checked by dimensions and by re-deriving; see doc
 * Eq. 4.10's "- delta^2 CL_a CD0" counts the drag deceleration twice: the term delta (V'/V) CL_a
   (from d/dt of the lift term) already holds it, since V'/V = -delta CD - g l sin(gamma)/V^2
   (Eq. 4.1). Re-deriving Eq. 4.8 from Eqs. 4.1-4.6 gives it once; the nonlinear planar check
-  (linearisation_check.py, docs/stability.md) confirmed it: with the path held on the nominal the
-  error fell from 6.6e-3 to 3.1e-4 (1600-1700 s) without the duplicate. "derived" drops it,
-  "as_printed" keeps it. (It is at most ~1 % of omega0, late in the entry.)
+  (validation/linearisation_check.py, docs/stability.md) confirmed it: with the path held on the
+  nominal the error fell from 6.6e-3 to 3.1e-4 (1600-1700 s) without the duplicate. "derived"
+  drops it, "as_printed" keeps it. (It is at most ~1 % of omega0, late in the entry.)
 * Eqs. 4.23 and 4.24 have their left-hand sides swapped: d omega1/d CL_a = delta and
   d omega0/d CL_a = delta' + delta V'/V - delta^2 sigma Cm_q (4.23 as printed has no CD0 term,
   consistent with the duplicate above being an error). Partials below are exact derivatives of

@@ -1,6 +1,6 @@
 """The stability model of the advisory: one flight state (or a whole trajectory) -> P, the
 second-order coefficients, longitudinal and lateral roots, modal figures and handling-quality
-Levels. Public API (contract, /tmp/contracts.md section 2):
+Levels. Public API (the contract of docs/stability.md, "Layout"):
 
     model = StabilityModel.default()
     r = model.evaluate(sample)          # never raises; r.valid / r.reasons
@@ -223,7 +223,7 @@ THESIS_AERO_METHOD = "ghame_tables+least_squares_fit(thesis Sec. 4.3)"
 class StabilityModel:
     """GHAME + MIL-F-8785C Class III Cat B stability model (fits precomputed at construction).
 
-    model: "thesis" (default: the thesis' equations, App. A as printed, exactly as before issue 11)
+    model: "thesis" (default: the thesis' equations, App. A as printed)
     or "consistent" (stability/consistent.py: actual dynamic pressure in every derivative, trimmed
     Cm, V^2/r and path-angle terms, Ixz, CAP from one scaling with g0; force_scale and a6_cm are
     then "dynamic_pressure" and "trim" whatever is passed). ``default(model="consistent")`` also

@@ -167,8 +167,9 @@ class BagReplay(Node):
         for t, pub in self.pubs.items():
             if t == "/clock":
                 # every /clock reader the graph knows (sim-time nodes; there may be none) must be
-                # matched, or the first recorded times go to nobody: a volatile late joiner
-                # (found: 76 of 200 /clock messages arrived when the machine was busy)
+                # matched, or the first recorded times go to nobody: /clock is volatile, a
+                # reader matched late misses what was published before (most of it on a busy
+                # machine)
                 if not readers_matched(self, pub):
                     return False
             elif pub.get_subscription_count() < self.wait_for:

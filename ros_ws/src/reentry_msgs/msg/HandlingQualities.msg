@@ -22,7 +22,7 @@ bool level3_or_worse            # overall level 3 or worse now (debounced)
 float64 region_start_time       # [s] start of the current overall Level-3-or-worse region (0 if none)
 HqRegion[] predicted            # next predicted Level-3-or-worse region per mode inside the 60 s look-ahead
 
-# Dispersion (issue 14): from the plan's `reentry-gms dispersion` summary.json, parameter
+# Dispersion: from the plan's `reentry-gms dispersion` summary.json, parameter
 # dispersion_summary of hq_monitor (docs/dispersion.md). "How likely is Level 3 or worse within
 # the look-ahead, given the aero and mass-property uncertainty?" Without a summary, or while the
 # plan received is not the trajectory dispersed: has_dispersion false and the numbers 0 (never NaN).

@@ -26,7 +26,7 @@ float64 window_min_p            # [-] minimum valid P in the window
 float64 window_min_time         # [s] relative time of that minimum
 string look_ahead               # "plan" or "predictor"
 
-# Dispersion band (issue 14): from the plan's `reentry-gms dispersion` summary.json, parameter
+# Dispersion band: from the plan's `reentry-gms dispersion` summary.json, parameter
 # dispersion_summary of gms_analyzer (docs/dispersion.md). Without one, or while the plan received
 # is not the trajectory dispersed: has_dispersion false, the arrays of the window's length with
 # 0 and false, the numbers 0 (never NaN). Per bar, at the bar's mission time on the plan's

@@ -15,7 +15,7 @@ Errors are max |dx_nl - dx_lin| of the perturbed state's own component over the 
 relative to max |dx_nl| of that component; ``linearity`` compares the responses to d and 10 d.
 ``omega_fit``: the oscillation frequency of each response from its zero crossings (mean over
 the window) [rad/s], the frozen model's against the nonlinear one's.
-``python -m reentry_gms.stability.linearisation_check_sixdof`` prints the table of
+``python -m reentry_gms.validation.linearisation_check_sixdof`` prints the table of
 docs/stability.md (a few minutes); tests/core/test_linearisation_check_sixdof.py runs one case.
 """
 

@@ -1,5 +1,5 @@
 """The consistent fourth-order longitudinal model (stability/consistent.py) checked against the
-nonlinear planar simulation of :mod:`reentry_gms.stability.linearisation_check` (Eqs. 4.1-4.6,
+nonlinear planar simulation of :mod:`reentry_gms.validation.linearisation_check` (Eqs. 4.1-4.6,
 same GHAME aerodynamics as the model, trimmed by the control coefficient, flight path held by the
 time-only normal force; the perturbed copies fly free: the time-only inputs drop out of the
 perturbation equations).
@@ -10,7 +10,7 @@ with A(t) = consistent.longitudinal_matrix on the NOMINAL run's states (every 0.
 time between), from x_nl(t0), by DOP853 (rtol 1e-10). Metrics: max |dalpha_nl/d - x_alpha| and
 max |dV_nl/d - x_V| / max |dV_nl/d| over the window.
 
-    python -m reentry_gms.stability.linearisation_check_fourth   # the table of docs/stability.md
+    python -m reentry_gms.validation.linearisation_check_fourth   # the table of docs/stability.md
 """
 
 from __future__ import annotations
@@ -23,11 +23,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from reentry_gms.stability import consistent
-from reentry_gms.stability.linearisation_check import (
+from reentry_gms.stability.model import StabilityModel
+from reentry_gms.validation.linearisation_check import (
     PlanarEntryModel,
     _trajectory_from_states,
 )
-from reentry_gms.stability.model import StabilityModel
 
 WINDOWS: tuple[tuple[float, float], ...] = (
     (225.0, 300.0),

@@ -648,7 +648,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Print the comparison tables of docs/stability.md (about 5-10 min on the shared machine)."""
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m reentry_gms.stability.linearisation_check")
+    p = argparse.ArgumentParser(prog="python -m reentry_gms.validation.linearisation_check")
     p.add_argument(
         "--config",
         action="append",
