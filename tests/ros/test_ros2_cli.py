@@ -203,7 +203,7 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
     r = cli.run("param", "describe", "--no-daemon", "/trajectory_player",
                 "real_time_factor", "trajectory_file")  # fmt: skip
     assert r.returncode == 0, r.stderr
-    assert "Description: mission seconds per wall second" in r.stdout, r.stdout
+    assert "Description: [-] mission seconds per wall second" in r.stdout, r.stdout
     assert "Min value: 0.01" in r.stdout and "Max value: 10000.0" in r.stdout, r.stdout
     assert re.search(r"trajectory_file\n(?:.*\n)*?\s+Read only: true", r.stdout), r.stdout
     r = cli.run("param", "get", "--no-daemon", "/trajectory_player", "real_time_factor")
@@ -307,3 +307,84 @@ def test_pkg_executables_are_the_node_executables_only(domain_id):
     assert p.returncode == 0, p.stderr
     listed = sorted(line.split()[1] for line in p.stdout.splitlines() if line.strip())
     assert listed == sorted(nodes) and PKG not in listed, p.stdout
+
+
+# ---- the docs' ros2 commands, as printed -------------------------------------------------------
+DOC_BLOCKS = (("docs/nodes.md", "### With the ros2 command line"),
+              ("README.md", "## With the ros2 command line"))  # fmt: skip
+NOT_QUERIES = ("ros2 launch", "ros2 topic hz")  # tested above (launch, the hz of a played entry)
+
+
+def _doc_commands(path: str, heading: str) -> list[str]:
+    """The commands of the first code block under ``heading``: continuation lines joined,
+    comments and `source` lines dropped."""
+    text = (ROOT / path).read_text()
+    block = text[text.index(heading) :].split("```", 2)[1].split("\n", 1)[1]
+    joined = block.replace("\\\n", " ")
+    commands = []
+    for line in joined.splitlines():
+        cmd = re.sub(r"\s+#.*$", "", line).strip()
+        if cmd and not cmd.startswith(("#", "source ")):
+            commands.append(cmd)
+    return commands
+
+
+def _check_query(cmd: str, r: subprocess.CompletedProcess) -> None:
+    """What each printed query must show against the three nodes (the comment's promise)."""
+    said = r.stdout + r.stderr
+    assert r.returncode == 0, f"{cmd}: exit {r.returncode}\n{said}"
+    if " node list" in cmd:
+        for n in ("/gms_analyzer", "/hq_monitor", "/trajectory_player"):
+            assert n in r.stdout.split(), f"{cmd}: {n} missing\n{said}"
+    elif " node info" in cmd:
+        subs = r.stdout.split("Publishers:")[0]
+        assert "/reentry/flight_state: reentry_msgs/msg/FlightState" in subs, f"{cmd}\n{said}"
+        assert "/reentry/stability: reentry_msgs/msg/StabilityAdvisory" in r.stdout, said
+    elif " topic info" in cmd:
+        assert "Publisher count: 1" in r.stdout, f"{cmd}\n{said}"
+        assert "Subscription count: 2" in r.stdout, f"{cmd}: analyzer and monitor\n{said}"
+        assert "TRANSIENT_LOCAL" in r.stdout and "RELIABLE" in r.stdout, said
+    elif " param describe" in cmd:
+        assert "Description: [-] mission seconds per wall second" in r.stdout, said
+        assert "Min value: 0.01" in r.stdout, said
+    elif " param set" in cmd:
+        assert "Set parameter successful" in r.stdout, said
+    elif " interface show" in cmd:
+        assert "float64 mission_time" in r.stdout, said
+
+
+def test_the_docs_ros2_commands_work_as_printed(cli, tmp_path):
+    """The ros2 lines of docs/nodes.md and the README, run through bash as printed: the three
+    `ros2 run` lines start the nodes (the player also paused, so that it stays for the
+    queries), then every distinct query line of both blocks twice. --no-daemon queries with
+    the default 0.5 s spin had seen 1 of the 3 nodes; the printed ones wait for discovery."""
+    blocks = {path: _doc_commands(path, heading) for path, heading in DOC_BLOCKS}
+    assert blocks["docs/nodes.md"][:4] == blocks["README.md"][:4], "the two blocks start alike"
+    setup, runs = blocks["docs/nodes.md"][0], []
+    assert setup.startswith("P=$(ros2 pkg prefix reentry_advisory)")
+    for cmd in blocks["docs/nodes.md"][1:]:
+        if cmd.startswith("ros2 run"):
+            runs.append(cmd.removesuffix("&").strip())
+    assert [c.split()[3] for c in runs] == ["gms_analyzer", "hq_monitor", "trajectory_player"]
+    logs = {}
+    for cmd in runs:
+        node = cmd.split()[3]
+        logs[node] = tmp_path / f"{node}.log"
+        extra = " -p start_paused:=true" if node == "trajectory_player" else ""
+        cli.start(logs[node], "bash", "-c", f"{setup}; exec {cmd}{extra}")
+    for node in ("gms_analyzer", "hq_monitor"):
+        cli.wait_for(logs[node], "plan analysed")
+    queries = list(
+        dict.fromkeys(
+            c
+            for cmds in blocks.values()
+            for c in cmds
+            if c.startswith("ros2 ") and not c.startswith(("ros2 run", *NOT_QUERIES))
+        )
+    )
+    assert any(" node info" in q for q in queries) and any(" topic info" in q for q in queries)
+    for _ in range(2):
+        for cmd in queries:
+            r = subprocess.run(["bash", "-c", f"{setup}; {cmd}"], env=cli.env,
+                               capture_output=True, text=True, timeout=120)  # fmt: skip
+            _check_query(cmd, r)
