@@ -736,10 +736,15 @@ def _hq_figure(e: Entry, out: Path, figs: FigureList) -> None:
         float(np.nanmax(an.mode_array("dutch_roll", "omega_n")[an.valid])) for an, *_ in models
     )
     ax[1].set_ylim(0, max(2.0, wn_max * 1.1))
-    z_min = min(
-        float(np.nanmin(an.mode_array("dutch_roll", "zeta")[an.valid])) for an, *_ in models
-    )
-    ax[1].set_xlim(min(0.0, 1.05 * z_min), 0.2)  # a model's unstable dutch roll stays in view
+    left = -0.05  # the Level boundaries stay readable; a path beyond is named, not squeezed in
+    ax[1].set_xlim(left, 0.2)
+    for k, (an, _, color) in enumerate(models):
+        z = an.mode_array("dutch_roll", "zeta")[an.valid]
+        if np.nanmin(z) < left:
+            share = float(np.mean(z < left))
+            ax[1].text(0.02, 0.60 - 0.06 * k, f"{an.model.model_name}: zeta down to "
+                       f"{np.nanmin(z):.2f}, {share:.0%} of samples left of the axis",
+                       transform=ax[1].transAxes, fontsize=7, color=color)  # fmt: skip
     ax[1].legend(fontsize=7)
     _save(fig, out, "fig_7_1_7_2_hq.png", figs, model_stamp(THESIS_MODEL, DEFAULT_MODEL))
 
