@@ -78,12 +78,12 @@ def test_every_report_figure_has_labelled_axes(report_result):
 def test_dense_oscillation_is_drawn_as_its_envelope():
     import matplotlib.pyplot as plt
 
-    from reentry_gms.analysis.report import _plot_dense
+    from reentry_gms.analysis.report_figures import plot_dense
 
     x = np.linspace(0.0, 1000.0, 20_000)
     fig, ax = plt.subplots()
-    _plot_dense(ax, x, np.exp(-x / 500) * np.sin(2.0 * x), "k-", label="y")
-    _plot_dense(ax, x, np.sin(0.01 * x), "r-", label="slow")
+    plot_dense(ax, x, np.exp(-x / 500) * np.sin(2.0 * x), "k-", label="y")
+    plot_dense(ax, x, np.sin(0.01 * x), "r-", label="slow")
     lines = ax.get_lines()
     assert [ln.get_label() for ln in lines][:1] == ["y (envelope)"] and len(lines) == 3
     np.testing.assert_allclose(lines[0].get_ydata()[0], 1.0, atol=0.01)  # upper envelope
@@ -95,12 +95,12 @@ def test_dense_oscillation_is_drawn_as_its_envelope():
 def test_shared_x_label_counts_for_every_panel_of_the_column():
     import matplotlib.pyplot as plt
 
-    from reentry_gms.analysis.report import _shared_xlabel
+    from reentry_gms.analysis.report_figures import shared_xlabel
 
     fig, ax = plt.subplots(3, 2, sharex="col")
     ax[-1, 0].set_xlabel("t [s]")
-    assert [_shared_xlabel(a) for a in ax[:, 0]] == ["t [s]"] * 3
-    assert [_shared_xlabel(a) for a in ax[:, 1]] == [""] * 3  # unlabelled column: caught
+    assert [shared_xlabel(a) for a in ax[:, 0]] == ["t [s]"] * 3
+    assert [shared_xlabel(a) for a in ax[:, 1]] == [""] * 3  # unlabelled column: caught
     plt.close(fig)
 
 
@@ -117,7 +117,7 @@ def default_analysis():
 def test_every_figure_names_its_model(report_result):
     """Each figure is stamped with the model(s) it shows; the figures of P, the cockpit and
     Figs. 7-1/7-2 name both the thesis model and the advisory's default model."""
-    from reentry_gms.analysis.report import MODEL_STAMPS, STAMP_NO_MODEL, STAMP_STUDY
+    from reentry_gms.analysis.report_figures import MODEL_STAMPS, STAMP_NO_MODEL, STAMP_STUDY
     from reentry_gms.stability.model import DEFAULT_MODEL
 
     names = {p.name for p in report_result.figures}
@@ -162,7 +162,7 @@ def test_entry_paths_of_figs_7_1_7_2_carry_time_marks(report_result, default_ana
     """Each panel marks both models' paths every ENTRY_MARK_STEP s: the default model's marks
     (analysed here apart from the report) are exactly its finite (zeta, omega_n) points at
     those times, and the thesis model's path is marked too."""
-    from reentry_gms.analysis.report import ENTRY_MARK_STEP
+    from reentry_gms.analysis.report_figures import ENTRY_MARK_STEP
 
     a = default_analysis
     times = np.arange(0.0, 700.0 + 1e-9, ENTRY_MARK_STEP)
@@ -185,7 +185,7 @@ def test_entry_paths_of_figs_7_1_7_2_carry_time_marks(report_result, default_ana
 def test_time_marks_sit_on_the_path_and_skip_gaps():
     import matplotlib.pyplot as plt
 
-    from reentry_gms.analysis.report import time_marks
+    from reentry_gms.analysis.report_figures import time_marks
 
     t = np.arange(0.0, 101.0)
     x, y = np.cos(t / 50), np.sin(t / 50)
@@ -203,7 +203,7 @@ def test_study_root_paths_carry_time_marks(report_result):
     """Figs. 7-3/7-7/7-9 mark the root of each drawn case every STUDY_MARK_STEP s over
     0..100 s, on the case's own root path."""
     from reentry_gms.analysis import root_paths as rps
-    from reentry_gms.analysis.report import STUDY_MARK_STEP
+    from reentry_gms.analysis.report_figures import STUDY_MARK_STEP
 
     (panel,) = report_result.axes["fig_7_3_7_7_7_9_root_paths.png"]
     per_case = int(round(rps.T_END / STUDY_MARK_STEP)) + 1

@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import matplotlib
@@ -32,252 +31,38 @@ from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, bar_graph  # noqa: E4
 from reentry_gms.analysis import gms_entry as gt  # noqa: E402
 from reentry_gms.analysis import model_comparison  # noqa: E402
 from reentry_gms.analysis import root_paths as rps  # noqa: E402
+from reentry_gms.analysis.report_figures import (  # noqa: E402
+    ALPHA_PARAM_LABEL,
+    COCKPIT_AHEAD,
+    COCKPIT_PAST,
+    COCKPIT_TIMES,
+    ENTRY_MARK_STEP,
+    MODEL_STAMPS,
+    STAMP_NO_MODEL,
+    STAMP_STUDY,
+    STUDY_MARK_STEP,
+    THESIS_MODEL,
+    FigureList,
+    model_stamp,
+    plot_dense,
+    save,
+    time_marks,
+)
+from reentry_gms.analysis.report_markdown import markdown  # noqa: E402
+from reentry_gms.analysis.report_results import (  # noqa: E402
+    AlphaSensitivity,
+    Entry,
+    HandlingQualitySummary,
+    LateralSensitivity,
+    PMinimum,
+    ReportData,
+    ReportResult,
+)
 from reentry_gms.gms import polynomial_roots  # noqa: E402
 from reentry_gms.gms import sensitivity as sens  # noqa: E402
 from reentry_gms.io import safe_paths  # noqa: E402
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory  # noqa: E402
 from reentry_gms.stability.model import DEFAULT_MODEL, TrajectoryAnalysis  # noqa: E402
-
-# thesis statements compared in the report
-THESIS_RATIO_CMA_CMQ = 2000.0
-THESIS_RATIO_CMA_CLA = 500.0
-THESIS_P_MIN_T = 225.0  # [s]
-THESIS_SENS_PEAK_XI = (50_000.0, 60_000.0)  # Orbiter lengths, ~ 200-225 s (design note)
-ALPHA_PARAM_LABEL = {"cl_alpha": "C_L_alpha", "cm_alpha": "C_m_alpha", "cm_q": "C_m_q"}
-ALPHA_PARAM_FIELD = {"cl_alpha": "cl_alpha", "cm_alpha": "cm_alpha_l", "cm_q": "cm_q_l"}
-
-# stated bounds (docs/gms.md): GMS vs numerical, max |error| / max |reference|
-# second order: the alpha clock roots lie near the real axis early in the entry (eta up to 0.32;
-# Airy calibration: local error ~0.4 eta), which costs the cosine-like case phase (docs/gms.md).
-BOUND_SECOND_ORDER = 0.25
-BOUND_FULL_QUARTIC = 0.10
-BOUND_MODAL_WINDOW = 0.20
-
-
-COCKPIT_TIMES = (30.0, 200.0, 400.0)  # [s] thesis Figs. 4-17..4-19
-COCKPIT_PAST, COCKPIT_AHEAD = 30.0, 60.0  # [s] the display's window (thesis Sec. 4.5)
-DENSE_CROSSINGS = 40  # more zero crossings than this in a panel (20 cycles): plot its envelope
-ENTRY_MARK_STEP = 250.0  # [s] time marks along the entry's paths (Figs. 7-1, 7-2)
-STUDY_MARK_STEP = 25.0  # [s] time marks along the Sec. 7.3 root paths (0..100 s)
-
-#: the model the thesis' analyses are re-done with
-THESIS_MODEL = "thesis"
-#: what each figure's model stamp says, by the model's name
-MODEL_STAMPS = {
-    "thesis": "thesis (App. A as printed)",
-    "consistent": "consistent",
-    "sixdof": "sixdof (6-DOF Jacobian, the advisory's default)",
-}
-STAMP_NO_MODEL = "none (the trajectory flown)"
-STAMP_STUDY = "none (generic second-order roots of Sec. 7.3)"
-
-
-def model_stamp(*models: str) -> str:
-    """The model line of a figure: the stamps of ``models`` joined by " vs "."""
-    return " vs ".join(MODEL_STAMPS.get(m, m) for m in models)
-
-
-@dataclass(frozen=True)
-class TimeMark:
-    """A mission-time mark drawn on a path: t [s] and the point (x, y) in the axes' units."""
-
-    t: float
-    x: float
-    y: float
-
-
-@dataclass(frozen=True)
-class AxesLabels:
-    """What one Matplotlib axes of a report figure says (checked by the tests)."""
-
-    title: str
-    xlabel: str
-    ylabel: str
-    time_marks: tuple[TimeMark, ...] = ()
-
-
-class FigureList(list):
-    """The figure paths written, with the labels of every axes of each (colour bars apart) and
-    the model each shows (its stamp)."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.axes: dict[str, list[AxesLabels]] = {}
-        self.models: dict[str, str] = {}
-
-
-@dataclass
-class ReportResult:
-    out_dir: Path
-    report: Path
-    figures: list[Path] = field(default_factory=list)
-    metrics: dict = field(default_factory=dict)
-    seconds: float = 0.0
-    axes: dict[str, list[AxesLabels]] = field(default_factory=dict)
-    models: dict[str, str] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Entry:
-    """The analysed entry every section reads: ``an`` (the thesis model's analysis), its valid
-    samples ``ok`` and there the mission time t [s] and vehicle lengths xi [-]; ``default`` the
-    same trajectory analysed by the advisory's default model."""
-
-    traj: Trajectory
-    an: TrajectoryAnalysis
-    default: TrajectoryAnalysis
-    ok: np.ndarray
-    t: np.ndarray
-    xi: np.ndarray
-
-    @property
-    def c(self):
-        return self.an.coefficients
-
-    @property
-    def so(self):
-        return self.an.coefficients.second_order
-
-
-@dataclass(frozen=True)
-class PMinimum:
-    """The minimum of P (Eq. 4.29) over the valid samples of one model: p [-], t [s]."""
-
-    model: str
-    p: float
-    t: float
-
-    @classmethod
-    def of(cls, a: TrajectoryAnalysis) -> PMinimum:
-        p, t = a.p_minimum()
-        return cls(a.model.model_name, p, t)
-
-
-@dataclass(frozen=True)
-class AlphaSensitivity:
-    """Sec. 4.4: per (parameter, case) the peak |d alpha / dp| and its time [s], the relative
-    errors against the two finite differences, and the ratios of the peaks (Cm_a/Cm_q,
-    Cm_a/CL_a) per case and of the slow solution."""
-
-    peak: dict
-    peak_t: dict
-    fd_checks: dict
-    ratios: dict
-
-
-@dataclass(frozen=True)
-class LateralSensitivity:
-    """Sec. 6.5: per derivative the peak |dy/dp| per mode (SI), and the cross-checks: App. B's
-    chain and FD of the roots against dk/dp, Eq. 6.27 against FD of the numerical solution."""
-
-    peak: dict
-    appendix_b_max_rel_error: float
-    root_fd_max_rel_error: float
-    full_fd_rel_error: float
-
-
-@dataclass(frozen=True)
-class HandlingQualitySummary:
-    """Sec. 7.2 on the valid samples: Level per mode, roll time constant and spiral time to
-    double [s]."""
-
-    levels: dict[str, np.ndarray]
-    roll_time_constant: np.ndarray
-    spiral_time_to_double: np.ndarray
-
-
-@dataclass(frozen=True)
-class ReportData:
-    """Everything report.md states."""
-
-    entry: Entry
-    comparison: model_comparison.Comparison
-    cases: dict
-    alpha: AlphaSensitivity
-    lateral: LateralSensitivity
-    hq: HandlingQualitySummary
-    study: list
-    p_minima: tuple[PMinimum, PMinimum]
-    metrics: dict
-
-
-def _save(fig, out: Path, name: str, figs: list[Path], model: str, tight: bool = True) -> None:
-    """Write the figure, stamped with the model it shows (bottom right), and record its axes'
-    labels and time marks and the stamp in ``figs``."""
-    p = out / name
-    fig.text(0.995, 0.003, f"stability model: {model}", ha="right", va="bottom", fontsize=7,
-             color="0.25")  # fmt: skip
-    if isinstance(figs, FigureList):
-        figs.axes[name] = [
-            AxesLabels(
-                a.get_title() or fig.get_suptitle(),
-                _shared_xlabel(a),
-                a.get_ylabel(),
-                tuple(getattr(a, "report_time_marks", ())),
-            )
-            for a in fig.axes
-            if a.get_label() != "<colorbar>"
-        ]
-        figs.models[name] = model
-    if tight:
-        fig.tight_layout(rect=(0, 0.02, 1, 1))
-    with safe_paths.open_output(p, "wb", root=out) as f:
-        fig.savefig(f, dpi=80, format=p.suffix.lstrip("."))
-    plt.close(fig)
-    figs.append(p)
-
-
-def _shared_xlabel(ax) -> str:
-    """The x label of an axes, or of the axes it shares its x axis with (sharex=True panels
-    carry the label once, under the bottom one)."""
-    return ax.get_xlabel() or next(
-        (a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()), ""
-    )
-
-
-def time_marks(ax, t, x, y, step: float, fmt: str = "{:.0f} s", **style) -> tuple[TimeMark, ...]:
-    """Mark the path (x(t), y(t)) at every multiple of ``step`` [s] inside t's span (at the
-    sample nearest each, skipped where the point is not finite or outside the axes' limits when
-    they are set later): a dot and the time as text. Returns the marks (also kept on the axes
-    as ``report_time_marks`` for the figure list)."""
-    t, x, y = (np.asarray(v, float) for v in (t, x, y))
-    marks = []
-    finite = np.isfinite(t)
-    if finite.any():
-        t0, t1 = float(np.nanmin(t)), float(np.nanmax(t))
-        for tm in np.arange(math.ceil(t0 / step) * step, t1 + 1e-9, step):
-            i = int(np.nanargmin(np.where(finite, np.abs(t - tm), np.inf)))
-            if np.isfinite(x[i]) and np.isfinite(y[i]):
-                marks.append(TimeMark(float(t[i]), float(x[i]), float(y[i])))
-    color = style.pop("color", "k")
-    if marks:
-        ax.plot([m.x for m in marks], [m.y for m in marks], "o", color=color, ms=3, zorder=3)
-    for m in marks:
-        ax.annotate(fmt.format(m.t), (m.x, m.y), xytext=(3, 3), textcoords="offset points",
-                    fontsize=6, color=color, annotation_clip=True)  # fmt: skip
-    ax.report_time_marks = (*getattr(ax, "report_time_marks", ()), *marks)
-    return tuple(marks)
-
-
-def _plot_dense(ax, x, y, *args, **kw) -> None:
-    """Plot y(x); a fast oscillation over a long span (more than DENSE_CROSSINGS zero
-    crossings, a solid fill at figure resolution) is drawn as its envelope instead: the max and
-    min of y in 300 bins of x, the label marked "(envelope)"."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    crossings = int(np.count_nonzero(np.diff(np.signbit(y[np.isfinite(y)]))))
-    if crossings <= DENSE_CROSSINGS or x.size < 600:
-        ax.plot(x, y, *args, **kw)
-        return
-    edges = np.linspace(x[0], x[-1], 301)
-    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, 299)
-    hi = np.full(300, np.nan)
-    lo = np.full(300, np.nan)
-    np.fmax.at(hi, idx, y)
-    np.fmin.at(lo, idx, y)
-    xc = 0.5 * (edges[1:] + edges[:-1])
-    label = kw.pop("label", None)
-    ax.plot(xc, hi, *args, label=f"{label} (envelope)" if label else None, **kw)
-    ax.plot(xc, lo, *args, **kw)
 
 
 def _progress(total: int):
@@ -291,17 +76,6 @@ def _progress(total: int):
             bar.close()
 
     return step
-
-
-def _level_label(level: int) -> str:
-    """A Level as the report states it (0: not assessed, 4: worse than Level 3)."""
-    return {0: "not assessed", 4: "worse than Level 3"}.get(level, f"Level {level}")
-
-
-def _fmt(v, nd=3) -> str:
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "n/a" if v is None or math.isnan(v) else ("inf" if v > 0 else "-inf")
-    return f"{v:.{nd}g}"
 
 
 def build_report(
@@ -354,13 +128,13 @@ def build_report(
     _trajectory_figure(traj, out, figs)
     step("Figs. 7-3..7-10, 2-2")
     model_comparison.figures(
-        comp, lambda fig, name: _save(fig, out, name, figs, model_stamp(*_compared(comp)))
+        comp, lambda fig, name: save(fig, out, name, figs, model_stamp(*_compared(comp)))
     )
     data = ReportData(
         entry, comp, cases, alpha, lateral, hq, study, p_minima,
         _metrics(entry, cases, alpha, lateral, p_minima),
     )  # fmt: skip
-    md = _markdown(data) + model_comparison.section(comp)
+    md = markdown(data) + model_comparison.section(comp)
     report = safe_paths.write_text(out / "report.md", md, root=out)
     step("report.md")
     return ReportResult(
@@ -426,7 +200,7 @@ def _coefficient_figures(e: Entry, out: Path, figs: FigureList) -> None:
     ax[1].set_ylabel("|omega0| [-]")
     ax[1].set_xlabel(f"xi [vehicle lengths, l = {e.c.reference_length:.2f} m]")
     ax[1].set_title("Fig. 4-2: omega0")
-    _save(fig, out, "fig_4_1_4_2_coefficients.png", figs, THESIS_STAMP)
+    save(fig, out, "fig_4_1_4_2_coefficients.png", figs, THESIS_STAMP)
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(xi, np.abs(so.k1[ok].real), label="|k_r|")
     ax.semilogy(xi, np.abs(so.k1[ok].imag), label="k_i")
@@ -434,7 +208,7 @@ def _coefficient_figures(e: Entry, out: Path, figs: FigureList) -> None:
     ax.set_ylabel("clock root [1/xi]")
     ax.legend()
     ax.set_title("Fig. 4-3: clock roots k = k_r +- i k_i of Eq. 4.8")
-    _save(fig, out, "fig_4_3_clock_roots.png", figs, THESIS_STAMP)
+    save(fig, out, "fig_4_3_clock_roots.png", figs, THESIS_STAMP)
 
 
 def _alpha_case_figures(e: Entry, out: Path, figs: FigureList) -> dict:
@@ -453,7 +227,7 @@ def _alpha_case_figures(e: Entry, out: Path, figs: FigureList) -> dict:
         ax.legend(fontsize=8)
         ax.set_title(case.title)
         name = f"fig_4_{4 if case.name.endswith('_sine') else 5}_{case.name}.png"
-        _save(fig, out, name, figs, THESIS_STAMP)
+        save(fig, out, name, figs, THESIS_STAMP)
     return cases
 
 
@@ -494,7 +268,7 @@ def _alpha_sensitivity_figure(e: Entry, cases: dict, out: Path, figs: FigureList
     for a in axes.ravel():
         a.set_xlabel("xi [vehicle lengths]", fontsize=8)
     fig.suptitle("Figs. 4-6..4-14: sensitivity of the alpha perturbation")
-    _save(fig, out, "fig_4_6_to_4_14_alpha_sensitivity.png", figs, THESIS_STAMP)
+    save(fig, out, "fig_4_6_to_4_14_alpha_sensitivity.png", figs, THESIS_STAMP)
     peak = {k: float(np.max(np.abs(v.d_alpha))) for k, v in alpha_sens.items()}
     peak_slow = {
         p: float(np.max(np.abs(alpha_sens[(p, "sine")].d_slow))) for p in sens.ALPHA_PARAMETERS
@@ -533,7 +307,7 @@ def _p_figure(e: Entry, out: Path, figs: FigureList) -> None:
     ax[1].set_ylabel("P [-] (Eq. 4.29)")
     ax[1].set_title("Fig. 4-16: stability parameter vs time")
     ax[1].legend(fontsize=7)
-    _save(fig, out, "fig_4_15_4_16_stability_parameter.png", figs,
+    save(fig, out, "fig_4_15_4_16_stability_parameter.png", figs,
           model_stamp(THESIS_MODEL, DEFAULT_MODEL))  # fmt: skip
 
 
@@ -552,7 +326,7 @@ def _longitudinal_root_figure(e: Entry, out: Path, figs: FigureList) -> None:
         a.set_ylabel("Im k [1/s]")
         a.axvline(0, color="k", lw=0.5)
     fig.colorbar(sc, ax=list(ax), label="mission time t [s]")
-    _save(fig, out, "fig_5_8_5_9_longitudinal_roots.png", figs, THESIS_STAMP, tight=False)
+    save(fig, out, "fig_5_8_5_9_longitudinal_roots.png", figs, THESIS_STAMP, tight=False)
 
 
 def _lateral_root_figure(e: Entry, out: Path, figs: FigureList) -> np.ndarray:
@@ -573,7 +347,7 @@ def _lateral_root_figure(e: Entry, out: Path, figs: FigureList) -> np.ndarray:
     for a in ax[1:]:
         a.set_xlabel("t [s]")
         a.set_ylabel("k [1/s]")
-    _save(fig, out, "fig_6_8_to_6_10_lateral_roots.png", figs, THESIS_STAMP)
+    save(fig, out, "fig_6_8_to_6_10_lateral_roots.png", figs, THESIS_STAMP)
     return lat_o
 
 
@@ -591,7 +365,7 @@ def _short_period_figure(e: Entry, out: Path, figs: FigureList) -> dict:
         a.set_xlabel("t [s]")
         a.set_ylabel("short-period response [-]")
     ax[0].legend(fontsize=7)
-    _save(fig, out, "fig_5_10_to_5_13_short_period.png", figs, THESIS_STAMP)
+    save(fig, out, "fig_5_10_to_5_13_short_period.png", figs, THESIS_STAMP)
     return cases
 
 
@@ -601,17 +375,17 @@ def _lateral_motion_figure(e: Entry, out: Path, figs: FigureList) -> dict:
     fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
     for a, case in zip(ax.ravel(), gt.lateral_cases(e.c), strict=True):
         cases[case.name] = case
-        _plot_dense(a, case.x, case.numerical, "k-", lw=1.5, label="numerical")
-        _plot_dense(a, case.x, case.gms, "r--", lw=1, label="GMS (valid)")
+        plot_dense(a, case.x, case.numerical, "k-", lw=1.5, label="numerical")
+        plot_dense(a, case.x, case.gms, "r--", lw=1, label="GMS (valid)")
         if case.gms_unflagged is not None:
             beyond = ~case.valid
             a.plot(case.x[beyond], case.gms_unflagged[beyond], "m--", lw=1, label="GMS, eta > cut")
-        _plot_dense(a, case.x, case.fast, "b:", lw=1, label="fast only")
+        plot_dense(a, case.x, case.fast, "b:", lw=1, label="fast only")
         a.set_title(case.title, fontsize=9)
         a.set_xlabel("t [s]")
         a.set_ylabel("lateral response [-]")
         a.legend(fontsize=6)
-    _save(fig, out, "fig_6_11_to_6_16_lateral_motions.png", figs, THESIS_STAMP)
+    save(fig, out, "fig_6_11_to_6_16_lateral_motions.png", figs, THESIS_STAMP)
     return cases
 
 
@@ -635,7 +409,7 @@ def _lateral_sensitivity_figure(e: Entry, lat_o: np.ndarray, out: Path, figs: Fi
                 ("DR cosine", s.dutch_roll_cosine),
             )
         ):
-            _plot_dense(axes[i, j], t, arr, lw=0.8)
+            plot_dense(axes[i, j], t, arr, lw=0.8)
             axes[i, j].set_title(f"{lab} / {p}", fontsize=8)
             axes[i, j].set_xlabel("t [s]", fontsize=6, labelpad=1)
             axes[i, j].set_ylabel(f"dy/d{p} [SI]", fontsize=6, labelpad=1)
@@ -645,7 +419,7 @@ def _lateral_sensitivity_figure(e: Entry, lat_o: np.ndarray, out: Path, figs: Fi
         "derivative, SI; dense oscillations drawn as their envelope)"
     )
     fig.subplots_adjust(left=0.04, right=0.99, bottom=0.05, top=0.92, wspace=0.35, hspace=0.4)
-    _save(fig, out, "fig_6_17_to_6_44_lateral_sensitivity.png", figs, THESIS_STAMP, tight=False)
+    save(fig, out, "fig_6_17_to_6_44_lateral_sensitivity.png", figs, THESIS_STAMP, tight=False)
     return {
         p: {
             "roll": float(np.max(np.abs(s.roll))),
@@ -746,7 +520,7 @@ def _hq_figure(e: Entry, out: Path, figs: FigureList) -> None:
                        f"{np.nanmin(z):.2f}, {share:.0%} of samples left of the axis",
                        transform=ax[1].transAxes, fontsize=7, color=color)  # fmt: skip
     ax[1].legend(fontsize=7)
-    _save(fig, out, "fig_7_1_7_2_hq.png", figs, model_stamp(THESIS_MODEL, DEFAULT_MODEL))
+    save(fig, out, "fig_7_1_7_2_hq.png", figs, model_stamp(THESIS_MODEL, DEFAULT_MODEL))
 
 
 def _handling_qualities(an: TrajectoryAnalysis, ok: np.ndarray) -> HandlingQualitySummary:
@@ -775,7 +549,7 @@ def _root_path_figures(study: list, out: Path, figs: FigureList) -> None:
     ax.set_ylabel("k_i [1/s]")
     ax.legend()
     ax.set_title("Figs. 7-3, 7-7, 7-9: root paths (Level 2 -> Level 1; marks: t)")
-    _save(fig, out, "fig_7_3_7_7_7_9_root_paths.png", figs, STAMP_STUDY)
+    save(fig, out, "fig_7_3_7_7_7_9_root_paths.png", figs, STAMP_STUDY)
     groups = (
         ("7-4", (5, 6, 7)),
         ("7-5", (1, 8, 9)),
@@ -793,7 +567,7 @@ def _root_path_figures(study: list, out: Path, figs: FigureList) -> None:
         a.legend(fontsize=7, loc="upper right")
         a.set_xlabel("t [s]")
         a.set_ylabel("y [-]")
-    _save(fig, out, "fig_7_4_to_7_10_root_path_responses.png", figs, STAMP_STUDY)
+    save(fig, out, "fig_7_4_to_7_10_root_path_responses.png", figs, STAMP_STUDY)
 
 
 def _trajectory_figure(traj: Trajectory, out: Path, figs: list[Path]) -> None:
@@ -817,7 +591,7 @@ def _trajectory_figure(traj: Trajectory, out: Path, figs: list[Path]) -> None:
             ax[i, j].ticklabel_format(axis="y", useOffset=False)
     ax[0, 0].set_title("Fig. 2-2: the entry against mission time")
     ax[0, 1].set_title("... and against vehicle lengths flown (Eq. 4.7)")
-    _save(fig, out, "fig_2_2_trajectory.png", figs, STAMP_NO_MODEL)
+    save(fig, out, "fig_2_2_trajectory.png", figs, STAMP_NO_MODEL)
 
 
 def _cockpit_figure(e: Entry, out: Path, figs: list[Path]) -> None:
@@ -839,7 +613,7 @@ def _cockpit_figure(e: Entry, out: Path, figs: list[Path]) -> None:
         "Cockpit display: past 30 s (blue), now (red), window minimum (orange), next 60 s (grey);"
         " bars from the base p_ref, as in the live cockpit"
     )
-    _save(fig, out, "fig_4_17_to_4_19_cockpit_display.png", figs,
+    save(fig, out, "fig_4_17_to_4_19_cockpit_display.png", figs,
           model_stamp(THESIS_MODEL, DEFAULT_MODEL))  # fmt: skip
 
 
@@ -873,295 +647,3 @@ def _cockpit_panel(a, t: np.ndarray, P: np.ndarray, now: float) -> None:
     a.set_xlabel("time from now [s]")
     a.set_ylabel("P [-] (Eq. 4.29)")
     a.set_title(f"ELAPSED TIME: {now:.0f} sec   {state}")
-
-
-def _case_rows(cases, names, bound) -> list[str]:
-    rows = [
-        "| solution | valid share | max eta | max err | RMS err | max amp err | max crossing "
-        "err [period] | "
-        "fast-only max err | bound | within |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for n in names:
-        cs = cases[n]
-        g, f = cs.metrics["gms"], cs.metrics["fast"]
-        rows.append(
-            f"| {cs.title} | {cs.valid.mean():.2f} | {cs.slowness_max:.3f} | {_fmt(g.max_error)} | "
-            f"{_fmt(g.rms_error)} | {_fmt(g.max_amplitude_error)} | {_fmt(g.max_crossing_error)} | "
-            f"{_fmt(f.max_error)} | {bound} | {'yes' if g.max_error <= bound else 'NO'} |"
-        )
-    return rows
-
-
-def _markdown(d: ReportData) -> str:
-    """report.md: the sections in the thesis' order, each naming the model of its numbers."""
-    sections = (
-        _md_header,
-        _md_models,
-        _md_alpha,
-        _md_alpha_sensitivity,
-        _md_modal,
-        _md_lateral_sensitivity,
-        _md_handling_qualities,
-        _md_root_paths,
-    )
-    return "\n".join(line for section in sections for line in section(d)) + "\n"
-
-
-def _md_header(d: ReportData) -> list[str]:
-    e, M = d.entry, d.metrics
-    return [
-        "# GMS analysis of the GHAME entry (thesis re-analysis)\n",
-        f"Trajectory: `{M['trajectory']}`, {M['samples']} valid samples, t = "
-        f"{M['t_range'][0]:.0f}..{M['t_range'][1]:.0f} s. xi uses the vehicle's l = "
-        f"{e.c.reference_length:.3f} m (GHAME), not the Orbiter length the thesis' xi axis "
-        "implies (design note): compare times, not xi.\n",
-        "![](fig_2_2_trajectory.png)\n",
-        "Numbers below are computed, nothing is tuned to the thesis. Bounds are stated in "
-        "docs/gms.md.\n",
-        f"**Model.** Sections 1-5 re-do the thesis' analyses with the **{THESIS_MODEL}** "
-        "stability model (App. A as printed); the live advisory and `reentry-gms "
-        f"analyze` default to the **{DEFAULT_MODEL}** model, so their P and Levels differ from "
-        "these. Every figure names its model at its bottom right; where the two differ the "
-        "report shows both (the table below, Figs. 4-16..4-19, 7-1, 7-2, the last section).\n",
-    ]
-
-
-def _md_models(d: ReportData) -> list[str]:
-    """The thesis (its text), the thesis model and the advisory's default model side by side."""
-    th, df = d.p_minima
-    fth = model_comparison.figures_of_merit(d.entry.an)
-    fdf = model_comparison.figures_of_merit(d.entry.default)
-
-    def levels(f, mode):
-        return ", ".join(f"{100 * x:.0f} % {k}" for k, x in f["level_share"][mode].items())
-
-    rows = [
-        ("P minimum (Eq. 4.29)", f"at ~{THESIS_P_MIN_T:.0f} s", f"{th.p:.3f} at {th.t:.0f} s",
-         f"{df.p:.3f} at {df.t:.0f} s"),
-        ("P at entry", "", f"{fth['p_entry']:.3f}", f"{fdf['p_entry']:.3f}"),
-        ("roll time constant [s]", "~750 (worse than Level 3)",
-         "{:.3g}..{:.3g}".format(*fth["roll_time_constant_s"]),
-         "{:.3g}..{:.3g}".format(*fdf["roll_time_constant_s"])),
-        ("spiral time to double [s]", "~300 (Level 1)",
-         "{:.3g}..{:.3g}".format(*fth["spiral_time_to_double_s"]),
-         "{:.3g}..{:.3g}".format(*fdf["spiral_time_to_double_s"])),
-        *((f"{m.replace('_', ' ')} Levels", "", levels(fth, m), levels(fdf, m))
-          for m in ("short_period", "dutch_roll", "overall")),
-    ]  # fmt: skip
-    head = f"| | thesis (text) | model: {THESIS_MODEL} | model: {DEFAULT_MODEL} (advisory) |"
-    lines = [
-        "## Thesis, thesis model and the advisory's default model\n",
-        head,
-        "|---|---|---|---|",
-    ]
-    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} |" for r in rows]
-    lines.append(
-        f"\nThe cockpit and `reentry-gms analyze` show the {DEFAULT_MODEL} column; the "
-        f"sections below the {THESIS_MODEL} column. Why the models differ: docs/stability.md "
-        "'Model variants'.\n"
-    )
-    return lines
-
-
-def _md_alpha(d: ReportData) -> list[str]:
-    cases = d.cases
-    L = [f"## 1. Second-order alpha perturbation (Sec. 4.3; model: {THESIS_MODEL})\n"]
-    L += _case_rows(cases, ("alpha_sine", "alpha_cosine"), BOUND_SECOND_ORDER)
-    L.append("")
-    for n in ("alpha_sine", "alpha_cosine"):
-        fz = cases[n].metrics["frozen"]
-        L.append(
-            f"- {cases[n].title}: the frozen solution diverges after "
-            f"{_fmt(fz.divergence_cycles)} cycles (first half-cycle with amplitude error > 25 % "
-            f"or crossing error > 1/8 period); its max error {_fmt(fz.max_error)}. Thesis: "
-            "'quite invalid after approximately half a cycle'."
-        )
-    amp = cases["alpha_cosine"].metrics["fast"].max_amplitude_error
-    L.append(
-        "- The fast-only solution keeps the zero crossings but overshoots the amplitude (max "
-        f"amplitude error {_fmt(amp)} cosine-like), as the thesis says.\n"
-    )
-    L.append("![](fig_4_1_4_2_coefficients.png)\n![](fig_4_3_clock_roots.png)\n")
-    L.append("![](fig_4_4_alpha_sine.png)\n![](fig_4_5_alpha_cosine.png)\n")
-    return L
-
-
-def _md_alpha_sensitivity(d: ReportData) -> list[str]:
-    a = d.alpha
-    th, df = d.p_minima
-    L = [f"## 2. Alpha sensitivities (Sec. 4.4, Eqs. 4.14-4.28; model: {THESIS_MODEL})\n"]
-    L.append(
-        "| parameter | case | max abs d alpha/dp | at t [s] | vs FD of formula | vs FD of "
-        "numerical |"
-    )
-    L.append("|---|---|---|---|---|---|")
-    for (p, name), (e1, e2) in a.fd_checks.items():
-        L.append(
-            f"| {ALPHA_PARAM_LABEL[p]} | {name} | {_fmt(a.peak[(p, name)])} | "
-            f"{a.peak_t[(p, name)]:.0f} | {_fmt(e1)} | {_fmt(e2)} |"
-        )
-    r = a.ratios
-    L.append("")
-    L.append("| ratio of peak sensitivities | sine-like | cosine-like | slow solution | thesis |")
-    L.append("|---|---|---|---|---|")
-    for label, i, thesis in (
-        ("Cm_alpha / Cm_q", 0, THESIS_RATIO_CMA_CMQ),
-        ("Cm_alpha / CL_alpha", 1, THESIS_RATIO_CMA_CLA),
-    ):
-        L.append(
-            f"| {label} | {_fmt(r['sine'][i])} | {_fmt(r['cosine'][i])} | "
-            f"{_fmt(r['slow'][i])} | ~{thesis:.0f} |"
-        )
-    L.append(
-        "\nParameters in the Vinh-Laitone normalisation of longitudinal.py (CL_a per rad; Cm "
-        "on l; Cm_q per rad of q l/V). The ratios depend on that normalisation. Tolerances: "
-        "formula FD <= 1e-4 (algebra of Eqs. 4.14-4.22); numerical FD: stated bound 0.5 of the "
-        "peak (the sensitivity of a first-order GMS solution carries its O(eta) error, eta up "
-        "to ~0.3 early on this trajectory).\n"
-    )
-    L.append(
-        f"Sensitivity peaks at t = {min(a.peak_t.values()):.0f}..{max(a.peak_t.values()):.0f} s; "
-        "the thesis puts the peak at 50,000-60,000 (Orbiter) lengths, about 200-225 s, "
-        f"coinciding with the P minimum. Here P is minimal at t = {th.t:.0f} s (P = {th.p:.3f}, "
-        f"model: {th.model}; thesis ~{THESIS_P_MIN_T:.0f} s); with the advisory's default model "
-        f"at t = {df.t:.0f} s (P = {df.p:.3f}, model: {df.model}).\n"
-    )
-    L.append(
-        "![](fig_4_6_to_4_14_alpha_sensitivity.png)\n![](fig_4_15_4_16_stability_parameter.png)\n"
-    )
-    L.append(
-        "Cockpit display (Sec. 4.5, Figs. 4-17..4-19, at the thesis' elapsed times "
-        f"{', '.join(f'{x:.0f}' for x in COCKPIT_TIMES)} s), drawn as the live cockpit draws "
-        f"them: bars of P - {P_REF:.2f} from the base P = {P_REF:.2f} (a display reference, not "
-        f"a criterion; docs/recording.md), on the fixed P scale "
-        f"{P_RANGE[0]:+.2f}..{P_RANGE[1]:+.2f}; top row model {THESIS_MODEL}, bottom row model "
-        f"{DEFAULT_MODEL} (what the live cockpit shows):\n"
-    )
-    L.append("![](fig_4_17_to_4_19_cockpit_display.png)\n")
-    return L
-
-
-def _md_modal(d: ReportData) -> list[str]:
-    cases = d.cases
-    L = [
-        "## 3. Short period (Sec. 5.4) and lateral-directional motion (Sec. 6.4; model: "
-        f"{THESIS_MODEL})\n",
-        f"Modal motions are compared within the first {gt.MODAL_WINDOW:.0f} s (see MODAL_WINDOW "
-        "in analysis/gms_entry.py: the numerical reference started from the mode's own initial "
-        "state also carries O(eta) of the other modes, which grow relative to a decaying mode); "
-        "full solutions over their whole valid range.\n",
-    ]
-    modal = ("short_period_sine", "short_period_cosine", "roll", "spiral", "dutch_roll_sine",
-             "dutch_roll_cosine")  # fmt: skip
-    L += _case_rows(cases, modal, BOUND_MODAL_WINDOW)
-    L += _case_rows(cases, ("lateral_full_1", "lateral_full_2"), BOUND_FULL_QUARTIC)[2:]
-    L.append("")
-    for n in ("lateral_full_1", "lateral_full_2", "roll", "short_period_cosine",
-              "dutch_roll_cosine"):  # fmt: skip
-        cs = cases[n]
-        gu = cs.metrics.get("gms_unflagged")
-        gf = cs.metrics.get("gms_full_range")
-        L.append(
-            f"- {cs.title}: whole range {_fmt(gf.max_error) if gf else 'n/a'}; without the eta "
-            f"cut (eta <= {cs.slowness_max:.2f} kept, beyond shown magenta) "
-            f"{_fmt(gu.max_error) if gu else 'n/a'}. "
-            + (f"Notes: {'; '.join(cs.notes)}" if cs.notes else "")
-        )
-    L.append(
-        f"\nTurning points found by the stability model ({THESIS_MODEL}): "
-        f"{d.metrics['turning_points'] or 'none'}.\n"
-    )
-    L.append("![](fig_5_8_5_9_longitudinal_roots.png)\n![](fig_5_10_to_5_13_short_period.png)\n")
-    L.append("![](fig_6_8_to_6_10_lateral_roots.png)\n![](fig_6_11_to_6_16_lateral_motions.png)\n")
-    return L
-
-
-def _md_lateral_sensitivity(d: ReportData) -> list[str]:
-    lat = d.lateral
-    L = [f"## 4. Lateral sensitivities (Sec. 6.5, Eqs. 6.23-6.27, App. B; model: {THESIS_MODEL})\n"]
-    L.append("| derivative | roll | spiral | dutch roll |")
-    L.append("|---|---|---|---|")
-    for p, v in lat.peak.items():
-        L.append(f"| {p} | {_fmt(v['roll'])} | {_fmt(v['spiral'])} | {_fmt(v['dutch_roll'])} |")
-    order = sorted(lat.peak, key=lambda p: -lat.peak[p]["spiral"])
-    L.append(
-        "\nPeak |dy/dp| per unit of each dimensional derivative (SI). Ranking by the spiral: "
-        f"{', '.join(order)}. Thesis: N_v most, then L_v; L_p, Y_v, N_p least; spiral most "
-        "sensitive, dutch roll least. Note the derivatives have different units (N_v, L_v per "
-        "m/s of side velocity), so a ranking per unit is unit-dependent, as in the thesis.\n"
-    )
-    L.append(
-        "Root derivatives dk/dp = -(dP/dp)(k)/P_s(k) vs FD of the roots: max rel. error "
-        f"{_fmt(lat.root_fd_max_rel_error)} (5 samples x 7 derivatives x 4 roots; bound 1e-2, "
-        "FD step limited). App. B's chain (implemented independently, typos corrected: "
-        f"{len(sens.APPENDIX_B_TYPOS)} listed in sensitivity.APPENDIX_B_TYPOS) on the same "
-        f"samples: max rel. error {_fmt(lat.appendix_b_max_rel_error)}; on a well-conditioned "
-        "quartic it agrees to 1e-8 (tests), on the GHAME quartic (roots over 3 decades) "
-        "Ferrari's closed form loses digits to cancellation, which is why the implicit form "
-        "is used.\n"
-    )
-    L.append(
-        "Full sensitivity Eq. 6.27 (N_v, y'''(0) = 1, first 600 s) vs FD of the numerical "
-        f"solution of the perturbed quartic: max rel. error {_fmt(lat.full_fd_rel_error)} "
-        "(bound 0.3: Eqs. 6.23-6.26 differentiate the fast forms only, as the thesis does).\n"
-    )
-    L.append("![](fig_6_17_to_6_44_lateral_sensitivity.png)\n")
-    return L
-
-
-def _md_handling_qualities(d: ReportData) -> list[str]:
-    hq = d.hq
-    L = [f"## 5. Handling qualities (Sec. 7.2; model: {THESIS_MODEL})\n"]
-    for m, lev in hq.levels.items():
-        vals, counts = np.unique(lev, return_counts=True)
-        share = ", ".join(
-            f"{_level_label(int(v))}: {cnt / lev.size:.0%}"
-            for v, cnt in zip(vals, counts, strict=True)
-        )
-        L.append(f"- {m}: {share}")
-    L.append(
-        "- not assessed = below 10 psf (reaction-control regime: the Levels do not apply, "
-        "docs/stability.md 'Handling-quality applicability'); the stability verdict is from the "
-        "roots, not from P (docs/stability.md 'The stability verdict comes from the roots')."
-    )
-    tc, t2 = hq.roll_time_constant, hq.spiral_time_to_double
-    L.append(
-        f"- roll time constant {np.nanmin(tc):.0f}..{np.nanmax(tc):.0f} s (thesis ~750 s, worse "
-        f"than Level 3); spiral time to double {np.nanmin(t2):.0f}..{np.nanmax(t2):.0f} s "
-        "(thesis ~300 s, Level 1).\n"
-    )
-    L.append(
-        f"Figs. 7-1, 7-2 draw the paths of both models ({THESIS_MODEL} and {DEFAULT_MODEL}), "
-        f"marked every {ENTRY_MARK_STEP:.0f} s of mission time:\n"
-    )
-    L.append("![](fig_7_1_7_2_hq.png)\n")
-    return L
-
-
-def _md_root_paths(d: ReportData) -> list[str]:
-    L = [
-        "## 6. Generic second-order root paths (Sec. 7.3; no vehicle model)\n",
-        "Response y(0) = 1, y'(0) = 0 over 0..100 s; Case 10: constant acceleration from Case "
-        "5's speed, Cases 11/12: quarter ellipses inside the end-point rectangle (our choices, "
-        "figures lost). Assessment from the numerical response (GMS figures agree except Case "
-        f"9). The root paths are marked every {STUDY_MARK_STEP:.0f} s.\n",
-        "| case | path | GMS max err | max eta | equiv. zeta | equiv. omega_n | equiv. Level "
-        "| 5% settling [s] | roots Level 1 from [s] | between Cases 1, 2 |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in d.study:
-        L.append(
-            f"| {r.spec.number} | {r.spec.description} | {_fmt(r.gms_error)} | "
-            f"{r.max_slowness:.3f} | {r.equivalent_zeta:.3f} | {r.equivalent_omega_n:.3f} | "
-            f"{r.equivalent_level} | {r.settling_time:.1f} | {_fmt(r.time_at_level1)} | "
-            f"{'yes' if r.between_cases_1_and_2 else 'no'} |"
-        )
-    L.append(
-        "\nThesis: responses always fall between the constant Cases 1 and 2; faster roots "
-        "approach Case 1, slower Case 2; Case 10 higher frequency and damping than Case 5; "
-        "Case 11 higher frequency, less damping than Case 6; Case 12 the opposite. 'between' = "
-        "settling time, equivalent zeta and omega_n all within the Case 1-2 range.\n"
-    )
-    L.append("![](fig_7_3_7_7_7_9_root_paths.png)\n![](fig_7_4_to_7_10_root_path_responses.png)\n")
-    return L
