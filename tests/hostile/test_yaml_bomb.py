@@ -114,7 +114,7 @@ def test_core_entry_points_refuse_the_bomb_one_line_exit_2(tmp_path, capsys):
             print(f"\n{label}: exit {code} in {elapsed:.2f} s: {err.strip()}")
         assert code == 2, (label, err)
         _one_line(err, str(path), "aliases expanded")
-        assert elapsed < 60.0, label  # a hang guard (the bomb took > 150 s); the error names the bound
+        assert elapsed < 60.0, label  # a hang guard (the bomb took > 150 s)
     assert not out.exists()
 
 
