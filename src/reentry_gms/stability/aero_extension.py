@@ -399,6 +399,26 @@ class ExtendedGhameAero(GhameAero):
                         spread[SLOPE_FIELD[q]] = np.maximum(spread[SLOPE_FIELD[q]], dev)
         return replace(res, band=AeroBand(**{k: x.reshape(shape) for k, x in spread.items()}))
 
+    def all_slopes(self, alpha, mach):
+        """(values, d/dalpha [per rad], d/dMach) of every deck quantity (QUANTITIES order, the
+        AeroCoefficients units) at alpha [rad], Mach: the surface's own derivatives, one cell
+        evaluation. Python floats in: three lists; arrays (n,): three (nq, n) arrays."""
+        var = self.variant
+        surface = self._surface(var.lee, var.alpha_forms)
+        if isinstance(alpha, float) and isinstance(mach, float):
+            v, d, dm = surface.evaluate_scalar(
+                alpha * DEG_PER_RAD,
+                mach,
+                lambda m: _mach_g_scalar(m, var.mach_form),
+                len(QUANTITIES),
+            )
+            return v, [x * DEG_PER_RAD for x in d], dm
+        ad = np.asarray(alpha, dtype=float).ravel() * DEG_PER_RAD
+        v, d, dm = self._evaluate(
+            ad, np.asarray(mach, dtype=float).ravel(), var.lee, var.alpha_forms, var.mach_form
+        )
+        return v, d * DEG_PER_RAD, dm
+
     def _extended_scalar(self, alpha: float, mach: float) -> AeroCoefficients:
         # the operations of BicubicSurface.evaluate on Python floats (same numbers to rounding)
         var = self.variant

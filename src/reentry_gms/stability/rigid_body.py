@@ -84,7 +84,14 @@ import casadi as ca
 import numpy as np
 
 from reentry_gms.atmosphere import get_atmosphere
-from reentry_gms.stability.ghame_aero import DEG_PER_RAD, AeroCoefficients, GhameAero
+from reentry_gms.stability.aero_extension import FIELD
+from reentry_gms.stability.compiled import ColumnFunction
+from reentry_gms.stability.ghame_aero import (
+    DEG_PER_RAD,
+    QUANTITIES,
+    AeroCoefficients,
+    GhameAero,
+)
 from reentry_gms.stability.longitudinal import EARTH_MU, EARTH_RADIUS
 from reentry_gms.stability.modes import ModeResult
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
@@ -101,6 +108,8 @@ DAMPING_FIELDS = ("cm_q", "cl_p", "cl_r", "cn_p", "cn_r")
 STATIC_FIELDS = ("cy_beta", "cl_beta", "cn_beta")
 DECK_FIELDS = TOTAL_FIELDS + STATIC_FIELDS + DAMPING_FIELDS
 COEFFICIENT_NAMES = DECK_FIELDS + CONTROL_TABLES
+#: index of each deck field in ghame_aero.QUANTITIES (the surface's order)
+_QUANTITY_OF = {FIELD[q]: k for k, q in enumerate(QUANTITIES)}
 TRIM_ITERATIONS = 4
 TRIM_STATES = ("trimmed", "untrimmable", "impossible")
 #: central-difference steps for the damping derivatives' slopes [rad], [-]
@@ -421,20 +430,22 @@ def trim(
     return x, ctl, needed, moment_rcs, fr.qbar
 
 
-_SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function]] = {}
+_SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function, ColumnFunction]] = {}
 
 
 def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     """CasADi functions (x, u, m, ref, atm, coef) -> A (the Jacobian at any state with the
     expansions about ref) and (ref, atm, coef) -> one column of (x0, controls, needed,
-    moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference; built once per vehicle data and
-    trim options (~0.3 s)."""
+    moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference, the latter also as compiled C
+    over many columns (compiled.py); built once per vehicle data and trim options (~0.3 s, and
+    ~1 s for the C build the first time on a machine)."""
     key = (
         vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
         vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
     )  # fmt: skip
     if key not in _SYMBOLIC:
-        _SYMBOLIC[key] = _build_symbolic(vehicle, limit, lon_ok, lat_ok)
+        jac, one = _build_symbolic(vehicle, limit, lon_ok, lat_ok)
+        _SYMBOLIC[key] = (jac, one, ColumnFunction(one))
     return _SYMBOLIC[key]
 
 
@@ -468,7 +479,7 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     one = ca.Function(
         "sixdof_linearisation",
         [x],
-        [full(x[:N_REF], x[N_REF : N_REF + N_ATM], x[N_REF + N_ATM :])],
+        [ca.densify(full(x[:N_REF], x[N_REF : N_REF + N_ATM], x[N_REF + N_ATM :]))],
         ["inp"],
         ["out"],
     )
@@ -609,8 +620,9 @@ class RigidBody:
         self.trim_impossible_reason = (
             f"trim impossible: the deck has no {' or '.join(missing)}" if missing else ""
         )
-        self._jac, self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
-        self._maps: dict[int, ca.Function] = {}
+        self._jac, self._fn, self._columns = _symbolic(
+            vehicle, self.control_limit, self.lon_trim, self.lat_trim
+        )
         grid = np.concatenate(
             [np.arange(-1_000.0, 200_000.0, 50.0), np.arange(200_000.0, 1_000_001.0, 1_000.0)]
         )
@@ -642,13 +654,34 @@ class RigidBody:
 
     def coefficient_matrix(
         self, alpha: np.ndarray, mach: np.ndarray, aero: AeroCoefficients | None = None
-    ) -> tuple[np.ndarray, AeroCoefficients]:
-        """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module docstring)
-        and the deck's AeroCoefficients at (alpha, mach) (aero: that result, when known)."""
+    ) -> np.ndarray:
+        """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module
+        docstring) at (alpha [rad], mach). A deck with its own derivatives (``all_slopes``: the
+        C2 surface) gives every slope analytically from one evaluation; else the totals' slopes
+        are the interpolant's and the others central differences (aero: the deck's
+        AeroCoefficients at (alpha, mach), when known)."""
+        n = alpha.size
+        slopes = getattr(self.aero, "all_slopes", None)
+        if n == 1:
+            if slopes is not None:
+                return self._surface_column(float(alpha[0]), float(mach[0]))
+            return self._coefficient_column(float(alpha[0]), float(mach[0]), aero)
+        if slopes is not None:
+            val, d_a, d_m = slopes(alpha, mach)
+            rows = []
+            for f in DECK_FIELDS:
+                k = _QUANTITY_OF[f]
+                rows += [val[k], d_a[k], d_m[k]]
+        else:
+            rows = self._difference_rows(alpha, mach)
+        ctl = self.controls.evaluate(alpha, mach)
+        for name in CONTROL_TABLES:
+            rows += list(np.broadcast_arrays(*ctl[name], alpha)[:3])
+        return np.vstack(rows)
+
+    def _difference_rows(self, alpha: np.ndarray, mach: np.ndarray) -> list[np.ndarray]:
         n = alpha.size
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
-        if n == 1:
-            return self._coefficient_column(float(alpha[0]), float(mach[0]), aero)
         a4 = np.concatenate([alpha, alpha + da, alpha - da, alpha, alpha])
         m4 = np.concatenate([mach, mach, mach, mach + dm, np.maximum(mach - dm, 0.0)])
         ac = self.aero.coefficients(a4, m4)
@@ -669,20 +702,23 @@ class RigidBody:
                     (val[n : 2 * n] - val[2 * n : 3 * n]) / (2 * da),
                     (val[3 * n : 4 * n] - val[4 * n :]) / dmm,
                 ]
-        ctl = self.controls.evaluate(alpha, mach)
+        return rows
+
+    def _surface_column(self, alpha: float, mach: float) -> np.ndarray:
+        """coefficient_matrix of one state from the surface's derivatives (Python floats)."""
+        val, d_a, d_m = self.aero.all_slopes(alpha, mach)
+        rows = []
+        for f in DECK_FIELDS:
+            k = _QUANTITY_OF[f]
+            rows += (val[k], d_a[k], d_m[k])
+        ctl = self.controls.evaluate_scalar(alpha, mach)
         for name in CONTROL_TABLES:
-            rows += list(np.broadcast_arrays(*ctl[name], alpha)[:3])
-        first = AeroCoefficients(
-            **{
-                k: (np.asarray(v)[:n] if np.ndim(v) else v)
-                for k, v in ac.__dict__.items()
-                if k != "band"
-            }
-        )
-        return np.vstack(rows), first
+            rows += ctl[name]
+        return np.array(rows, dtype=float)[:, None]
 
     def _coefficient_column(self, alpha: float, mach: float, ac: AeroCoefficients | None = None):
-        """coefficient_matrix of one state through the Python-float paths of the deck."""
+        """coefficient_matrix of one state through the Python-float paths of a deck without
+        its own derivatives."""
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
         aero = self.aero.coefficients
         ac = aero(alpha, mach) if ac is None else ac
@@ -702,13 +738,13 @@ class RigidBody:
         ctl = self.controls.evaluate_scalar(alpha, mach)
         for name in CONTROL_TABLES:
             rows += ctl[name]
-        return np.array(rows, dtype=float)[:, None], ac
+        return np.array(rows, dtype=float)[:, None]
 
     def reference_inputs(
         self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
     ):
-        """(ref (5, N), atm (4, N), coef (57, N), deck AeroCoefficients) of the trajectory
-        columns (arrays, SI; bank 0 when absent)."""
+        """(ref (5, N), atm (4, N), coef (57, N)) of the trajectory columns (arrays, SI; bank
+        0 when absent)."""
         v = np.atleast_1d(np.asarray(cols["speed"], dtype=float))
         mu = cols.get("bank")
         mu = np.zeros_like(v) if mu is None else np.atleast_1d(np.asarray(mu, dtype=float))
@@ -726,15 +762,10 @@ class RigidBody:
                 np.interp(h, self._h_grid, self._dlna),
             ]
         )
-        coef, ac = self.coefficient_matrix(alpha, mach, aero)
-        return ref, atm, coef, ac
+        return ref, atm, self.coefficient_matrix(alpha, mach, aero)
 
     def _call(self, ref, atm, coef) -> dict[str, np.ndarray]:
-        n = ref.shape[1]
-        fn = self._fn if n == 1 else self._maps.get(n)
-        if fn is None:
-            fn = self._maps[n] = self._fn.map(n)
-        out = fn.call([np.vstack([ref, atm, coef])])[0].full()
+        out = self._columns(np.vstack([ref, atm, coef]))
         parts, k = {}, 0
         for name, rows in OUTPUT_ROWS.items():
             parts[name] = out[k : k + rows]
@@ -746,7 +777,7 @@ class RigidBody:
     ) -> LinearisationArrays:
         """References, Jacobians, eigen-decompositions and participation factors of N samples
         (trajectory columns, SI; aero: the deck at their alpha and Mach, when known)."""
-        ref, atm, coef, _ = self.reference_inputs(cols, aero)
+        ref, atm, coef = self.reference_inputs(cols, aero)
         return self.linearise_inputs(ref, atm, coef)
 
     def linearise_inputs(self, ref, atm, coef) -> LinearisationArrays:
@@ -871,7 +902,7 @@ class RigidBody:
                 float(np.interp(h, self._h_grid, self._dlna)),
             ]
         )
-        coef, _ = self._coefficient_column(float(alpha), float(v / a_sound))
+        coef = self.coefficient_matrix(np.array([alpha]), np.array([v / a_sound]))
         ctl = np.ravel(reference.controls)
         m = np.ravel(reference.moment_rcs)
         return self._jac(x, ctl, m, ref, atm, coef).full()
