@@ -11,7 +11,7 @@ import pytest
 from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
 from reentry_gms.stability.model import StabilityModel
-from reentry_gms.stability.verdict import stability_verdict
+from reentry_gms.stability.verdict import stability_verdict, verdict_of_eigenvalues
 
 
 def test_a_divergent_root_is_unstable_with_its_mode_and_time_to_double():
@@ -63,3 +63,34 @@ def test_p_positive_while_the_short_period_diverges_is_unstable():
     # on this entry the spiral diverges at every sample, so every valid sample is unstable:
     # the verdict follows the roots, whatever P says
     assert all(r.verdict.unstable for r in a.results if r.valid)
+
+
+def test_every_eigenvalue_enters_the_verdict_also_unnamed_roots():
+    lam = [complex(-1.0), complex(0.005), complex(0.002, 0.01), complex(0.002, -0.01)]
+    v = verdict_of_eigenvalues(lam, ("roll", "height", "", ""))
+    assert [d.mode for d in v.divergences] == ["height", "unnamed root"]  # fastest first
+    assert v.text == (
+        "unstable: 2 modes diverge (time to double: height mode 139 s, unnamed root 347 s)"
+    )
+
+
+def test_sixdof_divergent_height_mode_is_in_the_verdict():
+    """The 9-state Jacobian's height root diverges at 1006 s of the default entry (Re +0.0092
+    1/s): the verdict names it with its time to double, not only the five rated modes."""
+    traj = load_trajectory(default_trajectory())
+    i = int(np.argmin(np.abs(traj.t - 1006.0)))
+    sample = {k: float(v[i]) for k, v in traj.data.items()}
+    r = StabilityModel.default(model="sixdof").evaluate(sample)
+    assert r.valid and r.sixdof is not None
+    h = r.sixdof.height.roots[0].real
+    assert h > 1e-3  # a divergent height mode at this sample
+    assert "height" not in r.modes  # not among the rated modes ...
+    heights = [d for d in r.verdict.divergences if d.mode == "height"]
+    assert len(heights) == 1  # ... but in the verdict
+    assert heights[0].time_to_double == pytest.approx(math.log(2) / h, rel=1e-12)
+    assert "height mode" in r.verdict.text
+    # every positive eigenvalue is accounted for by one divergence of its mode
+    growth = {}
+    for lam, name in zip(r.sixdof.eigenvalues, r.sixdof.mode_of_eigenvalue, strict=True):
+        growth[name] = max(growth.get(name, -math.inf), lam.real)
+    assert {d.mode for d in r.verdict.divergences} == {n for n, g in growth.items() if g > 0}

@@ -61,7 +61,11 @@ from reentry_gms.stability.rigid_body import REFERENCE_FIELDS as REFERENCE_COLUM
 from reentry_gms.stability.rigid_body import RigidBody
 from reentry_gms.stability.sixdof_modes import identify as identify_sixdof
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
-from reentry_gms.stability.verdict import StabilityVerdict, verdict_of_modes
+from reentry_gms.stability.verdict import (
+    StabilityVerdict,
+    verdict_of_eigenvalues,
+    verdict_of_modes,
+)
 
 __all__ = [
     "StabilityModel",
@@ -150,7 +154,12 @@ class SampleResult:
 
     @property
     def verdict(self) -> StabilityVerdict:
-        """Unstable wherever any root has Re > 0, with the mode and its time to double."""
+        """Unstable wherever any root of the linear model has Re > 0, with the mode and its
+        time to double: model sixdof from every eigenvalue of the 9-state Jacobian (the height
+        mode included, each root under the name its eigenvector gives), the others from the
+        five modes' roots."""
+        if self.sixdof is not None:
+            return verdict_of_eigenvalues(self.sixdof.eigenvalues, self.sixdof.mode_of_eigenvalue)
         return verdict_of_modes(self.modes)
 
 

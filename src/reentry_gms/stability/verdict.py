@@ -1,7 +1,8 @@
 """The stability verdict of one flight state, from the roots of the linear model.
 
-"Unstable" wherever any root of the longitudinal or lateral characteristic polynomial (Eqs. 5.24,
-6.16, or the consistent model's state matrices) has a positive real part: the linearised
+"Unstable" wherever any root of the linear model has a positive real part (the longitudinal or
+lateral characteristic polynomial, Eqs. 5.24, 6.16, or the consistent model's state matrices;
+model sixdof: every eigenvalue of its 9-state Jacobian, the height mode included): the linearised
 airframe diverges, and the verdict names each diverging mode with its time to double
 ln 2 / Re k [s], fastest first. "Stable" only when every root has Re k <= 0.
 
@@ -20,13 +21,14 @@ phugoid doubling in 55 s or more Level 3. So a state can be "unstable (spiral, t
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 LN2 = math.log(2.0)
 MODE_LABELS = {
     "short_period": "short period",
     "phugoid": "phugoid",
+    "height": "height mode",
     "roll": "roll",
     "spiral": "spiral",
     "dutch_roll": "dutch roll",
@@ -94,6 +96,18 @@ def stability_verdict(roots: Mapping[str, Iterable[complex]]) -> StabilityVerdic
     out.sort(key=lambda d: d.time_to_double)
     divergences = tuple(out)
     return StabilityVerdict(bool(divergences), divergences, verdict_text(divergences))
+
+
+def verdict_of_eigenvalues(
+    eigenvalues: Sequence[complex], mode_of_eigenvalue: Sequence[str]
+) -> StabilityVerdict:
+    """The verdict from every eigenvalue of a linear model [1/s] and the mode name of each
+    (sixdof_modes.identify; "roll_spiral" for a coupled roll-spiral pair; a root without a
+    name is "unnamed root"): no root is left out, the height mode included."""
+    roots: dict[str, list[complex]] = {}
+    for lam, name in zip(eigenvalues, mode_of_eigenvalue, strict=True):
+        roots.setdefault(name or "unnamed root", []).append(complex(lam))
+    return stability_verdict(roots)
 
 
 def verdict_of_modes(modes: Mapping) -> StabilityVerdict:
