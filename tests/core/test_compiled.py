@@ -31,7 +31,7 @@ def test_compiled_equals_virtual_machine(setup, tmp_path, monkeypatch):
     vm = ColumnFunction(rb._fn, compile=False)
     assert vm.backend == "casadi"
     ref, atm, coef = rb.reference_inputs(cols)
-    inp = np.vstack([ref, atm, coef])
+    inp = np.vstack([ref, atm, coef, rb.mass_rows(n=ref.shape[1])])
     a, b = compiled(inp), vm(inp)
     assert a.shape == b.shape == (vm.n_out, ref.shape[1])
     scale = np.abs(b).max(axis=1, keepdims=True) + 1e-300
@@ -47,7 +47,7 @@ def test_no_compiler_falls_back(setup, monkeypatch):
     fn = ColumnFunction(rb._fn)
     assert fn.backend == "casadi"
     ref, atm, coef = rb.reference_inputs(cols)
-    assert np.isfinite(fn(np.vstack([ref, atm, coef]))).all()
+    assert np.isfinite(fn(np.vstack([ref, atm, coef, rb.mass_rows(n=ref.shape[1])]))).all()
 
 
 def test_surface_slopes_match_central_differences(setup):

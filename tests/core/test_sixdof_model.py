@@ -13,7 +13,7 @@ from reentry_gms.cli import main
 from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
 from reentry_gms.paths import config_dir
 from reentry_gms.stability.longitudinal import gravity
-from reentry_gms.stability.model import ModelChoiceError, StabilityModel
+from reentry_gms.stability.model import StabilityModel
 from reentry_gms.stability.modes import MODE_NAMES
 from reentry_gms.stability.rigid_body import ControlTables, RigidBody
 
@@ -111,11 +111,6 @@ def test_a_deck_without_cmde_reports_trim_impossible(tmp_path, traj, sixdof):
     assert "CMDE" in lin.reference.trim_reason[0]
     assert lin.reference.controls[0] == 0.0
     assert np.isfinite(lin.eigenvalues).all()
-
-
-def test_sixdof_has_no_batch_path(traj, sixdof):
-    with pytest.raises(ModelChoiceError, match="dispersion runs model consistent"):
-        sixdof.analyze_batch(traj)
 
 
 def test_evaluate_equals_analyze(traj, sixdof):

@@ -81,8 +81,8 @@ def add_parser(sub) -> None:
         "--model",
         choices=BATCH_MODELS,
         default="consistent",
-        help="stability model: consistent (default) or thesis (App. A as printed); sixdof, the "
-        "default of analyze and the advisory, has no batch path (docs/stability.md)",
+        help="stability model: consistent (default), thesis (App. A as printed) or sixdof (the "
+        "default of analyze and the advisory; ~10x the cost per draw: docs/stability.md)",
     )
     p.add_argument("--variant", choices=VARIANTS, default="derived", help="second-order variant")
     p.add_argument(

@@ -404,14 +404,8 @@ class ExtendedGhameAero(GhameAero):
         AeroCoefficients units) at alpha [rad], Mach: the surface's own derivatives, one cell
         evaluation. Python floats in: three lists; arrays (n,): three (nq, n) arrays."""
         var = self.variant
-        surface = self._surface(var.lee, var.alpha_forms)
         if isinstance(alpha, float) and isinstance(mach, float):
-            v, d, dm = surface.evaluate_scalar(
-                alpha * DEG_PER_RAD,
-                mach,
-                lambda m: _mach_g_scalar(m, var.mach_form),
-                len(QUANTITIES),
-            )
+            v, d, dm = self._scalar_slopes(alpha, mach)
             return v, [x * DEG_PER_RAD for x in d], dm
         ad = np.asarray(alpha, dtype=float).ravel() * DEG_PER_RAD
         v, d, dm = self._evaluate(
@@ -419,14 +413,29 @@ class ExtendedGhameAero(GhameAero):
         )
         return v, d * DEG_PER_RAD, dm
 
+    def _scalar_slopes(self, alpha: float, mach: float) -> tuple:
+        """The surface at one (alpha [rad], Mach), every slope (per deg), Python lists; the
+        last state is kept, so coefficients() and all_slopes() of the same state (the sixdof
+        model asks for both) cost one evaluation."""
+        var = self.variant
+        key = (alpha, mach, var)
+        memo = getattr(self, "_memo", None)
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        surface = self._surface(var.lee, var.alpha_forms)
+        out = surface.evaluate_scalar(
+            alpha * DEG_PER_RAD,
+            mach,
+            lambda m: _mach_g_scalar(m, var.mach_form),
+            len(QUANTITIES),
+        )
+        self._memo = (key, out)
+        return out
+
     def _extended_scalar(self, alpha: float, mach: float) -> AeroCoefficients:
         # the operations of BicubicSurface.evaluate on Python floats (same numbers to rounding)
-        var = self.variant
-        surface = self._surface(var.lee, var.alpha_forms)
         ad = alpha * DEG_PER_RAD
-        v, d, dmach = surface.evaluate_scalar(
-            ad, mach, lambda m: _mach_g_scalar(m, var.mach_form), len(TOTALS)
-        )
+        v, d, dmach = self._scalar_slopes(alpha, mach)
         f = np.float64
         kw = {FIELD[q]: f(v[iq]) for iq, q in enumerate(QUANTITIES)}
         for iq, q in enumerate(TOTALS):

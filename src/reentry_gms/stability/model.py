@@ -23,7 +23,7 @@ import numpy as np
 from reentry_gms.atmosphere import get_atmosphere
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory
-from reentry_gms.stability import consistent
+from reentry_gms.stability import consistent, sixdof_batch
 from reentry_gms.stability import handling_qualities as hq
 from reentry_gms.stability.batch import BatchAnalysis, DerivedArrays, assemble
 from reentry_gms.stability.ghame_aero import AeroCoefficients, GhameAero
@@ -57,9 +57,10 @@ from reentry_gms.stability.modes import (
     turning_point_events,
 )
 from reentry_gms.stability.perturbation import NOMINAL, Perturbation
+from reentry_gms.stability.rigid_body import DECK_FIELDS, MASS_FIELDS, TOTAL_FIELDS, RigidBody
 from reentry_gms.stability.rigid_body import REFERENCE_FIELDS as REFERENCE_COLUMNS
-from reentry_gms.stability.rigid_body import RigidBody
 from reentry_gms.stability.sixdof_modes import identify as identify_sixdof
+from reentry_gms.stability.sixdof_modes import identify_names
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
 from reentry_gms.stability.verdict import (
     StabilityVerdict,
@@ -216,7 +217,7 @@ MODELS = ("thesis", "consistent", "sixdof")
 #: the model of the live advisory and of ``reentry-gms analyze`` (docs/stability.md, "Model sixdof")
 DEFAULT_MODEL = "sixdof"
 #: the models with an array-at-a-time path (analyze_batch: the dispersion)
-BATCH_MODELS = ("thesis", "consistent")
+BATCH_MODELS = ("thesis", "consistent", "sixdof")
 #: the models that take the deck extended by impact theory and the actual dynamic pressure
 ACTUAL_QBAR_MODELS = ("consistent", "sixdof")
 
@@ -489,18 +490,10 @@ class StabilityModel:
         modes from the eigenvectors of the rigid body's Jacobian about the trimmed reference
         (rigid_body.py, sixdof_modes.py); no Level where the reference cannot be trimmed."""
         n = len(cols["t"])
-        bank = cols.get("bank")
         d = self._derived(cols, missing, reference_length, self.perturbation)
         with np.errstate(all="ignore"):
             self._result_reasons(d)
-        if bank is None:
-            for r in d.reasons:
-                r.append("missing field 'bank'")
-            bank = np.full(n, NAN)
-        else:
-            bad = ~np.isfinite(bank) | (np.abs(bank) > math.pi)
-            for i in np.flatnonzero(bad):
-                d.reasons[i].append(f"bank is not finite or |bank| > 180 deg ({bank[i]})")
+        bank = _check_bank(cols.get("bank"), d.reasons)
         idx = np.array([i for i in range(n) if not d.reasons[i]], dtype=int)
         w_lon = np.full((n, 4), NAN)
         w_lat = np.full((n, 4), NAN)
@@ -508,11 +501,7 @@ class StabilityModel:
         r_lat = np.full((n, 4), complex(NAN, NAN))
         six: dict[int, tuple] = {}
         if idx.size:
-            sub = {k: np.asarray(cols[k], dtype=float)[idx] for k in REFERENCE_COLUMNS}
-            sub["bank"] = np.asarray(bank, dtype=float)[idx]
-            with np.errstate(all="ignore"):
-                known = idx.size == n and n == 1 and self.perturbation is NOMINAL
-                la = self.rigid_body.linearise_arrays(sub, d.aero if known else None)
+            la = self._sixdof_linear(d, cols, bank, idx, self.perturbation, 1)
             ref = la.reference
             for k, i in enumerate(idx.tolist()):
                 lam = la.eigenvalues[k]
@@ -571,6 +560,71 @@ class StabilityModel:
                 )  # fmt: skip
             )
         return results, coeffs
+
+    def _sixdof_linear(self, d: DerivedArrays, cols, bank, idx, perturbation, n_draws: int):
+        """The rigid body's linear models of the samples idx under n_draws parameter sets
+        (draw-major, n_draws * len(idx) states): the deck as the perturbation disperses it (d.aero)
+        and the dispersed mass properties."""
+        sub = {k: np.asarray(cols[k], dtype=float)[idx] for k in REFERENCE_COLUMNS}
+        sub["bank"] = np.asarray(bank, dtype=float)[idx]
+        rb = self.rigid_body
+        with np.errstate(all="ignore"):
+            ref, atm, coef = rb.reference_inputs(sub)
+            m = idx.size
+            if perturbation is NOMINAL:
+                mass = rb.mass_rows(n=m)
+                if n_draws > 1:
+                    ref, atm = np.tile(ref, n_draws), np.tile(atm, n_draws)
+                    coef, mass = np.tile(coef, n_draws), np.tile(mass, n_draws)
+            else:
+                n = len(cols["t"])
+                shape = (n_draws, n)
+                aero = replace(
+                    d.aero,
+                    **{
+                        f: np.broadcast_to(getattr(d.aero, f), shape)[:, idx]
+                        for f in _AERO_ROW_FIELDS
+                    },
+                )
+                coef = rb.perturbed_coefficients(coef, aero, perturbation, n_draws)
+                veh = perturbation.vehicle(self.vehicle)
+                mass = np.vstack(
+                    [
+                        np.broadcast_to(np.asarray(getattr(veh, f), float), shape)[:, idx].ravel()
+                        for f in MASS_FIELDS
+                    ]
+                )
+                ref, atm = np.tile(ref, n_draws), np.tile(atm, n_draws)
+            return rb.linearise_inputs(ref, atm, coef, mass)
+
+    def _analyze_batch_sixdof(self, traj: Trajectory, params: Perturbation) -> BatchAnalysis:
+        """analyze_batch of model sixdof (the eigenvalues named per state by sixdof_modes)."""
+        cols = self._columns(traj)
+        n = len(cols["t"])
+        d = self._derived(cols, [], traj.reference_length, params)
+        n_draws = params.n_draws or 1
+        shape = (n_draws, n)
+        with np.errstate(all="ignore"):
+            reasons = [list(r) for r in d.reasons]
+            finite = np.isfinite(np.broadcast_to(d.so.p, shape)).all(axis=0)
+            for i in np.flatnonzero(~finite):
+                reasons[i].append("non-finite stability result")
+        bank = _check_bank(cols.get("bank"), reasons)
+        idx = np.array([i for i in range(n) if not reasons[i]], dtype=int)
+        lam = np.full((n_draws, n, 9), complex(NAN, NAN))
+        names = np.full((n_draws, n, 9), "", dtype=object)
+        trimmed = np.zeros(shape, dtype=bool)
+        if idx.size:
+            la = self._sixdof_linear(d, cols, bank, idx, params, n_draws)
+            m = idx.size
+            ev = la.eigenvalues.reshape(n_draws, m, 9)
+            nm = identify_names(la.eigenvalues, la.participation).reshape(n_draws, m, 9)
+            lam[:, idx], names[:, idx] = ev, nm
+            trimmed[:, idx] = (la.reference.trim == "trimmed").reshape(n_draws, m)
+        sample_ok = np.array([not r for r in reasons], dtype=bool)
+        return sixdof_batch.assemble(
+            d, cols["t"], sample_ok, lam, names, trimmed, self.tp_tol, self.spec
+        )
 
     def _result_reasons(self, d: DerivedArrays) -> None:
         """Adds to d.reasons (one parameter set) what makes a plausible state invalid: App.
@@ -720,11 +774,9 @@ class StabilityModel:
         """Every sample of a Trajectory under every parameter set of ``params`` (arrays of shape
         (n_draws,) or (n_draws, n_samples); None: this model's own, one draw), array-at-a-time:
         results (n_draws, n_samples), equal to evaluate() per sample and draw (tested)."""
-        if self.rigid_body is not None:
-            raise ModelChoiceError(
-                "model sixdof: no batch (dispersion) path; the dispersion runs model consistent"
-            )
         params = self.perturbation if params is None else params
+        if self.rigid_body is not None:
+            return self._analyze_batch_sixdof(traj, params)
         cols = {name: np.asarray(traj.data[name], dtype=float) for name in INPUT_FIELDS}
         d = self._derived(cols, [], traj.reference_length, params)
         shape = (params.n_draws or 1, len(cols["t"]))
@@ -803,6 +855,26 @@ class StabilityModel:
     def coefficients(self, traj: Trajectory) -> StabilityCoefficients:
         """The coefficient arrays (omega1/omega0 with partials, quartics with partials) only."""
         return self.analyze(traj).coefficients
+
+
+def _check_bank(bank, reasons: list[list[str]]) -> np.ndarray:
+    """The bank column (model sixdof needs it), its problems added to reasons per sample."""
+    n = len(reasons)
+    if bank is None:
+        for r in reasons:
+            r.append("missing field 'bank'")
+        return np.full(n, NAN)
+    bad = ~np.isfinite(bank) | (np.abs(bank) > math.pi)
+    for i in np.flatnonzero(bad):
+        reasons[i].append(f"bank is not finite or |bank| > 180 deg ({bank[i]})")
+    return bank
+
+
+#: the AeroCoefficients fields the rigid body's coefficient rows take from the dispersed deck
+_AERO_ROW_FIELDS = (
+    *DECK_FIELDS,
+    *(f + s for f in TOTAL_FIELDS for s in ("_alpha", "_mach")),
+)
 
 
 def _monic(roots: list[complex]) -> list[float]:

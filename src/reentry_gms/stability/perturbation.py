@@ -113,6 +113,13 @@ class Perturbation:
             changed["cn_beta"] = cur["cn_beta"] + xb * cur["cy_beta"]
         return dataclasses.replace(aero, **changed) if changed else aero
 
+    def slope_factor(self, name: str):
+        """The factor of ``name`` (1.0 when absent), for the alpha and Mach slopes of a
+        coefficient that is given as a value only (the damping and static derivatives): a
+        factor scales the whole function, an offset does not change its slopes."""
+        f = self._column(name, "factor")
+        return 1.0 if f is None else f
+
     def _has(self, name: str) -> bool:
         return name in self.factor or name in self.offset
 

@@ -76,7 +76,7 @@ import bisect
 import json
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -362,7 +362,9 @@ def inertia_tensor(vehicle: Vehicle) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 # trim and Jacobian: one CasADi function of the reference, its atmosphere and its coefficients
 # ----------------------------------------------------------------------------------------------
-N_REF, N_ATM, N_COEF = 5, 4, 3 * len(COEFFICIENT_NAMES)
+#: the vehicle's mass properties: inputs of the linearisation (dispersed per draw)
+MASS_FIELDS = ("mass", "ixx", "iyy", "izz", "ixz")
+N_REF, N_ATM, N_COEF, N_MASS = 5, 4, 3 * len(COEFFICIENT_NAMES), len(MASS_FIELDS)
 
 
 def _local_models(ref, atm, coef, xp):
@@ -434,15 +436,13 @@ _SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function, ColumnFunction]] = {}
 
 
 def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
-    """CasADi functions (x, u, m, ref, atm, coef) -> A (the Jacobian at any state with the
-    expansions about ref) and (ref, atm, coef) -> one column of (x0, controls, needed,
+    """CasADi functions (x, u, m, ref, atm, coef, mass) -> A (the Jacobian at any state with the
+    expansions about ref) and (ref, atm, coef, mass) -> one column of (x0, controls, needed,
     moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference, the latter also as compiled C
-    over many columns (compiled.py); built once per vehicle data and trim options (~0.3 s, and
+    over many columns (compiled.py); mass = MASS_FIELDS of the vehicle (inputs, so that
+    dispersed draws share the function); built once per geometry and trim options (~0.3 s, and
     ~1 s for the C build the first time on a machine)."""
-    key = (
-        vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
-        vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
-    )  # fmt: skip
+    key = (vehicle.span, vehicle.chord, vehicle.reference_area, limit, lon_ok, lat_ok)
     if key not in _SYMBOLIC:
         jac, one = _build_symbolic(vehicle, limit, lon_ok, lat_ok)
         _SYMBOLIC[key] = (jac, one, ColumnFunction(one))
@@ -453,9 +453,11 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     ref = ca.SX.sym("ref", N_REF)
     atm = ca.SX.sym("atm", N_ATM)
     coef = ca.SX.sym("coef", N_COEF)
+    mass = ca.SX.sym("mass", N_MASS)
+    veh = replace(vehicle, **{n: mass[k] for k, n in enumerate(MASS_FIELDS)})
     r = [ref[i] for i in range(N_REF)]
     cf, af = _local_models(r, [atm[i] for i in range(N_ATM)], [coef[i] for i in range(N_COEF)], CA)
-    x0, ctl, needed, m_rcs, qbar = trim(r, cf, af, vehicle, limit, lon_ok, lat_ok, CA)
+    x0, ctl, needed, m_rcs, qbar = trim(r, cf, af, veh, limit, lon_ok, lat_ok, CA)
     xs = ca.SX.sym("x", N_STATES)
     us = ca.SX.sym("u", 3)
     ms = ca.SX.sym("m", 3)
@@ -465,21 +467,25 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
         [ms[i] for i in range(3)],
         cf,
         af,
-        vehicle,
+        veh,
         CA,
     )
     jac = ca.Function(
-        "sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)]
+        "sixdof_jacobian",
+        [xs, us, ms, ref, atm, coef, mass],
+        [ca.jacobian(ca.vertcat(*f), xs)],
     )
     x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
-    a = jac(x0v, uv, mv, ref, atm, coef)
+    a = jac(x0v, uv, mv, ref, atm, coef, mass)
     out = ca.vertcat(x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES**2, 1))
-    full = ca.Function("sixdof_linearisation_parts", [ref, atm, coef], [out])
-    x = ca.SX.sym("inp", N_REF + N_ATM + N_COEF)  # one input column: one numpy -> DM conversion
+    full = ca.Function("sixdof_linearisation_parts", [ref, atm, coef, mass], [out])
+    n_in = N_REF + N_ATM + N_COEF + N_MASS
+    x = ca.SX.sym("inp", n_in)  # one input column: one numpy -> DM conversion
+    k1, k2, k3 = N_REF, N_REF + N_ATM, N_REF + N_ATM + N_COEF
     one = ca.Function(
         "sixdof_linearisation",
         [x],
-        [ca.densify(full(x[:N_REF], x[N_REF : N_REF + N_ATM], x[N_REF + N_ATM :]))],
+        [ca.densify(full(x[:k1], x[k1:k2], x[k2:k3], x[k3:]))],
         ["inp"],
         ["out"],
     )
@@ -679,6 +685,25 @@ class RigidBody:
             rows += list(np.broadcast_arrays(*ctl[name], alpha)[:3])
         return np.vstack(rows)
 
+    def perturbed_coefficients(self, coef: np.ndarray, aero, perturbation, n_draws: int):
+        """(57, n_draws * n) coefficient rows (draw-major) from the nominal rows coef (57, n) and
+        the dispersed deck ``aero`` (AeroCoefficients broadcasting to (n_draws, n), as
+        Perturbation.aero gives them): the totals and their slopes, and every value, from aero;
+        the slopes of the damping and static derivatives scaled by their factor
+        (Perturbation.slope_factor); the control derivatives nominal."""
+        n = coef.shape[1]
+        out = np.broadcast_to(coef[:, None, :], (coef.shape[0], n_draws, n)).copy()
+        for k, f in enumerate(DECK_FIELDS):
+            out[3 * k] = np.broadcast_to(getattr(aero, f), (n_draws, n))
+            if f in TOTAL_FIELDS:
+                out[3 * k + 1] = np.broadcast_to(getattr(aero, f + "_alpha"), (n_draws, n))
+                out[3 * k + 2] = np.broadcast_to(getattr(aero, f + "_mach"), (n_draws, n))
+            else:
+                scale = np.broadcast_to(perturbation.slope_factor(f), (n_draws, n))
+                out[3 * k + 1] *= scale
+                out[3 * k + 2] *= scale
+        return out.reshape(coef.shape[0], n_draws * n)
+
     def _difference_rows(self, alpha: np.ndarray, mach: np.ndarray) -> list[np.ndarray]:
         n = alpha.size
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
@@ -764,8 +789,18 @@ class RigidBody:
         )
         return ref, atm, self.coefficient_matrix(alpha, mach, aero)
 
-    def _call(self, ref, atm, coef) -> dict[str, np.ndarray]:
-        out = self._columns(np.vstack([ref, atm, coef]))
+    def mass_rows(self, vehicle: Vehicle | None = None, n: int = 1) -> np.ndarray:
+        """(N_MASS, n): the MASS_FIELDS of vehicle (default this one's; fields scalars or
+        arrays broadcasting to (n,))."""
+        v = vehicle or self.vehicle
+        return np.vstack(
+            [np.broadcast_to(np.asarray(getattr(v, f), float), (n,)) for f in MASS_FIELDS]
+        )
+
+    def _call(self, ref, atm, coef, mass=None) -> dict[str, np.ndarray]:
+        if mass is None:
+            mass = self.mass_rows(n=ref.shape[1])
+        out = self._columns(np.vstack([ref, atm, coef, mass]))
         parts, k = {}, 0
         for name, rows in OUTPUT_ROWS.items():
             parts[name] = out[k : k + rows]
@@ -780,9 +815,10 @@ class RigidBody:
         ref, atm, coef = self.reference_inputs(cols, aero)
         return self.linearise_inputs(ref, atm, coef)
 
-    def linearise_inputs(self, ref, atm, coef) -> LinearisationArrays:
-        """linearise_arrays from reference_inputs()."""
-        out = self._call(ref, atm, coef)
+    def linearise_inputs(self, ref, atm, coef, mass=None) -> LinearisationArrays:
+        """linearise_arrays from reference_inputs() (mass: mass_rows(), default this
+        vehicle's)."""
+        out = self._call(ref, atm, coef, mass)
         n = ref.shape[1]
         a = out["a"].T.reshape(n, N_STATES, N_STATES)
         lam, right = eig(a)
@@ -905,4 +941,4 @@ class RigidBody:
         coef = self.coefficient_matrix(np.array([alpha]), np.array([v / a_sound]))
         ctl = np.ravel(reference.controls)
         m = np.ravel(reference.moment_rcs)
-        return self._jac(x, ctl, m, ref, atm, coef).full()
+        return self._jac(x, ctl, m, ref, atm, coef, self.mass_rows()).full()

@@ -191,3 +191,103 @@ def identify(
         modes["spiral"] = single_figures("spiral", complex(k_spiral), near, sep)
         names[lat_single[0][0]], names[lat_single[1][0]] = "roll", "spiral"
     return {k: modes[k] for k in SIXDOF_MODE_NAMES}, tuple(names)
+
+
+def identify_names(eigenvalues: np.ndarray, participation: np.ndarray) -> np.ndarray:
+    """The mode name of every eigenvalue of N states (eigenvalues (N, 9), participation
+    (N, 9, 9)): identify()'s names, array-at-a-time for the common structure (three conjugate
+    pairs, LAPACK-adjacent, and three real roots, split into two pairs and the height root
+    longitudinal, one pair and two real roots lateral; the same decisions, sums in the same
+    order), identify() per state for every other structure. Non-finite states: "" names."""
+    lam = np.asarray(eigenvalues, dtype=complex)
+    part = np.asarray(participation, dtype=float)
+    n = lam.shape[0]
+    names = np.full((n, 9), "", dtype=object)
+    finite = np.isfinite(lam).all(axis=1) & np.isfinite(part).all(axis=(1, 2))
+    score = np.matmul(_WEIGHTS, np.where(finite[:, None, None], part, 0.0))  # (N, 7, 9)
+    im = lam.imag
+    # unit starts: a real root, or Im > 0 followed by its exact conjugate
+    nxt = np.concatenate([lam[:, 1:], np.full((n, 1), complex(np.nan, np.nan))], axis=1)
+    pair_start = (im > 0) & (nxt == np.conj(lam))
+    real = im == 0
+    covered = real | pair_start | np.concatenate([np.zeros((n, 1), bool), pair_start[:, :-1]], 1)
+    fast = (
+        finite
+        & covered.all(axis=1)
+        & (pair_start.sum(axis=1) == 3)
+        & (real.sum(axis=1) == 3)
+        & ~(im < 0)[:, 0]
+    )
+    rows = np.flatnonzero(fast)
+    if rows.size:
+        _fast_names(rows, lam, score, pair_start, real, names)
+    for i in np.flatnonzero(finite & ~_assigned(names)):
+        names[i] = identify(lam[i], part[i])[1]
+    return names
+
+
+def _assigned(names: np.ndarray) -> np.ndarray:
+    return (names != "").all(axis=1)
+
+
+def _fast_names(rows, lam, score, pair_start, real, names) -> None:
+    sc = {name: score[rows, k] for k, name in enumerate(_SCORED)}  # (m, 9) each
+    m = rows.size
+    ar = np.arange(m)
+    # units in order: the three pairs (first index) and the three real roots, as positions
+    p_first = np.argsort(~pair_start[rows], axis=1, kind="stable")[:, :3]  # (m, 3)
+    r_idx = np.argsort(~real[rows], axis=1, kind="stable")[:, :3]
+    lat = sc["lateral"]
+    p_share = lat[ar[:, None], p_first] + lat[ar[:, None], p_first + 1]
+    r_share = lat[ar[:, None], r_idx]
+    p_order = np.argsort(-p_share, axis=1, kind="stable")
+    r_order = np.argsort(-r_share, axis=1, kind="stable")
+    lat_pair = p_first[ar, p_order[:, 0]]
+    lat_r = np.take_along_axis(r_idx, r_order[:, :2], axis=1)  # sorted by lateral share
+    # _split: k = 1 (one pair, two reals) unless k = 2 (two pairs) has a strictly larger share
+    share1 = ((0.0 + lat[ar, lat_pair]) + lat[ar, lat_pair + 1]) + lat[ar, lat_r[:, 0]]
+    share1 = share1 + lat[ar, lat_r[:, 1]]
+    p2 = p_first[ar, p_order[:, 1]]
+    share2 = (((0.0 + lat[ar, lat_pair]) + lat[ar, lat_pair + 1]) + lat[ar, p2]) + lat[ar, p2 + 1]
+    ok = ~(share2 > share1)
+    # longitudinal: the other two pairs in unit order, the remaining real root
+    is_lat_pair = p_first == lat_pair[:, None]
+    lon_p = np.where(is_lat_pair, 99, p_first)
+    lon_p = np.sort(lon_p, axis=1)[:, :2]
+    lon_r = np.where((r_idx == lat_r[:, :1]) | (r_idx == lat_r[:, 1:]), 99, r_idx).min(axis=1)
+    a, b = lon_p[:, 0], lon_p[:, 1]
+
+    def s(name, i):
+        return sc[name][ar, i]
+
+    t1 = (0.0 + (s("short_period", a) + s("short_period", a + 1))) + (
+        s("phugoid", b) + s("phugoid", b + 1)
+    )
+    t1 = t1 + s("height", lon_r)
+    t2 = (0.0 + (s("short_period", b) + s("short_period", b + 1))) + (
+        s("phugoid", a) + s("phugoid", a + 1)
+    )
+    t2 = t2 + s("height", lon_r)
+    swap = t2 > t1
+    sp, ph = np.where(swap, b, a), np.where(swap, a, b)
+    # lateral: pair = dutch roll with the reals as (roll, spiral) or (spiral, roll), or the
+    # reals = dutch roll and the pair the coupled roll-spiral oscillation
+    q, r0, r1 = lat_pair, lat_r[:, 0], lat_r[:, 1]
+    dr_pair = 0.0 + (s("dutch_roll", q) + s("dutch_roll", q + 1))
+    c1 = (dr_pair + s("roll", r0)) + s("spiral", r1)
+    c2 = (dr_pair + s("roll", r1)) + s("spiral", r0)
+    coupled = (((0.0 + s("roll", q)) + s("roll", q + 1)) + s("spiral", q)) + s("spiral", q + 1)
+    c3 = (0.0 + (s("dutch_roll", r0) + s("dutch_roll", r1))) + coupled
+    best = np.where(c2 > c1, 1, 0)
+    best = np.where(c3 > np.maximum(c1, c2), 2, best)
+    out = np.full((m, 9), "", dtype=object)
+    for idx, name in ((sp, "short_period"), (ph, "phugoid")):
+        out[ar, idx] = name
+        out[ar, idx + 1] = name
+    out[ar, lon_r] = "height"
+    pair_dr = best < 2
+    out[ar, q] = np.where(pair_dr, "dutch_roll", "roll_spiral")
+    out[ar, q + 1] = np.where(pair_dr, "dutch_roll", "roll_spiral")
+    out[ar, r0] = np.where(best == 0, "roll", np.where(best == 1, "spiral", "dutch_roll"))
+    out[ar, r1] = np.where(best == 0, "spiral", np.where(best == 1, "roll", "dutch_roll"))
+    names[rows[ok]] = out[ok]
