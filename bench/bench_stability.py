@@ -4,7 +4,9 @@ dispersed parameter sets (cost per sample and draw), measured side by side in on
 repetitions are interleaved with blocks of evaluate() calls, so both see the same machine load),
 and the live analyzer's catch-up batches: analyze_states (the array path) against analyze().
 The three models (thesis, consistent, sixdof) side by side: evaluate() on the same samples
-round-robin and analyze() alternated, so that every model sees the same machine load."""
+round-robin, analyze() and analyze_batch() alternated, so that every model sees the same
+machine load (ratio: to the thesis model; the sixdof entries name the linearisation backend,
+compiled C or CasADi's VM)."""
 
 from __future__ import annotations
 
@@ -25,10 +27,23 @@ CATCH_UP = 100  # states per catch-up batch of the live analyzer (its max_batch)
 SIDE_BY_SIDE = ("thesis", "consistent", "sixdof")
 
 
+def _draws(n_draws: int) -> Perturbation:
+    """n_draws dispersed parameter sets (10 % on the main derivatives and mass properties)."""
+    rng = np.random.default_rng(0)
+    return Perturbation(
+        factor={
+            k: 1.0 + 0.1 * rng.normal(size=n_draws)
+            for k in ("cl_alpha", "cd", "cm_alpha", "cm_q", "cn_beta", "cl_beta", "mass", "iyy")
+        },
+        offset={"cg_x": 0.1 * rng.normal(size=n_draws)},
+    )
+
+
 def models_side_by_side(ctx, traj, samples) -> list[dict]:
     """evaluate() and analyze() per sample of each model, interleaved; ratios to thesis and
     consistent (sixdof: the default of analyze and the advisory)."""
     models = {name: StabilityModel.default(model=name) for name in SIDE_BY_SIDE}
+    backend = models["sixdof"].rigid_body._columns.backend
     n = len(traj)
     ev = {name: [] for name in models}
     an = {name: [] for name in models}
@@ -45,20 +60,31 @@ def models_side_by_side(ctx, traj, samples) -> list[dict]:
             t0 = time.perf_counter()
             models[name].analyze(traj)
             an[name].append((time.perf_counter() - t0) / n * 1e6)
+    params = _draws(BATCH_DRAWS)
+    ab = {name: [] for name in models}
+    for k in range(2 if ctx.quick else 3):
+        order = SIDE_BY_SIDE[k % 3 :] + SIDE_BY_SIDE[: k % 3]
+        for name in order:
+            t0 = time.perf_counter()
+            models[name].analyze_batch(traj, params)
+            ab[name].append((time.perf_counter() - t0) / (BATCH_DRAWS * n) * 1e6)
     out = []
-    for what, data in (("evaluate", ev), ("analyze", an)):
+    for what, data in (("evaluate", ev), ("analyze", an), ("analyze_batch", ab)):
         med = {name: float(np.median(v)) for name, v in data.items()}
         for name in SIDE_BY_SIDE:
+            unit = "per sample and draw" if what == "analyze_batch" else "per sample"
             out.append(
                 summarize(
                     data[name],
                     "us",
-                    f"stability.{what} per sample, model {name}",
+                    f"stability.{what} {unit}, model {name}",
                     reference={"name": f"model thesis, {what} per sample", "median": med["thesis"]},
                     ratio=med[name] / med["thesis"],
                     ratio_definition=f"median {name} / median thesis ({what}, interleaved)",
                     ratio_to_consistent=med[name] / med["consistent"],
-                    notes=f"{len(data[name])} measurements, models interleaved",
+                    notes=f"{len(data[name])} measurements, models interleaved"
+                    + (f"; {BATCH_DRAWS} draws x {n} samples per call" if what == "analyze_batch" else "")
+                    + (f"; linearisation backend {backend}" if name == "sixdof" else ""),
                 )
             )
     return out
@@ -82,14 +108,7 @@ def run(ctx) -> list[dict]:
         model.analyze(traj)
         batch.append(time.perf_counter() - t0)
     batch_per_sample_us = np.median(batch) / n * 1e6
-    rng = np.random.default_rng(0)
-    params = Perturbation(
-        factor={
-            k: 1.0 + 0.1 * rng.normal(size=BATCH_DRAWS)
-            for k in ("cl_alpha", "cd", "cm_alpha", "cm_q", "cn_beta", "cl_beta", "mass", "iyy")
-        },
-        offset={"cg_x": 0.1 * rng.normal(size=BATCH_DRAWS)},
-    )
+    params = _draws(BATCH_DRAWS)
     draws_us, side_us = [], []
     for k in range(3 if ctx.quick else 7):
         t0 = time.perf_counter()

@@ -838,12 +838,15 @@ class RigidBody:
             reasons = [self.trim_impossible_reason] * n
         else:
             over = ~(np.abs(needed) <= lim).all(axis=1)
-            for i in np.flatnonzero(over):
-                trim[i] = "untrimmable"
-                worst = int(np.argmax(np.where(np.isfinite(needed[i]), np.abs(needed[i]), np.inf)))
+            rows = np.flatnonzero(over)
+            trim[rows] = "untrimmable"
+            size = np.where(np.isfinite(needed[rows]), np.abs(needed[rows]), np.inf)
+            worst = np.argmax(size, axis=1).tolist()
+            deg = np.degrees(needed[rows, worst]).tolist() if rows.size else []
+            for i, w, d in zip(rows.tolist(), worst, deg, strict=True):
                 reasons[i] = (
-                    f"untrimmable: {names[worst]} {math.degrees(needed[i, worst]):.1f} deg "
-                    f"needed, limits +-{math.degrees(lim):.0f} deg"
+                    f"untrimmable: {names[w]} {d:.1f} deg needed, "
+                    f"limits +-{math.degrees(lim):.0f} deg"
                 )
         return Reference(
             x0=out["x0"].T,

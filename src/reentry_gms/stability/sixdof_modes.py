@@ -195,10 +195,11 @@ def identify(
 
 def identify_names(eigenvalues: np.ndarray, participation: np.ndarray) -> np.ndarray:
     """The mode name of every eigenvalue of N states (eigenvalues (N, 9), participation
-    (N, 9, 9)): identify()'s names, array-at-a-time for the common structure (three conjugate
-    pairs, LAPACK-adjacent, and three real roots, split into two pairs and the height root
-    longitudinal, one pair and two real roots lateral; the same decisions, sums in the same
-    order), identify() per state for every other structure. Non-finite states: "" names."""
+    (N, 9, 9)): identify()'s names, array-at-a-time where the conjugate pairs are adjacent (as
+    LAPACK returns them) and the longitudinal roots are two pairs and the height root (the lateral
+    ones a pair and two real roots, four real roots, or two pairs): the same candidates in the
+    same order, the sums in the same order; identify() per state for any other structure.
+    Non-finite states: "" names."""
     lam = np.asarray(eigenvalues, dtype=complex)
     part = np.asarray(participation, dtype=float)
     n = lam.shape[0]
@@ -210,84 +211,136 @@ def identify_names(eigenvalues: np.ndarray, participation: np.ndarray) -> np.nda
     nxt = np.concatenate([lam[:, 1:], np.full((n, 1), complex(np.nan, np.nan))], axis=1)
     pair_start = (im > 0) & (nxt == np.conj(lam))
     real = im == 0
-    covered = real | pair_start | np.concatenate([np.zeros((n, 1), bool), pair_start[:, :-1]], 1)
-    fast = (
-        finite
-        & covered.all(axis=1)
-        & (pair_start.sum(axis=1) == 3)
-        & (real.sum(axis=1) == 3)
-        & ~(im < 0)[:, 0]
-    )
-    rows = np.flatnonzero(fast)
-    if rows.size:
-        _fast_names(rows, lam, score, pair_start, real, names)
-    for i in np.flatnonzero(finite & ~_assigned(names)):
+    second = np.concatenate([np.zeros((n, 1), bool), pair_start[:, :-1]], 1)
+    regular = finite & (real | pair_start | second).all(axis=1)
+    n_pairs = pair_start.sum(axis=1)
+    for k_pairs in (2, 3, 4):
+        rows = np.flatnonzero(regular & (n_pairs == k_pairs))
+        if rows.size:
+            _fast_names(rows, k_pairs, score, pair_start, real, names)
+    for i in np.flatnonzero(finite & ~(names != "").all(axis=1)):
         names[i] = identify(lam[i], part[i])[1]
     return names
 
 
-def _assigned(names: np.ndarray) -> np.ndarray:
-    return (names != "").all(axis=1)
+def _ordered_sum(terms) -> np.ndarray:
+    """0.0 + t0 + t1 + ... left to right (Python's sum(), the same rounding)."""
+    total = 0.0
+    for t in terms:
+        total = total + t
+    return total
 
 
-def _fast_names(rows, lam, score, pair_start, real, names) -> None:
+def _fast_names(rows, n_pairs: int, score, pair_start, real, names) -> None:
+    """identify()'s names for the rows with n_pairs adjacent conjugate pairs and 9 - 2 n_pairs
+    real roots (identify_names); rows whose split or structure differs are left ""."""
     sc = {name: score[rows, k] for k, name in enumerate(_SCORED)}  # (m, 9) each
     m = rows.size
-    ar = np.arange(m)
-    # units in order: the three pairs (first index) and the three real roots, as positions
-    p_first = np.argsort(~pair_start[rows], axis=1, kind="stable")[:, :3]  # (m, 3)
-    r_idx = np.argsort(~real[rows], axis=1, kind="stable")[:, :3]
+    ar = np.arange(m)[:, None]
+    n_real = 9 - 2 * n_pairs
+    pf = np.argsort(~pair_start[rows], axis=1, kind="stable")[:, :n_pairs]  # unit order
+    rr = np.argsort(~real[rows], axis=1, kind="stable")[:, :n_real]
     lat = sc["lateral"]
-    p_share = lat[ar[:, None], p_first] + lat[ar[:, None], p_first + 1]
-    r_share = lat[ar[:, None], r_idx]
-    p_order = np.argsort(-p_share, axis=1, kind="stable")
-    r_order = np.argsort(-r_share, axis=1, kind="stable")
-    lat_pair = p_first[ar, p_order[:, 0]]
-    lat_r = np.take_along_axis(r_idx, r_order[:, :2], axis=1)  # sorted by lateral share
-    # _split: k = 1 (one pair, two reals) unless k = 2 (two pairs) has a strictly larger share
-    share1 = ((0.0 + lat[ar, lat_pair]) + lat[ar, lat_pair + 1]) + lat[ar, lat_r[:, 0]]
-    share1 = share1 + lat[ar, lat_r[:, 1]]
-    p2 = p_first[ar, p_order[:, 1]]
-    share2 = (((0.0 + lat[ar, lat_pair]) + lat[ar, lat_pair + 1]) + lat[ar, p2]) + lat[ar, p2 + 1]
-    ok = ~(share2 > share1)
-    # longitudinal: the other two pairs in unit order, the remaining real root
-    is_lat_pair = p_first == lat_pair[:, None]
-    lon_p = np.where(is_lat_pair, 99, p_first)
-    lon_p = np.sort(lon_p, axis=1)[:, :2]
-    lon_r = np.where((r_idx == lat_r[:, :1]) | (r_idx == lat_r[:, 1:]), 99, r_idx).min(axis=1)
-    a, b = lon_p[:, 0], lon_p[:, 1]
+    p_share = _ordered_sum([lat[ar, pf], lat[ar, pf + 1]])
+    ps = np.take_along_axis(pf, np.argsort(-p_share, axis=1, kind="stable"), axis=1)
+    rs = np.take_along_axis(rr, np.argsort(-lat[ar, rr], axis=1, kind="stable"), axis=1)
+    # _split: k pairs and 4 - 2k real roots lateral, the first largest share
+    best_k = np.full(m, -1)
+    best_share = np.full(m, -1.0)
+    for k in range(3):
+        if k > n_pairs or 4 - 2 * k > n_real:
+            continue
+        terms = []
+        for j in range(k):
+            terms += [lat[ar[:, 0], ps[:, j]], lat[ar[:, 0], ps[:, j] + 1]]
+        terms += [lat[ar[:, 0], rs[:, j]] for j in range(4 - 2 * k)]
+        share = _ordered_sum(terms)
+        better = share > best_share
+        best_k = np.where(better, k, best_k)
+        best_share = np.where(better, share, best_share)
+    out = np.full((m, 9), "", dtype=object)
+    done = np.zeros(m, dtype=bool)
+    a0 = ar[:, 0]
 
     def s(name, i):
-        return sc[name][ar, i]
+        return sc[name][a0, i]
 
-    t1 = (0.0 + (s("short_period", a) + s("short_period", a + 1))) + (
-        s("phugoid", b) + s("phugoid", b + 1)
-    )
-    t1 = t1 + s("height", lon_r)
-    t2 = (0.0 + (s("short_period", b) + s("short_period", b + 1))) + (
-        s("phugoid", a) + s("phugoid", a + 1)
-    )
-    t2 = t2 + s("height", lon_r)
-    swap = t2 > t1
-    sp, ph = np.where(swap, b, a), np.where(swap, a, b)
-    # lateral: pair = dutch roll with the reals as (roll, spiral) or (spiral, roll), or the
-    # reals = dutch roll and the pair the coupled roll-spiral oscillation
-    q, r0, r1 = lat_pair, lat_r[:, 0], lat_r[:, 1]
-    dr_pair = 0.0 + (s("dutch_roll", q) + s("dutch_roll", q + 1))
-    c1 = (dr_pair + s("roll", r0)) + s("spiral", r1)
-    c2 = (dr_pair + s("roll", r1)) + s("spiral", r0)
-    coupled = (((0.0 + s("roll", q)) + s("roll", q + 1)) + s("spiral", q)) + s("spiral", q + 1)
-    c3 = (0.0 + (s("dutch_roll", r0) + s("dutch_roll", r1))) + coupled
-    best = np.where(c2 > c1, 1, 0)
-    best = np.where(c3 > np.maximum(c1, c2), 2, best)
-    out = np.full((m, 9), "", dtype=object)
-    for idx, name in ((sp, "short_period"), (ph, "phugoid")):
-        out[ar, idx] = name
-        out[ar, idx + 1] = name
-    out[ar, lon_r] = "height"
-    pair_dr = best < 2
-    out[ar, q] = np.where(pair_dr, "dutch_roll", "roll_spiral")
-    out[ar, q + 1] = np.where(pair_dr, "dutch_roll", "roll_spiral")
-    out[ar, r0] = np.where(best == 0, "roll", np.where(best == 1, "spiral", "dutch_roll"))
-    out[ar, r1] = np.where(best == 0, "spiral", np.where(best == 1, "roll", "dutch_roll"))
-    names[rows[ok]] = out[ok]
+    for k in range(3):
+        sel = best_k == k
+        lon_pairs = n_pairs - k
+        lon_reals = n_real - (4 - 2 * k)
+        if not sel.any() or lon_pairs != 2 or lon_reals != 1:
+            continue
+        lat_p = ps[:, :k]
+        lat_r = rs[:, : 4 - 2 * k]
+        # longitudinal: the two pairs not lateral in unit order, the real root not lateral
+        is_lat = (pf[:, :, None] == lat_p[:, None, :]).any(axis=2)
+        lon_p = np.sort(np.where(is_lat, 99, pf), axis=1)[:, :2]
+        r_lat = (rr[:, :, None] == lat_r[:, None, :]).any(axis=2)
+        h = np.where(r_lat, 99, rr).min(axis=1)
+        a, b = lon_p[:, 0], lon_p[:, 1]
+        t1 = _ordered_sum(
+            [s("short_period", a) + s("short_period", a + 1), s("phugoid", b) + s("phugoid", b + 1)]
+        )
+        t2 = _ordered_sum(
+            [s("short_period", b) + s("short_period", b + 1), s("phugoid", a) + s("phugoid", a + 1)]
+        )
+        swap = (t2 + s("height", h)) > (t1 + s("height", h))
+        sp, ph = np.where(swap, b, a), np.where(swap, a, b)
+        lab = np.full((m, 9), "", dtype=object)
+        for idx, name in ((sp, "short_period"), (ph, "phugoid")):
+            lab[a0, idx] = name
+            lab[a0, idx + 1] = name
+        lab[a0, h] = "height"
+        _lateral_names(k, lat_p, lat_r, s, a0, lab)
+        out[sel] = lab[sel]
+        done |= sel
+    names[rows[done]] = out[done]
+
+
+def _lateral_names(k: int, lat_p, lat_r, s, a0, lab) -> None:
+    """identify()'s lateral candidates (_candidates / _pairings order) for k lateral pairs."""
+
+    def dr_of(i, j):
+        return 0.0 + (s("dutch_roll", i) + s("dutch_roll", j))
+
+    def coupled(q):
+        return _ordered_sum([s("roll", q), s("roll", q + 1), s("spiral", q), s("spiral", q + 1)])
+
+    cands = []  # (score, {index array: name})
+    if k == 1:
+        q, r0, r1 = lat_p[:, 0], lat_r[:, 0], lat_r[:, 1]
+        d = dr_of(q, q + 1)
+        cands.append(((d + s("roll", r0)) + s("spiral", r1), ((q, q + 1, "dutch_roll"),
+                     (r0, "roll"), (r1, "spiral"))))  # fmt: skip
+        cands.append(((d + s("roll", r1)) + s("spiral", r0), ((q, q + 1, "dutch_roll"),
+                     (r1, "roll"), (r0, "spiral"))))  # fmt: skip
+        cands.append((dr_of(r0, r1) + coupled(q), ((r0, r1, "dutch_roll"),
+                     (q, q + 1, "roll_spiral"))))  # fmt: skip
+    elif k == 0:
+        for i, j in itertools.combinations(range(4), 2):
+            left = [lat_r[:, x] for x in range(4) if x not in (i, j)]
+            ri, rj = lat_r[:, i], lat_r[:, j]
+            for s0, s1 in (left, left[::-1]):
+                total = (dr_of(ri, rj) + s("roll", s0)) + s("spiral", s1)
+                cands.append((total, ((ri, rj, "dutch_roll"), (s0, "roll"), (s1, "spiral"))))
+    else:
+        p0, p1 = lat_p[:, 0], lat_p[:, 1]
+        cands.append((dr_of(p0, p0 + 1) + coupled(p1), ((p0, p0 + 1, "dutch_roll"),
+                     (p1, p1 + 1, "roll_spiral"))))  # fmt: skip
+        cands.append((dr_of(p1, p1 + 1) + coupled(p0), ((p1, p1 + 1, "dutch_roll"),
+                     (p0, p0 + 1, "roll_spiral"))))  # fmt: skip
+    best = np.zeros(a0.size, dtype=int)
+    best_total = cands[0][0]
+    for c, (total, _) in enumerate(cands[1:], start=1):
+        better = total > best_total
+        best = np.where(better, c, best)
+        best_total = np.where(better, total, best_total)
+    for c, (_, parts) in enumerate(cands):
+        rows = best == c
+        if not rows.any():
+            continue
+        for part in parts:
+            *idx, name = part
+            for i in idx:
+                lab[a0[rows], i[rows]] = name
