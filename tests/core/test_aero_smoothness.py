@@ -127,3 +127,31 @@ def test_roots_have_no_jump_at_a_mach_column():
         assert _kinks(cons, col, 0.02, names, curvature=False) == [], col
     th = roots(StabilityModel.default(model="thesis"))
     assert _kinks(th, 12.0, 0.02, names, curvature=False) != []
+
+
+def test_trimmed_sixdof_roots_have_no_jump_at_a_mach_column():
+    # The same state and check for model sixdof: its roots also depend on the trim (elevon
+    # CMDE, CLDE; aileron and rudder), so the control-derivative tables must be C2 in Mach
+    # too (bilinear tables kink the trimmed roots at every column). Step 0.01 (0.02 for the
+    # 4-state roots): the 9x9 eigenvalues' rounding and the trim iterations leave a ~1e-9 slope
+    # mismatch (1e-6 of the slope) that halving 0.02 -> 0.01 reduces only 1.8x, 0.01 -> 0.005
+    # 3.1x; the bilinear tables' kinks (e.g. at Mach 3) do not fall with h.
+    entry = load_trajectory(default_trajectory())
+    i = int(np.searchsorted(entry.t, 1358.0))
+    base = {k: float(v[i]) for k, v in entry.data.items()}
+    model = StabilityModel.default(model="sixdof")
+
+    def f(mach):
+        rows = []
+        for m in mach:
+            r = model.evaluate({**base, "mach": float(m)})
+            assert r.valid and r.sixdof is not None
+            lam = np.asarray(r.sixdof.eigenvalues)
+            k = np.sort_complex(lam[lam.imag >= 0])
+            rows.append(np.concatenate([np.real(k), np.imag(k), r.sixdof.controls]))
+        return np.asarray(rows).T
+
+    probe = f(np.array([base["mach"]]))
+    names = [f"row{j}" for j in range(probe.shape[0])]
+    for col in (3.0, 6.0, 12.0, 24.0):
+        assert _kinks(f, col, 0.01, names, curvature=False) == [], col

@@ -72,7 +72,6 @@ iterations with the limits, closed form in each step) is part of the same CasADi
 
 from __future__ import annotations
 
-import bisect
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -82,9 +81,11 @@ from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from reentry_gms.atmosphere import get_atmosphere
 from reentry_gms.stability.aero_extension import FIELD
+from reentry_gms.stability.aero_surface import BicubicSurface, mach_basis, taper
 from reentry_gms.stability.compiled import ColumnFunction
 from reentry_gms.stability.ghame_aero import (
     DEG_PER_RAD,
@@ -126,8 +127,13 @@ CA = SimpleNamespace(sin=ca.sin, cos=ca.cos, tan=ca.tan, exp=ca.exp, fmin=ca.fmi
 # control derivatives
 # ----------------------------------------------------------------------------------------------
 class ControlTables:
-    """The deck's control derivatives, per radian of deflection, bilinear in (alpha [deg], Mach)
-    on the deck's grid and held outside it. ``available``: the tables present in the deck."""
+    """The deck's control derivatives, per radian of deflection, as C2 surfaces in (alpha [deg],
+    Mach): per Mach column the cubic spline through the table in alpha (not-a-knot), in Mach the
+    cardinal cubic spline of aero_surface.py (abscissa -1/M, as the deck's other quantities),
+    one bicubic cell per sample (aero_surface.BicubicSurface). Outside the grid: alpha clamped
+    with zero alpha slope (held, C0 at the alpha edges, as before), Mach held below the first
+    column (C1) and continued linearly above the last (C2; ``_continued``). ``available``: the
+    tables present in the deck."""
 
     def __init__(self, deck_path: Path | str):
         doc = json.loads(Path(deck_path).read_text())
@@ -140,40 +146,50 @@ class ControlTables:
             if k in tables
         }
         self.available = frozenset(self.values)
+        self._names = [k for k in CONTROL_TABLES if k in self.values]
+        self._surface = self._build() if self._names else None
 
-    @staticmethod
-    def _cell(grid: np.ndarray, x: np.ndarray):
-        xc = np.clip(x, grid[0], grid[-1])
-        i = np.clip(np.searchsorted(grid, xc, side="right") - 1, 0, grid.size - 2)
-        w = (xc - grid[i]) / (grid[i + 1] - grid[i])
-        inside = (x >= grid[0]) & (x <= grid[-1])
-        return i, w, inside, grid[i + 1] - grid[i]
+    def _build(self) -> BicubicSurface:
+        a = self.alpha_deg
+        nq, nj, ncell = len(self._names), self.mach.size, a.size - 1
+        coef = np.zeros((nq, nj, ncell, 4))
+        for iq, k in enumerate(self._names):
+            spline = CubicSpline(a, self.values[k], axis=0)  # (na, nj) -> per column
+            coef[iq] = np.moveaxis(spline.c[::-1], 0, -1).transpose(1, 0, 2)
+        return BicubicSurface(
+            a[:-1],
+            a[1:-1],
+            coef,
+            np.zeros((nq, nj)),
+            ncell,
+            taper(float(a[-1]), 1.0),
+            self.mach,
+            mach_basis(self.mach, 0.0),
+        )
+
+    def _continued(self, mach):
+        """Continuation above the last Mach column M_end: linear in Mach with the slope there
+        (g = M - M_end, g' = 1, g'' = 0: C2 with mach_basis(., 0)); ASSUMED, the deck says
+        nothing above it (the entry starts near Mach 27)."""
+        m_end = float(self.mach[-1])
+        if isinstance(mach, float):
+            return max(mach - m_end, 0.0), 1.0
+        m = np.asarray(mach, dtype=float)
+        return np.maximum(m - m_end, 0.0), np.ones(m.shape)
 
     def evaluate_scalar(self, alpha: float, mach: float) -> dict[str, tuple[float, float, float]]:
         """evaluate() for one (alpha [rad], Mach): Python floats, the same formulas."""
-        if not hasattr(self, "_lists"):
-            self._lists = (self.alpha_deg.tolist(), self.mach.tolist())
-            self._tables = {k: t.tolist() for k, t in self.values.items()}
-        ga, gm = self._lists
-        out = {}
-        cells = []
-        for grid, x in ((ga, alpha * DEG_PER_RAD), (gm, mach)):
-            xc = min(max(x, grid[0]), grid[-1])
-            i = min(max(bisect.bisect_right(grid, xc) - 1, 0), len(grid) - 2)
-            d = grid[i + 1] - grid[i]
-            cells.append((i, (xc - grid[i]) / d, grid[0] <= x <= grid[-1], d))
-        (ia, wa, in_a, da), (im, wm, in_m, dm) = cells
-        for k in CONTROL_TABLES:
-            t = self._tables.get(k)
-            if t is None:
-                out[k] = (0.0, 0.0, 0.0)
-                continue
-            c00, c10 = t[ia][im], t[ia + 1][im]
-            c01, c11 = t[ia][im + 1], t[ia + 1][im + 1]
-            lo = c00 + wa * (c10 - c00)
-            hi = c01 + wa * (c11 - c01)
-            d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
-            out[k] = (lo + wm * (hi - lo), d_a if in_a else 0.0, (hi - lo) / dm if in_m else 0.0)
+        ad = alpha * DEG_PER_RAD
+        lo, hi = float(self.alpha_deg[0]), float(self.alpha_deg[-1])
+        out = dict.fromkeys(CONTROL_TABLES, (0.0, 0.0, 0.0))
+        if self._surface is None:
+            return out
+        v, d, dm = self._surface.evaluate_scalar(
+            min(max(ad, lo), hi), mach, self._continued, len(self._names)
+        )
+        inside = lo <= ad <= hi
+        for iq, k in enumerate(self._names):
+            out[k] = (v[iq], d[iq] * DEG_PER_RAD if inside else 0.0, dm[iq])
         return out
 
     def evaluate(self, alpha, mach) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -181,24 +197,20 @@ class ControlTables:
         tables the deck lacks give zeros."""
         ad = np.asarray(alpha, dtype=float) * DEG_PER_RAD
         m = np.asarray(mach, dtype=float)
-        ia, wa, in_a, da = self._cell(self.alpha_deg, ad)
-        im, wm, in_m, dm = self._cell(self.mach, m)
-        zero = np.zeros(np.broadcast(ad, m).shape)
-        out = {}
-        for k in CONTROL_TABLES:
-            t = self.values.get(k)
-            if t is None:
-                out[k] = (zero, zero, zero)
-                continue
-            c00, c10 = t[ia, im], t[ia + 1, im]
-            c01, c11 = t[ia, im + 1], t[ia + 1, im + 1]
-            lo = c00 + wa * (c10 - c00)
-            hi = c01 + wa * (c11 - c01)
-            d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
+        shape = np.broadcast(ad, m).shape
+        zero = np.zeros(shape)
+        out = dict.fromkeys(CONTROL_TABLES, (zero, zero, zero))
+        if self._surface is None:
+            return out
+        ad, m = (np.broadcast_to(x, shape).ravel() for x in (ad, m))
+        lo, hi = self.alpha_deg[0], self.alpha_deg[-1]
+        e = self._surface.evaluate(np.clip(ad, lo, hi), m, self._continued)
+        inside = (ad >= lo) & (ad <= hi)
+        for iq, k in enumerate(self._names):
             out[k] = (
-                lo + wm * (hi - lo),
-                np.where(in_a, d_a, 0.0),
-                np.where(in_m, (hi - lo) / dm, 0.0),
+                e.value[iq].reshape(shape),
+                np.where(inside, e.d_alpha[iq] * DEG_PER_RAD, 0.0).reshape(shape),
+                e.d_mach[iq].reshape(shape),
             )
         return out
 
