@@ -68,11 +68,18 @@ def test_coefficients_equal_the_projects(setup, alpha_deg, mach):
         # ... which is the project's coefficient to the interpolation error measured on the grid
         tol = 1.05 * err[name]["max_abs"] + 1e-12
         assert abs(got - float(getattr(exact, field))) <= tol, name
-    # the control derivatives are bilinear on the deck's grid, whose nodes are breakpoints here:
-    # JSBSim's tables reproduce rigid_body.ControlTables exactly
+    # the control derivatives: JSBSim's lookup is the bilinear interpolant of the tables, which
+    # hold rigid_body.ControlTables (a C2 surface) at the nodes; between them the two differ by
+    # the interpolation error, bounded by the spread of the surrounding nodes
     ctl = model.controls.evaluate(np.array(a), np.array(mach))
+    ia = int(np.clip(np.searchsorted(files.alpha_deg, alpha_deg) - 1, 0, files.alpha_deg.size - 2))
+    im = int(np.clip(np.searchsorted(files.mach, mach) - 1, 0, files.mach.size - 2))
     for name in CONTROL_TABLES:
-        assert f[f"aero/coefficient/{name}"] == pytest.approx(float(ctl[name][0]), rel=1e-9)
+        got = f[f"aero/coefficient/{name}"]
+        lin = bilinear(tables[name], files.alpha_deg, files.mach, alpha_deg, mach)
+        assert got == pytest.approx(lin, rel=1e-9, abs=1e-13), name
+        cell = tables[name][ia : ia + 2, im : im + 2]
+        assert abs(got - float(ctl[name][0])) <= np.ptp(cell) + 1e-12, name
     # the normal force is -qbar S (CD sin a + CL cos a) with the project's density
     qbar = 0.5 * float(model.atmosphere(h).density[0]) * speed**2
     cl, cd = f["aero/coefficient/CL"], f["aero/coefficient/CD"]

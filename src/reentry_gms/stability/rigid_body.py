@@ -49,8 +49,8 @@ with Ixz = integral of x z dm (Etkin's product of inertia) = the vehicle file's 
 
 **Controls**: elevon delta_e (CLDE, CMDE; the deck has no CDDE, so trim does not change CD),
 aileron delta_a and rudder delta_r (CYDA, CLLDA, CNDA, CYDR, CLLDR, CNDR), per degree in the deck,
-bilinear in (alpha, Mach) on its grid and held beyond it (alpha > 21 deg, Mach > 24: ASSUMED, the
-deck says nothing there). Limits +-20 deg (the GHAME simulation's actuator limit, ``ELEVON_LIMIT``).
+C2 surfaces in (alpha, Mach) through the deck's tables (ControlTables), held beyond alpha 21 deg
+and continued linearly above Mach 24 (ASSUMED, the deck says nothing there). Limits +-20 deg (the GHAME simulation's actuator limit, ``ELEVON_LIMIT``).
 
 **Reference state as flown**: V, gamma, h, alpha, mu from the trajectory row, beta = 0; the body
 rates are those that hold alpha, beta, mu steady while the path turns (the vehicle follows its
