@@ -50,7 +50,8 @@ with Ixz = integral of x z dm (Etkin's product of inertia) = the vehicle file's 
 **Controls**: elevon delta_e (CLDE, CMDE; the deck has no CDDE, so trim does not change CD),
 aileron delta_a and rudder delta_r (CYDA, CLLDA, CNDA, CYDR, CLLDR, CNDR), per degree in the deck,
 C2 surfaces in (alpha, Mach) through the deck's tables (ControlTables), held beyond alpha 21 deg
-and continued linearly above Mach 24 (ASSUMED, the deck says nothing there). Limits +-20 deg (the GHAME simulation's actuator limit, ``ELEVON_LIMIT``).
+and continued linearly above Mach 24 (ASSUMED, the deck says nothing there). Limits +-20 deg
+(the GHAME simulation's actuator limit, ``ELEVON_LIMIT``).
 
 **Reference state as flown**: V, gamma, h, alpha, mu from the trajectory row, beta = 0; the body
 rates are those that hold alpha, beta, mu steady while the path turns (the vehicle follows its
@@ -72,6 +73,7 @@ iterations with the limits, closed form in each step) is part of the same CasADi
 
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -178,18 +180,41 @@ class ControlTables:
         return np.maximum(m - m_end, 0.0), np.ones(m.shape)
 
     def evaluate_scalar(self, alpha: float, mach: float) -> dict[str, tuple[float, float, float]]:
-        """evaluate() for one (alpha [rad], Mach): Python floats, the same formulas."""
-        ad = alpha * DEG_PER_RAD
-        lo, hi = float(self.alpha_deg[0]), float(self.alpha_deg[-1])
+        """evaluate() for one (alpha [rad], Mach): the same bicubic cell, the eight tables at
+        once (one small matrix product instead of the surface's per-quantity Python loop)."""
         out = dict.fromkeys(CONTROL_TABLES, (0.0, 0.0, 0.0))
-        if self._surface is None:
+        sf = self._surface
+        if sf is None:
             return out
-        v, d, dm = self._surface.evaluate_scalar(
-            min(max(ad, lo), hi), mach, self._continued, len(self._names)
-        )
-        inside = lo <= ad <= hi
-        for iq, k in enumerate(self._names):
-            out[k] = (v[iq], d[iq] * DEG_PER_RAD if inside else 0.0, dm[iq])
+        if not hasattr(self, "_grid_lists"):
+            self._grid_lists = (sf.bounds.tolist(), sf.edges.tolist(), sf.mach.tolist(),
+                                sf.x.tolist())  # fmt: skip
+        bounds, edges, mg, xg = self._grid_lists
+        ad = alpha * DEG_PER_RAD
+        inside = edges[0] <= ad <= self.alpha_deg[-1]
+        a = min(max(ad, edges[0]), float(self.alpha_deg[-1]))
+        i = bisect.bisect_left(bounds, a)
+        u = a - edges[i]
+        m = min(max(mach, mg[0]), mg[-1])
+        x = -1.0 / m
+        k = min(max(bisect.bisect_right(xg, x) - 1, 0), len(mg) - 2)
+        v = x - xg[k]
+        pu = np.array([[1.0, u, u * u, u * u * u], [0.0, 1.0, 2.0 * u, 3.0 * u * u]])
+        pv = np.array([[1.0, v, v * v, v * v * v], [0.0, 1.0, 2.0 * v, 3.0 * v * v]])
+        # r[q, s, t] = sum_pr pv[s, p] G[q, k, i, p, r] pu[t, r]: s, t = value or derivative
+        r = ((pv @ sf.G[:, k, i]) @ pu.T).tolist()
+        x_m = 1.0 / (m * m)
+        gv, gp = self._continued(mach) if mach > mg[-1] else (0.0, 0.0)
+        for iq, name in enumerate(self._names):
+            (val, da), (dm, dam) = r[iq]
+            dm, dam = dm * x_m, dam * x_m
+            if mach < mg[0]:
+                dm = 0.0
+            if mach > mg[-1]:
+                val += dm * gv
+                da += dam * gv
+                dm *= gp
+            out[name] = (val, da * DEG_PER_RAD if inside else 0.0, dm)
         return out
 
     def evaluate(self, alpha, mach) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
