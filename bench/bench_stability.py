@@ -69,6 +69,7 @@ def models_side_by_side(ctx, traj, samples) -> list[dict]:
             models[name].analyze_batch(traj, params)
             ab[name].append((time.perf_counter() - t0) / (BATCH_DRAWS * n) * 1e6)
     out = []
+    batch_note = f"; {BATCH_DRAWS} draws x {n} samples per call"
     for what, data in (("evaluate", ev), ("analyze", an), ("analyze_batch", ab)):
         med = {name: float(np.median(v)) for name, v in data.items()}
         for name in SIDE_BY_SIDE:
@@ -83,7 +84,7 @@ def models_side_by_side(ctx, traj, samples) -> list[dict]:
                     ratio_definition=f"median {name} / median thesis ({what}, interleaved)",
                     ratio_to_consistent=med[name] / med["consistent"],
                     notes=f"{len(data[name])} measurements, models interleaved"
-                    + (f"; {BATCH_DRAWS} draws x {n} samples per call" if what == "analyze_batch" else "")
+                    + (batch_note if what == "analyze_batch" else "")
                     + (f"; linearisation backend {backend}" if name == "sixdof" else ""),
                 )
             )
