@@ -49,8 +49,9 @@ with Ixz = integral of x z dm (Etkin's product of inertia) = the vehicle file's 
 
 **Controls**: elevon delta_e (CLDE, CMDE; the deck has no CDDE, so trim does not change CD),
 aileron delta_a and rudder delta_r (CYDA, CLLDA, CNDA, CYDR, CLLDR, CNDR), per degree in the deck,
-bilinear in (alpha, Mach) on its grid and held beyond it (alpha > 21 deg, Mach > 24: ASSUMED, the
-deck says nothing there). Limits +-20 deg (the GHAME simulation's actuator limit, ``ELEVON_LIMIT``).
+C2 surfaces in (alpha, Mach) through the deck's tables (ControlTables), held beyond alpha 21 deg
+and continued linearly above Mach 24 (ASSUMED, the deck says nothing there). Limits +-20 deg
+(the GHAME simulation's actuator limit, ``ELEVON_LIMIT``).
 
 **Reference state as flown**: V, gamma, h, alpha, mu from the trajectory row, beta = 0; the body
 rates are those that hold alpha, beta, mu steady while the path turns (the vehicle follows its
@@ -76,15 +77,24 @@ import bisect
 import json
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from reentry_gms.atmosphere import get_atmosphere
-from reentry_gms.stability.ghame_aero import DEG_PER_RAD, AeroCoefficients, GhameAero
+from reentry_gms.stability.aero_extension import FIELD
+from reentry_gms.stability.aero_surface import BicubicSurface, mach_basis, taper
+from reentry_gms.stability.compiled import ColumnFunction
+from reentry_gms.stability.ghame_aero import (
+    DEG_PER_RAD,
+    QUANTITIES,
+    AeroCoefficients,
+    GhameAero,
+)
 from reentry_gms.stability.longitudinal import EARTH_MU, EARTH_RADIUS
 from reentry_gms.stability.modes import ModeResult
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
@@ -101,6 +111,8 @@ DAMPING_FIELDS = ("cm_q", "cl_p", "cl_r", "cn_p", "cn_r")
 STATIC_FIELDS = ("cy_beta", "cl_beta", "cn_beta")
 DECK_FIELDS = TOTAL_FIELDS + STATIC_FIELDS + DAMPING_FIELDS
 COEFFICIENT_NAMES = DECK_FIELDS + CONTROL_TABLES
+#: index of each deck field in ghame_aero.QUANTITIES (the surface's order)
+_QUANTITY_OF = {FIELD[q]: k for k, q in enumerate(QUANTITIES)}
 TRIM_ITERATIONS = 4
 TRIM_STATES = ("trimmed", "untrimmable", "impossible")
 #: central-difference steps for the damping derivatives' slopes [rad], [-]
@@ -117,8 +129,13 @@ CA = SimpleNamespace(sin=ca.sin, cos=ca.cos, tan=ca.tan, exp=ca.exp, fmin=ca.fmi
 # control derivatives
 # ----------------------------------------------------------------------------------------------
 class ControlTables:
-    """The deck's control derivatives, per radian of deflection, bilinear in (alpha [deg], Mach)
-    on the deck's grid and held outside it. ``available``: the tables present in the deck."""
+    """The deck's control derivatives, per radian of deflection, as C2 surfaces in (alpha [deg],
+    Mach): per Mach column the cubic spline through the table in alpha (not-a-knot), in Mach the
+    cardinal cubic spline of aero_surface.py (abscissa -1/M, as the deck's other quantities),
+    one bicubic cell per sample (aero_surface.BicubicSurface). Outside the grid: alpha clamped
+    with zero alpha slope (held, C0 at the alpha edges, as before), Mach held below the first
+    column (C1) and continued linearly above the last (C2; ``_continued``). ``available``: the
+    tables present in the deck."""
 
     def __init__(self, deck_path: Path | str):
         doc = json.loads(Path(deck_path).read_text())
@@ -131,40 +148,73 @@ class ControlTables:
             if k in tables
         }
         self.available = frozenset(self.values)
+        self._names = [k for k in CONTROL_TABLES if k in self.values]
+        self._surface = self._build() if self._names else None
 
-    @staticmethod
-    def _cell(grid: np.ndarray, x: np.ndarray):
-        xc = np.clip(x, grid[0], grid[-1])
-        i = np.clip(np.searchsorted(grid, xc, side="right") - 1, 0, grid.size - 2)
-        w = (xc - grid[i]) / (grid[i + 1] - grid[i])
-        inside = (x >= grid[0]) & (x <= grid[-1])
-        return i, w, inside, grid[i + 1] - grid[i]
+    def _build(self) -> BicubicSurface:
+        a = self.alpha_deg
+        nq, nj, ncell = len(self._names), self.mach.size, a.size - 1
+        coef = np.zeros((nq, nj, ncell, 4))
+        for iq, k in enumerate(self._names):
+            spline = CubicSpline(a, self.values[k], axis=0)  # (na, nj) -> per column
+            coef[iq] = np.moveaxis(spline.c[::-1], 0, -1).transpose(1, 0, 2)
+        return BicubicSurface(
+            a[:-1],
+            a[1:-1],
+            coef,
+            np.zeros((nq, nj)),
+            ncell,
+            taper(float(a[-1]), 1.0),
+            self.mach,
+            mach_basis(self.mach, 0.0),
+        )
+
+    def _continued(self, mach):
+        """Continuation above the last Mach column M_end: linear in Mach with the slope there
+        (g = M - M_end, g' = 1, g'' = 0: C2 with mach_basis(., 0)); ASSUMED, the deck says
+        nothing above it (the entry starts near Mach 27)."""
+        m_end = float(self.mach[-1])
+        if isinstance(mach, float):
+            return max(mach - m_end, 0.0), 1.0
+        m = np.asarray(mach, dtype=float)
+        return np.maximum(m - m_end, 0.0), np.ones(m.shape)
 
     def evaluate_scalar(self, alpha: float, mach: float) -> dict[str, tuple[float, float, float]]:
-        """evaluate() for one (alpha [rad], Mach): Python floats, the same formulas."""
-        if not hasattr(self, "_lists"):
-            self._lists = (self.alpha_deg.tolist(), self.mach.tolist())
-            self._tables = {k: t.tolist() for k, t in self.values.items()}
-        ga, gm = self._lists
-        out = {}
-        cells = []
-        for grid, x in ((ga, alpha * DEG_PER_RAD), (gm, mach)):
-            xc = min(max(x, grid[0]), grid[-1])
-            i = min(max(bisect.bisect_right(grid, xc) - 1, 0), len(grid) - 2)
-            d = grid[i + 1] - grid[i]
-            cells.append((i, (xc - grid[i]) / d, grid[0] <= x <= grid[-1], d))
-        (ia, wa, in_a, da), (im, wm, in_m, dm) = cells
-        for k in CONTROL_TABLES:
-            t = self._tables.get(k)
-            if t is None:
-                out[k] = (0.0, 0.0, 0.0)
-                continue
-            c00, c10 = t[ia][im], t[ia + 1][im]
-            c01, c11 = t[ia][im + 1], t[ia + 1][im + 1]
-            lo = c00 + wa * (c10 - c00)
-            hi = c01 + wa * (c11 - c01)
-            d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
-            out[k] = (lo + wm * (hi - lo), d_a if in_a else 0.0, (hi - lo) / dm if in_m else 0.0)
+        """evaluate() for one (alpha [rad], Mach): the same bicubic cell, the eight tables at
+        once (one small matrix product instead of the surface's per-quantity Python loop)."""
+        out = dict.fromkeys(CONTROL_TABLES, (0.0, 0.0, 0.0))
+        sf = self._surface
+        if sf is None:
+            return out
+        if not hasattr(self, "_grid_lists"):
+            self._grid_lists = (sf.bounds.tolist(), sf.edges.tolist(), sf.mach.tolist(),
+                                sf.x.tolist())  # fmt: skip
+        bounds, edges, mg, xg = self._grid_lists
+        ad = alpha * DEG_PER_RAD
+        inside = edges[0] <= ad <= self.alpha_deg[-1]
+        a = min(max(ad, edges[0]), float(self.alpha_deg[-1]))
+        i = bisect.bisect_left(bounds, a)
+        u = a - edges[i]
+        m = min(max(mach, mg[0]), mg[-1])
+        x = -1.0 / m
+        k = min(max(bisect.bisect_right(xg, x) - 1, 0), len(mg) - 2)
+        v = x - xg[k]
+        pu = np.array([[1.0, u, u * u, u * u * u], [0.0, 1.0, 2.0 * u, 3.0 * u * u]])
+        pv = np.array([[1.0, v, v * v, v * v * v], [0.0, 1.0, 2.0 * v, 3.0 * v * v]])
+        # r[q, s, t] = sum_pr pv[s, p] G[q, k, i, p, r] pu[t, r]: s, t = value or derivative
+        r = ((pv @ sf.G[:, k, i]) @ pu.T).tolist()
+        x_m = 1.0 / (m * m)
+        gv, gp = self._continued(mach) if mach > mg[-1] else (0.0, 0.0)
+        for iq, name in enumerate(self._names):
+            (val, da), (dm, dam) = r[iq]
+            dm, dam = dm * x_m, dam * x_m
+            if mach < mg[0]:
+                dm = 0.0
+            if mach > mg[-1]:
+                val += dm * gv
+                da += dam * gv
+                dm *= gp
+            out[name] = (val, da * DEG_PER_RAD if inside else 0.0, dm)
         return out
 
     def evaluate(self, alpha, mach) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -172,24 +222,20 @@ class ControlTables:
         tables the deck lacks give zeros."""
         ad = np.asarray(alpha, dtype=float) * DEG_PER_RAD
         m = np.asarray(mach, dtype=float)
-        ia, wa, in_a, da = self._cell(self.alpha_deg, ad)
-        im, wm, in_m, dm = self._cell(self.mach, m)
-        zero = np.zeros(np.broadcast(ad, m).shape)
-        out = {}
-        for k in CONTROL_TABLES:
-            t = self.values.get(k)
-            if t is None:
-                out[k] = (zero, zero, zero)
-                continue
-            c00, c10 = t[ia, im], t[ia + 1, im]
-            c01, c11 = t[ia, im + 1], t[ia + 1, im + 1]
-            lo = c00 + wa * (c10 - c00)
-            hi = c01 + wa * (c11 - c01)
-            d_a = ((c10 - c00) + wm * ((c11 - c01) - (c10 - c00))) / da * DEG_PER_RAD
+        shape = np.broadcast(ad, m).shape
+        zero = np.zeros(shape)
+        out = dict.fromkeys(CONTROL_TABLES, (zero, zero, zero))
+        if self._surface is None:
+            return out
+        ad, m = (np.broadcast_to(x, shape).ravel() for x in (ad, m))
+        lo, hi = self.alpha_deg[0], self.alpha_deg[-1]
+        e = self._surface.evaluate(np.clip(ad, lo, hi), m, self._continued)
+        inside = (ad >= lo) & (ad <= hi)
+        for iq, k in enumerate(self._names):
             out[k] = (
-                lo + wm * (hi - lo),
-                np.where(in_a, d_a, 0.0),
-                np.where(in_m, (hi - lo) / dm, 0.0),
+                e.value[iq].reshape(shape),
+                np.where(inside, e.d_alpha[iq] * DEG_PER_RAD, 0.0).reshape(shape),
+                e.d_mach[iq].reshape(shape),
             )
         return out
 
@@ -353,7 +399,9 @@ def inertia_tensor(vehicle: Vehicle) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 # trim and Jacobian: one CasADi function of the reference, its atmosphere and its coefficients
 # ----------------------------------------------------------------------------------------------
-N_REF, N_ATM, N_COEF = 5, 4, 3 * len(COEFFICIENT_NAMES)
+#: the vehicle's mass properties: inputs of the linearisation (dispersed per draw)
+MASS_FIELDS = ("mass", "ixx", "iyy", "izz", "ixz")
+N_REF, N_ATM, N_COEF, N_MASS = 5, 4, 3 * len(COEFFICIENT_NAMES), len(MASS_FIELDS)
 
 
 def _local_models(ref, atm, coef, xp):
@@ -421,20 +469,20 @@ def trim(
     return x, ctl, needed, moment_rcs, fr.qbar
 
 
-_SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function]] = {}
+_SYMBOLIC: dict[tuple, tuple[ca.Function, ca.Function, ColumnFunction]] = {}
 
 
 def _symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
-    """CasADi functions (x, u, m, ref, atm, coef) -> A (the Jacobian at any state with the
-    expansions about ref) and (ref, atm, coef) -> one column of (x0, controls, needed,
-    moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference; built once per vehicle data and
-    trim options (~0.3 s)."""
-    key = (
-        vehicle.mass, vehicle.span, vehicle.chord, vehicle.reference_area,
-        vehicle.ixx, vehicle.iyy, vehicle.izz, vehicle.ixz, limit, lon_ok, lat_ok,
-    )  # fmt: skip
+    """CasADi functions (x, u, m, ref, atm, coef, mass) -> A (the Jacobian at any state with the
+    expansions about ref) and (ref, atm, coef, mass) -> one column of (x0, controls, needed,
+    moment_rcs, qbar, A) (OUTPUT_ROWS) at the trimmed reference, the latter also as compiled C
+    over many columns (compiled.py); mass = MASS_FIELDS of the vehicle (inputs, so that
+    dispersed draws share the function); built once per geometry and trim options (~0.3 s, and
+    ~1 s for the C build the first time on a machine)."""
+    key = (vehicle.span, vehicle.chord, vehicle.reference_area, limit, lon_ok, lat_ok)
     if key not in _SYMBOLIC:
-        _SYMBOLIC[key] = _build_symbolic(vehicle, limit, lon_ok, lat_ok)
+        jac, one = _build_symbolic(vehicle, limit, lon_ok, lat_ok)
+        _SYMBOLIC[key] = (jac, one, ColumnFunction(one))
     return _SYMBOLIC[key]
 
 
@@ -442,9 +490,11 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
     ref = ca.SX.sym("ref", N_REF)
     atm = ca.SX.sym("atm", N_ATM)
     coef = ca.SX.sym("coef", N_COEF)
+    mass = ca.SX.sym("mass", N_MASS)
+    veh = replace(vehicle, **{n: mass[k] for k, n in enumerate(MASS_FIELDS)})
     r = [ref[i] for i in range(N_REF)]
     cf, af = _local_models(r, [atm[i] for i in range(N_ATM)], [coef[i] for i in range(N_COEF)], CA)
-    x0, ctl, needed, m_rcs, qbar = trim(r, cf, af, vehicle, limit, lon_ok, lat_ok, CA)
+    x0, ctl, needed, m_rcs, qbar = trim(r, cf, af, veh, limit, lon_ok, lat_ok, CA)
     xs = ca.SX.sym("x", N_STATES)
     us = ca.SX.sym("u", 3)
     ms = ca.SX.sym("m", 3)
@@ -454,21 +504,25 @@ def _build_symbolic(vehicle: Vehicle, limit: float, lon_ok: bool, lat_ok: bool):
         [ms[i] for i in range(3)],
         cf,
         af,
-        vehicle,
+        veh,
         CA,
     )
     jac = ca.Function(
-        "sixdof_jacobian", [xs, us, ms, ref, atm, coef], [ca.jacobian(ca.vertcat(*f), xs)]
+        "sixdof_jacobian",
+        [xs, us, ms, ref, atm, coef, mass],
+        [ca.jacobian(ca.vertcat(*f), xs)],
     )
     x0v, uv, mv = ca.vertcat(*x0), ca.vertcat(*ctl), ca.vertcat(*m_rcs)
-    a = jac(x0v, uv, mv, ref, atm, coef)
+    a = jac(x0v, uv, mv, ref, atm, coef, mass)
     out = ca.vertcat(x0v, uv, ca.vertcat(*needed), mv, qbar, ca.reshape(a.T, N_STATES**2, 1))
-    full = ca.Function("sixdof_linearisation_parts", [ref, atm, coef], [out])
-    x = ca.SX.sym("inp", N_REF + N_ATM + N_COEF)  # one input column: one numpy -> DM conversion
+    full = ca.Function("sixdof_linearisation_parts", [ref, atm, coef, mass], [out])
+    n_in = N_REF + N_ATM + N_COEF + N_MASS
+    x = ca.SX.sym("inp", n_in)  # one input column: one numpy -> DM conversion
+    k1, k2, k3 = N_REF, N_REF + N_ATM, N_REF + N_ATM + N_COEF
     one = ca.Function(
         "sixdof_linearisation",
         [x],
-        [full(x[:N_REF], x[N_REF : N_REF + N_ATM], x[N_REF + N_ATM :])],
+        [ca.densify(full(x[:k1], x[k1:k2], x[k2:k3], x[k3:]))],
         ["inp"],
         ["out"],
     )
@@ -609,8 +663,9 @@ class RigidBody:
         self.trim_impossible_reason = (
             f"trim impossible: the deck has no {' or '.join(missing)}" if missing else ""
         )
-        self._jac, self._fn = _symbolic(vehicle, self.control_limit, self.lon_trim, self.lat_trim)
-        self._maps: dict[int, ca.Function] = {}
+        self._jac, self._fn, self._columns = _symbolic(
+            vehicle, self.control_limit, self.lon_trim, self.lat_trim
+        )
         grid = np.concatenate(
             [np.arange(-1_000.0, 200_000.0, 50.0), np.arange(200_000.0, 1_000_001.0, 1_000.0)]
         )
@@ -642,13 +697,53 @@ class RigidBody:
 
     def coefficient_matrix(
         self, alpha: np.ndarray, mach: np.ndarray, aero: AeroCoefficients | None = None
-    ) -> tuple[np.ndarray, AeroCoefficients]:
-        """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module docstring)
-        and the deck's AeroCoefficients at (alpha, mach) (aero: that result, when known)."""
+    ) -> np.ndarray:
+        """(3 * len(COEFFICIENT_NAMES), N): value, d/dalpha, d/dMach per name (module
+        docstring) at (alpha [rad], mach). A deck with its own derivatives (``all_slopes``: the
+        C2 surface) gives every slope analytically from one evaluation; else the totals' slopes
+        are the interpolant's and the others central differences (aero: the deck's
+        AeroCoefficients at (alpha, mach), when known)."""
+        n = alpha.size
+        slopes = getattr(self.aero, "all_slopes", None)
+        if n == 1:
+            if slopes is not None:
+                return self._surface_column(float(alpha[0]), float(mach[0]))
+            return self._coefficient_column(float(alpha[0]), float(mach[0]), aero)
+        if slopes is not None:
+            val, d_a, d_m = slopes(alpha, mach)
+            rows = []
+            for f in DECK_FIELDS:
+                k = _QUANTITY_OF[f]
+                rows += [val[k], d_a[k], d_m[k]]
+        else:
+            rows = self._difference_rows(alpha, mach)
+        ctl = self.controls.evaluate(alpha, mach)
+        for name in CONTROL_TABLES:
+            rows += list(np.broadcast_arrays(*ctl[name], alpha)[:3])
+        return np.vstack(rows)
+
+    def perturbed_coefficients(self, coef: np.ndarray, aero, perturbation, n_draws: int):
+        """(57, n_draws * n) coefficient rows (draw-major) from the nominal rows coef (57, n) and
+        the dispersed deck ``aero`` (AeroCoefficients broadcasting to (n_draws, n), as
+        Perturbation.aero gives them): the totals and their slopes, and every value, from aero;
+        the slopes of the damping and static derivatives scaled by their factor
+        (Perturbation.slope_factor); the control derivatives nominal."""
+        n = coef.shape[1]
+        out = np.broadcast_to(coef[:, None, :], (coef.shape[0], n_draws, n)).copy()
+        for k, f in enumerate(DECK_FIELDS):
+            out[3 * k] = np.broadcast_to(getattr(aero, f), (n_draws, n))
+            if f in TOTAL_FIELDS:
+                out[3 * k + 1] = np.broadcast_to(getattr(aero, f + "_alpha"), (n_draws, n))
+                out[3 * k + 2] = np.broadcast_to(getattr(aero, f + "_mach"), (n_draws, n))
+            else:
+                scale = np.broadcast_to(perturbation.slope_factor(f), (n_draws, n))
+                out[3 * k + 1] *= scale
+                out[3 * k + 2] *= scale
+        return out.reshape(coef.shape[0], n_draws * n)
+
+    def _difference_rows(self, alpha: np.ndarray, mach: np.ndarray) -> list[np.ndarray]:
         n = alpha.size
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
-        if n == 1:
-            return self._coefficient_column(float(alpha[0]), float(mach[0]), aero)
         a4 = np.concatenate([alpha, alpha + da, alpha - da, alpha, alpha])
         m4 = np.concatenate([mach, mach, mach, mach + dm, np.maximum(mach - dm, 0.0)])
         ac = self.aero.coefficients(a4, m4)
@@ -669,20 +764,23 @@ class RigidBody:
                     (val[n : 2 * n] - val[2 * n : 3 * n]) / (2 * da),
                     (val[3 * n : 4 * n] - val[4 * n :]) / dmm,
                 ]
-        ctl = self.controls.evaluate(alpha, mach)
+        return rows
+
+    def _surface_column(self, alpha: float, mach: float) -> np.ndarray:
+        """coefficient_matrix of one state from the surface's derivatives (Python floats)."""
+        val, d_a, d_m = self.aero.all_slopes(alpha, mach)
+        rows = []
+        for f in DECK_FIELDS:
+            k = _QUANTITY_OF[f]
+            rows += (val[k], d_a[k], d_m[k])
+        ctl = self.controls.evaluate_scalar(alpha, mach)
         for name in CONTROL_TABLES:
-            rows += list(np.broadcast_arrays(*ctl[name], alpha)[:3])
-        first = AeroCoefficients(
-            **{
-                k: (np.asarray(v)[:n] if np.ndim(v) else v)
-                for k, v in ac.__dict__.items()
-                if k != "band"
-            }
-        )
-        return np.vstack(rows), first
+            rows += ctl[name]
+        return np.array(rows, dtype=float)[:, None]
 
     def _coefficient_column(self, alpha: float, mach: float, ac: AeroCoefficients | None = None):
-        """coefficient_matrix of one state through the Python-float paths of the deck."""
+        """coefficient_matrix of one state through the Python-float paths of a deck without
+        its own derivatives."""
         da, dm = SLOPE_STEP_ALPHA, SLOPE_STEP_MACH
         aero = self.aero.coefficients
         ac = aero(alpha, mach) if ac is None else ac
@@ -702,13 +800,13 @@ class RigidBody:
         ctl = self.controls.evaluate_scalar(alpha, mach)
         for name in CONTROL_TABLES:
             rows += ctl[name]
-        return np.array(rows, dtype=float)[:, None], ac
+        return np.array(rows, dtype=float)[:, None]
 
     def reference_inputs(
         self, cols: Mapping[str, np.ndarray], aero: AeroCoefficients | None = None
     ):
-        """(ref (5, N), atm (4, N), coef (57, N), deck AeroCoefficients) of the trajectory
-        columns (arrays, SI; bank 0 when absent)."""
+        """(ref (5, N), atm (4, N), coef (57, N)) of the trajectory columns (arrays, SI; bank
+        0 when absent)."""
         v = np.atleast_1d(np.asarray(cols["speed"], dtype=float))
         mu = cols.get("bank")
         mu = np.zeros_like(v) if mu is None else np.atleast_1d(np.asarray(mu, dtype=float))
@@ -726,15 +824,20 @@ class RigidBody:
                 np.interp(h, self._h_grid, self._dlna),
             ]
         )
-        coef, ac = self.coefficient_matrix(alpha, mach, aero)
-        return ref, atm, coef, ac
+        return ref, atm, self.coefficient_matrix(alpha, mach, aero)
 
-    def _call(self, ref, atm, coef) -> dict[str, np.ndarray]:
-        n = ref.shape[1]
-        fn = self._fn if n == 1 else self._maps.get(n)
-        if fn is None:
-            fn = self._maps[n] = self._fn.map(n)
-        out = fn.call([np.vstack([ref, atm, coef])])[0].full()
+    def mass_rows(self, vehicle: Vehicle | None = None, n: int = 1) -> np.ndarray:
+        """(N_MASS, n): the MASS_FIELDS of vehicle (default this one's; fields scalars or
+        arrays broadcasting to (n,))."""
+        v = vehicle or self.vehicle
+        return np.vstack(
+            [np.broadcast_to(np.asarray(getattr(v, f), float), (n,)) for f in MASS_FIELDS]
+        )
+
+    def _call(self, ref, atm, coef, mass=None) -> dict[str, np.ndarray]:
+        if mass is None:
+            mass = self.mass_rows(n=ref.shape[1])
+        out = self._columns(np.vstack([ref, atm, coef, mass]))
         parts, k = {}, 0
         for name, rows in OUTPUT_ROWS.items():
             parts[name] = out[k : k + rows]
@@ -746,12 +849,13 @@ class RigidBody:
     ) -> LinearisationArrays:
         """References, Jacobians, eigen-decompositions and participation factors of N samples
         (trajectory columns, SI; aero: the deck at their alpha and Mach, when known)."""
-        ref, atm, coef, _ = self.reference_inputs(cols, aero)
+        ref, atm, coef = self.reference_inputs(cols, aero)
         return self.linearise_inputs(ref, atm, coef)
 
-    def linearise_inputs(self, ref, atm, coef) -> LinearisationArrays:
-        """linearise_arrays from reference_inputs()."""
-        out = self._call(ref, atm, coef)
+    def linearise_inputs(self, ref, atm, coef, mass=None) -> LinearisationArrays:
+        """linearise_arrays from reference_inputs() (mass: mass_rows(), default this
+        vehicle's)."""
+        out = self._call(ref, atm, coef, mass)
         n = ref.shape[1]
         a = out["a"].T.reshape(n, N_STATES, N_STATES)
         lam, right = eig(a)
@@ -771,12 +875,15 @@ class RigidBody:
             reasons = [self.trim_impossible_reason] * n
         else:
             over = ~(np.abs(needed) <= lim).all(axis=1)
-            for i in np.flatnonzero(over):
-                trim[i] = "untrimmable"
-                worst = int(np.argmax(np.where(np.isfinite(needed[i]), np.abs(needed[i]), np.inf)))
+            rows = np.flatnonzero(over)
+            trim[rows] = "untrimmable"
+            size = np.where(np.isfinite(needed[rows]), np.abs(needed[rows]), np.inf)
+            worst = np.argmax(size, axis=1).tolist()
+            deg = np.degrees(needed[rows, worst]).tolist() if rows.size else []
+            for i, w, d in zip(rows.tolist(), worst, deg, strict=True):
                 reasons[i] = (
-                    f"untrimmable: {names[worst]} {math.degrees(needed[i, worst]):.1f} deg "
-                    f"needed, limits +-{math.degrees(lim):.0f} deg"
+                    f"untrimmable: {names[w]} {d:.1f} deg needed, "
+                    f"limits +-{math.degrees(lim):.0f} deg"
                 )
         return Reference(
             x0=out["x0"].T,
@@ -871,7 +978,7 @@ class RigidBody:
                 float(np.interp(h, self._h_grid, self._dlna)),
             ]
         )
-        coef, _ = self._coefficient_column(float(alpha), float(v / a_sound))
+        coef = self.coefficient_matrix(np.array([alpha]), np.array([v / a_sound]))
         ctl = np.ravel(reference.controls)
         m = np.ravel(reference.moment_rcs)
-        return self._jac(x, ctl, m, ref, atm, coef).full()
+        return self._jac(x, ctl, m, ref, atm, coef, self.mass_rows()).full()

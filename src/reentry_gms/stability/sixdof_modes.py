@@ -191,3 +191,156 @@ def identify(
         modes["spiral"] = single_figures("spiral", complex(k_spiral), near, sep)
         names[lat_single[0][0]], names[lat_single[1][0]] = "roll", "spiral"
     return {k: modes[k] for k in SIXDOF_MODE_NAMES}, tuple(names)
+
+
+def identify_names(eigenvalues: np.ndarray, participation: np.ndarray) -> np.ndarray:
+    """The mode name of every eigenvalue of N states (eigenvalues (N, 9), participation
+    (N, 9, 9)): identify()'s names, array-at-a-time where the conjugate pairs are adjacent (as
+    LAPACK returns them) and the longitudinal roots are two pairs and the height root (the lateral
+    ones a pair and two real roots, four real roots, or two pairs): the same candidates in the
+    same order, the sums in the same order; identify() per state for any other structure.
+    Non-finite states: "" names."""
+    lam = np.asarray(eigenvalues, dtype=complex)
+    part = np.asarray(participation, dtype=float)
+    n = lam.shape[0]
+    names = np.full((n, 9), "", dtype=object)
+    finite = np.isfinite(lam).all(axis=1) & np.isfinite(part).all(axis=(1, 2))
+    score = np.matmul(_WEIGHTS, np.where(finite[:, None, None], part, 0.0))  # (N, 7, 9)
+    im = lam.imag
+    # unit starts: a real root, or Im > 0 followed by its exact conjugate
+    nxt = np.concatenate([lam[:, 1:], np.full((n, 1), complex(np.nan, np.nan))], axis=1)
+    pair_start = (im > 0) & (nxt == np.conj(lam))
+    real = im == 0
+    second = np.concatenate([np.zeros((n, 1), bool), pair_start[:, :-1]], 1)
+    regular = finite & (real | pair_start | second).all(axis=1)
+    n_pairs = pair_start.sum(axis=1)
+    for k_pairs in (2, 3, 4):
+        rows = np.flatnonzero(regular & (n_pairs == k_pairs))
+        if rows.size:
+            _fast_names(rows, k_pairs, score, pair_start, real, names)
+    for i in np.flatnonzero(finite & ~(names != "").all(axis=1)):
+        names[i] = identify(lam[i], part[i])[1]
+    return names
+
+
+def _ordered_sum(terms) -> np.ndarray:
+    """0.0 + t0 + t1 + ... left to right (Python's sum(), the same rounding)."""
+    total = 0.0
+    for t in terms:
+        total = total + t
+    return total
+
+
+def _fast_names(rows, n_pairs: int, score, pair_start, real, names) -> None:
+    """identify()'s names for the rows with n_pairs adjacent conjugate pairs and 9 - 2 n_pairs
+    real roots (identify_names); rows whose split or structure differs are left ""."""
+    sc = {name: score[rows, k] for k, name in enumerate(_SCORED)}  # (m, 9) each
+    m = rows.size
+    ar = np.arange(m)[:, None]
+    n_real = 9 - 2 * n_pairs
+    pf = np.argsort(~pair_start[rows], axis=1, kind="stable")[:, :n_pairs]  # unit order
+    rr = np.argsort(~real[rows], axis=1, kind="stable")[:, :n_real]
+    lat = sc["lateral"]
+    p_share = _ordered_sum([lat[ar, pf], lat[ar, pf + 1]])
+    ps = np.take_along_axis(pf, np.argsort(-p_share, axis=1, kind="stable"), axis=1)
+    rs = np.take_along_axis(rr, np.argsort(-lat[ar, rr], axis=1, kind="stable"), axis=1)
+    # _split: k pairs and 4 - 2k real roots lateral, the first largest share
+    best_k = np.full(m, -1)
+    best_share = np.full(m, -1.0)
+    for k in range(3):
+        if k > n_pairs or 4 - 2 * k > n_real:
+            continue
+        terms = []
+        for j in range(k):
+            terms += [lat[ar[:, 0], ps[:, j]], lat[ar[:, 0], ps[:, j] + 1]]
+        terms += [lat[ar[:, 0], rs[:, j]] for j in range(4 - 2 * k)]
+        share = _ordered_sum(terms)
+        better = share > best_share
+        best_k = np.where(better, k, best_k)
+        best_share = np.where(better, share, best_share)
+    out = np.full((m, 9), "", dtype=object)
+    done = np.zeros(m, dtype=bool)
+    a0 = ar[:, 0]
+
+    def s(name, i):
+        return sc[name][a0, i]
+
+    for k in range(3):
+        sel = best_k == k
+        lon_pairs = n_pairs - k
+        lon_reals = n_real - (4 - 2 * k)
+        if not sel.any() or lon_pairs != 2 or lon_reals != 1:
+            continue
+        lat_p = ps[:, :k]
+        lat_r = rs[:, : 4 - 2 * k]
+        # longitudinal: the two pairs not lateral in unit order, the real root not lateral
+        is_lat = (pf[:, :, None] == lat_p[:, None, :]).any(axis=2)
+        lon_p = np.sort(np.where(is_lat, 99, pf), axis=1)[:, :2]
+        r_lat = (rr[:, :, None] == lat_r[:, None, :]).any(axis=2)
+        h = np.where(r_lat, 99, rr).min(axis=1)
+        a, b = lon_p[:, 0], lon_p[:, 1]
+        t1 = _ordered_sum(
+            [s("short_period", a) + s("short_period", a + 1), s("phugoid", b) + s("phugoid", b + 1)]
+        )
+        t2 = _ordered_sum(
+            [s("short_period", b) + s("short_period", b + 1), s("phugoid", a) + s("phugoid", a + 1)]
+        )
+        swap = (t2 + s("height", h)) > (t1 + s("height", h))
+        sp, ph = np.where(swap, b, a), np.where(swap, a, b)
+        lab = np.full((m, 9), "", dtype=object)
+        for idx, name in ((sp, "short_period"), (ph, "phugoid")):
+            lab[a0, idx] = name
+            lab[a0, idx + 1] = name
+        lab[a0, h] = "height"
+        _lateral_names(k, lat_p, lat_r, s, a0, lab)
+        out[sel] = lab[sel]
+        done |= sel
+    names[rows[done]] = out[done]
+
+
+def _lateral_names(k: int, lat_p, lat_r, s, a0, lab) -> None:
+    """identify()'s lateral candidates (_candidates / _pairings order) for k lateral pairs."""
+
+    def dr_of(i, j):
+        return 0.0 + (s("dutch_roll", i) + s("dutch_roll", j))
+
+    def coupled(q):
+        return _ordered_sum([s("roll", q), s("roll", q + 1), s("spiral", q), s("spiral", q + 1)])
+
+    cands = []  # (score, {index array: name})
+    if k == 1:
+        q, r0, r1 = lat_p[:, 0], lat_r[:, 0], lat_r[:, 1]
+        d = dr_of(q, q + 1)
+        cands.append(((d + s("roll", r0)) + s("spiral", r1), ((q, q + 1, "dutch_roll"),
+                     (r0, "roll"), (r1, "spiral"))))  # fmt: skip
+        cands.append(((d + s("roll", r1)) + s("spiral", r0), ((q, q + 1, "dutch_roll"),
+                     (r1, "roll"), (r0, "spiral"))))  # fmt: skip
+        cands.append((dr_of(r0, r1) + coupled(q), ((r0, r1, "dutch_roll"),
+                     (q, q + 1, "roll_spiral"))))  # fmt: skip
+    elif k == 0:
+        for i, j in itertools.combinations(range(4), 2):
+            left = [lat_r[:, x] for x in range(4) if x not in (i, j)]
+            ri, rj = lat_r[:, i], lat_r[:, j]
+            for s0, s1 in (left, left[::-1]):
+                total = (dr_of(ri, rj) + s("roll", s0)) + s("spiral", s1)
+                cands.append((total, ((ri, rj, "dutch_roll"), (s0, "roll"), (s1, "spiral"))))
+    else:
+        p0, p1 = lat_p[:, 0], lat_p[:, 1]
+        cands.append((dr_of(p0, p0 + 1) + coupled(p1), ((p0, p0 + 1, "dutch_roll"),
+                     (p1, p1 + 1, "roll_spiral"))))  # fmt: skip
+        cands.append((dr_of(p1, p1 + 1) + coupled(p0), ((p1, p1 + 1, "dutch_roll"),
+                     (p0, p0 + 1, "roll_spiral"))))  # fmt: skip
+    best = np.zeros(a0.size, dtype=int)
+    best_total = cands[0][0]
+    for c, (total, _) in enumerate(cands[1:], start=1):
+        better = total > best_total
+        best = np.where(better, c, best)
+        best_total = np.where(better, total, best_total)
+    for c, (_, parts) in enumerate(cands):
+        rows = best == c
+        if not rows.any():
+            continue
+        for part in parts:
+            *idx, name = part
+            for i in idx:
+                lab[a0[rows], i[rows]] = name
