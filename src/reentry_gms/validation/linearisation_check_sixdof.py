@@ -28,7 +28,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from reentry_gms.io.trajectory_file import load_trajectory
+from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
 from reentry_gms.paths import default_trajectory
 from reentry_gms.stability.rigid_body import STATE_NAMES, RigidBody
 
@@ -141,8 +141,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--window", type=float, default=100.0, help="[s] (100-300)")
     ap.add_argument("--times", type=float, nargs="*", default=list(TIMES))
+    ap.add_argument(
+        "--trajectory", default=str(default_trajectory()), help="embedded name or CSV path"
+    )
     args = ap.parse_args(argv)
-    traj = load_trajectory(default_trajectory())
+    traj = load_trajectory(resolve_trajectory(args.trajectory))
     rb = RigidBody.default()
     t_all = np.asarray(traj.data["t"])
     head = "| t0 [s] | trim | state (d) | window [s] | frozen A: max err | along: max err "
