@@ -194,7 +194,7 @@ def run(ctx) -> list[dict]:
             f"rate {np.median([e['publish_rate'] for e in e2e]):.0f} msg/s",
         )
     )
-    from reentry_advisory import review_steps
+    from reentry_gms.review import steps as review_steps
 
     steps = review_steps.synthetic_steps(300 if ctx.quick else 1000, dt=0.1)
     batched, naive = [], []

@@ -16,6 +16,8 @@ tests/core/test_layering.py enforces it):
   graph's geometry), no ROS
 - ``analysis``: GMS applied to the entry, the root-path study, the report (its cockpit figures
   are drawn with the advisory's bar graph, as the live cockpit)
+- ``review``: the Rerun review's content without Rerun (steps, look, roots-view geometry with the
+  MIL-F-8785C boundaries, the advisory log's transitions, the cockpit frame rule)
 - ``dispersion``: Monte Carlo of the model's parameters along an entry (on Dask distributed)
 - ``validation``: independent checks of the stability model (JSBSim 6-DOF)
 - ``commands``, ``cli``: the ``reentry-gms`` command line

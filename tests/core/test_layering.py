@@ -26,6 +26,7 @@ ALLOWED: dict[str, set[str]] = {
     "advisory": {"io", "gms", "stability"},
     "dispersion": {"io", "gms", "stability"},
     "validation": {"io", "stability"},
+    "review": {"io", "gms", "stability", "advisory"},
     "commands": {
         "io",
         "gms",
@@ -119,7 +120,7 @@ ROS_IMPORTS = (*ROS_MODULES, "rcl_interfaces", "diagnostic_msgs", "sensor_msgs",
 # waiting rules, stopping processes): usable and tested without a ROS environment. They import
 # only each other and the core.
 ROS_FREE = {
-    "bag_schema", "mcap_bag", "bag_recover", "review_style", "review_steps",
+    "bag_schema", "mcap_bag", "bag_recover",
     "review_blueprint", "rerun_review", "readiness", "processes", "preflight", "names",
 }  # fmt: skip
 NODES = {"trajectory_player", "gms_analyzer", "hq_monitor", "mcap_recorder", "rerun_recorder",

@@ -16,8 +16,9 @@ from pathlib import Path
 import pytest
 from reentry_advisory import live_view as lv
 from reentry_advisory import rerun_review as rv
-from reentry_advisory import review_blueprint, review_steps
 
+from reentry_gms.review import geometry
+from reentry_gms.review import steps as review_steps
 from tests.ros.browser import browser_problem, chromium, color_count, screenshot_when_stable
 from tests.ros.harness import ROOT, NodeProcess
 
@@ -29,8 +30,8 @@ VIEW_CHECKS = {
     "Levels now, Level 1 label": ((0.18, 0.07, 0.34, 0.34), (46, 125, 50)),
     "Levels now, Level 3 label": ((0.18, 0.07, 0.34, 0.34), (229, 57, 53)),
     "P vs mission time, P line": ((0.0, 0.40, 0.32, 0.66), (255, 80, 0)),
-    "roots, Level-1 boundary": ((0.32, 0.40, 0.68, 0.66), review_blueprint.BOUNDARY_COLORS[1]),
-    "roots, Level-2 boundary": ((0.32, 0.40, 0.68, 0.66), review_blueprint.BOUNDARY_COLORS[2]),
+    "roots, Level-1 boundary": ((0.32, 0.40, 0.68, 0.66), geometry.BOUNDARY_COLORS[1]),
+    "roots, Level-2 boundary": ((0.32, 0.40, 0.68, 0.66), geometry.BOUNDARY_COLORS[2]),
     "HQ timeline, Level 1": ((0.68, 0.40, 1.0, 0.66), (46, 125, 50)),
     "altitude": ((0.0, 0.70, 0.19, 0.81), rv.FLIGHT_COLORS["altitude"]),
     "heat rate": ((0.57, 0.84, 0.76, 0.95), rv.FLIGHT_COLORS["heat_rate"]),

@@ -9,8 +9,10 @@ import subprocess
 import numpy as np
 import pytest
 from reentry_advisory import rerun_review as rv
-from reentry_advisory import review_steps, review_style
 
+from reentry_gms.review import steps as review_steps
+from reentry_gms.review import style as review_style
+from reentry_gms.review.events import cockpit_frames_expected
 from tests.ros.harness import ROOT, NodeProcess
 
 
@@ -83,7 +85,9 @@ def test_next_level3_text():
     assert rv.next_level3_text(rv.next_level3(regions, 100.0), 100.0) == (
         "in 42 s: dutch roll Level 3"
     )
-    assert rv.next_level3_text(rv.next_level3(regions, 150.0), 150.0) == "now: dutch roll Level 3"
+    assert rv.next_level3_text(rv.next_level3(regions, 150.0), 150.0) == (
+        "dutch roll Level 3 now, until T+ 160 s"
+    )
     assert "no Level-3 region" in rv.next_level3_text(rv.next_level3([], 0.0), 0.0)
 
 
@@ -383,3 +387,26 @@ def test_rrd_timelines_line_up_with_the_bag(ros, domain_id, tmp_path):
     assert np.max(np.abs(dt)) < 0.25, dt
     flight = store.reader(index="log_time", contents="/flight/altitude").to_arrow_table()
     assert len(flight) == n
+
+
+def test_cockpit_frames_continue_after_a_backward_seek(tmp_path):
+    """The player seeks back from T+ 40 s to T+ 10 s: the review draws a cockpit frame at the
+    first step after the seek and then one per second, as the run's accounting expects (before,
+    none until mission time passed 40 s again: the cockpit row was a LOSS, exit 1)."""
+    steps = review_steps.synthetic_steps(81)  # 0..40 s at 2 Hz
+    seek = [s for s in review_steps.synthetic_steps(81) if 10.0 <= s[0].mission_time <= 25.0]
+    path = tmp_path / "seek.rrd"
+    review = rv.record_steps(path, [*steps, *seek])
+    times = [a.mission_time for a, *_ in (*steps, *seek)]
+    assert review.cockpit_updates == cockpit_frames_expected(times, 1.0) == 41 + 16
+    rows = rv.rows_per_entity(path)
+    assert rows["/cockpit/readout"] == review.cockpit_updates
+    from rerun.chunk import RrdReader
+
+    chunks = [ch for ch in RrdReader(str(path)).stream() if ch.entity_path == "/cockpit/readout"]
+    drawn = [
+        d.total_seconds()
+        for ch in chunks
+        for d in ch.to_record_batch().column("mission_time").to_pylist()
+    ]
+    assert drawn[41:] == [10.0 + k for k in range(16)]  # the frames after the seek, at once

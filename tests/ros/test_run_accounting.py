@@ -339,7 +339,8 @@ def test_render_time_outside_the_recorded_range_is_one_line_exit_2(tmp_path):
     """Found: `render --time 1357.6` on a .rrd that ended at T+667 s rendered stale, empty views
     with exit 0."""
     from reentry_advisory.rerun_review import ReviewRecording
-    from reentry_advisory.review_steps import synthetic_steps
+
+    from reentry_gms.review.steps import synthetic_steps
 
     path = tmp_path / "short.rrd"
     rec = ReviewRecording(path)

@@ -58,7 +58,11 @@ from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorde
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.names import relative_name
 from reentry_advisory.rerun_review import ReviewRecording
-from reentry_advisory.review_steps import (
+from reentry_gms.advisory import input_checks as checks
+from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
+from reentry_gms.errors import InputError
+from reentry_gms.io.trajectory_file import check_trajectory
+from reentry_gms.review.steps import (
     AdvisoryStep,
     FlightStep,
     HqRegion,
@@ -66,12 +70,6 @@ from reentry_advisory.review_steps import (
     ModeRoots,
     ModesStep,
 )
-from reentry_gms.advisory import input_checks as checks
-from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
-from reentry_gms.errors import InputError
-from reentry_gms.io.trajectory_file import check_trajectory
-
-DIAG_LEVEL = {0: "INFO", 1: "WARN", 2: "ERROR", 3: "WARN"}
 
 
 def received_ns(info) -> int | None:
@@ -202,19 +200,6 @@ def plan_problem(m: TrajectoryPlan) -> str:
     return ""
 
 
-def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
-    """Cockpit frames ReviewRecording logs for advisory steps at ``times`` [s]: the first step,
-    every step ``period_s`` or more after the previous frame, and the last step (at close)."""
-    n, last, frames = 0, -math.inf, 0
-    for t in np.asarray(times, dtype=float):
-        n += 1
-        if t - last >= period_s - 1e-9:
-            frames, last = frames + 1, t
-    if n and last != float(times[-1]):
-        frames += 1
-    return frames
-
-
 ROSOUT = "/rosout"
 
 
@@ -274,7 +259,6 @@ class RerunRecorder(Node):
         self._marks: dict[str, tuple[list[float], list[int]]] = {
             t: ([], []) for t in (*self.TOPICS, ROSOUT)
         }
-        self._diag_seen: dict[str, tuple[int, str]] = {}
         self._t = 0.0
         self._early_logs: list[tuple[str, str, int]] = []  # /rosout lines before any advisory
         self.cockpit_period_s = p["cockpit_period_s"]
@@ -406,19 +390,12 @@ class RerunRecorder(Node):
         self._early_logs.clear()
 
     def _on_diag(self, m: DiagnosticArray) -> None:
-        """WARN/ERROR diagnostics of the suite go to the advisory text log when they change."""
+        """The suite's /diagnostics go to the advisory text log when a status changes level."""
         if not self.review:
             return
         for s in m.status:
-            level = level_value(s.level)
-            if s.name == "reentry_advisory: rerun_recorder":
-                continue
-            key = (level, s.message)
-            if self._diag_seen.get(s.name) == key:
-                continue
-            self._diag_seen[s.name] = key
-            if level >= 1:
-                self.review.text(self._t, f"{s.name}: {s.message}", DIAG_LEVEL.get(level, "WARN"))
+            if s.name != "reentry_advisory: rerun_recorder":
+                self.review.diagnostic(self._t, s.name, level_value(s.level), s.message)
 
     def _publish_diagnostics(self) -> None:
         st = DiagnosticStatus(name="reentry_advisory: rerun_recorder", hardware_id=str(self.output))

@@ -46,13 +46,13 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
-from reentry_advisory.review_blueprint import (
-    _root_legend,
-    _ticks,
-    blueprint,
-    root_grid,
-)
-from reentry_advisory.review_steps import (
+from reentry_advisory.review_blueprint import blueprint
+from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
+from reentry_gms.advisory.dispersion_band import level3_ahead_text
+from reentry_gms.io import safe_paths
+from reentry_gms.review.events import AdvisoryEvents, LogEvent, cockpit_due
+from reentry_gms.review.geometry import root_grid, root_legend, ticks
+from reentry_gms.review.steps import (
     AdvisoryStep,
     FlightStep,
     HqStep,
@@ -60,7 +60,7 @@ from reentry_advisory.review_steps import (
     next_level3,
     next_level3_text,
 )
-from reentry_advisory.review_style import (
+from reentry_gms.review.style import (
     BOUNDARY_BAND_COLOR,
     COCKPIT_SCALE,
     FLIGHT_COLORS,
@@ -83,9 +83,6 @@ from reentry_advisory.review_style import (
     level_text,
     root_xy,
 )
-from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
-from reentry_gms.advisory.dispersion_band import level3_ahead_text
-from reentry_gms.io import safe_paths
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
@@ -137,8 +134,7 @@ class ReviewRecording:
         self._last_adv: AdvisoryStep | None = None
         self._cockpit_t = -np.inf  # mission time of the last cockpit update
         self._cockpit_pending: AdvisoryStep | None = None
-        self._neg_ahead = False
-        self._levels: dict[str, int] = {}
+        self._events = AdvisoryEvents()
         self._hq: HqStep | None = None
         self._track: list[tuple[float, float]] = []  # flown ground track [deg]
         self._track_t = -np.inf
@@ -206,13 +202,13 @@ class ReviewRecording:
                 rr.LineStrips2D([root_xy(p[:, 0], p[:, 1]) for p in strips], colors=color),
                 static=True,
             )
-        pts, labels = _ticks()
+        pts, labels = ticks()
         log(
             "roots/grid/ticks",
             rr.Points2D(pts, labels=labels, radii=-1.0, colors=(200, 200, 200), show_labels=True),
             static=True,
         )
-        pos, labels, colors = _root_legend()
+        pos, labels, colors = root_legend()
         log(
             "roots/grid/legend",
             rr.Points2D(pos, colors=colors, labels=labels, radii=-4.0, show_labels=True),
@@ -240,6 +236,15 @@ class ReviewRecording:
         self._time(mission_time)
         self.rec.log("advisory", rr.TextLog(message, level=level))
         self.events += 1
+
+    def _log_events(self, events: list[LogEvent]) -> None:
+        for e in events:
+            self.text(e.mission_time, e.text, e.level)
+
+    def diagnostic(self, mission_time: float, name: str, level: int, message: str) -> None:
+        """A node's /diagnostics status (``level`` 0 OK .. 3 STALE): logged when its level
+        changes (``AdvisoryEvents.diagnostic``)."""
+        self._log_events(self._events.diagnostic(mission_time, name, int(level), message))
 
     def ros_log(self, mission_time: float, node: str, message: str, level: int) -> None:
         """A node's log line (/rosout, rcl_interfaces/Log ``level``) in the same text log view,
@@ -297,12 +302,12 @@ class ReviewRecording:
         if now is not None:  # the dispersion's 5-95 % P band beside P on the P plot
             self._row("stability/p_band_5", s.mission_time, now[0])
             self._row("stability/p_band_95", s.mission_time, now[1])
-        if s.mission_time - self._cockpit_t >= self.cockpit_period_s - 1e-9:
+        if cockpit_due(s.mission_time, self._cockpit_t, self.cockpit_period_s):
             self._log_cockpit(s)
             self._cockpit_pending = None
         else:
             self._cockpit_pending = s
-        self._advisory_events(s, min_ahead, t_min)
+        self._log_events(self._events.advisory(s, min_ahead, t_min))
         self._last_adv = s
         self._maybe_flush()
 
@@ -419,7 +424,8 @@ class ReviewRecording:
             for m, lv in zip(names, levels, strict=True)
         ]
         region = next_level3(hq.predicted, now) if hq else None
-        labels.append("next: " + next_level3_text(region, now))
+        ahead = next_level3_text(region, now)
+        labels.append(("next Level-3 region " if ahead.startswith("in ") else "") + ahead)
         colors = [level_color(lv) for lv in levels] + [
             level_color(region.level) if region else level_color(1)
         ]
@@ -428,28 +434,6 @@ class ReviewRecording:
             "levels/now",
             rr.Points2D(pos, colors=colors, labels=labels, radii=-8.0, show_labels=True),
         )
-
-    def _advisory_events(self, s: AdvisoryStep, min_ahead: float, t_min: float) -> None:
-        prev = self._last_adv
-        t = s.mission_time
-        if prev is None:
-            self.text(t, f"advisory started at T+ {t:.1f} s (xi = {s.xi:,.0f})")
-        if prev is None or prev.valid != s.valid:
-            if not s.valid:
-                self.text(t, f"P invalid: {s.invalid_reason or 'no reason given'}", "WARN")
-            elif prev is not None:
-                self.text(t, f"P valid again: {s.p:+.4f}")
-        if s.valid and prev is not None and prev.valid and (prev.p > 0) != (s.p > 0):
-            if s.p <= 0:
-                self.text(t, f"P = {s.p:+.4f} <= 0: second-order parameter (Eq. 4.29)", "WARN")
-            else:
-                self.text(t, f"P = {s.p:+.4f} > 0 again (Eq. 4.29)")
-        neg = bool(np.isfinite(min_ahead) and min_ahead <= 0)
-        if neg and not self._neg_ahead:
-            self.text(t, f"P <= 0 ahead: {min_ahead:+.4f} at +{t_min:.0f} s", "WARN")
-        self._neg_ahead = neg
-        if s.turning_point and (prev is None or not prev.turning_point):
-            self.text(t, "modal turning point: GMS slow factor not valid here", "WARN")
 
     def log_modes(self, s: ModesStep) -> None:
         self._xi = float(s.xi)
@@ -463,43 +447,11 @@ class ReviewRecording:
     def log_hq(self, s: HqStep) -> None:
         self._log_ns = s.log_time_ns
         self._time(s.mission_time)
-        prev = self._hq
         self._hq = s
-        changed = prev is None or (prev.unstable, prev.unstable_mode) != (
-            s.unstable,
-            s.unstable_mode,
-        )
-        if s.verdict and changed:
-            self.text(s.mission_time, s.verdict, "ERROR" if s.unstable else "INFO")
-        if prev is None or prev.assessed != s.assessed:
-            if not s.assessed:
-                self.text(s.mission_time, f"Levels {s.not_assessed_reason}")
-            elif prev is not None:
-                self.text(s.mission_time, "Levels assessed from here (aerodynamic flight)")
-        items = [*s.levels.items(), ("overall", s.overall_level)]
-        for mode, level in items:
-            level = int(level)
-            old = self._levels.get(mode)
-            if old == level:
-                continue
+        res = self._events.hq(s)
+        for mode, level in res.level_changes.items():
             self.rec.log(HQ_ENTITY[mode], rr.StateChange(state=level_state(level)))
-            self._levels[mode] = level
-            bad, was_bad = level >= 3, (old or 0) >= 3
-            reason = s.reasons.get(mode, "")
-            if bad and not was_bad:
-                msg = f"{mode}: {level_state(level)} region entered" + (
-                    f" ({reason})" if reason else ""
-                )
-                self.text(s.mission_time, msg, "ERROR" if level == 4 else "WARN")
-            elif was_bad and not bad:
-                self.text(s.mission_time, f"{mode}: back to {level_state(level)}")
-        nxt = next_level3(s.predicted, s.mission_time)
-        old = next_level3(prev.predicted, prev.mission_time) if prev else None
-        if nxt is not None and nxt.start_time > s.mission_time + 0.5:
-            if old is None or (old.mode, old.level) != (nxt.mode, nxt.level):
-                self.text(
-                    s.mission_time, f"predicted: {next_level3_text(nxt, s.mission_time)}", "WARN"
-                )
+        self._log_events(res.events)
 
     def log_flight(self, s: FlightStep) -> None:
         """The flight context (SI in, display units out: see FLIGHT_SERIES) and the ground track."""
@@ -510,7 +462,9 @@ class ReviewRecording:
             self._row(entity, s.mission_time, factor * float(getattr(s, key)))
         latlon = (math.degrees(s.latitude), math.degrees(s.longitude))
         self._row("flight/map/position", s.mission_time, latlon)
-        if s.mission_time - self._track_t >= TRACK_PERIOD_S - 1e-9:
+        if s.mission_time < self._track_t:  # a seek back: the flown track starts again here
+            self._track.clear()
+        if cockpit_due(s.mission_time, self._track_t, TRACK_PERIOD_S):
             self._track_t = s.mission_time
             self._track.append(latlon)
             if len(self._track) >= 2:

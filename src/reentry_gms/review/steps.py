@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reentry_advisory.review_style import (
+from reentry_gms.review.style import (
     MODE_LABELS,
     level_text,
 )
@@ -117,12 +117,16 @@ def next_level3(predicted: Sequence[HqRegion], now: float) -> HqRegion | None:
 
 
 def next_level3_text(region: HqRegion | None, now: float) -> str:
-    """'in 42 s: dutch roll Level 3' (or 'now: ...', or none predicted)."""
+    """'in 42 s: dutch roll Level 3', 'short period worse than Level 3 now, until T+ 130 s'
+    (a region under way), or none predicted."""
     if region is None:
         return "no Level-3 region predicted in the look-ahead"
     what = f"{MODE_LABELS.get(region.mode, region.mode)} {level_text(region.level)}"
     dt = region.start_time - now
-    return f"in {dt:.0f} s: {what}" if dt > 0.5 else f"now: {what}"
+    if dt > 0.5:
+        return f"in {dt:.0f} s: {what}"
+    until = "open-ended" if region.open_ended else f"until T+ {region.end_time:.0f} s"
+    return f"{what} now, {until}"
 
 
 def synthetic_steps(
