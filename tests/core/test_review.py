@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from reentry_gms.review import events, geometry, steps, style
+from reentry_gms.review import cockpit, events, geometry, steps, style
 from reentry_gms.stability.handling_qualities import load_spec
 
 
@@ -49,12 +49,12 @@ def test_ticks_and_key_are_in_view_coordinates():
 def test_cockpit_frame_rule_after_a_backward_seek():
     """A seek back (mission time goes down) draws a frame at once; before, the cockpit stayed
     dark until mission time passed the pre-seek point again."""
-    assert events.cockpit_due(10.0, 9.0, 1.0) and not events.cockpit_due(9.5, 9.0, 1.0)
-    assert events.cockpit_due(5.0, 30.0, 1.0)
+    assert cockpit.cockpit_due(10.0, 9.0, 1.0) and not cockpit.cockpit_due(9.5, 9.0, 1.0)
+    assert cockpit.cockpit_due(5.0, 30.0, 1.0)
     forward = np.arange(0.0, 30.01, 0.2)  # 5 Hz, 0..30 s: a frame per second + none at close
     back = np.arange(5.0, 10.01, 0.2)  # then seek to 5 s and play to 10 s
-    assert events.cockpit_frames_expected(forward, 1.0) == 31
-    assert events.cockpit_frames_expected(np.r_[forward, back], 1.0) == 31 + 6
+    assert cockpit.cockpit_frames_expected(forward, 1.0) == 31
+    assert cockpit.cockpit_frames_expected(np.r_[forward, back], 1.0) == 31 + 6
 
 
 def _hq(t, levels, **kw):
@@ -98,3 +98,24 @@ def test_next_region_wording():
     assert steps.next_level3_text(ahead, now) == "in 42 s: dutch roll Level 3"
     text = steps.next_level3_text(under_way, now)
     assert "next" not in text and text.startswith("short period")
+
+
+@pytest.mark.parametrize(
+    ("lo", "hi", "want"),
+    [
+        (58.2, 72.4, (50.0, 80.0)),  # altitude [km]: 10 km steps, 4 labels
+        (4.6, 7.5, (4.0, 8.0)),  # speed [km/s]: 1 km/s steps, 5 labels
+        (-1.4, 0.1, (-2.0, 1.0)),  # flight-path angle [deg]
+        (-60.0, 60.0, (-100.0, 100.0)),
+        (14.0, 26.0, (10.0, 30.0)),  # Mach
+        (1.0, 1.3, (1.0, 1.3)),  # load factor [g]
+    ],
+)
+def test_readable_range_fits_the_data_in_few_power_of_ten_steps(lo, hi, want):
+    from reentry_gms.review.axes import MAX_STEPS, readable_range
+
+    a, b = readable_range(lo, hi)
+    assert a <= lo and b >= hi
+    assert (a, b) == pytest.approx(want)
+    step = 10.0 ** round(math.log10((b - a) / MAX_STEPS) - 0.5 + 1e-9)  # the labelled step
+    assert 1 <= (b - a) / step <= MAX_STEPS + 1e-9 or (b - a) / (10 * step) <= MAX_STEPS

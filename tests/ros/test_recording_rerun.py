@@ -12,7 +12,8 @@ from reentry_advisory import rerun_review as rv
 
 from reentry_gms.review import steps as review_steps
 from reentry_gms.review import style as review_style
-from reentry_gms.review.events import cockpit_frames_expected
+from reentry_gms.review.axes import readable_range
+from reentry_gms.review.cockpit import cockpit_frames_expected
 from tests.ros.harness import ROOT, NodeProcess
 
 
@@ -25,8 +26,8 @@ def _expected_rows(steps) -> dict[str, int]:
     )
     rows = {f"/cockpit/{k}": n_cockpit for k in ("past", "now", "min", "ahead", "readout")}
     rows["/levels/now"] = n_cockpit
-    rows["/cockpit/scale"] = 1  # static: the two bars that pin the fixed scale
-    rows["/cockpit/boundary"] = 1  # static: the band 0 < P < p_ref
+    rows["/cockpit/scale"] = n_cockpit  # per frame: the two bars that pin the y range
+    rows["/cockpit/boundary"] = n_cockpit  # per frame: the band 0 < P < p_ref, clipped to it
     rows["/stability/p"] = 1 + sum(a.valid for a, *_ in steps)
     rows["/stability/zero"] = rows["/stability/p_ref"] = 1 + n
     rows["/stability/p_min_ahead"] = 1 + sum(
@@ -137,14 +138,23 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     m = low["/cockpit/min:BarChart:values"][5].as_py()[0]
     np.testing.assert_allclose(m["buffer"], [window.window_p[i_min] - p_ref])
     assert window.window_p[i_min] < 0  # P < 0: the bar reaches below the band (P = 0)
-    fixed = {}
-    for ch in reader.stream():  # static: the scale's two pins and the band from P_ref to P = 0
-        if ch.entity_path in ("/cockpit/scale", "/cockpit/boundary"):
-            fixed[ch.entity_path] = ch.to_record_batch().column("BarChart:values")[0].as_py()
-    assert fixed["/cockpit/scale"][0]["buffer"] == pytest.approx(
-        [rv.COCKPIT_SCALE[0] - p_ref, rv.COCKPIT_SCALE[1] - p_ref]
+    # the y range of the frame at t = 5 s follows its window: the bars and the base, rounded
+    # out to 0.05 (COCKPIT_STEP); the band from the base down to P = 0 clipped to it
+    scale = store.reader(index="mission_time", contents="/cockpit/scale").to_arrow_table()
+    lo, hi = scale["/cockpit/scale:BarChart:values"][5].as_py()[0]["buffer"]
+    h = np.asarray(window.window_p)[np.asarray(window.window_valid)] - p_ref
+    assert lo <= min(h.min(), 0) - 0.01 and hi >= max(h.max(), 0) + 0.01
+    assert lo > min(h.min(), 0) - 0.07 and hi < max(h.max(), 0) + 0.07
+    assert round(lo / 0.05, 9) % 1 == 0 and round(hi / 0.05, 9) % 1 == 0
+    band = store.reader(index="mission_time", contents="/cockpit/boundary").to_arrow_table()
+    assert band["/cockpit/boundary:BarChart:values"][5].as_py()[0]["buffer"] == pytest.approx(
+        [max(-p_ref, lo)]
     )
-    assert fixed["/cockpit/boundary"][0]["buffer"] == pytest.approx([-p_ref])
+    # every flight-context plot's y range is pinned to readable values (labelled ticks)
+    alt = store.reader(index="mission_time", contents="/flight/altitude/y_range").to_arrow_table()
+    a, b = alt["/flight/altitude/y_range:Scalars:scalars"].to_pylist()[-1]
+    km = [f.altitude / 1e3 for *_, f in steps]
+    assert a <= min(km) and b >= max(km) and (a, b) == readable_range(min(km), max(km))
     ref = store.reader(index="mission_time", contents="/stability/p_ref").to_arrow_table()
     assert {v[0] for v in ref["/stability/p_ref:Scalars:scalars"].to_pylist()} == {p_ref}
     readout = store.reader(index="mission_time", contents="/cockpit/readout").to_arrow_table()

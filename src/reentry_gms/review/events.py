@@ -1,4 +1,4 @@
-"""The review's advisory log as transitions, and when the cockpit frame is drawn.
+"""The review's advisory log as transitions.
 
 The log says when something starts, ends or gets worse, never the same state again: P invalid
 / valid, P <= 0 / > 0 (Eq. 4.29's second-order parameter), P <= 0 ahead, a modal turning point,
@@ -41,26 +41,6 @@ class HqEvents:
 
     events: list[LogEvent] = field(default_factory=list)
     level_changes: dict[str, int] = field(default_factory=dict)
-
-
-def cockpit_due(t: float, last_t: float, period_s: float) -> bool:
-    """A cockpit frame at mission time ``t`` [s]: ``period_s`` or more after the last frame
-    (``last_t``), or mission time went back (a seek or loop of the player: the cockpit shows
-    the new time at once instead of waiting until ``t`` passes ``last_t`` again)."""
-    return t - last_t >= period_s - 1e-9 or t < last_t
-
-
-def cockpit_frames_expected(times: np.ndarray, period_s: float) -> int:
-    """Cockpit frames a review draws for advisory steps at ``times`` [s] (``cockpit_due``), plus
-    the last step, drawn at close when it was not a frame."""
-    last, frames = -np.inf, 0
-    ts = np.asarray(times, dtype=float)
-    for t in ts:
-        if cockpit_due(float(t), last, period_s):
-            frames, last = frames + 1, float(t)
-    if ts.size and last != float(ts[-1]):
-        frames += 1
-    return frames
 
 
 def _region_change(mode: str, old: int | None, new: int, reason: str) -> tuple[str, str] | None:

@@ -66,6 +66,12 @@ ROOT_IM_RANGE = (0.0, 1.0)  # [1/s] fixed imaginary-axis range: the upper half-p
 ROOT_RE_STRETCH = 5.0  # the real axis drawn this much longer (lightly damped roots)
 
 
+SECONDS_TIMELINE = "T+ [s]"
+"""The review's default timeline: whole seconds of mission time (a sequence, so the plots' time
+axes read T+ seconds, where the ``mission_time`` duration timeline reads "+10m"); every row
+carries it, ``mission_time`` keeps the exact time."""
+
+
 TRACK_PERIOD_S = 10.0  # [s] mission time between points of the flown ground track
 
 
@@ -81,6 +87,16 @@ FLIGHT_SERIES = (
     ("load_factor", "load factor", 1.0, "g"),
     ("heat_rate", "stagnation heat rate", 1e-3, "kW/m^2"),
 )
+
+
+def flight_view(key: str) -> str:
+    """The entity path heading the plot of a FLIGHT_SERIES key (alpha and bank share one)."""
+    return "flight/angles" if key in ("alpha", "bank") else f"flight/{key}"
+
+
+def flight_entity(key: str) -> str:
+    """The entity path of a FLIGHT_SERIES key's series."""
+    return f"flight/angles/{key}" if key in ("alpha", "bank") else f"flight/{key}"
 
 
 FLIGHT_COLORS = {

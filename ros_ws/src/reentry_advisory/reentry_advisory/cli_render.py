@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import glob
+import math
 import os
 import shutil
 import socket
@@ -26,10 +27,12 @@ from pathlib import Path
 
 from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
+from reentry_gms.review.style import SECONDS_TIMELINE
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 APT_LINE = "apt-get install -y mesa-vulkan-drivers"
 VIEWER_BIND = "127.0.0.1"  # the headless viewer's gRPC server: this machine only
+WINDOW_SIZE = (1600, 900)  # [logical px] the review is laid out to read at this size
 
 
 class RenderError(RuntimeError):
@@ -111,7 +114,9 @@ def _free_port() -> int:
         return int(sock.getsockname()[1])
 
 
-def spawn_viewer(client_class, exe: str, port: int | None = None):
+def spawn_viewer(
+    client_class, exe: str, port: int | None = None, size: tuple[int, int] = WINDOW_SIZE
+):
     """A headless viewer listening on 127.0.0.1 only, and a client of it.
 
     ViewerClient.spawn starts ``rerun`` with its default ``--bind 0.0.0.0`` (reachable from
@@ -128,16 +133,22 @@ def spawn_viewer(client_class, exe: str, port: int | None = None):
         detach_process=False,
         executable_name="rerun",
         executable_path=exe,
-        extra_args=["--bind", VIEWER_BIND],
+        extra_args=["--bind", VIEWER_BIND, "--window-size", f"{size[0]}x{size[1]}"],
         extra_env=[("RERUN_APP_ONLY", "true")],
         headless=True,
     )
     return client_class(f"rerun+http://{VIEWER_BIND}:{port}/proxy", _pid=pid, _kill_on_exit=True)
 
 
-def render(rrd: Path, out: Path, at: float | None = None, timeout: float = 120.0) -> Path:
-    """Render the default blueprint of ``rrd`` into ``out`` (PNG, 1920x1080), at mission time
-    ``at`` [s] (None: the last instant).
+def render(
+    rrd: Path,
+    out: Path,
+    at: float | None = None,
+    timeout: float = 120.0,
+    size: tuple[int, int] = WINDOW_SIZE,
+) -> Path:
+    """Render the default blueprint of ``rrd`` into ``out`` (PNG of a ``size`` window, logical
+    px), at mission time ``at`` [s] (None: the last instant).
 
     A headless viewer is spawned (rerun.experimental.ViewerClient), opens the file, and is
     screenshotted until two consecutive frames are identical (the native viewer loads an .rrd's
@@ -159,13 +170,14 @@ def render(rrd: Path, out: Path, at: float | None = None, timeout: float = 120.0
             WGPU_BACKEND="vulkan", XDG_RUNTIME_DIR=tmp, RERUN_ANALYTICS="0", RUST_LOG="error"
         )
         try:
-            viewer = spawn_viewer(ViewerClient, exe)
+            viewer = spawn_viewer(ViewerClient, exe, size=size)
         except Exception as exc:  # noqa: BLE001 (rerun raises RuntimeError/its own types)
             raise RenderError(f"headless rerun viewer did not start: {exc}") from None
         try:
             viewer.open(str(rrd.resolve()))
             if at is not None:
-                viewer.set_time("mission_time", duration=float(at), play_state="paused")
+                # the blueprint's timeline (whole seconds): the views keep their T+ [s] axes
+                viewer.set_time(SECONDS_TIMELINE, sequence=math.floor(at), play_state="paused")
             deadline = time.monotonic() + timeout
             previous = b""
             while time.monotonic() < deadline:

@@ -50,7 +50,9 @@ from reentry_advisory.review_blueprint import blueprint
 from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
 from reentry_gms.advisory.dispersion_band import level3_ahead_text
 from reentry_gms.io import safe_paths
-from reentry_gms.review.events import AdvisoryEvents, LogEvent, cockpit_due
+from reentry_gms.review.axes import readable_range
+from reentry_gms.review.cockpit import cockpit_due, cockpit_range
+from reentry_gms.review.events import AdvisoryEvents, LogEvent
 from reentry_gms.review.geometry import root_grid, root_legend, ticks
 from reentry_gms.review.steps import (
     AdvisoryStep,
@@ -74,9 +76,12 @@ from reentry_gms.review.style import (
     MODES,
     P_MEANING,
     ROS_LOG_LEVELS,
+    SECONDS_TIMELINE,
     TRACK_PERIOD_S,
     WINDOW_SPAN,
     _bar_widths,
+    flight_entity,
+    flight_view,
     hq_state_labels,
     level_color,
     level_state,
@@ -141,6 +146,7 @@ class ReviewRecording:
         # entity -> (mission times, xi, log times, values); roots: values are (n, 2) blocks
         self._series: dict[str, tuple[list, list, list, list]] = {}
         self._pending_rows = 0
+        self._y_data: dict[str, tuple[float, float]] = {}  # flight view -> data min, max
         self._static()
 
     def _static(self) -> None:
@@ -155,10 +161,16 @@ class ReviewRecording:
         ):
             log(entity, rr.SeriesLines(colors=color, widths=width, names=name), static=True)
         for key, label, _f, unit in FLIGHT_SERIES:
-            entity = f"flight/angles/{key}" if key in ("alpha", "bank") else f"flight/{key}"
+            entity = flight_entity(key)
             log(
                 entity,
                 rr.SeriesLines(colors=FLIGHT_COLORS[key], widths=1.5, names=f"{label} [{unit}]"),
+                static=True,
+            )
+        for view in dict.fromkeys(flight_view(key) for key, *_ in FLIGHT_SERIES):
+            log(
+                f"{view}/y_range",
+                rr.SeriesLines(colors=[(0, 0, 0, 0)] * 2, widths=0.0, names=["", ""]),
                 static=True,
             )
         for mode in (*MODES, "overall"):
@@ -173,29 +185,6 @@ class ReviewRecording:
             )
         for mode, color in MODE_COLORS.items():
             log(f"roots/{mode}", rr.Points2D.from_fields(colors=color, radii=-3.0), static=True)
-        # bars that pin the fixed cockpit scale (transparent, outside the window), and the band
-        # 0 < P < p_ref (one bar from the base P = p_ref down to P = 0 across the window)
-        span = np.array(WINDOW_SPAN)
-        log(
-            "cockpit/scale",
-            rr.BarChart(
-                np.array(COCKPIT_SCALE) - self.p_ref,
-                abscissa=span,
-                color=(0, 0, 0, 0),
-                widths=np.array([1e-6, 1e-6], dtype=np.float32),
-            ),
-            static=True,
-        )
-        log(
-            "cockpit/boundary",
-            rr.BarChart(
-                np.array([-self.p_ref]),
-                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
-                color=BOUNDARY_BAND_COLOR,
-                widths=np.array([span[1] - span[0]], dtype=np.float32),
-            ),
-            static=True,
-        )
         for name, (strips, color) in root_grid().items():
             log(
                 f"roots/grid/{name}",
@@ -219,6 +208,7 @@ class ReviewRecording:
         if xi is not None:
             self._xi = float(xi)
         self.rec.set_time("mission_time", duration=float(mission_time))
+        self.rec.set_time(SECONDS_TIMELINE, sequence=math.floor(mission_time))
         self.rec.set_time("xi", sequence=int(round(self._xi)))
         if self._log_ns is not None:
             self.rec.set_time("log_time", timestamp=np.datetime64(int(self._log_ns), "ns"))
@@ -260,6 +250,7 @@ class ReviewRecording:
                 continue
             indexes = [
                 rr.TimeColumn("mission_time", duration=np.asarray(ts)),
+                rr.TimeColumn(SECONDS_TIMELINE, sequence=np.floor(ts).astype(np.int64)),
                 rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
             ]
             if all(v is not None for v in ls):
@@ -275,9 +266,37 @@ class ReviewRecording:
             else:
                 cols = rr.Scalars.columns(scalars=np.asarray(vs, dtype=float))
             self.rec.send_columns(entity, indexes=indexes, columns=cols)
+            if entity.startswith("flight/") and not entity.startswith("flight/map"):
+                self._pin_y_range(entity, (ts, xs, ls, vs))
             for buf in (ts, xs, ls, vs):
                 buf.clear()
         self._pending_rows = 0
+
+    def _pin_y_range(self, entity: str, rows: tuple[list, list, list, list]) -> None:
+        """Two transparent series at the view's ``readable_range`` of the data so far, at the
+        batch's first and last row: the plot's y axis carries labelled values."""
+        ts, xs, ls, vs = rows
+        view = flight_view(entity.removeprefix("flight/").removeprefix("angles/"))
+        v = np.asarray(vs, dtype=float)
+        v = v[np.isfinite(v)]
+        if not v.size:
+            return
+        old = self._y_data.get(view, (np.inf, -np.inf))
+        lo, hi = min(old[0], float(v.min())), max(old[1], float(v.max()))
+        self._y_data[view] = (lo, hi)
+        ends = sorted({0, len(ts) - 1})
+        indexes = [
+            rr.TimeColumn("mission_time", duration=np.asarray(ts)[ends]),
+            rr.TimeColumn(
+                SECONDS_TIMELINE, sequence=np.floor(np.asarray(ts)[ends]).astype(np.int64)
+            ),
+            rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)[ends]),
+        ]
+        if all(ls[i] is not None for i in ends):
+            stamps = np.asarray([ls[i] for i in ends], dtype="datetime64[ns]")
+            indexes.append(rr.TimeColumn("log_time", timestamp=stamps))
+        cols = rr.Scalars.columns(scalars=np.array([readable_range(lo, hi)] * len(ends)))
+        self.rec.send_columns(f"{view}/y_range", indexes=indexes, columns=cols)
 
     def _maybe_flush(self) -> None:
         if self._pending_rows >= self.batch_steps * 4:
@@ -340,6 +359,28 @@ class ReviewRecording:
         self.cockpit_updates += 1
         log = self.rec.log
         bars = bar_graph(wt, wp, wv, self.p_ref)
+        lo, hi = cockpit_range(bars.height[bars.valid])
+        span = np.array(WINDOW_SPAN)
+        # two transparent bars outside the window pin the y range; the band 0 < P < p_ref
+        # (from the base down to P = 0) clipped to it
+        log(
+            "cockpit/scale",
+            rr.BarChart(
+                np.array([lo, hi]),
+                abscissa=span,
+                color=(0, 0, 0, 0),
+                widths=np.array([1e-6, 1e-6], dtype=np.float32),
+            ),
+        )
+        log(
+            "cockpit/boundary",
+            rr.BarChart(
+                np.array([max(-self.p_ref, lo)]),
+                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
+                color=BOUNDARY_BAND_COLOR,
+                widths=np.array([span[1] - span[0]], dtype=np.float32),
+            ),
+        )
         colors = {"past": PAST_COLOR, "now": NOW_COLOR, "min": MIN_COLOR, "ahead": AHEAD_COLOR}
         for name, color in colors.items():
             m = bars.members(name)
@@ -458,8 +499,7 @@ class ReviewRecording:
         self._xi = float(s.xi)
         self._log_ns = s.log_time_ns
         for key, _label, factor, _unit in FLIGHT_SERIES:
-            entity = f"flight/angles/{key}" if key in ("alpha", "bank") else f"flight/{key}"
-            self._row(entity, s.mission_time, factor * float(getattr(s, key)))
+            self._row(flight_entity(key), s.mission_time, factor * float(getattr(s, key)))
         latlon = (math.degrees(s.latitude), math.degrees(s.longitude))
         self._row("flight/map/position", s.mission_time, latlon)
         if s.mission_time < self._track_t:  # a seek back: the flown track starts again here

@@ -12,6 +12,8 @@ from reentry_gms.review.style import (
     ROOT_IM_RANGE,
     ROOT_RE_RANGE,
     ROOT_RE_STRETCH,
+    SECONDS_TIMELINE,
+    flight_view,
 )
 
 
@@ -23,7 +25,7 @@ def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
             f"P = 0 (Eq. 4.29 second-order boundary) | amber: window min | x: s from now | fixed P "
             f"{lo:+.2f}..{hi:+.2f}"
         ),
-        "p": "P [-] (Eq. 4.29) vs mission time (timeline xi: vs vehicle lengths)",
+        "p": "P [-] (Eq. 4.29) vs T+ [s] (timeline xi: vs vehicle lengths)",
         "roots": (
             f"Roots [1/s]: Re (x, drawn {ROOT_RE_STRETCH:g}x) vs Im (y, up); "
             "MIL-F-8785C Level boundaries"
@@ -40,11 +42,18 @@ _ENTITY_COLUMN = rrb.encodings.TextLogColumnKind.EntityPath
 def blueprint(p_ref: float = P_REF) -> rrb.Blueprint:
     """The review layout: cockpit row, analysis row, flight-context row (``p_ref``: the bar
     graph's base P, stated in its title)."""
-    trail = rrb.VisibleTimeRange(
-        "mission_time",
-        start=rrb.TimeRangeBoundary.cursor_relative(seconds=-30.0),
-        end=rrb.TimeRangeBoundary.cursor_relative(),
-    )
+    trail = [
+        rrb.VisibleTimeRange(
+            SECONDS_TIMELINE,
+            start=rrb.TimeRangeBoundary.cursor_relative(seq=-30),
+            end=rrb.TimeRangeBoundary.cursor_relative(),
+        ),
+        rrb.VisibleTimeRange(
+            "mission_time",
+            start=rrb.TimeRangeBoundary.cursor_relative(seconds=-30.0),
+            end=rrb.TimeRangeBoundary.cursor_relative(),
+        ),
+    ]
     whole = rrb.TimeAxis(
         view_range=rrb.TimeRange(
             start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite()
@@ -55,10 +64,10 @@ def blueprint(p_ref: float = P_REF) -> rrb.Blueprint:
     re0, re1 = (ROOT_RE_STRETCH * x for x in ROOT_RE_RANGE)
     flight = [
         rrb.TimeSeriesView(
-            origin=f"/flight/{key}" if key not in ("alpha", "bank") else "/flight/angles",
-            name=f"{label} [{unit}]" if key not in ("alpha", "bank") else "alpha, bank [deg]",
+            origin="/" + flight_view(key),
+            name=f"{label} [{unit}]" if key != "alpha" else "alpha, bank [deg] (orange, cyan)",
             axis_x=whole,
-            plot_legend=rrb.PlotLegend(visible=key in ("alpha", "bank")),
+            plot_legend=rrb.PlotLegend(visible=False),  # the y-range pins have no name
         )
         for key, label, _f, unit in FLIGHT_SERIES
         if key != "bank"
@@ -120,8 +129,8 @@ def blueprint(p_ref: float = P_REF) -> rrb.Blueprint:
                 rrb.MapView(origin="/flight/map", name="Ground track (lat/lon [deg])", zoom=2.0),
                 column_shares=[4, 1.3],
             ),
-            row_shares=[3.4, 3.3, 3],
+            row_shares=[3.1, 2.8, 4.1],
         ),
-        rrb.TimePanel(timeline="mission_time", play_state="following", state="collapsed"),
+        rrb.TimePanel(timeline=SECONDS_TIMELINE, play_state="following", state="collapsed"),
         collapse_panels=True,
     )

@@ -84,7 +84,7 @@ class RunReport:
         if rrd is not None and "first_mission_time" in player:
             import numpy as np
 
-            from reentry_gms.review.events import cockpit_frames_expected
+            from reentry_gms.review.cockpit import cockpit_frames_expected
 
             period = float((rsum or {}).get("cockpit_period_s", 1.0))
             times = player["first_mission_time"] + np.arange(n_states) / player["rate_hz"]
