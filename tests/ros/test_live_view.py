@@ -87,12 +87,12 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     )  # fmt: skip
     viewer = lv.RerunWebViewer(lv.free_port(), log_file=tmp_path / "web.log").start()
     try:
-        assert viewer.url.startswith("http://127.0.0.1:")
+        assert viewer.url.startswith("http://127.0.0.1:") and "&renderer=webgl" in viewer.url
         rv.record_steps(
             tmp_path / "live.rrd", review_steps.synthetic_steps(80), live_url=viewer.grpc_url
         )
         lv._wait_listening(web, served, 60)
-        file_url = f"http://{lv.HOST}:{web}/?url=rerun%2Bhttp%3A%2F%2F{lv.HOST}%3A{grpc}%2Fproxy"
+        file_url = lv.viewer_page(web, f"rerun+http://{lv.HOST}:{grpc}/proxy")
         with chromium() as browser:
             live_png = tmp_path / "web_live.png"
             shot, console = _page_views(browser, viewer.url, live_png)

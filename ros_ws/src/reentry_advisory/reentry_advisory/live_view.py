@@ -3,7 +3,7 @@
 - ``RerunWebViewer``: the ``rerun`` CLI of this interpreter's rerun-sdk started as
   ``rerun --serve-web --bind 127.0.0.1``: a gRPC proxy that the rerun_recorder streams the review
   into (its ``live_url`` parameter; the same recording and blueprint as the .rrd) and the web
-  viewer over HTTP. ``url`` is the page to open: ``http://127.0.0.1:W/?url=rerun+http://...``.
+  viewer over HTTP. ``url`` is the page to open: ``http://127.0.0.1:W/?url=rerun+http://...&renderer=webgl``.
   (``rr.serve_grpc``/``rr.serve_web_viewer`` of the SDK bind 0.0.0.0 and take no address.)
 - ``choose_port``: a port already taken is one line naming it and the run goes on without that
   live view, unless the user asked for that specific port (then ``LivePortError``, exit 2).
@@ -83,6 +83,12 @@ def _wait_listening(port: int, proc: subprocess.Popen, timeout: float) -> None:
     raise RuntimeError(f"rerun --serve-web: nothing listening on {HOST}:{port} after {timeout} s")
 
 
+def viewer_page(web_port: int, grpc_url: str) -> str:
+    """The web viewer's URL on ``web_port`` showing the stream or file served at ``grpc_url``
+    (WebGL renderer: works without a GPU)."""
+    return f"http://{HOST}:{int(web_port)}/?url={quote(grpc_url, safe='')}&renderer=webgl"
+
+
 class RerunWebViewer:
     """``rerun --serve-web`` on 127.0.0.1: web viewer on ``web_port``, gRPC proxy on
     ``grpc_port`` (a free one by default). ``stop()`` ends its whole process group (the
@@ -102,7 +108,10 @@ class RerunWebViewer:
 
     @property
     def url(self) -> str:
-        return f"http://{HOST}:{self.web_port}/?url={quote(self.grpc_url, safe='')}"
+        """The page to open; ``renderer=webgl``: with a software renderer (no GPU) the web
+        viewer's default WebGPU path crashes ("Rerun has crashed": createBuffer of 32 MiB too
+        large), its WebGL path draws."""
+        return viewer_page(self.web_port, self.grpc_url)
 
     def start(self, timeout: float = 60.0) -> RerunWebViewer:
         cmd = [

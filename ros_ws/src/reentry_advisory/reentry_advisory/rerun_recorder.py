@@ -430,6 +430,7 @@ class RerunRecorder(Node):
             "malformed": dict(self.malformed),
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,
             "cockpit_period_s": self.cockpit_period_s,
+            "compaction": self.review.compaction if self.review else {},
             "error": self.error,
             "clock": dict(self.mission.counters),
         }

@@ -41,6 +41,10 @@ column batching shifts) is disabled, so a re-run gives the same file content.
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -89,6 +93,10 @@ from reentry_gms.review.style import (
     root_xy,
 )
 
+BATCH_TICK_S = 1.0
+"""[s wall] Rerun's chunk batcher tick: rows logged within it go out as one chunk per entity
+(Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
+
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
 
@@ -115,6 +123,8 @@ class ReviewRecording:
         batch_steps: int = 200,
         live_url: str | None = None,
         p_ref: float = P_REF,
+        batch_tick_s: float = BATCH_TICK_S,
+        compact: bool = True,
     ) -> None:
         self.path = Path(path)
         self.p_ref = check_p_ref(p_ref)
@@ -122,7 +132,13 @@ class ReviewRecording:
         safe_paths.check_output(self.path)
         self.cockpit_period_s = float(cockpit_period_s)
         self.batch_steps = int(batch_steps)
-        self.rec = rr.RecordingStream(application_id, recording_id=recording_id)
+        self.compact = bool(compact)
+        self.compaction: dict = {}
+        self.rec = rr.RecordingStream(
+            application_id,
+            recording_id=recording_id,
+            batcher_config=rr.ChunkBatcherConfig(flush_tick=float(batch_tick_s)),
+        )
         self.rec.set_log_time_enabled(False)
         if live_url:
             self.rec.set_sinks(
@@ -537,6 +553,45 @@ class ReviewRecording:
         self.flush()
         self.rec.flush()
         self.rec.disconnect()
+        if self.compact:
+            self.compaction = compact_rrd(self.path)
+
+
+def _rerun_cli() -> str:
+    """The ``rerun`` CLI of this interpreter's rerun-sdk (else from PATH)."""
+    here = Path(sys.executable).parent / "rerun"
+    return str(here) if here.is_file() else "rerun"
+
+
+def compact_rrd(path: str | Path, timeout: float = 300.0) -> dict:
+    """Rewrite a finished .rrd with its chunks merged (``rerun rrd optimize``; same rows, same
+    recording and blueprint): a whole entry logged live is thousands of small chunks (one per
+    entity per batcher tick), which a viewer loads one by one (461 s in the web viewer). The
+    result replaces the file only when complete; returns {chunks_before, chunks_after,
+    seconds} or {error} (the original file is kept)."""
+    from rerun.chunk import RrdReader
+
+    path = Path(path)
+    tmp = path.with_name(path.name + ".compact")
+    t0 = time.monotonic()
+    try:
+        safe_paths.check_output(tmp)
+        before = sum(1 for _ in RrdReader(str(path)).stream())
+        proc = subprocess.run(
+            [_rerun_cli(), "rrd", "optimize", str(path), "-o", str(tmp)],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            env=dict(os.environ, RERUN_ANALYTICS="0", RUST_LOG="warn"),
+        )
+        if proc.returncode != 0 or not tmp.is_file():
+            raise RuntimeError(proc.stderr.strip().splitlines()[-1:] or ["no output"])
+        after = sum(1 for _ in RrdReader(str(tmp)).stream())
+        os.replace(tmp, path)
+    except Exception as exc:  # noqa: BLE001 (a failed compaction keeps the valid original)
+        tmp.unlink(missing_ok=True)
+        return {"error": f"compaction of {path} failed: {exc}"}
+    return {"chunks_before": before, "chunks_after": after, "seconds": time.monotonic() - t0}
 
 
 def rows_per_entity(path: str | Path) -> dict[str, int]:
