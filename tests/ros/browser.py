@@ -14,7 +14,7 @@ FLAGS = [
     "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--enable-unsafe-swiftshader", "--use-gl=angle", "--use-angle=swiftshader",
-    "--ignore-gpu-blocklist",
+    "--ignore-gpu-blocklist", "--enable-unsafe-webgpu",
 ]  # fmt: skip
 
 

@@ -166,7 +166,8 @@ def synthetic_steps(
             [HqRegion("dutch_roll", 3, 80.0, 95.0)] if t < 95.0 else [],
         )
         flight = FlightStep(
-            t, 100.0 * t, 120e3 - 50.0 * t, 7500.0 - 2.0 * t, math.radians(-1.0),
+            t, 100.0 * t, 120e3 - 50.0 * t, 7500.0 - 2.0 * t,
+            math.radians(-1.0 + 0.5 * math.sin(t / 30.0)),
             25.0 - 0.007 * t, 2e3 + 10.0 * t,
             math.radians(40.0), math.radians(60.0 * math.sin(t / 50.0)), 1.0 + 0.001 * t,
             4e5 * math.exp(-t / 300.0), math.radians(-20.0 + 0.02 * t),

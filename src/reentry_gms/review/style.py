@@ -48,7 +48,7 @@ COCKPIT_SCALE = P_RANGE  # [-] fixed P scale of the bars and the P plot
 
 
 P_MEANING = (
-    "Eq. 4.29, the second-order parameter: > 0, the second-order alpha motion decays; "
+    "Eq. 4.29 second-order parameter: > 0, the second-order alpha motion decays; "
     "not the verdict, which is from the roots"
 )
 ROS_LOG_LEVELS = {10: "DEBUG", 20: "INFO", 30: "WARN", 40: "ERROR", 50: "CRITICAL"}

@@ -2,14 +2,14 @@
 
 Views (``blueprint()``), every one titled with its quantity and unit:
 - Cockpit advisory (thesis Sec. 4.5, Figs. 4-17..4-19): the P bar graph over the last 30 s and
-  the next 60 s on a FIXED, stated scale (P -0.25..+1.25, ``COCKPIT_SCALE``), drawn from a
+  the next 60 s on a y range that follows the window (``cockpit_range``), drawn from a
   stated base P = p_ref (bar height P - p_ref; parameter ``cockpit_p_ref``, default 0.5; see
   ``reentry_gms.advisory.bar_graph``), the band 0 < P < p_ref shaded (``/cockpit/boundary``: its
   lower edge is P = 0, the boundary of Eq. 4.29's second-order parameter), the current instant
   in red, the window minimum
   in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale`` holds two invisible bars that
-  pin the scale), and the readout (``/cockpit/readout``, markdown): elapsed time, the stability
-  verdict from the roots (HandlingQualities), P and its
+  pin the y range per frame), and the readout (``/cockpit/readout``, markdown): elapsed time,
+  the stability verdict from the roots (HandlingQualities), P and its
   margin, the window minimum, the next predicted Level-3-or-worse region ("in 42 s: dutch roll
   Level 3").
 - Levels now (``/levels``): the current MIL-F-8785C Level per mode as coloured labels (green L1,
@@ -68,7 +68,6 @@ from reentry_gms.review.steps import (
 )
 from reentry_gms.review.style import (
     BOUNDARY_BAND_COLOR,
-    COCKPIT_SCALE,
     FLIGHT_COLORS,
     FLIGHT_SERIES,
     HQ_ENTITY,
@@ -413,13 +412,9 @@ class ReviewRecording:
         self._log_levels(s.mission_time)
 
     def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
-        lo, hi = COCKPIT_SCALE
         hq = self._hq
         if s.valid:
-            state = (
-                f"P = {s.p:+.4f}: {s.p:+.4f} from P = 0 ({P_MEANING}); "
-                f"bar {s.p - self.p_ref:+.4f} from the base P = {self.p_ref:.2f}"
-            )
+            state = f"**P = {s.p:+.4f}** ({P_MEANING})"
         else:
             state = f"**P invalid** ({s.invalid_reason or 'no reason given'})"
         lines = [
@@ -459,9 +454,8 @@ class ReviewRecording:
             lines.append("aerodynamics extrapolated")
         lines.append(
             f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
-            f"height P - {self.p_ref:.2f} (up: above, down: below); scale fixed P "
-            f"{lo:+.2f}..{hi:+.2f}; red band: 0 < P < {self.p_ref:.2f}, its lower edge P = 0; "
-            "invalid samples: no bar"
+            f"height P - {self.p_ref:.2f} (y axis; 0 is P = {self.p_ref:.2f}); red band: "
+            f"0 < P < {self.p_ref:.2f}, its lower edge P = 0; invalid samples: no bar"
         )
         return lines[0] + "\n\n" + "  \n".join(lines[1:])  # markdown hard line breaks
 
@@ -481,7 +475,7 @@ class ReviewRecording:
             for m, lv in zip(names, levels, strict=True)
         ]
         region = next_level3(hq.predicted, now) if hq else None
-        ahead = next_level3_text(region, now)
+        ahead = next_level3_text(region, now) if region else "Level 3 ahead: none predicted"
         labels.append(("next Level-3 region " if ahead.startswith("in ") else "") + ahead)
         colors = [level_color(lv) for lv in levels] + [
             level_color(region.level) if region else level_color(1)

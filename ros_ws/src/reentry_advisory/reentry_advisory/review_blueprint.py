@@ -18,12 +18,10 @@ from reentry_gms.review.style import (
 
 
 def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
-    lo, hi = COCKPIT_SCALE
     return {
         "cockpit": (
-            f"Cockpit P: bar = P - {p_ref:.2f} | red band: 0 < P < {p_ref:.2f}, bottom edge "
-            f"P = 0 (Eq. 4.29 second-order boundary) | amber: window min | x: s from now | fixed P "
-            f"{lo:+.2f}..{hi:+.2f}"
+            f"Cockpit: y = P - {p_ref:.2f}, x = s from now | red band 0 < P < {p_ref:.2f} "
+            "(bottom edge P = 0, Eq. 4.29) | amber: window min"
         ),
         "p": "P [-] (Eq. 4.29) vs T+ [s] (timeline xi: vs vehicle lengths)",
         "roots": (
