@@ -420,3 +420,27 @@ def test_cockpit_frames_continue_after_a_backward_seek(tmp_path):
         for d in ch.to_record_batch().column("mission_time").to_pylist()
     ]
     assert drawn[41:] == [10.0 + k for k in range(16)]  # the frames after the seek, at once
+
+
+def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
+    """A viewer loads a file chunk by chunk: the finished review is rewritten with merged chunks
+    (rerun rrd optimize), rows, recording id and blueprint unchanged; a compaction that cannot
+    run (a link planted at its temporary file) keeps the original and says why."""
+    from rerun.chunk import RrdReader
+
+    steps = review_steps.synthetic_steps(400)
+    raw = rv.record_steps(tmp_path / "raw.rrd", steps, compact=False)
+    assert raw.compaction == {}
+    review = rv.record_steps(tmp_path / "c.rrd", steps, batch_tick_s=0.0)  # worst case: tiny chunks
+    info = review.compaction
+    assert "error" not in info, info
+    assert info["chunks_after"] < info["chunks_before"] / 5, info
+    assert sum(1 for _ in RrdReader(str(tmp_path / "c.rrd")).stream()) == info["chunks_after"]
+    assert rv.rows_per_entity(tmp_path / "c.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
+    reader = RrdReader(str(tmp_path / "c.rrd"))
+    assert len(reader.blueprints()) == 1 and len(reader.recordings()) == 1
+    (tmp_path / "elsewhere").write_text("keep")
+    (tmp_path / "d.rrd.compact").symlink_to(tmp_path / "elsewhere")
+    planted = rv.record_steps(tmp_path / "d.rrd", steps)
+    assert "error" in planted.compaction and (tmp_path / "elsewhere").read_text() == "keep"
+    assert rv.rows_per_entity(tmp_path / "d.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")

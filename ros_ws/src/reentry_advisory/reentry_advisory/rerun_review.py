@@ -414,7 +414,7 @@ class ReviewRecording:
     def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
         hq = self._hq
         if s.valid:
-            state = f"**P = {s.p:+.4f}** ({P_MEANING})"
+            state = f"P = {s.p:+.4f} ({P_MEANING})"
         else:
             state = f"**P invalid** ({s.invalid_reason or 'no reason given'})"
         lines = [

@@ -20,8 +20,8 @@ from reentry_gms.review.style import (
 def _view_titles(p_ref: float = P_REF) -> dict[str, str]:
     return {
         "cockpit": (
-            f"Cockpit: y = P - {p_ref:.2f}, x = s from now | red band 0 < P < {p_ref:.2f} "
-            "(bottom edge P = 0, Eq. 4.29) | amber: window min"
+            f"Cockpit: bar = P - {p_ref:.2f} vs s from now | red band 0 < P < {p_ref:.2f}, "
+            "bottom edge P = 0 (Eq. 4.29 second-order boundary) | amber: window min"
         ),
         "p": "P [-] (Eq. 4.29) vs T+ [s] (timeline xi: vs vehicle lengths)",
         "roots": (
