@@ -131,7 +131,8 @@ def _review_step_ms(steps, batched: bool) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "r.rrd"
         if batched:
-            r = rv.ReviewRecording(path, cockpit_period_s=1.0)
+            # the compaction at close is once per file, not per step (docs/recording.md)
+            r = rv.ReviewRecording(path, cockpit_period_s=1.0, compact=False)
             t0 = time.perf_counter()
             for a, m, h, f in steps:
                 r.log_flight(f)
