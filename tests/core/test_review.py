@@ -109,13 +109,13 @@ def test_next_region_wording():
         (-60.0, 60.0, (-100.0, 100.0)),
         (14.0, 26.0, (10.0, 30.0)),  # Mach
         (1.0, 1.3, (1.0, 1.3)),  # load factor [g]
+        (0.0, 42.6, (0.0, 50.0)),  # bank [deg]: 0..100 would label only its ends
     ],
 )
 def test_readable_range_fits_the_data_in_few_power_of_ten_steps(lo, hi, want):
-    from reentry_gms.review.axes import MAX_STEPS, readable_range
+    from reentry_gms.review.axes import PAD, readable_range
 
     a, b = readable_range(lo, hi)
     assert a <= lo and b >= hi
-    assert (a, b) == pytest.approx(want)
-    step = 10.0 ** round(math.log10((b - a) / MAX_STEPS) - 0.5 + 1e-9)  # the labelled step
-    assert 1 <= (b - a) / step <= MAX_STEPS + 1e-9 or (b - a) / (10 * step) <= MAX_STEPS
+    pad = PAD * (want[1] - want[0])  # the end labels drawn inside the plot
+    assert (a, b) == pytest.approx((want[0] - pad, want[1] + pad))

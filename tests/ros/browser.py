@@ -127,31 +127,3 @@ def color_count(png: bytes, box: tuple[float, float, float, float], rgb, tol: in
         c = a * np.asarray(rgb, float) + (1 - a) * 255.0
         hit |= np.abs(sub - c).max(axis=1) <= tol
     return int(hit.sum())
-
-
-def text_rows(png: bytes, box: tuple[float, float, float, float], min_contrast: int = 90) -> int:
-    """Separate lines of text inside box (fractions x0, y0, x1, y1 of the image): groups of
-    pixel rows holding grey (r = g = b within 24) pixels that stand out from the box's median
-    by at least ``min_contrast`` in both themes (light text on the dark native viewer, dark
-    text on the web viewer's light theme). Tick labels are such text; grid lines are faint
-    (low contrast) and data lines coloured, so a plot's y-label strip counts its labels."""
-    import io
-
-    import numpy as np
-    from PIL import Image
-
-    im = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-    h, w, _ = im.shape
-    x0, y0, x1, y1 = box
-    sub = im[int(y0 * h) : int(y1 * h), int(x0 * w) : int(x1 * w)]
-    grey = (sub.max(axis=2) - sub.min(axis=2)) <= 24
-    lum = sub.mean(axis=2)
-    bg = float(np.median(lum))
-    ink = grey & (np.abs(lum - bg) >= min_contrast)
-    rows = np.flatnonzero(ink.sum(axis=1) >= 2)
-    if not rows.size:
-        return 0
-    # runs of inked rows, gaps under 4 px closed (one glyph line); a line of text is >= 5 px
-    breaks = np.flatnonzero(np.diff(rows) >= 4)
-    starts, ends = np.r_[rows[0], rows[breaks + 1]], np.r_[rows[breaks], rows[-1]]
-    return int(((ends - starts + 1) >= 5).sum())

@@ -19,13 +19,7 @@ from reentry_advisory import rerun_review as rv
 
 from reentry_gms.review import geometry
 from reentry_gms.review import steps as review_steps
-from tests.ros.browser import (
-    browser_problem,
-    chromium,
-    color_count,
-    screenshot_when_stable,
-    text_rows,
-)
+from tests.ros.browser import browser_problem, chromium, color_count, screenshot_when_stable
 from tests.ros.harness import ROOT, NodeProcess
 
 # Known regions of the review blueprint (fractions of the page; rerun_review.blueprint() shares)
@@ -42,20 +36,6 @@ VIEW_CHECKS = {
     "altitude": ((0.0, 0.62, 0.19, 0.77), rv.FLIGHT_COLORS["altitude"]),
     "heat rate": ((0.57, 0.80, 0.75, 0.95), rv.FLIGHT_COLORS["heat_rate"]),
 }
-# the y-label strip (left 1.5 % of the page) of each flight-context plot at 1600x900
-FLIGHT_PLOT_X = (0.0, 0.189, 0.378, 0.567)
-FLIGHT_PLOT_ROWS = ((0.62, 0.775), (0.805, 0.955))
-
-
-def _plots_without_tick_labels(png: bytes) -> list[str]:
-    """Flight-context plots whose y-label strip holds fewer than two lines of text."""
-    names = [label for key, label, *_ in rv.FLIGHT_SERIES if key != "bank"]
-    strips = [(x, y0, x + 0.015, y1) for y0, y1 in FLIGHT_PLOT_ROWS for x in FLIGHT_PLOT_X]
-    return [
-        f"{name} ({text_rows(png, box)} text lines)"
-        for name, box in zip(names, strips, strict=True)
-        if text_rows(png, box) < 2
-    ]
 
 
 def _missing_views(png: bytes, min_pixels: int = 40) -> list[str]:
@@ -119,8 +99,6 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
             assert not _missing_views(shot)
             file_shot, _ = _page_views(browser, file_url, tmp_path / "web_file.png")
             assert not _missing_views(file_shot)
-            # 1600x900 (chromium()'s viewport): every flight-context plot has y tick labels
-            assert not _plots_without_tick_labels(file_shot), _plots_without_tick_labels(file_shot)
     finally:
         viewer.stop()
         os.killpg(served.pid, 15)

@@ -17,18 +17,32 @@ MAX_STEPS = 4  # labelled grid intervals per plot: >= 30 px each at 120 px of pl
 
 def readable_range(lo: float, hi: float, max_steps: int = MAX_STEPS) -> tuple[float, float]:
     """(low, high) around [lo, hi] (any units), both multiples of a power of ten ``s`` with
-    (high - low) / s <= max_steps, ``s`` the smallest such; a constant gets one step around it.
+    (high - low) / s <= max_steps, ``s`` the smallest such; where that leaves only the two
+    ends labelled (one step) and the next finer step needs at most ``max_steps`` + 1, the finer
+    one (0..42.6 -> 0..50, not 0..100); a constant gets one step around it, then a margin of
+    PAD of the range on each side so that the end labels are drawn inside the plot.
     Non-finite input: (lo, hi) unchanged."""
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return lo, hi
     lo, hi = min(lo, hi), max(lo, hi)
     span = hi - lo if hi > lo else max(abs(hi), 1.0) * 0.1
     k = math.floor(math.log10(span / max_steps))
-    while True:
+
+    def fit(k: int) -> tuple[float, float, float]:
         s = 10.0**k
         a, b = math.floor(lo / s + 1e-9) * s, math.ceil(hi / s - 1e-9) * s
         if b <= a:
             a, b = a - s / 2, b + s / 2
-        if (b - a) / s <= max_steps + 1e-9:
-            return a, b
+        return a, b, (b - a) / s
+
+    while fit(k)[2] > max_steps + 1e-9:
         k += 1
+    a, b, n = fit(k)
+    finer = fit(k - 1)
+    if n <= 1 + 1e-9 and finer[2] <= max_steps + 1 + 1e-9:
+        a, b = finer[0], finer[1]
+    pad = PAD * (b - a)
+    return a - pad, b + pad
+
+
+PAD = 0.03  # [-] margin beyond the end labels, as a fraction of the range
