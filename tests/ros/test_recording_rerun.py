@@ -434,8 +434,12 @@ def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
     review = rv.record_steps(tmp_path / "c.rrd", steps, batch_tick_s=0.0)  # worst case: tiny chunks
     info = review.compaction
     assert "error" not in info, info
-    assert info["chunks_after"] < info["chunks_before"] / 5, info
-    assert sum(1 for _ in RrdReader(str(tmp_path / "c.rrd")).stream()) == info["chunks_after"]
+    assert 0 < info["bytes_after"] < info["bytes_before"], info
+    assert info["bytes_after"] == (tmp_path / "c.rrd").stat().st_size
+    uncompacted = rv.record_steps(tmp_path / "u.rrd", steps, batch_tick_s=0.0, compact=False)
+    assert uncompacted.compaction == {}
+    chunks = {p: sum(1 for _ in RrdReader(str(tmp_path / p)).stream()) for p in ("u.rrd", "c.rrd")}
+    assert chunks["c.rrd"] < chunks["u.rrd"] / 5, chunks
     assert rv.rows_per_entity(tmp_path / "c.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
     reader = RrdReader(str(tmp_path / "c.rrd"))
     assert len(reader.blueprints()) == 1 and len(reader.recordings()) == 1

@@ -561,16 +561,15 @@ def compact_rrd(path: str | Path, timeout: float = 300.0) -> dict:
     """Rewrite a finished .rrd with its chunks merged (``rerun rrd optimize``; same rows, same
     recording and blueprint): a whole entry logged live is thousands of small chunks (one per
     entity per batcher tick), which a viewer loads one by one (461 s in the web viewer). The
-    result replaces the file only when complete; returns {chunks_before, chunks_after,
-    seconds} or {error} (the original file is kept)."""
-    from rerun.chunk import RrdReader
-
+    result replaces the file only when complete; returns {bytes_before, bytes_after, seconds}
+    or {error} (the original file is kept). The rewrite runs in the ``rerun`` CLI, not in
+    this process."""
     path = Path(path)
     tmp = path.with_name(path.name + ".compact")
     t0 = time.monotonic()
     try:
         safe_paths.check_output(tmp)
-        before = sum(1 for _ in RrdReader(str(path)).stream())
+        before = path.stat().st_size
         proc = subprocess.run(
             [_rerun_cli(), "rrd", "optimize", str(path), "-o", str(tmp)],
             capture_output=True,
@@ -580,12 +579,12 @@ def compact_rrd(path: str | Path, timeout: float = 300.0) -> dict:
         )
         if proc.returncode != 0 or not tmp.is_file():
             raise RuntimeError(proc.stderr.strip().splitlines()[-1:] or ["no output"])
-        after = sum(1 for _ in RrdReader(str(tmp)).stream())
+        after = tmp.stat().st_size
         os.replace(tmp, path)
     except Exception as exc:  # noqa: BLE001 (a failed compaction keeps the valid original)
         tmp.unlink(missing_ok=True)
         return {"error": f"compaction of {path} failed: {exc}"}
-    return {"chunks_before": before, "chunks_after": after, "seconds": time.monotonic() - t0}
+    return {"bytes_before": before, "bytes_after": after, "seconds": time.monotonic() - t0}
 
 
 def rows_per_entity(path: str | Path) -> dict[str, int]:
