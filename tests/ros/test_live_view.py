@@ -16,24 +16,25 @@ from pathlib import Path
 import pytest
 from reentry_advisory import live_view as lv
 from reentry_advisory import rerun_review as rv
-from reentry_advisory import review_blueprint, review_steps
 
+from reentry_gms.review import geometry
+from reentry_gms.review import steps as review_steps
 from tests.ros.browser import browser_problem, chromium, color_count, screenshot_when_stable
 from tests.ros.harness import ROOT, NodeProcess
 
 # Known regions of the review blueprint (fractions of the page; rerun_review.blueprint() shares)
 # and a colour each view draws with its data: the views are there and show the recording.
 VIEW_CHECKS = {
-    "cockpit bars, past 30 s": ((0.35, 0.07, 0.74, 0.34), rv.PAST_COLOR),
-    "cockpit bars, next 60 s": ((0.35, 0.07, 0.74, 0.34), rv.AHEAD_COLOR),
-    "Levels now, Level 1 label": ((0.18, 0.07, 0.34, 0.34), (46, 125, 50)),
-    "Levels now, Level 3 label": ((0.18, 0.07, 0.34, 0.34), (229, 57, 53)),
-    "P vs mission time, P line": ((0.0, 0.40, 0.32, 0.66), (255, 80, 0)),
-    "roots, Level-1 boundary": ((0.32, 0.40, 0.68, 0.66), review_blueprint.BOUNDARY_COLORS[1]),
-    "roots, Level-2 boundary": ((0.32, 0.40, 0.68, 0.66), review_blueprint.BOUNDARY_COLORS[2]),
-    "HQ timeline, Level 1": ((0.68, 0.40, 1.0, 0.66), (46, 125, 50)),
-    "altitude": ((0.0, 0.70, 0.19, 0.81), rv.FLIGHT_COLORS["altitude"]),
-    "heat rate": ((0.57, 0.84, 0.76, 0.95), rv.FLIGHT_COLORS["heat_rate"]),
+    "cockpit bars, past 30 s": ((0.35, 0.07, 0.74, 0.31), rv.PAST_COLOR),
+    "cockpit bars, next 60 s": ((0.35, 0.07, 0.74, 0.31), rv.AHEAD_COLOR),
+    "Levels now, Level 1 label": ((0.18, 0.07, 0.34, 0.31), (46, 125, 50)),
+    "Levels now, Level 3 label": ((0.18, 0.07, 0.34, 0.31), (229, 57, 53)),
+    "P vs mission time, P line": ((0.0, 0.36, 0.32, 0.57), (255, 80, 0)),
+    "roots, Level-1 boundary": ((0.33, 0.36, 0.67, 0.57), geometry.BOUNDARY_COLORS[1]),
+    "roots, Level-2 boundary": ((0.33, 0.36, 0.67, 0.57), geometry.BOUNDARY_COLORS[2]),
+    "HQ timeline, Level 1": ((0.68, 0.36, 1.0, 0.57), (46, 125, 50)),
+    "altitude": ((0.0, 0.62, 0.19, 0.77), rv.FLIGHT_COLORS["altitude"]),
+    "heat rate": ((0.57, 0.80, 0.75, 0.95), rv.FLIGHT_COLORS["heat_rate"]),
 }
 
 
@@ -86,12 +87,12 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     )  # fmt: skip
     viewer = lv.RerunWebViewer(lv.free_port(), log_file=tmp_path / "web.log").start()
     try:
-        assert viewer.url.startswith("http://127.0.0.1:")
+        assert viewer.url.startswith("http://127.0.0.1:") and "&renderer=webgl" in viewer.url
         rv.record_steps(
             tmp_path / "live.rrd", review_steps.synthetic_steps(80), live_url=viewer.grpc_url
         )
         lv._wait_listening(web, served, 60)
-        file_url = f"http://{lv.HOST}:{web}/?url=rerun%2Bhttp%3A%2F%2F{lv.HOST}%3A{grpc}%2Fproxy"
+        file_url = lv.viewer_page(web, f"rerun+http://{lv.HOST}:{grpc}/proxy")
         with chromium() as browser:
             live_png = tmp_path / "web_live.png"
             shot, console = _page_views(browser, viewer.url, live_png)

@@ -9,8 +9,11 @@ import subprocess
 import numpy as np
 import pytest
 from reentry_advisory import rerun_review as rv
-from reentry_advisory import review_steps, review_style
 
+from reentry_gms.review import steps as review_steps
+from reentry_gms.review import style as review_style
+from reentry_gms.review.axes import readable_range
+from reentry_gms.review.cockpit import cockpit_frames_expected
 from tests.ros.harness import ROOT, NodeProcess
 
 
@@ -23,8 +26,8 @@ def _expected_rows(steps) -> dict[str, int]:
     )
     rows = {f"/cockpit/{k}": n_cockpit for k in ("past", "now", "min", "ahead", "readout")}
     rows["/levels/now"] = n_cockpit
-    rows["/cockpit/scale"] = 1  # static: the two bars that pin the fixed scale
-    rows["/cockpit/boundary"] = 1  # static: the band 0 < P < p_ref
+    rows["/cockpit/scale"] = n_cockpit  # per frame: the two bars that pin the y range
+    rows["/cockpit/boundary"] = n_cockpit  # per frame: the band 0 < P < p_ref, clipped to it
     rows["/stability/p"] = 1 + sum(a.valid for a, *_ in steps)
     rows["/stability/zero"] = rows["/stability/p_ref"] = 1 + n
     rows["/stability/p_min_ahead"] = 1 + sum(
@@ -83,7 +86,9 @@ def test_next_level3_text():
     assert rv.next_level3_text(rv.next_level3(regions, 100.0), 100.0) == (
         "in 42 s: dutch roll Level 3"
     )
-    assert rv.next_level3_text(rv.next_level3(regions, 150.0), 150.0) == "now: dutch roll Level 3"
+    assert rv.next_level3_text(rv.next_level3(regions, 150.0), 150.0) == (
+        "dutch roll Level 3 now, until T+ 160 s"
+    )
     assert "no Level-3 region" in rv.next_level3_text(rv.next_level3([], 0.0), 0.0)
 
 
@@ -133,14 +138,23 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     m = low["/cockpit/min:BarChart:values"][5].as_py()[0]
     np.testing.assert_allclose(m["buffer"], [window.window_p[i_min] - p_ref])
     assert window.window_p[i_min] < 0  # P < 0: the bar reaches below the band (P = 0)
-    fixed = {}
-    for ch in reader.stream():  # static: the scale's two pins and the band from P_ref to P = 0
-        if ch.entity_path in ("/cockpit/scale", "/cockpit/boundary"):
-            fixed[ch.entity_path] = ch.to_record_batch().column("BarChart:values")[0].as_py()
-    assert fixed["/cockpit/scale"][0]["buffer"] == pytest.approx(
-        [rv.COCKPIT_SCALE[0] - p_ref, rv.COCKPIT_SCALE[1] - p_ref]
+    # the y range of the frame at t = 5 s follows its window: the bars and the base, rounded
+    # out to 0.05 (COCKPIT_STEP); the band from the base down to P = 0 clipped to it
+    scale = store.reader(index="mission_time", contents="/cockpit/scale").to_arrow_table()
+    lo, hi = scale["/cockpit/scale:BarChart:values"][5].as_py()[0]["buffer"]
+    h = np.asarray(window.window_p)[np.asarray(window.window_valid)] - p_ref
+    assert lo <= min(h.min(), 0) - 0.01 and hi >= max(h.max(), 0) + 0.01
+    assert lo > min(h.min(), 0) - 0.07 and hi < max(h.max(), 0) + 0.07
+    assert round(lo / 0.05, 9) % 1 == 0 and round(hi / 0.05, 9) % 1 == 0
+    band = store.reader(index="mission_time", contents="/cockpit/boundary").to_arrow_table()
+    assert band["/cockpit/boundary:BarChart:values"][5].as_py()[0]["buffer"] == pytest.approx(
+        [max(-p_ref, lo)]
     )
-    assert fixed["/cockpit/boundary"][0]["buffer"] == pytest.approx([-p_ref])
+    # every flight-context plot's y range is pinned to readable values (labelled ticks)
+    alt = store.reader(index="mission_time", contents="/flight/altitude/y_range").to_arrow_table()
+    a, b = alt["/flight/altitude/y_range:Scalars:scalars"].to_pylist()[-1]
+    km = [f.altitude / 1e3 for *_, f in steps]
+    assert a <= min(km) and b >= max(km) and (a, b) == readable_range(min(km), max(km))
     ref = store.reader(index="mission_time", contents="/stability/p_ref").to_arrow_table()
     assert {v[0] for v in ref["/stability/p_ref:Scalars:scalars"].to_pylist()} == {p_ref}
     readout = store.reader(index="mission_time", contents="/cockpit/readout").to_arrow_table()
@@ -383,3 +397,54 @@ def test_rrd_timelines_line_up_with_the_bag(ros, domain_id, tmp_path):
     assert np.max(np.abs(dt)) < 0.25, dt
     flight = store.reader(index="log_time", contents="/flight/altitude").to_arrow_table()
     assert len(flight) == n
+
+
+def test_cockpit_frames_continue_after_a_backward_seek(tmp_path):
+    """The player seeks back from T+ 40 s to T+ 10 s: the review draws a cockpit frame at the
+    first step after the seek and then one per second, as the run's accounting expects (before,
+    none until mission time passed 40 s again: the cockpit row was a LOSS, exit 1)."""
+    steps = review_steps.synthetic_steps(81)  # 0..40 s at 2 Hz
+    seek = [s for s in review_steps.synthetic_steps(81) if 10.0 <= s[0].mission_time <= 25.0]
+    path = tmp_path / "seek.rrd"
+    review = rv.record_steps(path, [*steps, *seek])
+    times = [a.mission_time for a, *_ in (*steps, *seek)]
+    assert review.cockpit_updates == cockpit_frames_expected(times, 1.0) == 41 + 16
+    rows = rv.rows_per_entity(path)
+    assert rows["/cockpit/readout"] == review.cockpit_updates
+    from rerun.chunk import RrdReader
+
+    chunks = [ch for ch in RrdReader(str(path)).stream() if ch.entity_path == "/cockpit/readout"]
+    drawn = [
+        d.total_seconds()
+        for ch in chunks
+        for d in ch.to_record_batch().column("mission_time").to_pylist()
+    ]
+    assert drawn[41:] == [10.0 + k for k in range(16)]  # the frames after the seek, at once
+
+
+def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
+    """A viewer loads a file chunk by chunk: the finished review is rewritten with merged chunks
+    (rerun rrd optimize), rows, recording id and blueprint unchanged; a compaction that cannot
+    run (a link planted at its temporary file) keeps the original and says why."""
+    from rerun.chunk import RrdReader
+
+    steps = review_steps.synthetic_steps(400)
+    raw = rv.record_steps(tmp_path / "raw.rrd", steps, compact=False)
+    assert raw.compaction == {}
+    review = rv.record_steps(tmp_path / "c.rrd", steps, batch_tick_s=0.0)  # worst case: tiny chunks
+    info = review.compaction
+    assert "error" not in info, info
+    assert 0 < info["bytes_after"] < info["bytes_before"], info
+    assert info["bytes_after"] == (tmp_path / "c.rrd").stat().st_size
+    uncompacted = rv.record_steps(tmp_path / "u.rrd", steps, batch_tick_s=0.0, compact=False)
+    assert uncompacted.compaction == {}
+    chunks = {p: sum(1 for _ in RrdReader(str(tmp_path / p)).stream()) for p in ("u.rrd", "c.rrd")}
+    assert chunks["c.rrd"] < chunks["u.rrd"] / 5, chunks
+    assert rv.rows_per_entity(tmp_path / "c.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
+    reader = RrdReader(str(tmp_path / "c.rrd"))
+    assert len(reader.blueprints()) == 1 and len(reader.recordings()) == 1
+    (tmp_path / "elsewhere").write_text("keep")
+    (tmp_path / "d.rrd.compact").symlink_to(tmp_path / "elsewhere")
+    planted = rv.record_steps(tmp_path / "d.rrd", steps)
+    assert "error" in planted.compaction and (tmp_path / "elsewhere").read_text() == "keep"
+    assert rv.rows_per_entity(tmp_path / "d.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")

@@ -2,14 +2,14 @@
 
 Views (``blueprint()``), every one titled with its quantity and unit:
 - Cockpit advisory (thesis Sec. 4.5, Figs. 4-17..4-19): the P bar graph over the last 30 s and
-  the next 60 s on a FIXED, stated scale (P -0.25..+1.25, ``COCKPIT_SCALE``), drawn from a
+  the next 60 s on a y range that follows the window (``cockpit_range``), drawn from a
   stated base P = p_ref (bar height P - p_ref; parameter ``cockpit_p_ref``, default 0.5; see
   ``reentry_gms.advisory.bar_graph``), the band 0 < P < p_ref shaded (``/cockpit/boundary``: its
   lower edge is P = 0, the boundary of Eq. 4.29's second-order parameter), the current instant
   in red, the window minimum
   in amber (``/cockpit/past|now|min|ahead``; ``/cockpit/scale`` holds two invisible bars that
-  pin the scale), and the readout (``/cockpit/readout``, markdown): elapsed time, the stability
-  verdict from the roots (HandlingQualities), P and its
+  pin the y range per frame), and the readout (``/cockpit/readout``, markdown): elapsed time,
+  the stability verdict from the roots (HandlingQualities), P and its
   margin, the window minimum, the next predicted Level-3-or-worse region ("in 42 s: dutch roll
   Level 3").
 - Levels now (``/levels``): the current MIL-F-8785C Level per mode as coloured labels (green L1,
@@ -41,18 +41,24 @@ column batching shifts) is disabled, so a re-run gives the same file content.
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
 
-from reentry_advisory.review_blueprint import (
-    _root_legend,
-    _ticks,
-    blueprint,
-    root_grid,
-)
-from reentry_advisory.review_steps import (
+from reentry_advisory.review_blueprint import blueprint
+from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
+from reentry_gms.advisory.dispersion_band import level3_ahead_text
+from reentry_gms.io import safe_paths
+from reentry_gms.review.axes import readable_range
+from reentry_gms.review.cockpit import cockpit_due, cockpit_range
+from reentry_gms.review.events import AdvisoryEvents, LogEvent
+from reentry_gms.review.geometry import root_grid, root_legend, ticks
+from reentry_gms.review.steps import (
     AdvisoryStep,
     FlightStep,
     HqStep,
@@ -60,9 +66,8 @@ from reentry_advisory.review_steps import (
     next_level3,
     next_level3_text,
 )
-from reentry_advisory.review_style import (
+from reentry_gms.review.style import (
     BOUNDARY_BAND_COLOR,
-    COCKPIT_SCALE,
     FLIGHT_COLORS,
     FLIGHT_SERIES,
     HQ_ENTITY,
@@ -74,18 +79,22 @@ from reentry_advisory.review_style import (
     MODES,
     P_MEANING,
     ROS_LOG_LEVELS,
+    SECONDS_TIMELINE,
     TRACK_PERIOD_S,
     WINDOW_SPAN,
     _bar_widths,
+    flight_entity,
+    flight_view,
     hq_state_labels,
     level_color,
     level_state,
     level_text,
     root_xy,
 )
-from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
-from reentry_gms.advisory.dispersion_band import level3_ahead_text
-from reentry_gms.io import safe_paths
+
+BATCH_TICK_S = 1.0
+"""[s wall] Rerun's chunk batcher tick: rows logged within it go out as one chunk per entity
+(Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
@@ -113,6 +122,8 @@ class ReviewRecording:
         batch_steps: int = 200,
         live_url: str | None = None,
         p_ref: float = P_REF,
+        batch_tick_s: float = BATCH_TICK_S,
+        compact: bool = True,
     ) -> None:
         self.path = Path(path)
         self.p_ref = check_p_ref(p_ref)
@@ -120,7 +131,13 @@ class ReviewRecording:
         safe_paths.check_output(self.path)
         self.cockpit_period_s = float(cockpit_period_s)
         self.batch_steps = int(batch_steps)
-        self.rec = rr.RecordingStream(application_id, recording_id=recording_id)
+        self.compact = bool(compact)
+        self.compaction: dict = {}
+        self.rec = rr.RecordingStream(
+            application_id,
+            recording_id=recording_id,
+            batcher_config=rr.ChunkBatcherConfig(flush_tick=float(batch_tick_s)),
+        )
         self.rec.set_log_time_enabled(False)
         if live_url:
             self.rec.set_sinks(
@@ -137,14 +154,14 @@ class ReviewRecording:
         self._last_adv: AdvisoryStep | None = None
         self._cockpit_t = -np.inf  # mission time of the last cockpit update
         self._cockpit_pending: AdvisoryStep | None = None
-        self._neg_ahead = False
-        self._levels: dict[str, int] = {}
+        self._events = AdvisoryEvents()
         self._hq: HqStep | None = None
         self._track: list[tuple[float, float]] = []  # flown ground track [deg]
         self._track_t = -np.inf
         # entity -> (mission times, xi, log times, values); roots: values are (n, 2) blocks
         self._series: dict[str, tuple[list, list, list, list]] = {}
         self._pending_rows = 0
+        self._y_data: dict[str, tuple[float, float]] = {}  # flight view -> data min, max
         self._static()
 
     def _static(self) -> None:
@@ -159,10 +176,16 @@ class ReviewRecording:
         ):
             log(entity, rr.SeriesLines(colors=color, widths=width, names=name), static=True)
         for key, label, _f, unit in FLIGHT_SERIES:
-            entity = f"flight/angles/{key}" if key in ("alpha", "bank") else f"flight/{key}"
+            entity = flight_entity(key)
             log(
                 entity,
                 rr.SeriesLines(colors=FLIGHT_COLORS[key], widths=1.5, names=f"{label} [{unit}]"),
+                static=True,
+            )
+        for view in dict.fromkeys(flight_view(key) for key, *_ in FLIGHT_SERIES):
+            log(
+                f"{view}/y_range",
+                rr.SeriesLines(colors=[(0, 0, 0, 0)] * 2, widths=0.0, names=["", ""]),
                 static=True,
             )
         for mode in (*MODES, "overall"):
@@ -177,42 +200,19 @@ class ReviewRecording:
             )
         for mode, color in MODE_COLORS.items():
             log(f"roots/{mode}", rr.Points2D.from_fields(colors=color, radii=-3.0), static=True)
-        # bars that pin the fixed cockpit scale (transparent, outside the window), and the band
-        # 0 < P < p_ref (one bar from the base P = p_ref down to P = 0 across the window)
-        span = np.array(WINDOW_SPAN)
-        log(
-            "cockpit/scale",
-            rr.BarChart(
-                np.array(COCKPIT_SCALE) - self.p_ref,
-                abscissa=span,
-                color=(0, 0, 0, 0),
-                widths=np.array([1e-6, 1e-6], dtype=np.float32),
-            ),
-            static=True,
-        )
-        log(
-            "cockpit/boundary",
-            rr.BarChart(
-                np.array([-self.p_ref]),
-                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
-                color=BOUNDARY_BAND_COLOR,
-                widths=np.array([span[1] - span[0]], dtype=np.float32),
-            ),
-            static=True,
-        )
         for name, (strips, color) in root_grid().items():
             log(
                 f"roots/grid/{name}",
                 rr.LineStrips2D([root_xy(p[:, 0], p[:, 1]) for p in strips], colors=color),
                 static=True,
             )
-        pts, labels = _ticks()
+        pts, labels = ticks()
         log(
             "roots/grid/ticks",
             rr.Points2D(pts, labels=labels, radii=-1.0, colors=(200, 200, 200), show_labels=True),
             static=True,
         )
-        pos, labels, colors = _root_legend()
+        pos, labels, colors = root_legend()
         log(
             "roots/grid/legend",
             rr.Points2D(pos, colors=colors, labels=labels, radii=-4.0, show_labels=True),
@@ -223,6 +223,7 @@ class ReviewRecording:
         if xi is not None:
             self._xi = float(xi)
         self.rec.set_time("mission_time", duration=float(mission_time))
+        self.rec.set_time(SECONDS_TIMELINE, sequence=math.floor(mission_time))
         self.rec.set_time("xi", sequence=int(round(self._xi)))
         if self._log_ns is not None:
             self.rec.set_time("log_time", timestamp=np.datetime64(int(self._log_ns), "ns"))
@@ -252,6 +253,15 @@ class ReviewRecording:
         )
         self.text(mission_time, text, "WARN")
 
+    def _log_events(self, events: list[LogEvent]) -> None:
+        for e in events:
+            self.text(e.mission_time, e.text, e.level)
+
+    def diagnostic(self, mission_time: float, name: str, level: int, message: str) -> None:
+        """A node's /diagnostics status (``level`` 0 OK .. 3 STALE): logged when its level
+        changes (``AdvisoryEvents.diagnostic``)."""
+        self._log_events(self._events.diagnostic(mission_time, name, int(level), message))
+
     def ros_log(self, mission_time: float, node: str, message: str, level: int) -> None:
         """A node's log line (/rosout, rcl_interfaces/Log ``level``) in the same text log view,
         entity ``advisory/ros``, at the mission time of the latest advisory step."""
@@ -266,6 +276,7 @@ class ReviewRecording:
                 continue
             indexes = [
                 rr.TimeColumn("mission_time", duration=np.asarray(ts)),
+                rr.TimeColumn(SECONDS_TIMELINE, sequence=np.floor(ts).astype(np.int64)),
                 rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
             ]
             if all(v is not None for v in ls):
@@ -281,9 +292,37 @@ class ReviewRecording:
             else:
                 cols = rr.Scalars.columns(scalars=np.asarray(vs, dtype=float))
             self.rec.send_columns(entity, indexes=indexes, columns=cols)
+            if entity.startswith("flight/") and not entity.startswith("flight/map"):
+                self._pin_y_range(entity, (ts, xs, ls, vs))
             for buf in (ts, xs, ls, vs):
                 buf.clear()
         self._pending_rows = 0
+
+    def _pin_y_range(self, entity: str, rows: tuple[list, list, list, list]) -> None:
+        """Two transparent series at the view's ``readable_range`` of the data so far, at the
+        batch's first and last row: the plot's y axis carries labelled values."""
+        ts, xs, ls, vs = rows
+        view = flight_view(entity.removeprefix("flight/").removeprefix("angles/"))
+        v = np.asarray(vs, dtype=float)
+        v = v[np.isfinite(v)]
+        if not v.size:
+            return
+        old = self._y_data.get(view, (np.inf, -np.inf))
+        lo, hi = min(old[0], float(v.min())), max(old[1], float(v.max()))
+        self._y_data[view] = (lo, hi)
+        ends = sorted({0, len(ts) - 1})
+        indexes = [
+            rr.TimeColumn("mission_time", duration=np.asarray(ts)[ends]),
+            rr.TimeColumn(
+                SECONDS_TIMELINE, sequence=np.floor(np.asarray(ts)[ends]).astype(np.int64)
+            ),
+            rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)[ends]),
+        ]
+        if all(ls[i] is not None for i in ends):
+            stamps = np.asarray([ls[i] for i in ends], dtype="datetime64[ns]")
+            indexes.append(rr.TimeColumn("log_time", timestamp=stamps))
+        cols = rr.Scalars.columns(scalars=np.array([readable_range(lo, hi)] * len(ends)))
+        self.rec.send_columns(f"{view}/y_range", indexes=indexes, columns=cols)
 
     def _maybe_flush(self) -> None:
         if self._pending_rows >= self.batch_steps * 4:
@@ -308,12 +347,12 @@ class ReviewRecording:
         if now is not None:  # the dispersion's 5-95 % P band beside P on the P plot
             self._row("stability/p_band_5", s.mission_time, now[0])
             self._row("stability/p_band_95", s.mission_time, now[1])
-        if s.mission_time - self._cockpit_t >= self.cockpit_period_s - 1e-9:
+        if cockpit_due(s.mission_time, self._cockpit_t, self.cockpit_period_s):
             self._log_cockpit(s)
             self._cockpit_pending = None
         else:
             self._cockpit_pending = s
-        self._advisory_events(s, min_ahead, t_min)
+        self._log_events(self._events.advisory(s, min_ahead, t_min))
         self._last_adv = s
         self._maybe_flush()
 
@@ -346,6 +385,28 @@ class ReviewRecording:
         self.cockpit_updates += 1
         log = self.rec.log
         bars = bar_graph(wt, wp, wv, self.p_ref)
+        lo, hi = cockpit_range(bars.height[bars.valid])
+        span = np.array(WINDOW_SPAN)
+        # two transparent bars outside the window pin the y range; the band 0 < P < p_ref
+        # (from the base down to P = 0) clipped to it
+        log(
+            "cockpit/scale",
+            rr.BarChart(
+                np.array([lo, hi]),
+                abscissa=span,
+                color=(0, 0, 0, 0),
+                widths=np.array([1e-6, 1e-6], dtype=np.float32),
+            ),
+        )
+        log(
+            "cockpit/boundary",
+            rr.BarChart(
+                np.array([max(-self.p_ref, lo)]),
+                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
+                color=BOUNDARY_BAND_COLOR,
+                widths=np.array([span[1] - span[0]], dtype=np.float32),
+            ),
+        )
         colors = {"past": PAST_COLOR, "now": NOW_COLOR, "min": MIN_COLOR, "ahead": AHEAD_COLOR}
         for name, color in colors.items():
             m = bars.members(name)
@@ -362,13 +423,9 @@ class ReviewRecording:
         self._log_levels(s.mission_time)
 
     def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
-        lo, hi = COCKPIT_SCALE
         hq = self._hq
         if s.valid:
-            state = (
-                f"P = {s.p:+.4f}: {s.p:+.4f} from P = 0 ({P_MEANING}); "
-                f"bar {s.p - self.p_ref:+.4f} from the base P = {self.p_ref:.2f}"
-            )
+            state = f"P = {s.p:+.4f} ({P_MEANING})"
         else:
             state = f"**P invalid** ({s.invalid_reason or 'no reason given'})"
         lines = [
@@ -410,9 +467,8 @@ class ReviewRecording:
             lines.append("aerodynamics extrapolated")
         lines.append(
             f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
-            f"height P - {self.p_ref:.2f} (up: above, down: below); scale fixed P "
-            f"{lo:+.2f}..{hi:+.2f}; red band: 0 < P < {self.p_ref:.2f}, its lower edge P = 0; "
-            "invalid samples: no bar"
+            f"height P - {self.p_ref:.2f} (y axis; 0 is P = {self.p_ref:.2f}); red band: "
+            f"0 < P < {self.p_ref:.2f}, its lower edge P = 0; invalid samples: no bar"
         )
         return lines[0] + "\n\n" + "  \n".join(lines[1:])  # markdown hard line breaks
 
@@ -432,7 +488,8 @@ class ReviewRecording:
             for m, lv in zip(names, levels, strict=True)
         ]
         region = next_level3(hq.predicted, now) if hq else None
-        labels.append("next: " + next_level3_text(region, now))
+        ahead = next_level3_text(region, now) if region else "Level 3 ahead: none predicted"
+        labels.append(("next Level-3 region " if ahead.startswith("in ") else "") + ahead)
         colors = [level_color(lv) for lv in levels] + [
             level_color(region.level) if region else level_color(1)
         ]
@@ -441,28 +498,6 @@ class ReviewRecording:
             "levels/now",
             rr.Points2D(pos, colors=colors, labels=labels, radii=-8.0, show_labels=True),
         )
-
-    def _advisory_events(self, s: AdvisoryStep, min_ahead: float, t_min: float) -> None:
-        prev = self._last_adv
-        t = s.mission_time
-        if prev is None:
-            self.text(t, f"advisory started at T+ {t:.1f} s (xi = {s.xi:,.0f})")
-        if prev is None or prev.valid != s.valid:
-            if not s.valid:
-                self.text(t, f"P invalid: {s.invalid_reason or 'no reason given'}", "WARN")
-            elif prev is not None:
-                self.text(t, f"P valid again: {s.p:+.4f}")
-        if s.valid and prev is not None and prev.valid and (prev.p > 0) != (s.p > 0):
-            if s.p <= 0:
-                self.text(t, f"P = {s.p:+.4f} <= 0: second-order parameter (Eq. 4.29)", "WARN")
-            else:
-                self.text(t, f"P = {s.p:+.4f} > 0 again (Eq. 4.29)")
-        neg = bool(np.isfinite(min_ahead) and min_ahead <= 0)
-        if neg and not self._neg_ahead:
-            self.text(t, f"P <= 0 ahead: {min_ahead:+.4f} at +{t_min:.0f} s", "WARN")
-        self._neg_ahead = neg
-        if s.turning_point and (prev is None or not prev.turning_point):
-            self.text(t, "modal turning point: GMS slow factor not valid here", "WARN")
 
     def log_modes(self, s: ModesStep) -> None:
         self._xi = float(s.xi)
@@ -476,54 +511,23 @@ class ReviewRecording:
     def log_hq(self, s: HqStep) -> None:
         self._log_ns = s.log_time_ns
         self._time(s.mission_time)
-        prev = self._hq
         self._hq = s
-        changed = prev is None or (prev.unstable, prev.unstable_mode) != (
-            s.unstable,
-            s.unstable_mode,
-        )
-        if s.verdict and changed:
-            self.text(s.mission_time, s.verdict, "ERROR" if s.unstable else "INFO")
-        if prev is None or prev.assessed != s.assessed:
-            if not s.assessed:
-                self.text(s.mission_time, f"Levels {s.not_assessed_reason}")
-            elif prev is not None:
-                self.text(s.mission_time, "Levels assessed from here (aerodynamic flight)")
-        items = [*s.levels.items(), ("overall", s.overall_level)]
-        for mode, level in items:
-            level = int(level)
-            old = self._levels.get(mode)
-            if old == level:
-                continue
+        res = self._events.hq(s)
+        for mode, level in res.level_changes.items():
             self.rec.log(HQ_ENTITY[mode], rr.StateChange(state=level_state(level)))
-            self._levels[mode] = level
-            bad, was_bad = level >= 3, (old or 0) >= 3
-            reason = s.reasons.get(mode, "")
-            if bad and not was_bad:
-                msg = f"{mode}: {level_state(level)} region entered" + (
-                    f" ({reason})" if reason else ""
-                )
-                self.text(s.mission_time, msg, "ERROR" if level == 4 else "WARN")
-            elif was_bad and not bad:
-                self.text(s.mission_time, f"{mode}: back to {level_state(level)}")
-        nxt = next_level3(s.predicted, s.mission_time)
-        old = next_level3(prev.predicted, prev.mission_time) if prev else None
-        if nxt is not None and nxt.start_time > s.mission_time + 0.5:
-            if old is None or (old.mode, old.level) != (nxt.mode, nxt.level):
-                self.text(
-                    s.mission_time, f"predicted: {next_level3_text(nxt, s.mission_time)}", "WARN"
-                )
+        self._log_events(res.events)
 
     def log_flight(self, s: FlightStep) -> None:
         """The flight context (SI in, display units out: see FLIGHT_SERIES) and the ground track."""
         self._xi = float(s.xi)
         self._log_ns = s.log_time_ns
         for key, _label, factor, _unit in FLIGHT_SERIES:
-            entity = f"flight/angles/{key}" if key in ("alpha", "bank") else f"flight/{key}"
-            self._row(entity, s.mission_time, factor * float(getattr(s, key)))
+            self._row(flight_entity(key), s.mission_time, factor * float(getattr(s, key)))
         latlon = (math.degrees(s.latitude), math.degrees(s.longitude))
         self._row("flight/map/position", s.mission_time, latlon)
-        if s.mission_time - self._track_t >= TRACK_PERIOD_S - 1e-9:
+        if s.mission_time < self._track_t:  # a seek back: the flown track starts again here
+            self._track.clear()
+        if cockpit_due(s.mission_time, self._track_t, TRACK_PERIOD_S):
             self._track_t = s.mission_time
             self._track.append(latlon)
             if len(self._track) >= 2:
@@ -556,6 +560,44 @@ class ReviewRecording:
         self.flush()
         self.rec.flush()
         self.rec.disconnect()
+        if self.compact:
+            self.compaction = compact_rrd(self.path)
+
+
+def _rerun_cli() -> str:
+    """The ``rerun`` CLI of this interpreter's rerun-sdk (else from PATH)."""
+    here = Path(sys.executable).parent / "rerun"
+    return str(here) if here.is_file() else "rerun"
+
+
+def compact_rrd(path: str | Path, timeout: float = 300.0) -> dict:
+    """Rewrite a finished .rrd with its chunks merged (``rerun rrd optimize``; same rows, same
+    recording and blueprint): a whole entry logged live is thousands of small chunks (one per
+    entity per batcher tick), which a viewer loads one by one (461 s in the web viewer). The
+    result replaces the file only when complete; returns {bytes_before, bytes_after, seconds}
+    or {error} (the original file is kept). The rewrite runs in the ``rerun`` CLI, not in
+    this process."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".compact")
+    t0 = time.monotonic()
+    try:
+        safe_paths.check_output(tmp)
+        before = path.stat().st_size
+        proc = subprocess.run(
+            [_rerun_cli(), "rrd", "optimize", str(path), "-o", str(tmp)],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            env=dict(os.environ, RERUN_ANALYTICS="0", RUST_LOG="warn"),
+        )
+        if proc.returncode != 0 or not tmp.is_file():
+            raise RuntimeError(proc.stderr.strip().splitlines()[-1:] or ["no output"])
+        after = tmp.stat().st_size
+        os.replace(tmp, path)
+    except Exception as exc:  # noqa: BLE001 (a failed compaction keeps the valid original)
+        tmp.unlink(missing_ok=True)
+        return {"error": f"compaction of {path} failed: {exc}"}
+    return {"bytes_before": before, "bytes_after": after, "seconds": time.monotonic() - t0}
 
 
 def rows_per_entity(path: str | Path) -> dict[str, int]:

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reentry_advisory.review_style import (
+from reentry_gms.review.style import (
     MODE_LABELS,
     level_text,
 )
@@ -118,12 +118,16 @@ def next_level3(predicted: Sequence[HqRegion], now: float) -> HqRegion | None:
 
 
 def next_level3_text(region: HqRegion | None, now: float) -> str:
-    """'in 42 s: dutch roll Level 3' (or 'now: ...', or none predicted)."""
+    """'in 42 s: dutch roll Level 3', 'short period worse than Level 3 now, until T+ 130 s'
+    (a region under way), or none predicted."""
     if region is None:
         return "no Level-3 region predicted in the look-ahead"
     what = f"{MODE_LABELS.get(region.mode, region.mode)} {level_text(region.level)}"
     dt = region.start_time - now
-    return f"in {dt:.0f} s: {what}" if dt > 0.5 else f"now: {what}"
+    if dt > 0.5:
+        return f"in {dt:.0f} s: {what}"
+    until = "open-ended" if region.open_ended else f"until T+ {region.end_time:.0f} s"
+    return f"{what} now, {until}"
 
 
 def synthetic_steps(
@@ -163,7 +167,8 @@ def synthetic_steps(
             [HqRegion("dutch_roll", 3, 80.0, 95.0)] if t < 95.0 else [],
         )
         flight = FlightStep(
-            t, 100.0 * t, 120e3 - 50.0 * t, 7500.0 - 2.0 * t, math.radians(-1.0),
+            t, 100.0 * t, 120e3 - 50.0 * t, 7500.0 - 2.0 * t,
+            math.radians(-1.0 + 0.5 * math.sin(t / 30.0)),
             25.0 - 0.007 * t, 2e3 + 10.0 * t,
             math.radians(40.0), math.radians(60.0 * math.sin(t / 50.0)), 1.0 + 0.001 * t,
             4e5 * math.exp(-t / 300.0), math.radians(-20.0 + 0.02 * t),
