@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from reentry_gms.io.trajectory_file import load_trajectory
+from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
 from reentry_gms.paths import default_trajectory
 from reentry_gms.stability.rigid_body import RigidBody
 from reentry_gms.validation.linearisation_check_sixdof import check
@@ -61,3 +61,17 @@ def test_a_wrong_jacobian_is_detected(rb, sample, monkeypatch):
     monkeypatch.setattr(rb, "linearise", wrong)
     r = check(rb, sample, "alpha", window=10.0, n_out=201)
     assert r.error_frozen > 3e-2
+
+
+def test_linear_model_predicts_a_200_s_window_on_a_flyable_path(rb):
+    """On GHAME's own entry (ghame_min_heat: trimmed, an equilibrium of the path) the Jacobian
+    integrated along the simulated reference predicts the nonlinear alpha response over 200 s
+    (measured 9.9e-4 of the response, a tenth of its d-vs-10 d nonlinearity 8.8e-3); the frozen
+    exp(A t) does not hold that long on an entry (measured 0.30: the air thins and thickens)."""
+    traj = load_trajectory(resolve_trajectory("ghame_min_heat"))
+    i = int(np.argmin(np.abs(np.asarray(traj.data["t"]) - 1500.0)))
+    s = {c: float(np.asarray(v)[i]) for c, v in traj.data.items()}
+    r = check(rb, s, "alpha", window=200.0, n_out=201)
+    assert r.trim == "trimmed"
+    assert r.error_along < 5e-3 and r.error_along < 0.3 * r.linearity
+    assert r.error_frozen > 10 * r.error_along  # the time variation is what matters over 200 s
