@@ -104,3 +104,13 @@ def test_plan_gate_first_plan_needs_the_player_alone():
     v = _gate_check(gate, "d1", [], 1)
     assert not v.accept
     assert gate.writer is None
+
+
+def test_plan_gate_without_a_run_id_takes_any_writer():
+    gate = PlanGate("")  # a node started by hand
+    v = _gate_check(gate, "d1", [("bb" * 16, False)], 1, run_id="", claimed="")
+    assert v.accept and v.key == "plans_accepted"
+    v = _gate_check(gate, "d2", [], 1, run_id="run-x")
+    assert v.accept and v.replan and gate.replans == 1
+    v = _gate_check(gate, "d3", [], 1, claimed="d9")  # a digest given must be true
+    assert not v.accept and v.key == "plans_refused_digest"

@@ -97,7 +97,9 @@ class PlanGate:
     other writer is on the topic (it cannot be told from the player's) or without the player's
     writer; after the first plan, a writer other than the one accepted first, or a sample not
     after its last (an earlier writer's). The plan held again is a repeat; a new one from the
-    player a re-plan (counted)."""
+    player a re-plan (counted). Without a run id (a node started by hand, not by a launch)
+    there is no run's player: any writer's plan with a true (or no) digest is taken, and a new
+    one still counts as a re-plan."""
 
     def __init__(self, run_id: str) -> None:
         self.run_id = str(run_id)
@@ -117,12 +119,14 @@ class PlanGate:
     ) -> PlanVerdict:
         if self.run_id and run_id != self.run_id:
             return self._refuse("foreign_run", f"plan of run {run_id!r}, not {self.run_id!r}")
-        if claimed_digest != digest:
+        if claimed_digest != digest and (self.run_id or claimed_digest):
             return self._refuse(
                 "digest", f"plan_digest {claimed_digest!r} does not match its arrays ({digest})"
             )
         if self.digest and digest == self.digest:
             return PlanVerdict(True, "plans_repeated", repeat=True)
+        if not self.run_id:
+            return self._take("", publication_sequence, digest)
         players = [gid for gid, is_player in writers if is_player]
         others = len(writers) - len(players)
         if others:
@@ -146,9 +150,12 @@ class PlanGate:
                 f"sample {publication_sequence} not after the player's last plan "
                 f"({self.last_sequence}): another writer's",
             )
-        first = self.writer is None
+        return self._take(players[0], publication_sequence, digest)
+
+    def _take(self, writer: str, publication_sequence: int, digest: str) -> PlanVerdict:
+        first = not self.digest
         previous = self.digest
-        self.writer, self.last_sequence, self.digest = players[0], publication_sequence, digest
+        self.writer, self.last_sequence, self.digest = writer, publication_sequence, digest
         if first:
             return PlanVerdict(True, "plans_accepted")
         self.replans += 1

@@ -65,15 +65,50 @@ class Loss:
         )
 
 
+# Topics whose messages carry (run_id, sequence): the bag's count of them is by identity.
+IDENTITY_TOPICS = {
+    "/reentry/flight_state": "FlightState",
+    "/reentry/stability": "StabilityAdvisory",
+    "/reentry/modes": "ModalState",
+    "/reentry/handling_qualities": "HandlingQualities",
+}
+
+
 @dataclass
 class FileCount:
-    """What a recording holds, read back from the file."""
+    """What a recording holds, read back from the file; ``identities[topic]``: how many times
+    each (run id, sequence) of that topic is in it."""
 
     path: str
     counts: dict[str, int] = field(default_factory=dict)
     readable: bool = False
     finished: bool = False
     note: str = ""
+    identities: dict[str, Counter] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class IdentityCount:
+    """One topic of a recording against the run's states (``identity_count``)."""
+
+    own: int  # distinct sequences of the run's states 0 .. n-1 held (the table's cell)
+    duplicates: int  # extra copies of those
+    foreign: int  # messages of another run
+    outside: int  # the run's, with a sequence the player never published
+
+
+def identity_count(identities: Counter, run_id: str, n_states: int) -> IdentityCount:
+    """Match a topic's (run id, sequence) pairs with the player's states 0 .. n_states - 1."""
+    own = dup = foreign = outside = 0
+    for (rid, seq), n in identities.items():
+        if rid != run_id:
+            foreign += n
+        elif 0 <= seq < n_states:
+            own += 1
+            dup += n - 1
+        else:
+            outside += n
+    return IdentityCount(own, dup, foreign, outside)
 
 
 def losses(rows: list[Row]) -> list[Loss]:
@@ -81,7 +116,9 @@ def losses(rows: list[Row]) -> list[Loss]:
     for r in rows:
         if r.expected is not None and r.published is not None and r.published < r.expected:
             out.append(Loss(r.topic, "published", r.expected, r.published))
-        ref = r.published if r.published is not None else r.expected
+        # against the player's states where one answer per state is expected (the bag counts
+        # them by identity), else against what was published
+        ref = r.expected if r.expected is not None else r.published
         if ref is None:
             continue
         for col in COLUMNS[1:]:
@@ -108,6 +145,17 @@ def as_json(rows: list[Row]) -> list[dict]:
 # ---- reading the recordings back ----------------------------------------------------------------
 
 
+def _identity(topic: str, data: bytes) -> tuple[str, int]:
+    import reentry_msgs.msg as msgs
+    from rclpy.serialization import deserialize_message
+
+    try:
+        msg = deserialize_message(data, getattr(msgs, IDENTITY_TOPICS[topic]))
+    except Exception:  # noqa: BLE001 (bad CDR: counted as another run's)
+        return ("<undecodable>", -1)
+    return (msg.run_id, int(msg.sequence))
+
+
 def _diag_source(data: bytes) -> str:
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
@@ -129,6 +177,7 @@ def bag_counts(bag_dir: Path) -> FileCount:
 
     fc = FileCount(str(bag_dir))
     counts: Counter[str] = Counter()
+    ids: dict[str, Counter] = {t: Counter() for t in IDENTITY_TOPICS}
     try:
         mcap_path = resolve_mcap(bag_dir)
         fc.path = str(mcap_path)
@@ -137,8 +186,11 @@ def bag_counts(bag_dir: Path) -> FileCount:
         return fc
     try:
         bag = open_bag(mcap_path)
-        for m in bag.messages(["/diagnostics"]):
-            counts[f"/diagnostics {_diag_source(m.data)}"] += 1
+        for m in bag.messages(["/diagnostics", *IDENTITY_TOPICS]):
+            if m.topic == "/diagnostics":
+                counts[f"/diagnostics {_diag_source(m.data)}"] += 1
+            else:
+                ids[m.topic][_identity(m.topic, m.data)] += 1
         counts.update(bag.counts)
         fc.readable = fc.finished = True
     except BagError as exc:  # truncated: count the complete chunks
@@ -155,11 +207,14 @@ def bag_counts(bag_dir: Path) -> FileCount:
                         counts[topic] += 1
                         if topic == "/diagnostics":
                             counts[f"/diagnostics {_diag_source(rec.data)}"] += 1
+                        elif topic in ids:
+                            ids[topic][_identity(topic, rec.data)] += 1
             fc.readable = True
         except Exception as exc2:  # noqa: BLE001 (EndOfFile, CRC error: the tail is lost)
             fc.readable = bool(counts)
             fc.note += f"; read up to {type(exc2).__name__}"
     fc.counts = dict(counts)
+    fc.identities = ids
     return fc
 
 

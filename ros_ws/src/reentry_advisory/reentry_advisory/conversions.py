@@ -23,6 +23,7 @@ from sensor_msgs.msg import NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 
 from reentry_gms.advisory.input_checks import MODE_FIGURES
+from reentry_gms.advisory.run_identity import plan_digest
 from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
 
 # FlightState / TrajectoryPlan field for each trajectory column (t is mission_time).
@@ -75,13 +76,19 @@ def mode_dict(mode: Mode) -> dict:
 
 
 def flight_state_msg(
-    sample: Mapping[str, float], reference_length: float, sequence: int
+    sample: Mapping[str, float],
+    reference_length: float,
+    sequence: int,
+    run_id: str = "",
+    plan_digest: str = "",
 ) -> FlightState:
-    """FlightState from one interpolated trajectory sample (a mapping column -> value, SI)."""
+    """FlightState from one interpolated trajectory sample (a mapping column -> value, SI),
+    of run ``run_id`` flying the plan ``plan_digest`` (reentry_gms.advisory.run_identity)."""
     msg = FlightState()
     msg.header = header(float(sample["t"]))
     msg.sequence = int(sequence) & 0xFFFFFFFF
     msg.reference_length = float(reference_length)
+    msg.run_id, msg.plan_digest = run_id, plan_digest
     for column, field in FIELD.items():
         setattr(msg, field, float(sample[column]))
     return msg
@@ -108,13 +115,16 @@ def flight_state_dict(msg: FlightState) -> dict[str, float]:
     return {column: float(getattr(msg, field)) for column, field in FIELD.items()}
 
 
-def plan_msg(traj: Trajectory, source: str = "") -> TrajectoryPlan:
+def plan_msg(traj: Trajectory, source: str = "", run_id: str = "") -> TrajectoryPlan:
+    """The whole trajectory as TrajectoryPlan of run ``run_id``, with its digest."""
     msg = TrajectoryPlan()
     msg.header = header(float(traj.t[0]), EARTH_FRAME)
     msg.source = source or traj.source
     msg.reference_length = float(traj.reference_length)
     for column, field in FIELD.items():
         setattr(msg, field, np.asarray(traj.data[column], dtype=float))
+    msg.run_id = run_id
+    msg.plan_digest = plan_digest(traj.data, traj.reference_length)
     return msg
 
 
@@ -178,6 +188,7 @@ def modal_state_msg(state: FlightState, result, invalid_reason: str = "") -> Mod
     msg = ModalState()
     msg.header = state.header
     msg.sequence = state.sequence
+    msg.run_id, msg.plan_digest = state.run_id, state.plan_digest
     msg.mission_time = finite(state.mission_time)
     msg.xi = finite(state.xi)
     if result is None:
@@ -229,6 +240,7 @@ def stability_advisory_msg(
     adv = StabilityAdvisory()
     adv.header = state.header
     adv.sequence = state.sequence
+    adv.run_id, adv.plan_digest = state.run_id, state.plan_digest
     adv.mission_time = finite(state.mission_time)
     adv.xi = finite(state.xi)
     adv.look_ahead = look_ahead
@@ -300,6 +312,7 @@ def handling_qualities_msg(
     [-], its time [s]) where a dispersion band is loaded."""
     hq = HandlingQualities()
     hq.header, hq.sequence, hq.mission_time = modes.header, modes.sequence, modes.mission_time
+    hq.run_id, hq.plan_digest = modes.run_id, modes.plan_digest
     hq.modes = mode_levels
     hq.overall_level = int(overall_level)
     hq.assessed = bool(modes.valid and modes.hq_assessed)

@@ -39,6 +39,7 @@ from reentry_advisory.batching import deep_stream, take_more
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.dispersion import plan_band
 from reentry_advisory.mission_clock import MissionClock
+from reentry_advisory.run_guard import RUN_ID_SPEC, RunGuard
 from reentry_gms.advisory.dispersion_band import DispersionBand
 from reentry_gms.advisory.evaluation import evaluate_samples, prediction_series
 from reentry_gms.advisory.input_checks import StampGate, input_problem
@@ -81,6 +82,7 @@ PARAMETERS = {
         "('' = none)",
         **RO,
     ),
+    "run_id": RUN_ID_SPEC,
 }
 
 
@@ -126,6 +128,7 @@ class GmsAnalyzer(Node):
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("plan", "none")
         self.mission = MissionClock(self, self.diag)  # /clock validated (mission_clock.py)
+        self.runs = RunGuard(self, self.diag, p["run_id"])
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.stability_pub = self.create_publisher(
             StabilityAdvisory, "reentry/stability", qos.STREAM
@@ -144,13 +147,16 @@ class GmsAnalyzer(Node):
         )
 
     # ---- plan ---------------------------------------------------------------------------------
-    def _on_plan(self, msg: TrajectoryPlan) -> None:
+    def _on_plan(self, msg: TrajectoryPlan, info: dict) -> None:
         try:  # a malformed plan is counted and dropped; the previous plan (if any) stays
             traj = conversions.plan_trajectory(msg)
             check_trajectory("/reentry/plan", traj.data, traj.reference_length)
         except InputError as exc:
             self.diag.problem("plans_rejected", str(exc))
             self.get_logger().error(f"plan rejected: {exc}")
+            return
+        verdict = self.runs.plan(msg, info, traj)  # another run's or writer's: refused
+        if not verdict.accept or verdict.repeat:
             return
         self.gate.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
         self.mission.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
@@ -187,6 +193,7 @@ class GmsAnalyzer(Node):
         self._handle([msg, *take_more(self.state_sub, self.max_batch - 1)])
 
     def _handle(self, msgs: list[FlightState]) -> None:
+        msgs = [m for m in msgs if self.runs.own("/reentry/flight_state", m.run_id)]
         self.diag.count("states_received", len(msgs))
         # (state, its sample as the core takes it, new epoch, input problem)
         accepted: list[tuple[FlightState, dict[str, float], bool, str]] = []
@@ -253,11 +260,11 @@ class GmsAnalyzer(Node):
         bars = self.window.bars(now, p_now, self.history, self.plan_series, pred)
         band = self.band  # read once (the plan callback may replace it)
         at_bars = None if band is None else self._band_at_bars(band, now, bars.source)
-        self.stability_pub.publish(
-            conversions.stability_advisory_msg(
-                msg, result, reason, self.look_ahead, self._rel_seq, bars, at_bars
-            )
+        adv = conversions.stability_advisory_msg(
+            msg, result, reason, self.look_ahead, self._rel_seq, bars, at_bars
         )
+        adv.replans = self.runs.gate.replans
+        self.stability_pub.publish(adv)
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", now)
@@ -277,6 +284,10 @@ class GmsAnalyzer(Node):
             "p_min": self.p_min if ok else None,
             "p_min_time": self.p_min_time if ok else None,
             "counters": dict(self.diag.counters),
+            "run_id": self.runs.filter.run_id,
+            "foreign": self.runs.foreign,
+            "replans": self.runs.gate.replans,
+            "plan_digest": self.runs.gate.digest,
         }
 
     def close(self) -> None:

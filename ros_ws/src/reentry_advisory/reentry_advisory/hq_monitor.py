@@ -43,6 +43,7 @@ from reentry_advisory.batching import deep_stream, take_more
 from reentry_advisory.diagnostics import OK, WARN, NodeDiagnostics, report_summary
 from reentry_advisory.dispersion import plan_band
 from reentry_advisory.mission_clock import MissionClock
+from reentry_advisory.run_guard import RUN_ID_SPEC, RunGuard
 from reentry_gms.advisory.dispersion_band import DispersionBand, level3_ahead_text
 from reentry_gms.advisory.hq_regions import (
     MODE_NAMES,
@@ -79,6 +80,7 @@ PARAMETERS = {
         "summary.json of `reentry-gms dispersion` of the plan: P(Level >= 3) ahead ('' = none)",
         **RO,
     ),
+    "run_id": RUN_ID_SPEC,
 }
 
 
@@ -114,6 +116,7 @@ class HqMonitor(Node):
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.extra = self._verdicts
         self.mission = MissionClock(self, self.diag)  # /clock validated (mission_clock.py)
+        self.runs = RunGuard(self, self.diag, p["run_id"])
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.hq_pub = self.create_publisher(
@@ -131,13 +134,16 @@ class HqMonitor(Node):
         )
 
     # ---- plan ---------------------------------------------------------------------------------
-    def _on_plan(self, msg: TrajectoryPlan) -> None:
+    def _on_plan(self, msg: TrajectoryPlan, info: dict) -> None:
         try:  # a malformed plan is counted and dropped; the previous plan (if any) stays
             traj = conversions.plan_trajectory(msg)
             check_trajectory("/reentry/plan", traj.data, traj.reference_length)
         except InputError as exc:
             self.diag.problem("plans_rejected", str(exc))
             self.get_logger().error(f"plan rejected: {exc}")
+            return
+        verdict = self.runs.plan(msg, info, traj)  # another run's or writer's: refused
+        if not verdict.accept or verdict.repeat:
             return
         self.gate.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
         self.mission.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
@@ -169,6 +175,8 @@ class HqMonitor(Node):
             self._handle_modes(m)
 
     def _handle_modes(self, msg: ModalState) -> None:
+        if not self.runs.own("/reentry/modes", msg.run_id):
+            return
         self.diag.count("modes_received")
         modes = [conversions.mode_dict(m) for m in msg.modes]
         stamp = conversions.seconds(msg.header.stamp)
@@ -267,6 +275,10 @@ class HqMonitor(Node):
             "last_mission_time": self.last_time,
             "handled": self.handled,
             "counters": dict(self.diag.counters),
+            "run_id": self.runs.filter.run_id,
+            "foreign": self.runs.foreign,
+            "replans": self.runs.gate.replans,
+            "plan_digest": self.runs.gate.digest,
         }
 
     def close(self) -> None:

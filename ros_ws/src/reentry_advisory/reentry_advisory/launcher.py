@@ -45,6 +45,7 @@ from reentry_advisory.dds import (
     node_env,
     own_domain_id,
 )
+from reentry_advisory.domain_lock import DomainLock
 from reentry_advisory.launched import LaunchedNode, LaunchError
 from reentry_advisory.ordered_stop import STOP_TIMEOUTS_S, OrderedStop
 from reentry_advisory.preflight import RESTARTABLE, Preflight, prepare_out
@@ -52,6 +53,7 @@ from reentry_advisory.readiness import Drain
 from reentry_advisory.run_report import RunReport, _count
 from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV
 from reentry_advisory.suite_graph import SuiteGraph
+from reentry_gms.advisory.run_identity import new_run_id
 from reentry_gms.io import safe_paths
 
 RECORDERS = ("mcap_recorder", "rerun_recorder")
@@ -120,6 +122,9 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
             d for d in (opts.domain_id, domain_id_from_env(), own_domain_id()) if d is not None
         )
         self.params = Path(opts.params_file or default_params_file())
+        # every message of this run carries it (run_identity.py); one launch per domain per host
+        self.run_id = new_run_id()
+        self.domain_lock = DomainLock(self.domain_id)
         self.out = Path(opts.out)
         self.ns = f"/{opts.namespace}" if opts.namespace else ""
         self.summary_path = self.out / "hq_summary.json"
@@ -175,6 +180,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         self.dispersion = self._check_dispersion(params_doc)
         prepare_out(self.out)
         self._check_outputs()
+        self.domain_lock.acquire(self.run_id)  # InputError: another launch on this domain
         for f in (self.summary_path, self.analyzer_summary_path, self.run_summary_path):
             try:
                 f.unlink(missing_ok=True)
@@ -184,6 +190,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         self.log(
             f"launch: ROS_DOMAIN_ID={self.domain_id} "
             f"(DDS {'on the network: --network' if self.opts.network else 'localhost only'}), "
+            f"run {self.run_id}, "
             f"params {self.params}, "
             f"logs in {self.out / 'logs'}"
         )
@@ -213,6 +220,8 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
             args += ["-r", "/clock:=clock"]  # the player's clock is <ns>/clock
         if self.opts.strict:
             args += ["-p", "strict_parameters:=true"]  # unknown keys: exit 2 (run.py)
+        if name in (*PRODUCERS, *RECORDERS):
+            args += ["-p", f"run_id:={self.run_id}"]
         for p in (*params, *self.opts.node_params.get(name, [])):
             args += ["-p", p]
         env = node_env(self.domain_id, self.opts.network)
@@ -592,5 +601,6 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
                 self.log(f"launch: warning: cannot write {dst}: {exc.strerror or exc}")
 
     def cleanup(self) -> None:
+        self.domain_lock.release()
         if self.state_dir is not None:
             shutil.rmtree(self.state_dir, ignore_errors=True)

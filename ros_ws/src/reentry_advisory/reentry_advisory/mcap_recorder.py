@@ -34,6 +34,7 @@ from rcl_interfaces.msg import Log
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from reentry_msgs.msg import (
     FlightState,
     HandlingQualities,
@@ -59,6 +60,8 @@ from reentry_advisory.interface_types import UnknownTypeError, message_class
 from reentry_advisory.mcap_bag import BagWriter
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.names import relative_name
+from reentry_advisory.run_guard import RUN_ID_SPEC
+from reentry_gms.advisory.run_identity import RunFilter
 from reentry_gms.errors import InputError
 
 # topic -> (message class, type name, the suite's QoS profile for it)
@@ -92,6 +95,14 @@ KNOWN_INTERFACE_PACKAGES = frozenset(
     )
 )  # fmt: skip
 EXTRA_POLL_S = 0.5  # [s wall] graph look-up of extra topics not yet subscribed
+# Topics whose messages carry run_id: only the run's own are written (the rest counted as foreign).
+IDENTITY_TOPICS = (
+    "/reentry/plan",
+    "/reentry/flight_state",
+    "/reentry/stability",
+    "/reentry/modes",
+    "/reentry/handling_qualities",
+)
 
 
 def extra_topic_type(types: list[str]) -> str:
@@ -197,6 +208,7 @@ PARAMETERS = {
     "test_delay_s": Spec(
         0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
     ),  # fmt: skip
+    "run_id": RUN_ID_SPEC,
 }
 
 
@@ -214,6 +226,7 @@ class McapRecorder(Node):
         self.received: Counter[str] = Counter()  # per topic, as delivered by DDS
         self.dropped: Counter[str] = Counter()  # received but not written (the file had failed)
         self.on_disk: Counter[str] = Counter()  # per topic, in chunks flushed to the file
+        self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not written
         self.last_rx = time.monotonic()
         self.error = ""
         self.stopped_at = ""  # where writing stopped, after a failure
@@ -336,6 +349,8 @@ class McapRecorder(Node):
 
     def _record(self, topic: str, data: bytes, info: dict) -> None:
         self.received[topic] += 1
+        if topic in IDENTITY_TOPICS and self.runs.run_id and not self._own(topic, data):
+            return
         if self.test_delay_s > 0 and not self.hurry:
             time.sleep(self.test_delay_s)  # test only: a recorder slower than the suite
         if self.writer is None:
@@ -361,6 +376,14 @@ class McapRecorder(Node):
             if info is None or info.message_count == accepted:
                 self.dropped[topic] += 1  # not taken by the writer
             self._fail(f"writing {self.output} failed: {exc.strerror or exc}")
+
+    def _own(self, topic: str, data: bytes) -> bool:
+        """The message (CDR) is of this run; another run's, or undecodable, is counted."""
+        try:
+            run_id = deserialize_message(data, SUITE_TOPICS[topic][0]).run_id
+        except Exception:  # noqa: BLE001 (rclpy raises its own types for bad CDR)
+            run_id = "<undecodable>"
+        return self.runs.own(topic, run_id)
 
     def _flushed(self) -> None:
         for name, t in self.writer.topics.items():
@@ -396,6 +419,7 @@ class McapRecorder(Node):
             KeyValue(key="written", value=str(accepted)),
             KeyValue(key="flushed", value=str(sum(self.on_disk.values()))),
             KeyValue(key="dropped", value=str(sum(self.dropped.values()))),
+            KeyValue(key="foreign", value=self.runs.describe()),
         ]
         status.values += [
             KeyValue(key=f"received {t}", value=str(n)) for t, n in self.received.items()
@@ -419,6 +443,8 @@ class McapRecorder(Node):
             },
             "error": self.error,
             "stopped_at": self.stopped_at,
+            "run_id": self.runs.run_id,
+            "foreign": dict(self.runs.foreign),
             "clock": dict(self.mission.counters),
         }
 

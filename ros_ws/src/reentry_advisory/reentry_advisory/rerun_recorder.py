@@ -66,8 +66,10 @@ from reentry_advisory.review_steps import (
     ModeRoots,
     ModesStep,
 )
+from reentry_advisory.run_guard import RUN_ID_SPEC
 from reentry_gms.advisory import input_checks as checks
 from reentry_gms.advisory.bar_graph import P_REF, check_p_ref
+from reentry_gms.advisory.run_identity import RunFilter
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_trajectory
 
@@ -93,6 +95,7 @@ def advisory_step(m: StabilityAdvisory, log_time_ns: int | None = None) -> Advis
         turning_point=bool(m.turning_point),
         aero_extrapolated=bool(m.aero_extrapolated),
         log_time_ns=log_time_ns,
+        replans=int(getattr(m, "replans", 0)),
         **_band(m),
     )
 
@@ -245,6 +248,7 @@ PARAMETERS = {
     "live_url": Spec(
         "", "gRPC URL of a Rerun viewer to stream to as well ('' = none)", read_only=True
     ),  # fmt: skip
+    "run_id": RUN_ID_SPEC,
 }
 
 
@@ -270,6 +274,7 @@ class RerunRecorder(Node):
         self.received: Counter[str] = Counter()
         self.logged: Counter[str] = Counter()
         self.malformed: Counter[str] = Counter()
+        self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not logged
         self.last_problem = ""
         self._marks: dict[str, tuple[list[float], list[int]]] = {
             t: ([], []) for t in (*self.TOPICS, ROSOUT)
@@ -344,6 +349,8 @@ class RerunRecorder(Node):
             if self.hurry:
                 break  # a second stop signal: finish the file now (the rest counts as missing)
             self.received[topic] += 1
+            if not self.runs.own(topic, m.run_id):
+                continue
             if self.test_delay_s > 0 and not self.hurry:
                 time.sleep(self.test_delay_s)  # test only: a recorder slower than the suite
             problem = check(m)
@@ -378,6 +385,8 @@ class RerunRecorder(Node):
     def _on_plan(self, m: TrajectoryPlan) -> None:
         topic = "/reentry/plan"
         self.received[topic] += 1
+        if not self.runs.own(topic, m.run_id):
+            return
         problem = plan_problem(m)
         if problem:
             self.malformed[topic] += 1
@@ -440,6 +449,7 @@ class RerunRecorder(Node):
             KeyValue(key=f"malformed {t}", value=str(n)) for t, n in self.malformed.items()
         ]
         st.values += [KeyValue(key=k, value=str(n)) for k, n in self.mission.counters.items()]
+        st.values.append(KeyValue(key="foreign", value=self.runs.describe()))
         arr = DiagnosticArray(status=[st])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(arr)
@@ -451,6 +461,8 @@ class RerunRecorder(Node):
             "received": dict(self.received),
             "written": dict(self.logged),
             "malformed": dict(self.malformed),
+            "run_id": self.runs.run_id,
+            "foreign": dict(self.runs.foreign),
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,
             "cockpit_period_s": self.cockpit_period_s,
             "error": self.error,

@@ -395,6 +395,8 @@ class ReviewRecording:
             lines.append("turning point: GMS slow factor not valid")
         if s.aero_extrapolated:
             lines.append("aerodynamics extrapolated")
+        if s.replans:
+            lines.append(f"**RE-PLAN: look-ahead from plan {s.replans + 1} of the run**")
         lines.append(
             f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
             f"height P - {self.p_ref:.2f} (up: above, down: below); scale fixed P "

@@ -39,6 +39,7 @@ class AdvisoryStep:
     level3_probability_ahead: float | None = None
     level3_probability_ahead_time: float | None = None  # [s] mission time of that largest value
     dispersion_draws: int = 0
+    replans: int = 0  # re-plans from the run's own player so far (the look-ahead's plan changed)
 
 
 @dataclass

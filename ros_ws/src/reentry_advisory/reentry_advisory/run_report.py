@@ -7,6 +7,7 @@ from __future__ import annotations
 import collections
 import json
 import os
+from dataclasses import asdict
 
 PRODUCERS = ("trajectory_player", "gms_analyzer", "hq_monitor")
 
@@ -51,13 +52,29 @@ class RunReport:
         if "rerun_recorder" in recorders:
             rrd = acc.rrd_counts(self.out / "reentry_advisory.rrd")
 
+        n_states = pub.get("/reentry/flight_state", 0)
+        by_id = {}  # topic -> IdentityCount: the bag matched with the player's states
+        if bag is not None:
+            by_id = {
+                t: acc.identity_count(c, self.run_id, n_states) for t, c in bag.identities.items()
+            }
+
         def in_bag(topic):
-            return None if bag is None else bag.counts.get(topic, 0)
+            if bag is None:
+                return None
+            if topic in by_id:  # by (run id, sequence): foreign or duplicated ones do not count
+                return by_id[topic].own
+            return bag.counts.get(topic, 0)
+
+        def answered(topic):
+            """Published by the run's analyzer/monitor: its counters, or what the bag holds of
+            the run's states where that is more (a killed process' last counters lag)."""
+            counted = pub[topic]
+            return max(counted, by_id[topic].own) if topic in by_id else counted
 
         def in_rrd(topic):
             return None if rrd is None else rrd.counts.get(f"/recorder{topic}", 0)
 
-        n_states = pub.get("/reentry/flight_state", 0)
         rows = [
             acc.Row("/reentry/plan", pub.get("/reentry/plan", 0), an.get("plans_received", 0),
                     mon.get("plans_received", 0), in_bag("/reentry/plan")),
@@ -66,15 +83,24 @@ class RunReport:
                     bag=in_bag("/reentry/flight_state"), rrd=in_rrd("/reentry/flight_state")),
             acc.Row("/reentry/fix", pub.get("/reentry/fix", 0), bag=in_bag("/reentry/fix"),
                     expected=n_states),
-            acc.Row("/reentry/stability", pub["/reentry/stability"],
+            acc.Row("/reentry/stability", answered("/reentry/stability"),
                     bag=in_bag("/reentry/stability"), rrd=in_rrd("/reentry/stability"),
                     expected=n_states),
-            acc.Row("/reentry/modes", pub["/reentry/modes"], monitor=mon.get("modes_received", 0),
+            acc.Row("/reentry/modes", answered("/reentry/modes"),
+                    monitor=mon.get("modes_received", 0),
                     bag=in_bag("/reentry/modes"), rrd=in_rrd("/reentry/modes"), expected=n_states),
-            acc.Row("/reentry/handling_qualities", pub["/reentry/handling_qualities"],
+            acc.Row("/reentry/handling_qualities", answered("/reentry/handling_qualities"),
                     bag=in_bag("/reentry/handling_qualities"),
                     rrd=in_rrd("/reentry/handling_qualities"), expected=n_states),
         ]  # fmt: skip
+        for r in rows:
+            ic = by_id.get(r.topic)
+            if ic is not None and (ic.duplicates or ic.foreign or ic.outside):
+                r.note = (
+                    f"bag by (run id, sequence); also {ic.duplicates} duplicate(s), "
+                    f"{ic.foreign} of other runs, {ic.outside} unknown sequence(s)"
+                )
+        foreign = self._foreign(recorders)
         rows += self._uncounted_rows(in_bag, in_rrd, {r.topic for r in rows})
         diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
         if bag is not None:
@@ -135,6 +161,12 @@ class RunReport:
             self.log(f"launch: {loss.line()}")
         for f in self.failures:
             self.log(f"launch: FAILED: {f}")
+        for topic, seen in foreign.items():
+            where = ", ".join(f"{node} {n}" for node, n in seen.items())
+            self.log(
+                f"launch: FOREIGN: {topic}: messages of other runs on this run's topic, "
+                f"counted and not answered or recorded: {where}"
+            )
         if any(self.restarts.values()):
             parts = [
                 f"{name} {n}"
@@ -154,6 +186,9 @@ class RunReport:
             "states": n_states,
             "rows": acc.as_json(rows),
             "loss": [loss.line() for loss in lost],
+            "run_id": self.run_id,
+            "foreign": foreign,
+            "bag_by_identity": {t: asdict(ic) for t, ic in by_id.items()},
             "failures": self.failures,
             "restarts": dict(self.restarts),
             "standby_promotions": dict(self.promoted),
@@ -178,6 +213,26 @@ class RunReport:
             self.log(f"launch: FAILED: cannot write {self.run_summary_path}")
             code = code or 1
         return code
+
+    def _foreign(self, recorders: list[str]) -> dict[str, dict[str, int]]:
+        """topic -> node -> messages of other runs it refused (the nodes' summaries; a killed
+        process's last diagnostics)."""
+        out: dict[str, dict[str, int]] = collections.defaultdict(dict)
+        for name in (*PRODUCERS[1:], *recorders):
+            doc = self._summary(name)
+            if doc is not None:
+                counts = doc.get("foreign", {})
+            else:
+                prefix = "foreign "
+                counts = {
+                    k[len(prefix) :]: _count(self.diag.get(name, {}), k)
+                    for k in self.diag.get(name, {})
+                    if k.startswith(prefix + "/")
+                }
+            for topic, n in counts.items():
+                if n:
+                    out[topic][name] = int(n)
+        return dict(out)
 
     def _uncounted_rows(self, in_bag, in_rrd, counted: set[str]) -> list:
         """Rows of /rosout (what the bag and the .rrd hold) and the --record-topic topics (the

@@ -41,6 +41,7 @@ from reentry_advisory import conversions, parameters, qos
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
+from reentry_advisory.run_guard import RUN_ID_SPEC
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_play_window, load_trajectory
 from reentry_gms.paths import default_trajectory
@@ -96,6 +97,7 @@ PARAMETERS = {
         "their subscriptions (the recorders)",
         **RO,
     ),
+    "run_id": RUN_ID_SPEC,
 }
 
 
@@ -154,7 +156,12 @@ class TrajectoryPlayer(Node):
             )
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self.plan_pub.publish(conversions.plan_msg(self.traj, source=path))
+        self.run_id = p["run_id"]
+        plan = conversions.plan_msg(self.traj, source=path, run_id=self.run_id)
+        self.plan_digest = plan.plan_digest
+        self.diag.set("run_id", self.run_id or "none")
+        self.diag.set("plan_digest", self.plan_digest)
+        self.plan_pub.publish(plan)
         self.plan_published += 1
         self._restart(self.t_begin)
         self.paused_at = self.t_begin
@@ -261,7 +268,9 @@ class TrajectoryPlayer(Node):
             if self.k < len(self._block["t"])
             else self.traj.at(t)
         )
-        state = conversions.flight_state_msg(sample, self.traj.reference_length, self.seq)
+        state = conversions.flight_state_msg(
+            sample, self.traj.reference_length, self.seq, self.run_id, self.plan_digest
+        )
         self.state_pub.publish(state)
         self.fix_pub.publish(conversions.nav_sat_fix(state))
         self.fix_published += 1
@@ -374,6 +383,8 @@ class TrajectoryPlayer(Node):
             "last_mission_time": self._mission_time(max(self.k - 1, 0)),
             "finished": self.finished,
             "counters": dict(self.diag.counters),
+            "run_id": self.run_id,
+            "plan_digest": self.plan_digest,
         }
         report_summary(self, doc, self.summary_file)
 

@@ -23,3 +23,9 @@ float64 density                 # [kg/m^3] air density
 float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2
 float64 heat_rate               # [W/m^2] stagnation-point heat flux of the planned vehicle
 float64 load_factor             # [-] aerodynamic acceleration / g0
+
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+string run_id
+string plan_digest

@@ -31,3 +31,9 @@ uint32 dispersion_draws                   # Monte Carlo draws behind the probabi
 bool level3_probability_valid             # the dispersion covers some of now .. +look_ahead_s
 float64 level3_probability_ahead          # [-] largest fraction of draws with overall Level 3 or worse over now .. +look_ahead_s
 float64 level3_probability_ahead_time     # [s] mission time where it is first reached
+
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+string run_id
+string plan_digest

@@ -15,3 +15,9 @@ Mode[] modes
 float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2 of the state analysed (0 if not valid)
 bool hq_assessed                # the Levels apply (false also when not valid)
 string hq_reason                # "" when assessed, else e.g. "not assessed: reaction-control regime (qbar 12.3 Pa < 478.8 Pa = 10 psf)"
+
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+string run_id
+string plan_digest

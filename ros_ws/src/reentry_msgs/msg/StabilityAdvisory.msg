@@ -41,3 +41,10 @@ float64[] window_level3_probability   # [-] per bar: fraction of draws with over
 float64 level3_probability_ahead      # [-] largest of those over now .. +window_future_s (0 if none)
 float64 level3_probability_ahead_time # [s] mission time where that largest value is first reached
 bool level3_probability_ahead_valid   # the dispersion covers some of the look-ahead
+
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+string run_id
+string plan_digest
+uint32 replans                  # re-plans from the run's own player accepted so far (0: the first plan)

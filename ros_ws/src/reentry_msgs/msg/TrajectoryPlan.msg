@@ -22,3 +22,10 @@ float64[] density               # [kg/m^3]
 float64[] dynamic_pressure      # [Pa]
 float64[] heat_rate             # [W/m^2]
 float64[] load_factor           # [-]
+
+# Run identity (docs/recording.md, "Run identity"): the launch that published this plan and the
+# first 16 hex digits of the SHA-256 over reference_length and the arrays
+# (reentry_gms.advisory.run_identity.plan_digest). A plan whose digest does not match its arrays,
+# of another run or from another writer than the run's trajectory_player is refused.
+string run_id
+string plan_digest

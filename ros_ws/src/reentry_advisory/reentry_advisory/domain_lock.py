@@ -1,0 +1,62 @@
+"""One launch per ROS domain on this host: an exclusive ``flock`` on
+``$XDG_RUNTIME_DIR/reentry_advisory/domain-<id>.lock`` (else ``/tmp/reentry_advisory-<uid>/``).
+
+Two suites on one domain would share every topic (and /clock, which carries no run id): the
+second launch refuses with one line (exit 2) instead. The lock belongs to the open file of the
+launch process, so the kernel releases it on any exit of that process, ``kill -9`` included;
+the file itself stays and only says who held it last (pid, run id), for the refusal's line.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from pathlib import Path
+
+from reentry_gms.errors import InputError
+
+
+def lock_dir() -> Path:
+    runtime = os.environ.get("XDG_RUNTIME_DIR", "")
+    if runtime and Path(runtime).is_dir() and os.access(runtime, os.W_OK):
+        return Path(runtime) / "reentry_advisory"
+    return Path("/tmp") / f"reentry_advisory-{os.getuid()}"
+
+
+class DomainLock:
+    """Held from ``acquire`` until ``release`` (or the end of the process)."""
+
+    def __init__(self, domain_id: int, directory: Path | None = None) -> None:
+        self.domain_id = int(domain_id)
+        self.path = (directory or lock_dir()) / f"domain-{self.domain_id}.lock"
+        self._fd: int | None = None
+
+    def acquire(self, run_id: str) -> None:
+        """Take the lock; InputError (one line, exit 2) if another launch holds it."""
+        try:
+            self.path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600)
+        except OSError as exc:
+            raise InputError(f"cannot open the domain lock {self.path}: {exc.strerror}") from exc
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise InputError(
+                f"ROS_DOMAIN_ID={self.domain_id} is in use by another reentry-advisory launch "
+                f"on this host ({holder}); run this one on another domain (--domain-id N or "
+                f"ROS_DOMAIN_ID=N) or stop the other"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"pid {os.getpid()}, run {run_id}\n".encode(), 0)
+        self._fd = fd
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing the file drops the flock
+            self._fd = None
+
+    @property
+    def held(self) -> bool:
+        return self._fd is not None
