@@ -124,6 +124,7 @@ def test_a_second_default_launch_on_the_domain_refuses_and_the_first_completes(d
 
 def test_the_domain_lock_goes_with_its_holder_even_on_kill_9(tmp_path):
     from reentry_advisory.domain_lock import DomainLock
+
     from reentry_gms.errors import InputError
 
     code = (
