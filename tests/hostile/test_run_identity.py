@@ -341,3 +341,22 @@ def test_after_kill_9_of_the_analyzer_the_table_counts_what_the_bag_holds(domain
     held = _assert_table_is_the_bag_by_identity(out, doc)
     print(f"after kill -9 of gms_analyzer: in the bag {held}; LOSS lines {doc['loss']}")
     assert doc["restarts"].get("gms_analyzer") == 1, doc["restarts"]
+
+
+def test_identity_count_and_losses_go_by_the_players_states():
+    """The table's rule on its own: foreign, duplicated and unknown-sequence messages never fill
+    a missing state; recorded cells are held against the player's states."""
+    from reentry_advisory import accounting as acc
+
+    ids = Counter({("run-a", k): 1 for k in range(10) if k != 4})
+    ids[("run-a", 3)] += 2  # duplicated
+    ids[("run-b", 4)] = 5  # another run's state 4
+    ids[("run-a", 100)] = 1  # a sequence the player never published
+    ic = acc.identity_count(ids, "run-a", 10)
+    assert (ic.own, ic.duplicates, ic.foreign, ic.outside) == (9, 2, 5, 1)
+    row = acc.Row("/reentry/stability", published=9, bag=ic.own, rrd=10, expected=10)
+    lines = [loss.line() for loss in acc.losses([row])]
+    assert lines == [
+        "LOSS: /reentry/stability: 10 expected, 9 published (1 missing)",
+        "LOSS: /reentry/stability: 10 expected, 9 in the bag (1 missing)",
+    ]

@@ -66,6 +66,11 @@ class RunReport:
                 return by_id[topic].own
             return bag.counts.get(topic, 0)
 
+        def received(counted, answers):
+            """A node received at least the run's states it answered (in the bag): more than its
+            counters when a killed process' last counters lag."""
+            return max(counted, by_id[answers].own) if answers in by_id else counted
+
         def answered(topic):
             """Published by the run's analyzer/monitor: its counters, or what the bag holds of
             the run's states where that is more (a killed process' last counters lag)."""
@@ -79,7 +84,8 @@ class RunReport:
             acc.Row("/reentry/plan", pub.get("/reentry/plan", 0), an.get("plans_received", 0),
                     mon.get("plans_received", 0), in_bag("/reentry/plan")),
             acc.Row("/clock", pub.get("/clock", 0), bag=in_bag("/clock")),
-            acc.Row("/reentry/flight_state", n_states, an.get("states_received", 0),
+            acc.Row("/reentry/flight_state", n_states,
+                    received(an.get("states_received", 0), "/reentry/stability"),
                     bag=in_bag("/reentry/flight_state"), rrd=in_rrd("/reentry/flight_state")),
             acc.Row("/reentry/fix", pub.get("/reentry/fix", 0), bag=in_bag("/reentry/fix"),
                     expected=n_states),
@@ -87,7 +93,7 @@ class RunReport:
                     bag=in_bag("/reentry/stability"), rrd=in_rrd("/reentry/stability"),
                     expected=n_states),
             acc.Row("/reentry/modes", answered("/reentry/modes"),
-                    monitor=mon.get("modes_received", 0),
+                    monitor=received(mon.get("modes_received", 0), "/reentry/handling_qualities"),
                     bag=in_bag("/reentry/modes"), rrd=in_rrd("/reentry/modes"), expected=n_states),
             acc.Row("/reentry/handling_qualities", answered("/reentry/handling_qualities"),
                     bag=in_bag("/reentry/handling_qualities"),
