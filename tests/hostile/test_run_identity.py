@@ -360,3 +360,72 @@ def test_identity_count_and_losses_go_by_the_players_states():
         "LOSS: /reentry/stability: 10 expected, 9 published (1 missing)",
         "LOSS: /reentry/stability: 10 expected, 9 in the bag (1 missing)",
     ]
+
+
+def test_a_replan_from_the_runs_own_player_is_taken_counted_and_shown(ros, domain_id):
+    """gms_analyzer and hq_monitor of run "run-t" and a 'trajectory_player' node of that run: its
+    second, different plan is a re-plan (logged, counted on /diagnostics, ``replans`` in the
+    advisories that follow, re-analysed), while a plan of run "run-u" from it is refused."""
+    import rclpy
+    from reentry_advisory import conversions, qos
+    from reentry_msgs.msg import FlightState, TrajectoryPlan
+
+    from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
+    from reentry_gms.paths import default_trajectory
+    from tests.ros import suite
+
+    traj = load_trajectory(default_trajectory())
+    replanned = Trajectory(
+        {**traj.data, "alpha": traj.data["alpha"] + np.radians(1.0)}, traj.reference_length
+    )
+    c = suite.collect(ros)
+    run = ("run_id:=run-t", "use_sim_time:=false", "diagnostics_period_s:=0.2")
+    analyzer = suite.node("gms_analyzer", domain_id, *run)
+    monitor = suite.node("hq_monitor", domain_id, *run)
+    player = rclpy.create_node("trajectory_player", context=ros.node.context)
+    try:
+        plan_pub = player.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED)
+        state_pub = player.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+        assert ros.spin_until(
+            lambda: (
+                plan_pub.get_subscription_count() >= 2 and state_pub.get_subscription_count() >= 1
+            ),
+            60,
+        ), analyzer.output + monitor.output
+        first = conversions.plan_msg(traj, run_id="run-t")
+        plan_pub.publish(first)
+        suite.wait_plan_analysed(analyzer, monitor)
+
+        def state(k, plan):
+            return conversions.flight_state_msg(
+                traj.at(500.0 + k), traj.reference_length, k, "run-t", plan.plan_digest
+            )
+
+        state_pub.publish(state(0, first))
+        assert ros.spin_until(lambda: len(c.stability) >= 1, 20), analyzer.output
+        second = conversions.plan_msg(replanned, run_id="run-t")
+        plan_pub.publish(second)
+        plan_pub.publish(conversions.plan_msg(replanned, run_id="run-u"))
+        analyzer.wait_for_line(lambda line: "re-plan" in line, timeout=30)
+        assert ros.spin_until(
+            lambda: sum("plan analysed" in line for line in list(analyzer.lines)) >= 2, 60
+        ), analyzer.output
+        state_pub.publish(state(1, second))
+        assert ros.spin_until(lambda: len(c.stability) >= 2, 20), analyzer.output
+
+        def counted():
+            k = suite.counters(c, "gms_analyzer")
+            return k.get("replans") == "1" and k.get("plans_refused_foreign_run") == "1"
+
+        assert ros.spin_until(counted, 20), suite.counters(c, "gms_analyzer")
+        k = suite.counters(c, "gms_analyzer")
+        print(f"analyzer: replans {k.get('replans')}, plan_digest {k.get('plan_digest')}")
+        assert k["plan_digest"] == second.plan_digest != first.plan_digest
+        assert [m.replans for m in c.stability] == [0, 1]
+        # the look-ahead bars are from the new plan: alpha + 1 deg moves P ahead
+        a, b = c.stability
+        assert not np.allclose(np.asarray(a.window_p)[-30:], np.asarray(b.window_p)[-30:])
+    finally:
+        player.destroy_node()
+        analyzer.stop()
+        monitor.stop()
