@@ -86,6 +86,7 @@ def suite(context, *_args, **_kwargs) -> list:
     try:
         return launcher.entities()
     except InputError as exc:
+        launcher.domain_lock.release()  # nothing started: the domain is free again
         if not RUNS.get("cli"):
             raise
         launcher.error = exc  # `reentry-advisory launch`: one line and exit 2, nothing started
