@@ -147,6 +147,10 @@ def test_the_domain_lock_goes_with_its_holder_even_on_kill_9(tmp_path):
         lock.acquire("run-y")  # released by the kernel with the killed process' file
         assert lock.held
         lock.release()
+        other = DomainLock(7, tmp_path, namespace="vehicle1")  # its own topics: its own lock
+        other.acquire("run-z")
+        assert other.held and other.path.name == "domain-7-vehicle1.lock"
+        other.release()
     finally:
         if holder.poll() is None:
             holder.kill()

@@ -1,10 +1,13 @@
-"""One launch per ROS domain on this host: an exclusive ``flock`` on
-``$XDG_RUNTIME_DIR/reentry_advisory/domain-<id>.lock`` (else ``/tmp/reentry_advisory-<uid>/``).
+"""One launch per ROS domain and namespace on this host: an exclusive ``flock`` on
+``$XDG_RUNTIME_DIR/reentry_advisory/domain-<id>[-<namespace>].lock`` (else
+``/tmp/reentry_advisory-<uid>/``).
 
-Two suites on one domain would share every topic (and /clock, which carries no run id): the
-second launch refuses with one line (exit 2) instead. The lock belongs to the open file of the
-launch process, so the kernel releases it on any exit of that process, ``kill -9`` included;
-the file itself stays and only says who held it last (pid, run id), for the refusal's line.
+Two suites in one domain and namespace would share every topic (and the clock, which carries no
+run id): the second launch refuses with one line (exit 2) instead. Suites in different
+namespaces have topics of their own (``/vehicle1/clock``, ...) and may share a domain. The lock
+belongs to the open file of the launch process, so the kernel releases it on any exit of that
+process, ``kill -9`` included; the file itself stays and only says who held it last (pid, run
+id), for the refusal's line.
 """
 
 from __future__ import annotations
@@ -26,9 +29,11 @@ def lock_dir() -> Path:
 class DomainLock:
     """Held from ``acquire`` until ``release`` (or the end of the process)."""
 
-    def __init__(self, domain_id: int, directory: Path | None = None) -> None:
+    def __init__(self, domain_id: int, directory: Path | None = None, namespace: str = "") -> None:
         self.domain_id = int(domain_id)
-        self.path = (directory or lock_dir()) / f"domain-{self.domain_id}.lock"
+        self.namespace = namespace.strip("/")
+        ns = "-" + self.namespace.replace("/", "+") if self.namespace else ""
+        self.path = (directory or lock_dir()) / f"domain-{self.domain_id}{ns}.lock"
         self._fd: int | None = None
 
     def acquire(self, run_id: str) -> None:
@@ -43,10 +48,11 @@ class DomainLock:
         except BlockingIOError:
             holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "unknown"
             os.close(fd)
+            where = f" namespace /{self.namespace}" if self.namespace else ""
             raise InputError(
-                f"ROS_DOMAIN_ID={self.domain_id} is in use by another reentry-advisory launch "
-                f"on this host ({holder}); run this one on another domain (--domain-id N or "
-                f"ROS_DOMAIN_ID=N) or stop the other"
+                f"ROS_DOMAIN_ID={self.domain_id}{where} is in use by another reentry-advisory "
+                f"launch on this host ({holder}); run this one on another domain (--domain-id N "
+                f"or ROS_DOMAIN_ID=N) or namespace, or stop the other"
             ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"pid {os.getpid()}, run {run_id}\n".encode(), 0)

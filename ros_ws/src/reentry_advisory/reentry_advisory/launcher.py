@@ -124,7 +124,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         self.params = Path(opts.params_file or default_params_file())
         # every message of this run carries it (run_identity.py); one launch per domain per host
         self.run_id = new_run_id()
-        self.domain_lock = DomainLock(self.domain_id)
+        self.domain_lock = DomainLock(self.domain_id, namespace=opts.namespace)
         self.out = Path(opts.out)
         self.ns = f"/{opts.namespace}" if opts.namespace else ""
         self.summary_path = self.out / "hq_summary.json"
