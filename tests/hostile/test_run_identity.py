@@ -318,6 +318,7 @@ def test_foreign_states_ahead_of_the_player_are_counted_never_answered_nor_recor
     assert 0 < refused["gms_analyzer"] <= sent, refused
     assert 0 < refused["mcap_recorder"] <= sent and 0 < refused["rerun_recorder"] <= sent
     assert "launch: FOREIGN: /reentry/flight_state" in text
+    assert "other runs' refused: gms_analyzer" in rows["/reentry/flight_state"]["note"], rows
     ids = _bag_identities(out)
     assert {rid for t in ids for rid, _ in ids[t]} == {doc["run_id"]}  # none foreign in the bag
     assert seen and all(m.run_id == doc["run_id"] for m in seen), "an answer to a foreign state"

@@ -107,6 +107,10 @@ class RunReport:
                     f"{ic.foreign} of other runs, {ic.outside} unknown sequence(s)"
                 )
         foreign = self._foreign(recorders)
+        for r in rows:
+            if r.topic in foreign:
+                seen = ", ".join(f"{node} {n}" for node, n in foreign[r.topic].items())
+                r.note = "; ".join(x for x in (r.note, f"other runs' refused: {seen}") if x)
         rows += self._uncounted_rows(in_bag, in_rrd, {r.topic for r in rows})
         diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
         if bag is not None:
