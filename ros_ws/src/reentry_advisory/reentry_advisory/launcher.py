@@ -51,8 +51,10 @@ from reentry_advisory.ordered_stop import STOP_TIMEOUTS_S, OrderedStop
 from reentry_advisory.preflight import RESTARTABLE, Preflight, prepare_out
 from reentry_advisory.readiness import Drain
 from reentry_advisory.run_report import RunReport, _count
+from reentry_advisory.stall_watch import StallWatch
 from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV
 from reentry_advisory.suite_graph import SuiteGraph
+from reentry_gms.advisory.liveness import STALL_S
 from reentry_gms.advisory.run_identity import new_run_id
 from reentry_gms.io import safe_paths
 
@@ -69,6 +71,7 @@ STABLE_RUN_S = 30.0
 # [s wall] after a standby was promoted, its successor starts this much later: its imports and
 # model build must not take the CPU from the promoted node while it catches up.
 NEXT_STANDBY_DELAY_S = 5.0
+WATCHED_STATUS_PERIOD_S = 0.5  # [s wall] /diagnostics period of gms_analyzer and hq_monitor
 
 
 @dataclass
@@ -104,6 +107,8 @@ class LaunchOptions:
     strict: bool = False  # unknown params-file keys are errors (exit 2), not warnings
     namespace: str = ""  # of every node and topic ("" = the root)
     node_output: str = "log"  # launch's output of the nodes: "screen" or "log" (OUT/logs always)
+    # [s wall] no status, or input unanswered, this long: the node stalled (stall_watch.py)
+    stall_timeout_s: float = STALL_S
 
 
 @dataclass
@@ -114,7 +119,7 @@ class Incarnation:
     exit_code: int | None
 
 
-class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
+class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
     def __init__(self, opts: LaunchOptions, log=print):
         self.opts = opts
         self.log = log
@@ -169,6 +174,7 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         self._context = None  # launch's context once SuperviseSuite runs
         self._initial: list = []  # entities of the launch description (before it runs)
         self._t_start = time.monotonic()
+        self._init_liveness()
 
     # ---- the launch description ---------------------------------------------------------------
     def entities(self) -> list:
@@ -195,8 +201,10 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
             f"logs in {self.out / 'logs'}"
         )
         self.recorders = self._recorders()
-        self._start("gms_analyzer", self.dispersion)
-        self._start("hq_monitor", list(self.dispersion))
+        # the watched nodes report twice per second: a stall (stall_watch.py) is 4 missed statuses
+        watched = [f"diagnostics_period_s:={WATCHED_STATUS_PERIOD_S!r}"]
+        self._start("gms_analyzer", [*self.dispersion, *watched])
+        self._start("hq_monitor", [*self.dispersion, *watched])
         for name, params in self.recorders + self.live_nodes:
             self._start(name, params)
         self._start("trajectory_player", self._player_params())
@@ -310,7 +318,10 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
         common = ["diagnostics_period_s:=0.5"]
         wanted = {
             "mcap_recorder": [f"output_path:={self._out_file('reentry_advisory')}"],
-            "rerun_recorder": [f"output_path:={self._out_file('reentry_advisory.rrd')}"],
+            "rerun_recorder": [
+                f"output_path:={self._out_file('reentry_advisory.rrd')}",
+                f"stall_timeout_s:={float(self.opts.stall_timeout_s)!r}",
+            ],
         }
         for name in RECORDERS:
             if importlib.util.find_spec(f"{PACKAGE}.{name}") is None:
@@ -419,20 +430,25 @@ class Launcher(Preflight, SuiteGraph, OrderedStop, RunReport):
                 streak = self.crash_streak[name] if quick else 0
                 self.crash_streak[name] = streak + 1
                 delay = RESTART_BACKOFF_S[min(streak, len(RESTART_BACKOFF_S) - 1)]
-                self.failures.append(f"{name} died (exit code {rc}) and was restarted")
-                self.log(
-                    f"launch: {name} died (exit code {rc}); restarting in {delay:g} s; "
-                    f"its last log lines:\n{c.last_lines(5)}"
-                )
+                if self.stall_kills.pop(name, None) == c.pid:  # reported as a stall already
+                    self.log(f"launch: {name} (stalled) stopped; restarting in {delay:g} s")
+                else:
+                    self.failures.append(f"{name} died (exit code {rc}) and was restarted")
+                    self.log(
+                        f"launch: {name} died (exit code {rc}); restarting in {delay:g} s; "
+                        f"its last log lines:\n{c.last_lines(5)}"
+                    )
                 self._pending_restart[name] = now + delay
                 continue
             raise self._failed(name, rc)
         self._supervise_spares(now)
+        self._watch_liveness(now)
 
     def _restart(self, name: str, now: float) -> None:
         """Promote the node's warm standby (PROMOTE_SIGNAL; it is prepared and already in the DDS
         graph), or start a fresh process where there is none; a new standby follows later."""
         self.restarts[name] += 1
+        self.liveness.forget(name, now)  # its successor is watched from its first status
         spare = self.spares.pop(name, None)
         if spare is not None and spare.running:
             spare.signal(PROMOTE_SIGNAL)

@@ -115,7 +115,9 @@ class RunReport:
         diag_pub = sum(_count(c, "diagnostics_published") for c in (pl, an, mon))
         if bag is not None:
             diag_bag = sum(bag.counts.get(f"/diagnostics {n}", 0) for n in PRODUCERS)
-            rows.append(acc.Row(acc.DIAGNOSTICS_ROW, diag_pub, bag=diag_bag))
+            early = sum(bag.diag_before_match.get(n, 0) for n in PRODUCERS)
+            note = f"{early} sent before the bag matched (volatile: not delivered)" if early else ""
+            rows.append(acc.Row(acc.DIAGNOSTICS_ROW, diag_pub - early, bag=diag_bag, note=note))
         rsum = self._summary("rerun_recorder") if rrd is not None else None
         if rrd is not None and "first_mission_time" in player:
             import numpy as np
@@ -161,6 +163,7 @@ class RunReport:
                 )
             elif doc is None:
                 self.failures.append(f"{r}: no final summary (killed?)")
+        stalls = self._stall_report()
         if code == 0 and (lost or self.failures):
             code = 1
         self.log("")
@@ -185,6 +188,21 @@ class RunReport:
                 if n
             ]
             self.log("launch: restarts: " + ", ".join(parts))
+        rdoc = recorder_docs.get("rerun_recorder") or {}
+        if rdoc.get("late_answers") or rdoc.get("stale_marks"):
+            self.log(
+                f"launch: cockpit: {rdoc.get('late_answers', 0)} advisories shown LATE (more than "
+                f"{self.opts.stall_timeout_s:g} s of wall time after their state), "
+                f"{rdoc.get('stale_marks', 0)} time(s) marked stale"
+            )
+        for st in stalls:
+            mt = st["start_mission_time_s"]
+            self.log(
+                f"launch: stall: {st['node']} from mission time "
+                + (f"~{mt:.1f} s" if mt is not None else "?")
+                + f" ({st['start_s']:.1f} s after play) for {st['duration_s']:.1f} s of wall time, "
+                f"detected after {st['detected_after_s']:.1f} s; {st['ended']}"
+            )
         self._print_summary()
         asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
         self._print_pace(player, asked)
@@ -202,6 +220,7 @@ class RunReport:
             "failures": self.failures,
             "restarts": dict(self.restarts),
             "standby_promotions": dict(self.promoted),
+            "stalls": stalls,
             "files": files,
             "recorders": recorder_docs,
             "wall_s": {
