@@ -3,6 +3,13 @@
 import os
 from pathlib import Path
 
+#: the live advisory's default plan (trajectory_player, ``reentry-advisory launch``): GHAME's own
+#: minimum-heat-load entry, the only shipped path GHAME flies trimmed at every sample
+#: (docs/trajectory.md, "Which path is the advisory's default")
+ADVISORY_TRAJECTORY = "ghame_min_heat"
+#: the thesis reproduction's path (report, linearisation checks): the Orbiter's own profile
+THESIS_TRAJECTORY = "orbiter049_min_heat"
+
 
 def config_dir() -> Path:
     """The config directory (vehicle, aero deck, trajectories, HQ spec, node parameters)."""
@@ -13,5 +20,10 @@ def config_dir() -> Path:
 
 
 def default_trajectory() -> Path:
-    """The suite's embedded default: the reconstructed Orbiter 049 minimum-heat-load entry."""
-    return config_dir() / "trajectories" / "orbiter049_min_heat.csv"
+    """The thesis reproduction's path: the reconstructed Orbiter 049 minimum-heat-load entry."""
+    return config_dir() / "trajectories" / f"{THESIS_TRAJECTORY}.csv"
+
+
+def advisory_trajectory() -> Path:
+    """The live advisory's default plan: GHAME's own minimum-heat-load entry."""
+    return config_dir() / "trajectories" / f"{ADVISORY_TRAJECTORY}.csv"

@@ -139,22 +139,7 @@ def flyability_lines(traj) -> tuple[dict, str]:
     from reentry_gms.trajectory.path_following import flyability
 
     fy = flyability(traj)
-    doc = fy.summary(traj.t)
-    if "first" not in doc and doc["untrimmable"] == 0:
-        return doc, ""
-    warning = (
-        f"warning: {traj.source}: GHAME cannot fly {doc['samples'] - doc['flyable']} of "
-        f"{doc['samples']} samples ({doc['untrimmable']} untrimmable within +-20 deg elevon"
-    )
-    if "first" in doc:
-        f, w = doc["first"], doc["worst"]
-        warning += (
-            f"; lift residual beyond {doc['tolerance_m_s2']:g} m/s^2 at "
-            f"{doc['lift_beyond_tolerance']} samples, first t = {f['t']:.0f} s "
-            f"({f['lift_residual']:+.2f} m/s^2), worst "
-            f"t = {w['t']:.0f} s ({w['lift_residual']:+.2f} m/s^2): a plan for another vehicle?"
-        )
-    return doc, warning + ")"
+    return fy.summary(traj.t), fy.warning(traj.t, traj.source)
 
 
 def _check(args: argparse.Namespace) -> int:

@@ -152,8 +152,56 @@ class Flyability:
             out["worst"] = {"t": float(t[worst]), "lift_residual": float(self.lift_residual[worst])}
         return out
 
+    def warning(self, t: np.ndarray, source: str, vehicle: str = "GHAME") -> str:
+        """One warning line naming the first and worst samples beyond the lift tolerance and the
+        untrimmable count; "" when every sample trims and no lift residual is beyond it."""
+        doc = self.summary(t)
+        if "first" not in doc and doc["untrimmable"] == 0:
+            return ""
+        line = (
+            f"warning: {source}: {vehicle} cannot fly {doc['samples'] - doc['flyable']} of "
+            f"{doc['samples']} samples ({doc['untrimmable']} untrimmable within +-20 deg elevon"
+        )
+        if "first" in doc:
+            f, w = doc["first"], doc["worst"]
+            line += (
+                f"; lift residual beyond {doc['tolerance_m_s2']:g} m/s^2 at "
+                f"{doc['lift_beyond_tolerance']} samples, first t = {f['t']:.0f} s "
+                f"({f['lift_residual']:+.2f} m/s^2), worst "
+                f"t = {w['t']:.0f} s ({w['lift_residual']:+.2f} m/s^2): a plan for another vehicle?"
+            )
+        return line + ")"
 
-def _residual_flags(model, tc, alpha, lift_res, drag_res, tol) -> Flyability:
+    def at(self, t: np.ndarray, times: np.ndarray) -> Flyability:
+        """The flyability at mission times ``times`` [s] between the plan's samples ``t`` [s]
+        (clipped to its span): elevons and residuals interpolated linearly, the reason bits of
+        both neighbouring samples combined (a time next to an unflyable sample is not flyable),
+        the reason lines rebuilt from the interpolated amounts."""
+        tt = np.clip(np.asarray(times, dtype=float), t[0], t[-1])
+        hi = np.clip(np.searchsorted(t, tt, side="left"), 0, len(t) - 1)
+        lo = np.where(t[hi] > tt, np.maximum(hi - 1, 0), hi)
+        code = (self.code[lo] | self.code[hi]).astype(int)
+        needed, lift, drag = (
+            np.interp(tt, t, x)
+            for x in (self.elevon_needed, self.lift_residual, self.drag_residual)
+        )
+        reasons = [
+            reason(int(c), float(e), float(lr), float(dr)) if c else ""
+            for c, e, lr, dr in zip(code, needed, lift, drag, strict=True)
+        ]
+        return Flyability(
+            np.interp(tt, t, self.elevon),
+            needed,
+            lift,
+            drag,
+            code == 0,
+            code,
+            reasons,
+            self.tolerance,
+        )
+
+
+def _residual_flags(tc, alpha, lift_res, drag_res, tol) -> Flyability:
     code = np.where(tc.trimmable, 0, ELEVON_LIMIT_BIT)
     code = code | np.where(
         (alpha < ALPHA_LIMITS[0] - 1e-9) | (alpha > ALPHA_LIMITS[1] + 1e-9), ALPHA_LIMIT_BIT, 0
@@ -180,23 +228,31 @@ def flyability(
 
     rigid_body: a ``stability.rigid_body.RigidBody``: the elevon columns and the trim flag come
     from its full 6-DOF trim (steady body rates, gyroscopic moments, aileron and rudder too:
-    what model sixdof rates), the lift with that elevon's CLDE increment; default: the point
-    mass's moment balance."""
-    model = model or GhamePointMass()
+    what model sixdof rates), the lift and drag from its deck at the file's Mach with that
+    elevon's CLDE increment (the point mass is not built); default: the point mass's moment
+    balance."""
     demand = path_demand(traj)
-    mach = traj.speed / model.speed_of_sound(traj.altitude)
-    tc = model.trimmed(traj.alpha, mach)
     if rigid_body is not None:
         ref = rigid_body.reference(traj.data)
-        needed, applied = ref.controls_needed[:, 0], ref.controls[:, 0]
-        clde = rigid_body.deck(traj.alpha, traj.mach)["CLDE"]
+        c = rigid_body.deck(traj.alpha, traj.mach)
+        applied = ref.controls[:, 0]
         tc = TrimmedCoefficients(
-            tc.cl + clde * (applied - tc.elevon), tc.cd, needed, applied, ref.trim == "trimmed"
+            c["cl"] + c["CLDE"] * applied,
+            c["cd"],
+            ref.controls_needed[:, 0],
+            applied,
+            ref.trim == "trimmed",
         )
-    qs_m = traj.dynamic_pressure * model.reference_area / model.mass
+        mass, area = rigid_body.vehicle.mass, rigid_body.vehicle.reference_area
+    else:
+        model = model or GhamePointMass()
+        mach = traj.speed / model.speed_of_sound(traj.altitude)
+        tc = model.trimmed(traj.alpha, mach)
+        mass, area = model.mass, model.reference_area
+    qs_m = traj.dynamic_pressure * area / mass
     lift_res = tc.cl * qs_m - demand.lift
     drag_res = tc.cd * qs_m - demand.drag
-    return _residual_flags(model, tc, traj.alpha, lift_res, drag_res, tolerance)
+    return _residual_flags(tc, traj.alpha, lift_res, drag_res, tolerance)
 
 
 @dataclass(frozen=True)
@@ -249,7 +305,7 @@ def follow_path(
     lift_res = lift * np.cos(bank) - demand.lift_vertical  # the gamma-rate error x V
     # the drag residual of the controls actually flown (nonzero where alpha is at its limit)
     drag_res = tc.cd * qs_m - demand.drag
-    flags = _residual_flags(model, tc, alpha, lift_res, drag_res, tolerance)
+    flags = _residual_flags(tc, alpha, lift_res, drag_res, tolerance)
     flips = np.flatnonzero(np.diff(sign) != 0)
     return PathFollowing(
         traj.t.copy(), alpha, bank, cos_needed, flags, 0.5 * (traj.t[flips] + traj.t[flips + 1])
