@@ -4,7 +4,7 @@
 # Units: SI, times in mission seconds unless stated. Documented in docs/nodes.md.
 /**/trajectory_player:
   ros__parameters:
-    trajectory_file: ""          # "" = the embedded Orbiter 049 entry (config/trajectories/orbiter049_min_heat.csv)
+    trajectory_file: ""          # a CSV or a shipped name; "" = ghame_min_heat (config/trajectories/ghame_min_heat.csv)
     rate_hz: 5.0                 # flight states per mission second (interpolated; make run: 5 Hz)
     real_time_factor: 100.0      # mission seconds per wall second (make run: the 1964 s entry in ~20 s)
     start_time: 0.0              # [s] first mission time played

@@ -32,9 +32,10 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--trajectory",
-        metavar="F",
+        metavar="NAME|CSV",
         default="",
-        help="trajectory CSV (default: the embedded Orbiter 049 entry)",
+        help="trajectory CSV, or a shipped one by name: ghame_min_heat (the default: the entry "
+        "GHAME flies trimmed), ghame_orbiter049, orbiter049_min_heat (the thesis' Orbiter path)",
     )
     p.add_argument(
         "--rate",
@@ -189,7 +190,7 @@ def launch_arguments(args: argparse.Namespace) -> dict[str, str]:
 
 def run(args: argparse.Namespace) -> int:
     from reentry_advisory import parameters
-    from reentry_advisory.launch_arguments import node_params, record_topics
+    from reentry_advisory.launch_arguments import node_params, record_topics, trajectory
     from reentry_advisory.preflight import prepare_out
     from reentry_advisory.suite_launch import run_launch
 
@@ -213,6 +214,7 @@ def run(args: argparse.Namespace) -> int:
             raise LaunchArgumentError(f"--node-param {item}: one parameter each (no ';')")
     node_params(args.node_param)
     record_topics(args.record_topic)
+    trajectory(args.trajectory)
     from reentry_advisory.dds import domain_id_from_env
 
     domain_id_from_env()  # a bad exported ROS_DOMAIN_ID: one line, before anything starts

@@ -24,9 +24,12 @@ from std_msgs.msg import Header
 
 from reentry_gms.advisory.input_checks import MODE_FIGURES
 from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
+from reentry_gms.trajectory.path_following import reason
 
 # FlightState / TrajectoryPlan field for each trajectory column (t is mission_time).
 FIELD = {c: ("mission_time" if c == "t" else c) for c in COLUMNS}
+# FlightState fields of the plan's flyability (path_following.Flyability.columns(); same names)
+FLYABILITY_FLOATS = ("elevon", "elevon_needed", "lift_residual", "drag_residual")
 
 
 def stamp(t: float) -> Time:
@@ -77,13 +80,23 @@ def mode_dict(mode: Mode) -> dict:
 def flight_state_msg(
     sample: Mapping[str, float], reference_length: float, sequence: int
 ) -> FlightState:
-    """FlightState from one interpolated trajectory sample (a mapping column -> value, SI)."""
+    """FlightState from one interpolated trajectory sample (a mapping column -> value, SI),
+    with the plan's flyability when the sample has its columns (else flyable, residuals 0)."""
     msg = FlightState()
     msg.header = header(float(sample["t"]))
     msg.sequence = int(sequence) & 0xFFFFFFFF
     msg.reference_length = float(reference_length)
     for column, field in FIELD.items():
         setattr(msg, field, float(sample[column]))
+    if "unflyable_code" in sample:
+        for field in FLYABILITY_FLOATS:
+            setattr(msg, field, finite(sample[field]))
+        code = int(sample["unflyable_code"])
+        msg.unflyable_code = code
+        msg.flyable = code == 0
+        msg.unflyable_reason = reason(code, msg.elevon_needed, msg.lift_residual, msg.drag_residual)
+    else:
+        msg.flyable = True
     return msg
 
 

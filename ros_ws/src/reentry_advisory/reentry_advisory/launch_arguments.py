@@ -17,7 +17,8 @@ ARGUMENTS = {
     "rtf": ("", "real-time factor: mission seconds per wall second ('' = params file)",
             (0.01, 10000.0)),
     "rate": ("", "flight states per mission second ('' = params file)", (0.1, 1000.0)),
-    "trajectory": ("", "trajectory CSV ('' = the embedded Orbiter 049 entry)", None),
+    "trajectory": ("", "trajectory CSV or a shipped name: ghame_min_heat, ghame_orbiter049, "
+                   "orbiter049_min_heat ('' = ghame_min_heat)", None),
     "start_time": ("", "first mission time played [s] ('' = params file)", (-1e9, 1e9)),
     "end_time": ("", "last mission time played [s] (-1 = end of the file)", (-1e9, 1e9)),
     "out": ("bags", "output directory of the recordings, logs and summaries", None),
@@ -112,6 +113,20 @@ def record_topics(names: list[str]) -> list[str]:
     return out
 
 
+def trajectory(text: str) -> str:
+    """The trajectory argument as a path: a shipped name (config/trajectories/NAME.csv, the
+    core's one definition, ``resolve_trajectory``) or a path as given; '' stays ''."""
+    from reentry_gms.io.trajectory_file import resolve_trajectory
+
+    text = text.strip()
+    if not text:
+        return ""
+    try:
+        return str(resolve_trajectory(text))
+    except InputError as exc:
+        raise LaunchArgumentError(f"trajectory {exc}") from None
+
+
 def options(args: dict[str, str]):
     """LaunchOptions from the launch configurations (strings)."""
     from reentry_advisory.launcher import LaunchOptions
@@ -130,7 +145,7 @@ def options(args: dict[str, str]):
     if output not in ("screen", "log"):
         raise LaunchArgumentError(f"launch argument node_output:={output!r}: screen or log")
     return LaunchOptions(
-        trajectory=args["trajectory"].strip(),
+        trajectory=trajectory(args["trajectory"]),
         rate_hz=rate,
         rtf=rtf,
         out=Path(args["out"]).expanduser(),

@@ -48,7 +48,7 @@ class Preflight:
         key (exit 2). Returns the node parameter for --dispersion-summary ([] without)."""
         from reentry_gms.advisory.dispersion_band import DispersionBand
         from reentry_gms.io.trajectory_file import load_trajectory
-        from reentry_gms.paths import default_trajectory
+        from reentry_gms.paths import advisory_trajectory
 
         given = self.opts.dispersion_summary
         files = {}
@@ -62,7 +62,7 @@ class Preflight:
                 files[node] = value
         if not files:
             return []
-        traj_path = Path(self.opts.trajectory) if self.opts.trajectory else default_trajectory()
+        traj_path = Path(self.opts.trajectory) if self.opts.trajectory else advisory_trajectory()
         traj = load_trajectory(traj_path)
         from reentry_gms.stability.model import DEFAULT_MODEL
 

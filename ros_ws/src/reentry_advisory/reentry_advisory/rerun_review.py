@@ -86,6 +86,7 @@ from reentry_advisory.review_style import (
 from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
 from reentry_gms.advisory.dispersion_band import level3_ahead_text
 from reentry_gms.io import safe_paths
+from reentry_gms.trajectory.path_following import reason
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
 """rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
@@ -142,6 +143,7 @@ class ReviewRecording:
         self._hq: HqStep | None = None
         self._track: list[tuple[float, float]] = []  # flown ground track [deg]
         self._track_t = -np.inf
+        self._plan_note = ""  # "plan not flyable: ..." of the latest flight state
         # entity -> (mission times, xi, log times, values); roots: values are (n, 2) blocks
         self._series: dict[str, tuple[list, list, list, list]] = {}
         self._pending_rows = 0
@@ -395,6 +397,8 @@ class ReviewRecording:
             lines.append("turning point: GMS slow factor not valid")
         if s.aero_extrapolated:
             lines.append("aerodynamics extrapolated")
+        if self._plan_note:
+            lines.append(f"**{self._plan_note}**")
         lines.append(
             f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
             f"height P - {self.p_ref:.2f} (up: above, down: below); scale fixed P "
@@ -505,6 +509,10 @@ class ReviewRecording:
         """The flight context (SI in, display units out: see FLIGHT_SERIES) and the ground track."""
         self._xi = float(s.xi)
         self._log_ns = s.log_time_ns
+        note = reason(int(s.unflyable_code), s.elevon_needed, s.lift_residual, s.drag_residual)
+        if bool(note) != bool(self._plan_note):  # into or out of an unflyable stretch
+            self.text(s.mission_time, note or "plan flyable again", "WARN" if note else "INFO")
+        self._plan_note = note
         for key, _label, factor, _unit in FLIGHT_SERIES:
             entity = f"flight/angles/{key}" if key in ("alpha", "bank") else f"flight/{key}"
             self._row(entity, s.mission_time, factor * float(getattr(s, key)))

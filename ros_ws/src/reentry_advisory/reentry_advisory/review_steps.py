@@ -108,6 +108,11 @@ class FlightStep:
     latitude: float  # [rad]
     longitude: float  # [rad]
     log_time_ns: int | None = None
+    # the plan's flyability for GHAME (FlightState; path_following.reason makes the text)
+    elevon_needed: float = 0.0  # [rad]
+    lift_residual: float = 0.0  # [m/s^2]
+    drag_residual: float = 0.0  # [m/s^2]
+    unflyable_code: float = 0.0  # reason bits, 0 = flyable
 
 
 def next_level3(predicted: Sequence[HqRegion], now: float) -> HqRegion | None:

@@ -144,6 +144,8 @@ class RunReport:
             ]
             self.log("launch: restarts: " + ", ".join(parts))
         self._print_summary()
+        if (line := flyability_line(player, n_states)) is not None:
+            self.log(line)
         asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
         self._print_pace(player, asked)
         cpu = self._cpu_per_state()
@@ -165,6 +167,10 @@ class RunReport:
                 "record_drain": round(self.record_s, 2),
             },  # fmt: skip
             "effective_rtf": round(self.effective_rtf, 3),
+            "plan_flyability": {
+                "plan": player.get("plan_flyability"),
+                "unflyable_states_published": player.get("unflyable_states_published"),
+            },
             "cpu_ms_per_state": cpu,
             "options": {
                 "rate_hz": player.get("rate_hz"),
@@ -247,6 +253,23 @@ class RunReport:
         doc = dict(doc, p_min=a.get("p_min"), p_min_time=a.get("p_min_time"))
         for line in format_summary(doc, self.n_states, self.diag.get("gms_analyzer", {})):
             self.log(line)
+
+
+def flyability_line(player: dict, n_states: int) -> str | None:
+    """The summary line of the plan's flyability for GHAME (the player's summary), or None."""
+    fly = player.get("plan_flyability")
+    if not fly:
+        return None
+    n_bad = player.get("unflyable_states_published", 0)
+    line = (
+        f"plan: GHAME cannot fly {n_bad} of {n_states} flight states played "
+        f"({fly['samples'] - fly['flyable']} of {fly['samples']} plan samples: "
+        f"{fly['untrimmable']} untrimmable, lift residual beyond {fly['tolerance_m_s2']:g} m/s^2 "
+        f"at {fly['lift_beyond_tolerance']}"
+    )
+    if "worst" in fly:
+        line += f", worst {fly['worst']['lift_residual']:+.2f} m/s^2 at {fly['worst']['t']:.0f} s"
+    return line + ")"
 
 
 def _count(values: dict, key: str) -> int:

@@ -63,10 +63,10 @@ def prepare_stability_models() -> None:
     the promoted node reads, its model is ready."""
     from reentry_gms.advisory.evaluation import evaluate_samples
     from reentry_gms.io.trajectory_file import load_trajectory
-    from reentry_gms.paths import default_trajectory
+    from reentry_gms.paths import advisory_trajectory
     from reentry_gms.stability.model import MODELS
 
-    traj = load_trajectory(default_trajectory())
+    traj = load_trajectory(advisory_trajectory())
     sample = traj.at(float(traj.t[len(traj.t) // 4]))
     for name in MODELS:
         evaluate_samples(stability_model(name), [sample], [traj.reference_length])

@@ -26,7 +26,7 @@ import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
@@ -42,8 +42,9 @@ from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
 from reentry_gms.errors import InputError
-from reentry_gms.io.trajectory_file import check_play_window, load_trajectory
-from reentry_gms.paths import default_trajectory
+from reentry_gms.io.trajectory_file import check_play_window, load_trajectory, resolve_trajectory
+from reentry_gms.paths import advisory_trajectory
+from reentry_gms.trajectory.path_following import Flyability, flyability
 
 # Relative names: a namespaced suite (__ns:=/vehicle1) has its own topics. The clock too, so two
 # suites in one domain do not share a time; in the root namespace it is /clock. Nodes in a
@@ -62,7 +63,12 @@ Spec = parameters.Spec
 # rate_hz, real_time_factor and loop change at runtime (_on_set_parameters). The params file sets
 # 100x for make run; a player started by hand plays at 1x.
 PARAMETERS = {
-    "trajectory_file": Spec("", "trajectory CSV ('' = the embedded entry)", **RO),
+    "trajectory_file": Spec(
+        "",
+        "trajectory CSV, or a shipped one by name (ghame_min_heat, ghame_orbiter049, "
+        "orbiter049_min_heat); '' = ghame_min_heat",
+        **RO,
+    ),
     "rate_hz": Spec(5.0, "flight states per mission second", (0.1, parameters.MAX_RATE_HZ)),
     "real_time_factor": Spec(1.0, "mission seconds per wall second", (0.01, parameters.MAX_RTF)),
     "start_time": Spec(0.0, "first mission time played [s]", **RO),
@@ -103,8 +109,12 @@ class TrajectoryPlayer(Node):
     def __init__(self) -> None:
         super().__init__("trajectory_player")
         p = parameters.declare(self, PARAMETERS)
-        path = p["trajectory_file"] or str(default_trajectory())
+        path = str(resolve_trajectory(p["trajectory_file"]) if p["trajectory_file"] else
+                   advisory_trajectory())  # fmt: skip
         self.traj = load_trajectory(path)  # InputError -> main() logs it and exits 2
+        # what GHAME must do on this plan (its 6-DOF trim, the lift residual), once per plan
+        self.flyability = plan_flyability(self.traj)
+        self.unflyable_published = 0  # flight states published with flyable false
         self.rate_hz = parameters.check_rate("parameter rate_hz", p["rate_hz"])
         self.rtf = parameters.check_rtf("parameter real_time_factor", p["real_time_factor"])
         t_first, t_last = float(self.traj.t[0]), float(self.traj.t[-1])
@@ -145,6 +155,10 @@ class TrajectoryPlayer(Node):
         self.create_service(Seek, "~/seek", self._on_seek)
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.set("trajectory_file", path)
+        self.diag.extra = self._flyability_status
+        self._flyability_warning = self.flyability.warning(self.traj.t, path)
+        if self._flyability_warning:
+            self.get_logger().warning(self._flyability_warning)
         # its own clock (diagnostics stamps) from a validated /clock: another publisher's too
         self.mission = MissionClock(self, self.diag)
         self.mission.set_plan_span(t_first, t_last)
@@ -184,6 +198,7 @@ class TrajectoryPlayer(Node):
         times = t0 + np.arange(n) / self.rate_hz
         block = self.traj.at(times)
         block["t"] = times
+        block.update(self.flyability.at(self.traj.t, times).columns())
         self._block = block
 
     def _mission_time(self, k: int) -> float:
@@ -256,12 +271,13 @@ class TrajectoryPlayer(Node):
             self.clock_pub.publish(clock)
             self.clock_published += 1
             self._last_clock_wall = now
-        sample = (
-            {c: v[self.k] for c, v in self._block.items()}
-            if self.k < len(self._block["t"])
-            else self.traj.at(t)
-        )
+        if self.k < len(self._block["t"]):
+            sample = {c: v[self.k] for c, v in self._block.items()}
+        else:
+            sample = self.traj.at(t)
+            sample.update(self.flyability.at(self.traj.t, np.array([t])).columns())
         state = conversions.flight_state_msg(sample, self.traj.reference_length, self.seq)
+        self.unflyable_published += not state.flyable
         self.state_pub.publish(state)
         self.fix_pub.publish(conversions.nav_sat_fix(state))
         self.fix_published += 1
@@ -277,6 +293,30 @@ class TrajectoryPlayer(Node):
         self.diag.set("sequence", self.seq)
         self.diag.set("mission_time", round(self._mission_time(max(self.k - 1, 0)), 6))
         self.diag.set("max_samples_due_at_once", self.max_behind)
+        self.diag.set("unflyable_states_published", self.unflyable_published)
+
+    def _flyability_status(self) -> list[DiagnosticStatus]:
+        """The plan's flyability for GHAME, its own status: WARN (with the first and worst
+        samples beyond the lift tolerance) while the plan has samples GHAME cannot fly."""
+        doc = self.flyability.summary(self.traj.t)
+        values = {k: doc[k] for k in ("samples", "flyable", "untrimmable", "lift_beyond_tolerance")}
+        values["tolerance_m_s2"] = doc["tolerance_m_s2"]
+        for which in ("first", "worst"):
+            if which in doc:
+                values[f"{which}_lift_residual_t_s"] = doc[which]["t"]
+                values[f"{which}_lift_residual_m_s2"] = round(doc[which]["lift_residual"], 4)
+        values["unflyable_states_published"] = self.unflyable_published
+        unflyable = doc["flyable"] < doc["samples"]
+        return [
+            DiagnosticStatus(
+                level=DiagnosticStatus.WARN if unflyable else DiagnosticStatus.OK,
+                name=f"{self.get_name()}: plan flyability",
+                message=self._flyability_warning
+                or f"plan flyable by GHAME at all {doc['samples']} samples",
+                hardware_id=self.diag.hardware_id,
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+            )
+        ]
 
     def _at_end(self) -> None:
         if self.loop:
@@ -374,6 +414,8 @@ class TrajectoryPlayer(Node):
             "last_mission_time": self._mission_time(max(self.k - 1, 0)),
             "finished": self.finished,
             "counters": dict(self.diag.counters),
+            "plan_flyability": self.flyability.summary(self.traj.t),
+            "unflyable_states_published": self.unflyable_published,
         }
         report_summary(self, doc, self.summary_file)
 
@@ -411,6 +453,13 @@ class TrajectoryPlayer(Node):
         resp.success, resp.message = True, f"seeked to t = {t:.3f} s"
         self.get_logger().info(resp.message)
         return resp
+
+
+def plan_flyability(traj) -> Flyability:
+    """GHAME's flyability of the plan with its full 6-DOF trim (what model sixdof rates)."""
+    from reentry_gms.stability.rigid_body import RigidBody
+
+    return flyability(traj, rigid_body=RigidBody.default())
 
 
 def main(args: list[str] | None = None) -> int:

@@ -23,3 +23,14 @@ float64 density                 # [kg/m^3] air density
 float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2
 float64 heat_rate               # [W/m^2] stagnation-point heat flux of the planned vehicle
 float64 load_factor             # [-] aerodynamic acceleration / g0
+
+# What the vehicle must do on this plan sample (reentry_gms.trajectory.path_following.flyability,
+# computed once per plan for GHAME with its 6-DOF trim; between plan samples the continuous fields
+# are interpolated and the flags of both neighbouring samples combined).
+float64 elevon                  # [rad] elevon of the trim (held at its limit where untrimmable)
+float64 elevon_needed           # [rad] elevon the trim needs (beyond +-20 deg: untrimmable)
+float64 lift_residual           # [m/s^2] trimmed L/m minus the |L|/m the path needs (+: surplus)
+float64 drag_residual           # [m/s^2] trimmed D/m minus the D/m the path needs (+: surplus)
+bool flyable                    # trimmed within the limits and both residuals within tolerance
+uint8 unflyable_code            # bits: 1 elevon beyond limit, 2 alpha at limit, 4 lift, 8 drag residual
+string unflyable_reason         # "plan not flyable: ..." ("" when flyable)
