@@ -252,3 +252,21 @@ def test_flyability_with_the_six_dof_trim_flags_what_model_sixdof_flags(model):
     # where both trim, the lift residuals differ only by CLDE x the elevon difference
     both = ((fy.code | fy6.code) & ELEVON_LIMIT_BIT) == 0
     assert np.max(np.abs(fy6.lift_residual - fy.lift_residual)[both]) < 0.05
+
+
+@pytest.mark.slow
+def test_the_docs_mode_table_is_the_script_s_and_overall_covers_every_mode():
+    # nine analyses (~1 min): the per-mode table in docs/trajectory.md is generated, and no
+    # mode is Level 3 or worse longer than the overall verdict (overall = the worst mode)
+    from reentry_gms.commands.path_tables import PATHS, _analysis, mode_rows
+    from reentry_gms.stability.model import MODE_NAMES, MODELS
+
+    docs = (config_dir().parent / "docs" / "trajectory.md").read_text()
+    for row in mode_rows():
+        assert row in docs, row
+    for name in PATHS:
+        for m in MODELS:
+            _, a = _analysis(name, m)
+            overall = a.overall_level >= 3
+            for mode in MODE_NAMES:
+                assert not np.any((a.mode_array(mode, "level") >= 3) & ~overall), (name, m, mode)

@@ -59,7 +59,7 @@ def flown(summary, tmp_path_factory):
     r = _launch(
         "--start-time", str(WINDOW[0]), "--end-time", str(WINDOW[1]), "--out", str(out),
         "--domain-id", str(new_domain_id()), "--dispersion-summary", str(summary),
-        "--no-standby",
+        "--no-standby", "--trajectory", "orbiter049_min_heat",  # the summary's path, by name
     )  # fmt: skip
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return out

@@ -12,7 +12,7 @@ import pytest
 from tests.ros import suite
 from tests.ros.harness import RosTestContext, new_domain_id
 
-WINDOW = (200.0, 300.0)  # [s] of the embedded entry; at the default 5 Hz and 100x: 501 states, ~5 s
+WINDOW = (200.0, 300.0)  # [s] of the Orbiter 049 path; at 5 Hz and 100x: 501 states, ~5 s
 RATE = 5.0  # [Hz] config/advisory.yaml
 N = int(round((WINDOW[1] - WINDOW[0]) * RATE)) + 1
 
@@ -34,6 +34,7 @@ def flown(tmp_path_factory):
     player = suite.node(
         "trajectory_player",
         domain_id,
+        "trajectory_file:=orbiter049_min_heat",  # by name: the window's physics are this path's
         f"start_time:={WINDOW[0]}",
         f"end_time:={WINDOW[1]}",
         "start_paused:=true",

@@ -74,7 +74,8 @@ def _departing_file(path):
 
 def _fly(trajectory_file: str | None, dispersion_summary: str | None = None) -> dict:
     """Player + analyzer (look_ahead predictor) as processes; every message collected.
-    trajectory_file None: the embedded entry (rcl cannot parse an empty `-p name:=`)."""
+    trajectory_file None: the Orbiter's own path by name (the thesis reproduction's, whose
+    window the checks below were made for; not the advisory's default)."""
     from reentry_advisory import qos
     from reentry_msgs.msg import TrajectoryPlan
     from std_srvs.srv import Trigger
@@ -88,7 +89,7 @@ def _fly(trajectory_file: str | None, dispersion_summary: str | None = None) -> 
     analyzer = suite.node(
         "gms_analyzer", domain_id, "look_ahead:=predictor", f"predictor_period_s:={PERIOD}", *band
     )
-    file_param = [] if trajectory_file is None else [f"trajectory_file:={trajectory_file}"]
+    file_param = [f"trajectory_file:={trajectory_file or 'orbiter049_min_heat'}"]
     player = suite.node(
         "trajectory_player",
         domain_id,

@@ -28,6 +28,7 @@ def flown():
     player = suite.node(
         "trajectory_player",
         domain_id,
+        "trajectory_file:=orbiter049_min_heat",  # by name: the window's physics are this path's
         f"start_time:={WINDOW[0]}",
         f"end_time:={WINDOW[1]}",
         "start_paused:=true",

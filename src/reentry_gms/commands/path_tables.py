@@ -5,11 +5,13 @@
 1. the paths side by side (heat load, downrange, crossrange, peak heating, peak g, duration,
    GHAME's flyability of each: trimmable and flyable fractions, worst lift residual);
 2. the stability analysis on each, per model (thesis, consistent, sixdof): P minimum and its
-   time, the Level-3-or-worse intervals, the fraction of samples the 6-DOF trim can trim.
+   time, the Level-3-or-worse intervals, the fraction of samples the 6-DOF trim can trim;
+3. the modes on each, per model: how long each mode is Level 3 or worse and when first.
 """
 
 from __future__ import annotations
 
+import functools
 import re
 
 import numpy as np
@@ -18,7 +20,7 @@ from reentry_gms.commands.analyze import trim_counts
 from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
 from reentry_gms.paths import config_dir
 from reentry_gms.stability.handling_qualities import load_spec
-from reentry_gms.stability.model import MODELS, StabilityModel
+from reentry_gms.stability.model import MODE_NAMES, MODELS, StabilityModel
 from reentry_gms.trajectory.dynamics import track_ranges
 from reentry_gms.trajectory.path_following import flyability
 from reentry_gms.units import BTU_PER_FT2_S, NMI
@@ -70,6 +72,13 @@ def path_rows() -> list[str]:
     return out
 
 
+@functools.cache
+def _analysis(name: str, model: str):
+    """(trajectory, the model's analysis of it), once per path and model."""
+    tr = load_trajectory(resolve_trajectory(name))
+    return tr, StabilityModel.default(model=model).analyze(tr)
+
+
 def stability_rows() -> list[str]:
     out = [
         "| path | model | P min (t) | Level 3 or worse (overall) | 6-DOF trim: trimmed, all / "
@@ -77,9 +86,8 @@ def stability_rows() -> list[str]:
         "|---|---|---|---|---|",
     ]
     for name in PATHS:
-        tr = load_trajectory(resolve_trajectory(name))
         for m in MODELS:
-            a = StabilityModel.default(model=m).analyze(tr)
+            tr, a = _analysis(name, m)
             pmin, tmin = a.p_minimum()
             trim = "-"
             if m == "sixdof" and trim_counts(a):
@@ -95,8 +103,29 @@ def stability_rows() -> list[str]:
     return out
 
 
+def mode_rows() -> list[str]:
+    """Per path and model: seconds of Level 3 or worse per mode (sum of the sampled runs) and
+    the first such time; "-" where the mode is never Level 3 or worse."""
+    out = [
+        "| path | model | " + " | ".join(f"{m}: L3+ [s] (first)" for m in MODE_NAMES) + " |",
+        "|---|---|" + "---|" * len(MODE_NAMES),
+    ]
+    for name in PATHS:
+        for m in MODELS:
+            _, a = _analysis(name, m)
+            iv = a.level3_or_worse_intervals()
+            cells = [
+                f"{sum(b - t0 for t0, b in iv[mode]):.0f} ({iv[mode][0][0]:.0f} s)"
+                if iv[mode]
+                else "-"
+                for mode in MODE_NAMES
+            ]
+            out.append(f"| {name} | {m} | " + " | ".join(cells) + " |")
+    return out
+
+
 def block() -> str:
-    return "\n".join([BEGIN, "", *path_rows(), "", *stability_rows(), "", END])
+    return "\n".join([BEGIN, "", *path_rows(), "", *stability_rows(), "", *mode_rows(), "", END])
 
 
 def main() -> int:
