@@ -82,3 +82,19 @@ def test_the_advisory_default_is_the_path_ghame_flies_trimmed(rigid_body):
     assert fy.flyable[aero].all()
     assert np.max(np.abs(fy.lift_residual)) < fy.tolerance
     assert fy.flyable.mean() > 0.8
+
+
+def test_a_plan_the_six_dof_trim_cannot_handle_falls_back_to_the_point_mass(orbiter, rigid_body):
+    # the loader accepts a Mach column of 0 (its speed/Mach check is for Mach >= 1); the 6-DOF
+    # Jacobian is then not finite: the point mass's moment balance, said so, never a crash
+    from reentry_gms.io.trajectory_file import Trajectory
+    from reentry_gms.trajectory.path_following import plan_flyability
+
+    traj, _ = orbiter
+    data = {k: v.copy() for k, v in traj.data.items()}
+    data["mach"][:] = 0.0
+    fy, note = plan_flyability(Trajectory(data, traj.reference_length), rigid_body)
+    assert note.startswith("the 6-DOF trim failed on this plan")
+    assert np.isfinite(fy.lift_residual).all() and np.isfinite(fy.elevon_needed).all()
+    fy6, note6 = plan_flyability(traj, rigid_body)
+    assert note6 == "" and np.array_equal(fy6.code, flyability(traj, rigid_body=rigid_body).code)

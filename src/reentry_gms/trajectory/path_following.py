@@ -255,6 +255,25 @@ def flyability(
     return _residual_flags(tc, traj.alpha, lift_res, drag_res, tolerance)
 
 
+def plan_flyability(traj: Trajectory, rigid_body) -> tuple[Flyability, str]:
+    """(flyability with the rigid body's full 6-DOF trim, note): where that trim cannot be
+    computed on this plan (non-finite Jacobians, e.g. a file whose Mach column is 0 at orbital
+    speed), the point mass's moment balance instead and a note saying why ("" otherwise)."""
+    try:
+        with np.errstate(all="ignore"):
+            fy = flyability(traj, rigid_body=rigid_body)
+        if all(
+            np.isfinite(x).all() for x in (fy.elevon_needed, fy.lift_residual, fy.drag_residual)
+        ):
+            return fy, ""
+        why = "not finite"
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        why = str(exc)
+    with np.errstate(all="ignore"):
+        fy = flyability(traj)
+    return fy, f"the 6-DOF trim failed on this plan ({why}): flyability from the point mass"
+
+
 @dataclass(frozen=True)
 class PathFollowing:
     """GHAME's controls on a path, per sample: alpha, bank [rad], the cos(bank) the vertical lift

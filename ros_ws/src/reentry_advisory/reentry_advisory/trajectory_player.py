@@ -44,7 +44,7 @@ from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_play_window, load_trajectory, resolve_trajectory
 from reentry_gms.paths import advisory_trajectory
-from reentry_gms.trajectory.path_following import Flyability, flyability
+from reentry_gms.trajectory.path_following import plan_flyability
 
 # Relative names: a namespaced suite (__ns:=/vehicle1) has its own topics. The clock too, so two
 # suites in one domain do not share a time; in the root namespace it is /clock. Nodes in a
@@ -113,7 +113,7 @@ class TrajectoryPlayer(Node):
                    advisory_trajectory())  # fmt: skip
         self.traj = load_trajectory(path)  # InputError -> main() logs it and exits 2
         # what GHAME must do on this plan (its 6-DOF trim, the lift residual), once per plan
-        self.flyability = plan_flyability(self.traj)
+        self.flyability, note = plan_flyability(self.traj, _rigid_body())
         self.unflyable_published = 0  # flight states published with flyable false
         self.rate_hz = parameters.check_rate("parameter rate_hz", p["rate_hz"])
         self.rtf = parameters.check_rtf("parameter real_time_factor", p["real_time_factor"])
@@ -156,6 +156,8 @@ class TrajectoryPlayer(Node):
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.set("trajectory_file", path)
         self.diag.extra = self._flyability_status
+        if note:
+            self.get_logger().warning(f"{path}: {note}")
         self._flyability_warning = self.flyability.warning(self.traj.t, path)
         if self._flyability_warning:
             self.get_logger().warning(self._flyability_warning)
@@ -455,11 +457,11 @@ class TrajectoryPlayer(Node):
         return resp
 
 
-def plan_flyability(traj) -> Flyability:
-    """GHAME's flyability of the plan with its full 6-DOF trim (what model sixdof rates)."""
+def _rigid_body():
+    """GHAME's 6-DOF rigid body (what model sixdof rates): the trim the plan is checked with."""
     from reentry_gms.stability.rigid_body import RigidBody
 
-    return flyability(traj, rigid_body=RigidBody.default())
+    return RigidBody.default()
 
 
 def main(args: list[str] | None = None) -> int:
