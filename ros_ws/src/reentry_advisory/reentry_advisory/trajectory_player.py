@@ -14,6 +14,11 @@ Services (documented behaviour, tested in tests/ros/test_faults_player.py):
 - ``~/seek`` (reentry_msgs/Seek): the next sample is at the requested mission time; the sequence
   restarts at 0 (as on loop). A seek while paused stays paused. Outside the trajectory: refused.
 
+Each flight state carries what GHAME must do on the plan (its 6-DOF trim's elevon, the lift and
+drag residuals, flyable with a reason code and text), computed once per plan by the core
+(``path_following.plan_flyability``); a plan GHAME cannot fly everywhere is a warning naming the
+first and worst samples and a WARN status "trajectory_player: plan flyability" on /diagnostics.
+
 Before the first sample (and after every resume) the player holds until its flight-state
 publisher is matched with every subscriber the graph knows of and at least ``min_subscribers``,
 so a reliable subscriber that is starting up never misses the first states.
@@ -158,6 +163,7 @@ class TrajectoryPlayer(Node):
         self.diag.extra = self._flyability_status
         if note:
             self.get_logger().warning(f"{path}: {note}")
+        self._flyability_summary = self.flyability.summary(self.traj.t)
         self._flyability_warning = self.flyability.warning(self.traj.t, path)
         if self._flyability_warning:
             self.get_logger().warning(self._flyability_warning)
@@ -300,7 +306,7 @@ class TrajectoryPlayer(Node):
     def _flyability_status(self) -> list[DiagnosticStatus]:
         """The plan's flyability for GHAME, its own status: WARN (with the first and worst
         samples beyond the lift tolerance) while the plan has samples GHAME cannot fly."""
-        doc = self.flyability.summary(self.traj.t)
+        doc = self._flyability_summary
         values = {k: doc[k] for k in ("samples", "flyable", "untrimmable", "lift_beyond_tolerance")}
         values["tolerance_m_s2"] = doc["tolerance_m_s2"]
         for which in ("first", "worst"):
@@ -416,7 +422,7 @@ class TrajectoryPlayer(Node):
             "last_mission_time": self._mission_time(max(self.k - 1, 0)),
             "finished": self.finished,
             "counters": dict(self.diag.counters),
-            "plan_flyability": self.flyability.summary(self.traj.t),
+            "plan_flyability": self._flyability_summary,
             "unflyable_states_published": self.unflyable_published,
         }
         report_summary(self, doc, self.summary_file)
