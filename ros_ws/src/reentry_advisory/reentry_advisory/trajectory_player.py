@@ -283,7 +283,8 @@ class TrajectoryPlayer(Node):
             sample = {c: v[self.k] for c, v in self._block.items()}
         else:
             sample = self.traj.at(t)
-            sample.update(self.flyability.at(self.traj.t, np.array([t])).columns())
+            one = self.flyability.at(self.traj.t, np.array([t])).columns()
+            sample.update({c: v[0] for c, v in one.items()})
         state = conversions.flight_state_msg(sample, self.traj.reference_length, self.seq)
         self.unflyable_published += not state.flyable
         self.state_pub.publish(state)
