@@ -23,7 +23,7 @@ from tests.ros.harness import ROOT, new_domain_id
 WINDOW = ("--start-time", "200", "--end-time", "330")  # 651 states at 5 Hz
 WINDOW_STATES = 651
 WINDOW_10HZ = ("--start-time", "200", "--end-time", "265", "--rate", "10")  # 651 states too
-ENTRY_STATES_5HZ = 9822
+ENTRY_STATES_5HZ = 10168  # the default plan, ghame_min_heat: 0..2033.59 s at 5 Hz
 
 
 def _launch_cmd(out: Path, domain: int | None, *args: str) -> list[str]:
@@ -126,7 +126,7 @@ def test_default_run_with_a_busy_core_is_complete_in_bag_and_rrd(tmp_path):
     for mode in ("short_period", "phugoid", "roll", "spiral", "dutch_roll"):
         assert rrd[f"/roots/{mode}"] == n + 1, mode
     cockpit = _rows(doc)["cockpit frames"]
-    assert rrd["/cockpit/readout"] == cockpit["published"] == 1966  # 0, 1, ..., 1964 s + the last
+    assert rrd["/cockpit/readout"] == cockpit["published"] == 2035  # 0, 1, ..., 2033 s + the last
     rid = doc["recorders"]["rerun_recorder"]["recording_id"]
     assert str(uuid.UUID(rid)) == rid  # a fresh id per run, not a fixed name
 
