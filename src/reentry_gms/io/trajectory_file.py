@@ -541,9 +541,12 @@ def load_sidecar(csv_path: Path | str) -> dict | None:
 
 def resolve_trajectory(name_or_path: Path | str) -> Path:
     """A trajectory CSV by path, or by name: config/trajectories/<name>.csv (e.g.
-    ``ghame_orbiter049``). TrajectoryFileError (listing the shipped names) if neither exists."""
-    from reentry_gms.paths import config_dir
+    ``ghame_orbiter049``); '' is the advisory's default (paths.ADVISORY_TRAJECTORY).
+    TrajectoryFileError (listing the shipped names) if neither exists."""
+    from reentry_gms.paths import advisory_trajectory, config_dir
 
+    if name_or_path == "":
+        return advisory_trajectory()
     path = Path(name_or_path)
     if path.exists() or path.suffix == ".csv" or len(path.parts) > 1:
         return path

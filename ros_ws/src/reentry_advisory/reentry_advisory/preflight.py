@@ -46,12 +46,15 @@ class Preflight:
         (load_trajectory, check_play_window) before any node starts: a file the player would
         refuse (negative or absurd times, ...) or a start/end it cannot play is one InputError
         line naming the file and row or the parameter (exit 2)."""
-        from reentry_gms.io.trajectory_file import check_play_window, load_trajectory
-        from reentry_gms.paths import default_trajectory
+        from reentry_gms.io.trajectory_file import (
+            check_play_window,
+            load_trajectory,
+            resolve_trajectory,
+        )
 
         player = "trajectory_player"
         path = self.opts.trajectory or self._param(params_doc, player, "trajectory_file")
-        traj = load_trajectory(Path(path) if path else default_trajectory())
+        traj = load_trajectory(resolve_trajectory(path or ""))
         window = []
         for name, given, default in (
             ("start_time", self.opts.start_time, 0.0),
@@ -70,8 +73,7 @@ class Preflight:
         of another trajectory or of another model is one InputError line naming the file and the
         key (exit 2). Returns the node parameter for --dispersion-summary ([] without)."""
         from reentry_gms.advisory.dispersion_band import DispersionBand
-        from reentry_gms.io.trajectory_file import load_trajectory
-        from reentry_gms.paths import default_trajectory
+        from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
 
         given = self.opts.dispersion_summary
         files = {}
@@ -85,7 +87,7 @@ class Preflight:
                 files[node] = value
         if not files:
             return []
-        traj_path = Path(self.opts.trajectory) if self.opts.trajectory else default_trajectory()
+        traj_path = resolve_trajectory(self.opts.trajectory or "")
         traj = load_trajectory(traj_path)
         from reentry_gms.stability.model import DEFAULT_MODEL
 

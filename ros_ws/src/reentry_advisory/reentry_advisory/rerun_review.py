@@ -91,6 +91,7 @@ from reentry_gms.review.style import (
     level_text,
     root_xy,
 )
+from reentry_gms.trajectory.path_following import reason
 
 BATCH_TICK_S = 1.0
 """[s wall] Rerun's chunk batcher tick: rows logged within it go out as one chunk per entity
@@ -158,6 +159,7 @@ class ReviewRecording:
         self._hq: HqStep | None = None
         self._track: list[tuple[float, float]] = []  # flown ground track [deg]
         self._track_t = -np.inf
+        self._plan_note = ""  # "plan not flyable: ..." of the latest flight state
         # entity -> (mission times, xi, log times, values); roots: values are (n, 2) blocks
         self._series: dict[str, tuple[list, list, list, list]] = {}
         self._pending_rows = 0
@@ -467,6 +469,8 @@ class ReviewRecording:
             lines.append("aerodynamics extrapolated")
         if s.replans:
             lines.append(f"**RE-PLAN: look-ahead from plan {s.replans + 1} of the run**")
+        if self._plan_note:
+            lines.append(f"**{self._plan_note}**")
         lines.append(
             f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
             f"height P - {self.p_ref:.2f} (y axis; 0 is P = {self.p_ref:.2f}); red band: "
@@ -523,6 +527,10 @@ class ReviewRecording:
         """The flight context (SI in, display units out: see FLIGHT_SERIES) and the ground track."""
         self._xi = float(s.xi)
         self._log_ns = s.log_time_ns
+        note = reason(int(s.unflyable_code), s.elevon_needed, s.lift_residual, s.drag_residual)
+        if bool(note) != bool(self._plan_note):  # into or out of an unflyable stretch
+            self.text(s.mission_time, note or "plan flyable again", "WARN" if note else "INFO")
+        self._plan_note = note
         for key, _label, factor, _unit in FLIGHT_SERIES:
             self._row(flight_entity(key), s.mission_time, factor * float(getattr(s, key)))
         latlon = (math.degrees(s.latitude), math.degrees(s.longitude))

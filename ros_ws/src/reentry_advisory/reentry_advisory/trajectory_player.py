@@ -14,6 +14,11 @@ Services (documented behaviour, tested in tests/ros/test_faults_player.py):
 - ``~/seek`` (reentry_msgs/Seek): the next sample is at the requested mission time; the sequence
   restarts at 0 (as on loop). A seek while paused stays paused. Outside the trajectory: refused.
 
+Each flight state carries what GHAME must do on the plan (its 6-DOF trim's elevon, the lift and
+drag residuals, flyable with a reason code and text), computed once per plan by the core
+(``path_following.plan_flyability``); a plan GHAME cannot fly everywhere is a warning naming the
+first and worst samples and a WARN status "trajectory_player: plan flyability" on /diagnostics.
+
 Before the first sample (and after every resume) the player holds until its flight-state
 publisher is matched with every subscriber the graph knows of and at least ``min_subscribers``,
 so a reliable subscriber that is starting up never misses the first states.
@@ -26,7 +31,7 @@ import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
@@ -43,8 +48,13 @@ from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
 from reentry_advisory.run_guard import RUN_ID_SPEC
 from reentry_gms.errors import InputError
-from reentry_gms.io.trajectory_file import MAX_TIME_S, check_play_window, load_trajectory
-from reentry_gms.paths import default_trajectory
+from reentry_gms.io.trajectory_file import (
+    MAX_TIME_S,
+    check_play_window,
+    load_trajectory,
+    resolve_trajectory,
+)
+from reentry_gms.trajectory.path_following import plan_flyability
 
 # Relative names: a namespaced suite (__ns:=/vehicle1) has its own topics. The clock too, so two
 # suites in one domain do not share a time; in the root namespace it is /clock. Nodes in a
@@ -63,7 +73,12 @@ Spec = parameters.Spec
 # rate_hz, real_time_factor and loop change at runtime (_on_set_parameters). The params file sets
 # 100x for make run; a player started by hand plays at 1x.
 PARAMETERS = {
-    "trajectory_file": Spec("", "trajectory CSV ('' = the embedded entry)", **RO),
+    "trajectory_file": Spec(
+        "",
+        "trajectory CSV, or a shipped one by name (ghame_min_heat, ghame_orbiter049, "
+        "orbiter049_min_heat); '' = ghame_min_heat",
+        **RO,
+    ),
     "rate_hz": Spec(
         5.0, "[1/s mission] flight states per mission second", (0.1, parameters.MAX_RATE_HZ)
     ),
@@ -117,8 +132,11 @@ class TrajectoryPlayer(Node):
     def __init__(self) -> None:
         super().__init__("trajectory_player")
         p = parameters.declare(self, PARAMETERS)
-        path = p["trajectory_file"] or str(default_trajectory())
+        path = str(resolve_trajectory(p["trajectory_file"]))
         self.traj = load_trajectory(path)  # InputError -> main() logs it and exits 2
+        # what GHAME must do on this plan (its 6-DOF trim, the lift residual), once per plan
+        self.flyability, note = plan_flyability(self.traj, _rigid_body())
+        self.unflyable_published = 0  # flight states published with flyable false
         self.rate_hz = parameters.check_rate("parameter rate_hz", p["rate_hz"])
         self.rtf = parameters.check_rtf("parameter real_time_factor", p["real_time_factor"])
         t_first, t_last = float(self.traj.t[0]), float(self.traj.t[-1])
@@ -159,6 +177,13 @@ class TrajectoryPlayer(Node):
         self.create_service(Seek, "~/seek", self._on_seek)
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.set("trajectory_file", path)
+        self.diag.extra = self._flyability_status
+        if note:
+            self.get_logger().warning(f"{path}: {note}")
+        self._flyability_summary = self.flyability.summary(self.traj.t)
+        self._flyability_warning = self.flyability.warning(self.traj.t, path)
+        if self._flyability_warning:
+            self.get_logger().warning(self._flyability_warning)
         # its own clock (diagnostics stamps) from a validated /clock: another publisher's too
         self.mission = MissionClock(self, self.diag)
         self.mission.set_plan_span(t_first, t_last)
@@ -203,6 +228,7 @@ class TrajectoryPlayer(Node):
         times = t0 + np.arange(n) / self.rate_hz
         block = self.traj.at(times)
         block["t"] = times
+        block.update(self.flyability.at(self.traj.t, times).columns())
         self._block = block
 
     def _mission_time(self, k: int) -> float:
@@ -275,14 +301,16 @@ class TrajectoryPlayer(Node):
             self.clock_pub.publish(clock)
             self.clock_published += 1
             self._last_clock_wall = now
-        sample = (
-            {c: v[self.k] for c, v in self._block.items()}
-            if self.k < len(self._block["t"])
-            else self.traj.at(t)
-        )
+        if self.k < len(self._block["t"]):
+            sample = {c: v[self.k] for c, v in self._block.items()}
+        else:
+            sample = self.traj.at(t)
+            one = self.flyability.at(self.traj.t, np.array([t])).columns()
+            sample.update({c: v[0] for c, v in one.items()})
         state = conversions.flight_state_msg(
             sample, self.traj.reference_length, self.seq, self.run_id, self.plan_digest
         )
+        self.unflyable_published += not state.flyable
         self.state_pub.publish(state)
         self.fix_pub.publish(conversions.nav_sat_fix(state))
         self.fix_published += 1
@@ -298,6 +326,30 @@ class TrajectoryPlayer(Node):
         self.diag.set("sequence", self.seq)
         self.diag.set("mission_time", round(self._mission_time(max(self.k - 1, 0)), 6))
         self.diag.set("max_samples_due_at_once", self.max_behind)
+        self.diag.set("unflyable_states_published", self.unflyable_published)
+
+    def _flyability_status(self) -> list[DiagnosticStatus]:
+        """The plan's flyability for GHAME, its own status: WARN (with the first and worst
+        samples beyond the lift tolerance) while the plan has samples GHAME cannot fly."""
+        doc = self._flyability_summary
+        values = {k: doc[k] for k in ("samples", "flyable", "untrimmable", "lift_beyond_tolerance")}
+        values["tolerance_m_s2"] = doc["tolerance_m_s2"]
+        for which in ("first", "worst"):
+            if which in doc:
+                values[f"{which}_lift_residual_t_s"] = doc[which]["t"]
+                values[f"{which}_lift_residual_m_s2"] = round(doc[which]["lift_residual"], 4)
+        values["unflyable_states_published"] = self.unflyable_published
+        unflyable = doc["flyable"] < doc["samples"]
+        return [
+            DiagnosticStatus(
+                level=DiagnosticStatus.WARN if unflyable else DiagnosticStatus.OK,
+                name=f"{self.get_name()}: plan flyability",
+                message=self._flyability_warning
+                or f"plan flyable by GHAME at all {doc['samples']} samples",
+                hardware_id=self.diag.hardware_id,
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+            )
+        ]
 
     def _at_end(self) -> None:
         if self.loop:
@@ -397,6 +449,8 @@ class TrajectoryPlayer(Node):
             "counters": dict(self.diag.counters),
             "run_id": self.run_id,
             "plan_digest": self.plan_digest,
+            "plan_flyability": self._flyability_summary,
+            "unflyable_states_published": self.unflyable_published,
         }
         report_summary(self, doc, self.summary_file)
 
@@ -434,6 +488,13 @@ class TrajectoryPlayer(Node):
         resp.success, resp.message = True, f"seeked to t = {t:.3f} s"
         self.get_logger().info(resp.message)
         return resp
+
+
+def _rigid_body():
+    """GHAME's 6-DOF rigid body (what model sixdof rates): the trim the plan is checked with."""
+    from reentry_gms.stability.rigid_body import RigidBody
+
+    return RigidBody.default()
 
 
 def main(args: list[str] | None = None) -> int:
