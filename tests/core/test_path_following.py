@@ -131,8 +131,9 @@ def test_check_warns_on_a_plan_for_another_vehicle_and_does_not_fail(capsys):
 
     assert main(["trajectory", "check", "orbiter049_min_heat", "--vehicle", "ghame"]) == 0
     err = capsys.readouterr().err
-    assert "warning:" in err and "first t = 876 s" in err and "worst t = 1913 s" in err
-    assert "1704 untrimmable" in err
+    # measured on the C2 deck with C2 control surfaces (1913 s and 1704 with bilinear controls)
+    assert "warning:" in err and "first t = 876 s" in err and "worst t = 1911 s" in err
+    assert "1699 untrimmable" in err
 
 
 def test_an_unknown_trajectory_name_is_one_line_exit_2(capsys):
@@ -214,7 +215,9 @@ def test_analyze_takes_a_shipped_trajectory_by_name(tmp_path, capsys):
     doc = json.loads((out / "summary.json").read_text())
     assert doc["trajectory"].endswith("ghame_orbiter049.csv")
     fly = doc["flyability_ghame"]
-    assert fly["samples"] == 1966 and fly["untrimmable"] == 1482
+    sidecar = json.loads((TRAJ / "ghame_orbiter049.json").read_text())  # written by ghame_on_path
+    stated = sidecar["flyability_of_the_flown_file"]
+    assert fly["samples"] == 1966 and fly["untrimmable"] == stated["untrimmable"]
     assert "warning:" in capsys.readouterr().err
 
 
