@@ -238,7 +238,12 @@ LOCK_NAME = ".reentry_advisory.lock"
 
 
 class FolderInUseError(UnsafeOutputError):
-    """The output folder is locked by another run. str() names the folder and the holder."""
+    """The lock is held by another run. str() names the folder and the holder; ``holder`` is
+    what the holder wrote in the lock file (e.g. "pid 1234")."""
+
+    def __init__(self, message: str, holder: str = "") -> None:
+        super().__init__(message)
+        self.holder = holder
 
 
 @dataclass
@@ -255,19 +260,27 @@ class FolderLock:
             self.fd = None
 
 
-def lock_folder(folder: str | Path, what: str = "--out") -> FolderLock:
-    """Take the exclusive lock of output folder ``folder`` (which exists), or raise: a second run
-    on the same folder (FolderInUseError, naming the holder's pid), a folder the system refuses
-    to write in (UnwritableOutputError: read-only file system, immutable, no permission), a lock
-    file that is a link or has other names (UnsafeOutputError). The lock file holds the pid."""
+def lock_folder(
+    folder: str | Path,
+    what: str = "--out",
+    name: str = LOCK_NAME,
+    note: str = "",
+    probe: bool = True,
+) -> FolderLock:
+    """Take the exclusive lock ``folder/name`` (the folder exists), or raise: a second run on
+    the same lock (FolderInUseError, naming the holder), a folder the system refuses to write
+    in (UnwritableOutputError: read-only file system, immutable, no permission), a lock file
+    that is a link or has other names (UnsafeOutputError). The lock file holds ``note`` (default
+    "pid N"); ``probe``: also check that new files can be created in the folder."""
     folder = Path(folder)
-    shown = folder / LOCK_NAME
+    shown = folder / name
+    note = note or f"pid {os.getpid()}"
     try:
         dfd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
     except OSError as exc:
         raise UnwritableOutputError(f"{what} {folder}: cannot open it ({exc.strerror})") from None
     try:
-        fd = os.open(LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC,
+        fd = os.open(name, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC,
                      FILE_MODE, dir_fd=dfd)  # fmt: skip
     except OSError as exc:
         if exc.errno == errno.ELOOP:
@@ -284,19 +297,21 @@ def lock_folder(folder: str | Path, what: str = "--out") -> FolderLock:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "?"
+            holder = os.pread(fd, 200, 0).decode("ascii", "replace").strip()[:120] or "?"
             raise FolderInUseError(
-                f"{what} {folder}: in use by another run (pid {holder:.20}); wait for it to "
-                "end or choose another folder"
+                f"{what} {folder}: in use by another run ({holder}); wait for it to "
+                "end or choose another folder",
+                holder,
             ) from None
         try:
             os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            os.pwrite(fd, f"{note}\n".encode(), 0)
         except OSError as exc:
             raise UnwritableOutputError(
                 f"{what} {folder}: cannot write in it ({exc.strerror})"
             ) from None
-        _probe_write(folder, what)
+        if probe:
+            _probe_write(folder, what)
     except BaseException:
         os.close(fd)
         raise

@@ -12,11 +12,11 @@ id), for the refusal's line.
 
 from __future__ import annotations
 
-import fcntl
 import os
 from pathlib import Path
 
 from reentry_gms.errors import InputError
+from reentry_gms.io import safe_paths
 
 
 def lock_dir() -> Path:
@@ -34,35 +34,36 @@ class DomainLock:
         self.namespace = namespace.strip("/")
         ns = "-" + self.namespace.replace("/", "+") if self.namespace else ""
         self.path = (directory or lock_dir()) / f"domain-{self.domain_id}{ns}.lock"
-        self._fd: int | None = None
+        self._lock: safe_paths.FolderLock | None = None
 
     def acquire(self, run_id: str) -> None:
-        """Take the lock; InputError (one line, exit 2) if another launch holds it."""
+        """Take the lock (safe_paths.lock_folder); InputError (one line, exit 2) if another
+        launch holds it."""
         try:
             self.path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600)
         except OSError as exc:
             raise InputError(f"cannot open the domain lock {self.path}: {exc.strerror}") from exc
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "unknown"
-            os.close(fd)
+            self._lock = safe_paths.lock_folder(
+                self.path.parent,
+                "the domain lock folder",
+                name=self.path.name,
+                note=f"pid {os.getpid()}, run {run_id}",
+                probe=False,
+            )
+        except safe_paths.FolderInUseError as exc:
             where = f" namespace /{self.namespace}" if self.namespace else ""
             raise InputError(
                 f"ROS_DOMAIN_ID={self.domain_id}{where} is in use by another reentry-advisory "
-                f"launch on this host ({holder}); run this one on another domain (--domain-id N "
-                f"or ROS_DOMAIN_ID=N) or namespace, or stop the other"
+                f"launch on this host ({exc.holder}); run this one on another domain "
+                "(--domain-id N or ROS_DOMAIN_ID=N) or namespace, or stop the other"
             ) from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"pid {os.getpid()}, run {run_id}\n".encode(), 0)
-        self._fd = fd
 
     def release(self) -> None:
-        if self._fd is not None:
-            os.close(self._fd)  # closing the file drops the flock
-            self._fd = None
+        if self._lock is not None:
+            self._lock.release()  # closing the file drops the flock
+            self._lock = None
 
     @property
     def held(self) -> bool:
-        return self._fd is not None
+        return self._lock is not None
