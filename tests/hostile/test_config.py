@@ -14,8 +14,9 @@ from tests.ros.harness import ROOT, NodeProcess
 BAD_PARAMS = [  # (exe, parameter YAML, words the one error line must hold)
     ("gms_analyzer", "diagnostics_period_s: -1.0", ["diagnostics_period_s", "0.1"]),
     ("hq_monitor", "diagnostics_period_s: 0.0", ["diagnostics_period_s", "0.1"]),
-    ("gms_analyzer", "window_future_s: 1.0e12", ["bars", "at most 10000"]),
-    ("gms_analyzer", "window_step_s: 1.0e-6", ["bars", "at most 10000"]),
+    ("gms_analyzer", "window_future_s: 1.0e12", ["window_future_s", "Max: 3600.0"]),
+    ("gms_analyzer", "window_step_s: 1.0e-6", ["window_step_s", "Min: 0.001"]),
+    ("gms_analyzer", "window_step_s: 0.001", ["bars", "at most 10000"]),  # in range: 90,001 bars
     ("gms_analyzer", "window_step_s: .nan", ["window_step_s"]),
     ("gms_analyzer", "window_past_s: fast", ["window_past_s", "expected a number"]),
     ("mcap_recorder", "compression: gzip", ["compression", "zstd, lz4, none"]),

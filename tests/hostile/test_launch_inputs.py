@@ -49,7 +49,7 @@ def _refused_before_start(tmp_path, *args: str) -> str:
         (["--start-time", "nan"], ["--start-time nan", "not a finite time"]),
         (["--start-time", "inf"], ["--start-time inf", "not a finite time"]),
         (["--end-time=-inf"], ["--end-time -inf", "not a finite time"]),
-        (["--start-time", "5000"], ["start_time 5000", "[0, 1964"]),
+        (["--start-time", "5000"], ["start_time 5000", "[0, 2033.59"]),  # ghame_min_heat
         (["--start-time", "400", "--end-time", "300"], ["end_time 300", ">= the start 400"]),
     ],
     ids=["start nan", "start inf", "end -inf", "start past the end", "end before start"],

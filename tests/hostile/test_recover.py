@@ -68,12 +68,13 @@ def _sequences(path: Path) -> list[int]:
 
 @pytest.fixture
 def bag14(tmp_path) -> tuple[Path, list]:
-    """A finished bag of 14 chunks (FlightState, zstd) and what each chunk holds."""
+    """A finished bag of about 14 chunks (FlightState, zstd; the count follows the message's
+    size) and what each chunk holds."""
     from mcap.writer import CompressionType
 
     path = write_bag(tmp_path / "in.mcap", n=140, compression=CompressionType.ZSTD, chunk_size=2000)
     chunks = _chunks(path)
-    assert len(chunks) == 14, len(chunks)
+    assert len(chunks) >= 10, len(chunks)
     return path, chunks
 
 
@@ -86,12 +87,13 @@ def test_one_flipped_byte_in_chunk_0_loses_chunk_0_only(tmp_path, bag14):
     rc, out, err = _recover_cli(path, tmp_path / "fixed.mcap")
     got = _sequences(tmp_path / "fixed.mcap")
     expected = [s for _, _, seqs in chunks[1:] for s in seqs]
-    print(f"14 chunks, 140 sent, chunk 0 ({len(seqs0)} messages) flipped: recovered "
+    print(f"{len(chunks)} chunks, 140 sent, chunk 0 ({len(seqs0)} messages) flipped: recovered "
           f"{len(got)} of {len(expected)} intact, exit {rc}")  # fmt: skip
-    assert got == expected  # 13 chunks: every message of every intact chunk, in order
+    assert got == expected  # every message of every intact chunk, in order
     assert rc == 0, (out, err)
     assert "chunk 0 at offset" in out and "CRC mismatch" in out
-    assert f"recovered {len(expected)} of {len(expected)} messages in 13 intact chunk" in out
+    n = len(chunks) - 1
+    assert f"recovered {len(expected)} of {len(expected)} messages in {n} intact chunk" in out
 
 
 def test_chunk_0_flipped_in_a_truncated_file_recovers_nothing_exit_1(tmp_path, bag14):

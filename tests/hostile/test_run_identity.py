@@ -410,8 +410,10 @@ def test_a_replan_from_the_runs_own_player_is_taken_counted_and_shown(ros, domai
         assert ros.spin_until(lambda: len(c.stability) >= 1, 20), analyzer.output
         second = conversions.plan_msg(replanned, run_id="run-t")
         plan_pub.publish(second)
-        plan_pub.publish(conversions.plan_msg(replanned, run_id="run-u"))
         analyzer.wait_for_line(lambda line: "re-plan" in line, timeout=30)
+        # only after the re-plan is taken: the plan topic keeps the last plan (depth 1), so a
+        # plan published right behind it could replace it before the nodes take it
+        plan_pub.publish(conversions.plan_msg(replanned, run_id="run-u"))
         assert ros.spin_until(
             lambda: sum("plan analysed" in line for line in list(analyzer.lines)) >= 2, 60
         ), analyzer.output

@@ -165,9 +165,18 @@ def test_two_namespaced_suites_in_one_domain_do_not_cross_talk(cli, tmp_path):
     for ns, (t0, t1, rtf) in windows.items():
         logs[ns] = tmp_path / f"{ns}.log"
         cli.start(
-            logs[ns], ROS2, "launch", PKG, LAUNCH_FILE, f"namespace:={ns}", f"rtf:={rtf}",
-            f"start_time:={t0}", f"end_time:={t1}", "record:=false",
-        )  # fmt: skip
+            logs[ns],
+            ROS2,
+            "launch",
+            PKG,
+            LAUNCH_FILE,
+            f"namespace:={ns}",
+            f"rtf:={rtf}",
+            f"start_time:={t0}",
+            f"end_time:={t1}",
+            "record:=false",
+            f"out:={tmp_path / ns}",
+        )  # fmt: skip  (each suite its own --out: a second run on one --out is refused)
     for p, log in cli.background:
         assert p.wait(timeout=400) == 0, _tail(log)
     for ns, (t0, t1, _) in windows.items():

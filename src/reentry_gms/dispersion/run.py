@@ -400,7 +400,8 @@ def _dashboard_url(client) -> str | None:
     host = client.scheduler.address.split("://", 1)[-1].rsplit(":", 1)[0]
     url = f"http://{host}:{port}/status"
     try:
-        with urllib.request.urlopen(url, timeout=2) as page:
+        # a 404 (no dashboard) answers at once; the page itself can take seconds on a busy host
+        with urllib.request.urlopen(url, timeout=15) as page:
             return url if page.status == 200 else None
     except (urllib.error.URLError, OSError):
         return None
