@@ -18,6 +18,13 @@ from reentry_gms.stability.perturbation import Perturbation
 from reentry_gms.stability.quartic import quartic_roots
 
 TOL = 1e-12
+# model sixdof: its roots are eigenvalues of the 9x9 Jacobian (the quartics' coefficients are
+# formed from them), which the batch and evaluate() form in two calls of the compiled function
+# (a batch of states and one state); rounding differences of A at eps ||A|| move an eigenvalue by
+# its condition number times that (non-normal A: measured up to 2.5e-12 of the mode's scale on
+# this entry on an AMD EPYC, against 1e-12 for the closed-form quartics). SIXDOF_EIG_TOL allows
+# condition numbers up to ~4e5 and still catches a 1e-8 change of a root.
+SIXDOF_EIG_TOL = 1e-10
 # zeta, the separations and (time constants)^-1 = -Re k are compared on the scale of the mode's
 # roots |k| (they are differences of root components: ill-conditioned relative to themselves
 # where Re k << |k|, e.g. the consistent model's phugoid, Re k = -2e-7, |k| = 1.7e-3 1/s)
@@ -103,9 +110,11 @@ def _assert_same(b, d: int, i: int, r) -> None:
         return
     for name in ("p", "p_damping", "omega1", "omega0", "n_alpha"):
         assert _close(b.__dict__[name][d, i], getattr(r, name), 0.0), (where, name)
+    eig_tol = SIXDOF_EIG_TOL if r.sixdof is not None else 0.0
     for w, ref in ((b.w_lon, r.longitudinal_polynomial), (b.w_lat, r.lateral_polynomial)):
         scale = max(abs(v) for v in ref)
-        assert all(_close(w[d, i, j], ref[j], scale) for j in range(4)), where
+        assert all(_close(w[d, i, j], ref[j], scale) or abs(w[d, i, j] - ref[j]) <= eig_tol * scale
+                   for j in range(4)), where  # fmt: skip
     for k, ref in zip(b.clock_roots[d, i], r.clock_roots_per_s, strict=True):
         per_s = r.clock_roots_per_s[0] / r.clock_roots[0] if r.clock_roots[0] else 1.0
         assert abs(k - ref) <= TOL * abs(ref), where
@@ -117,7 +126,7 @@ def _assert_same(b, d: int, i: int, r) -> None:
         roots = a.roots[d, i, : len(m.roots)]
         lon = name in LONGITUDINAL
         w, ref = (b.w_lon, r.longitudinal_polynomial) if lon else (b.w_lat, r.lateral_polynomial)
-        slack = root_slack(w[d, i], ref, m.roots)
+        slack = root_slack(w[d, i], ref, m.roots) + eig_tol * scale
         assert _same_roots(roots, m.roots, scale, slack), (where, name, roots, m.roots, slack)
         for f in FIGURES:
             x, y = float(getattr(a, f)[d, i]), float(getattr(m, f))
@@ -235,12 +244,14 @@ def assert_same_result(a, r) -> None:
         (*a.clock_roots, *a.clock_roots_per_s), (*r.clock_roots, *r.clock_roots_per_s), strict=True
     ):
         assert abs(x - y) <= TOL * abs(y), where
+    eig_tol = SIXDOF_EIG_TOL if r.sixdof is not None else 0.0
     for w, ref in (
         (a.longitudinal_polynomial, r.longitudinal_polynomial),
         (a.lateral_polynomial, r.lateral_polynomial),
     ):
         scale = max(abs(v) for v in ref)
-        assert all(_close(x, y, scale) for x, y in zip(w, ref, strict=True)), where
+        assert all(_close(x, y, scale) or abs(x - y) <= eig_tol * scale
+                   for x, y in zip(w, ref, strict=True)), where  # fmt: skip
     assert a.derivatives.keys() == r.derivatives.keys()
     for name, y in r.derivatives.items():
         assert _close(a.derivatives[name], y, 0.0), (where, name)
@@ -255,7 +266,7 @@ def assert_same_result(a, r) -> None:
             if lon
             else (a.lateral_polynomial, r.lateral_polynomial)
         )
-        slack = root_slack(np.asarray(w), ref, m.roots)
+        slack = root_slack(np.asarray(w), ref, m.roots) + eig_tol * scale
         assert _same_roots(x.roots, m.roots, scale, slack), (where, name, x.roots, m.roots)
         for f in FIGURES:
             p, q = float(getattr(x, f)), float(getattr(m, f))

@@ -358,6 +358,24 @@ def modes_problem(
     return ""
 
 
+MAX_MODEL_ROOTS = 9  # the 6-DOF Jacobian's states
+
+
+def roots_problem(names: Sequence[str], real: Sequence[float], imag: Sequence[float]) -> str:
+    """'' for a usable list of a linear model's roots (ModalState root_modes, all_roots_real,
+    all_roots_imag), else the reason: equal lengths, at most MAX_MODEL_ROOTS, every part finite,
+    names at most 40 characters."""
+    if not len(names) == len(real) == len(imag):
+        return f"{len(names)} root modes, {len(real)} real and {len(imag)} imaginary parts"
+    if len(names) > MAX_MODEL_ROOTS:
+        return f"{len(names)} roots, at most {MAX_MODEL_ROOTS}"
+    if not all(math.isfinite(x) for x in (*real, *imag)):
+        return "a root is not finite"
+    if any(len(n) > 40 for n in names):
+        return "a root's mode name is longer than 40 characters"
+    return ""
+
+
 def _finite(*values: float) -> bool:
     return all(math.isfinite(float(v)) for v in values)
 

@@ -65,7 +65,6 @@ from reentry_gms.stability.vehicle import Vehicle, load_vehicle
 from reentry_gms.stability.verdict import (
     StabilityVerdict,
     verdict_of_eigenvalues,
-    verdict_of_modes,
 )
 
 __all__ = [
@@ -159,9 +158,18 @@ class SampleResult:
         time to double: model sixdof from every eigenvalue of the 9-state Jacobian (the height
         mode included, each root under the name its eigenvector gives), the others from the
         five modes' roots."""
+        names, roots = self.named_roots
+        return verdict_of_eigenvalues(roots, names)
+
+    @property
+    def named_roots(self) -> tuple[tuple[str, ...], tuple[complex, ...]]:
+        """Every root of the linear model [1/s] and the mode of each: model sixdof the nine
+        eigenvalues of the Jacobian under their eigenvector names ("" unnamed), the others the
+        five modes' roots (conjugates listed once). What ``verdict`` counts."""
         if self.sixdof is not None:
-            return verdict_of_eigenvalues(self.sixdof.eigenvalues, self.sixdof.mode_of_eigenvalue)
-        return verdict_of_modes(self.modes)
+            return tuple(self.sixdof.mode_of_eigenvalue), tuple(self.sixdof.eigenvalues)
+        pairs = [(name, complex(r)) for name, m in self.modes.items() for r in m.roots]
+        return tuple(n for n, _ in pairs), tuple(r for _, r in pairs)
 
 
 @dataclass(frozen=True)

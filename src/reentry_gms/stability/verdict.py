@@ -108,8 +108,3 @@ def verdict_of_eigenvalues(
     for lam, name in zip(eigenvalues, mode_of_eigenvalue, strict=True):
         roots.setdefault(name or "unnamed root", []).append(complex(lam))
     return stability_verdict(roots)
-
-
-def verdict_of_modes(modes: Mapping) -> StabilityVerdict:
-    """The verdict of a SampleResult's modes (name -> ModeResult, whose ``roots`` are used)."""
-    return stability_verdict({name: m.roots for name, m in modes.items()})

@@ -210,18 +210,26 @@ def modal_state_msg(state: FlightState, result, invalid_reason: str = "") -> Mod
     msg.valid = bool(result.valid)
     msg.invalid_reason = invalid_reason or "; ".join(result.reasons)
     msg.modes = [mode_msg(m) for m in result.modes.values()]
+    names, roots = result.named_roots
+    msg.root_modes = list(names)
+    msg.all_roots_real = [finite(r.real) for r in roots]
+    msg.all_roots_imag = [finite(r.imag) for r in roots]
     msg.dynamic_pressure = finite(result.dynamic_pressure)
     msg.hq_assessed = bool(result.valid and result.hq_assessed)
     msg.hq_reason = str(result.hq_reason)
     return msg
 
 
-def mode_roots(modes) -> dict[str, list[complex]]:
-    """Mode name -> roots [1/s] of received Mode messages (conjugates listed once)."""
-    return {
-        m.name: [complex(re, im) for re, im in zip(m.roots_real, m.roots_imag, strict=True)]
-        for m in modes
-    }
+def named_roots(msg: ModalState) -> tuple[list[str], list[complex]]:
+    """A received ModalState's every root [1/s] and the mode of each (checked by
+    input_checks.roots_problem); a message without them (an older bag): the modes' roots."""
+    if msg.root_modes:
+        return list(msg.root_modes), [
+            complex(re, im) for re, im in zip(msg.all_roots_real, msg.all_roots_imag, strict=True)
+        ]
+    pairs = [(m.name, complex(re, im)) for m in msg.modes
+             for re, im in zip(m.roots_real, m.roots_imag, strict=True)]  # fmt: skip
+    return [n for n, _ in pairs], [r for _, r in pairs]
 
 
 @dataclass(frozen=True)

@@ -52,11 +52,11 @@ from reentry_gms.advisory.hq_regions import (
     PlanRegions,
     plan_regions,
 )
-from reentry_gms.advisory.input_checks import StampGate, modes_problem
+from reentry_gms.advisory.input_checks import StampGate, modes_problem, roots_problem
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
 from reentry_gms.stability.model import DEFAULT_MODEL, MODELS
-from reentry_gms.stability.verdict import StabilityVerdict, stability_verdict
+from reentry_gms.stability.verdict import StabilityVerdict, verdict_of_eigenvalues
 
 MAX_BATCH = 200  # messages taken per callback when the monitor has fallen behind
 
@@ -181,7 +181,9 @@ class HqMonitor(Node):
         self.diag.count("modes_received")
         modes = [conversions.mode_dict(m) for m in msg.modes]
         stamp = conversions.seconds(msg.header.stamp)
-        problem = modes_problem(msg.mission_time, msg.xi, modes, stamp)
+        problem = modes_problem(msg.mission_time, msg.xi, modes, stamp) or roots_problem(
+            msg.root_modes, msg.all_roots_real, msg.all_roots_imag
+        )
         if problem:  # malformed: counted and dropped, nothing published
             self.diag.problem("dropped_malformed", f"modes {msg.sequence}: {problem}")
             return
@@ -205,7 +207,8 @@ class HqMonitor(Node):
             for m in msg.modes:  # validated: known names, Levels 0..4
                 self.levels[m.name] = int(m.level)
                 self.reasons[m.name] = _describe(m) if msg.hq_assessed else msg.hq_reason
-            verdict = stability_verdict(conversions.mode_roots(msg.modes))
+            names, roots = conversions.named_roots(msg)
+            verdict = verdict_of_eigenvalues(roots, names)
         else:
             self.diag.count("modes_invalid")
         self.verdict = verdict

@@ -21,3 +21,10 @@ string hq_reason                # "" when assessed, else e.g. "not assessed: rea
 # Consumers answer and record only their own run's messages.
 string run_id
 string plan_digest
+
+# Every root of the linear model and the mode of each, what the stability verdict counts
+# (reentry_gms.stability.verdict): model sixdof the nine eigenvalues of the Jacobian, the height
+# mode included ("" = a root no eigenvector names); the other models the roots of `modes`.
+string[] root_modes
+float64[] all_roots_real        # [1/s]
+float64[] all_roots_imag        # [1/s]
