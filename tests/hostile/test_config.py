@@ -24,10 +24,11 @@ BAD_PARAMS = [  # (exe, parameter YAML, words the one error line must hold)
     ("trajectory_player", "rate_hz: .inf", ["rate_hz", "1000"]),
     ("trajectory_player", "rate_hz: 1.0e6", ["rate_hz", "1000"]),
     ("trajectory_player", "real_time_factor: 0", ["real_time_factor"]),
-    # issue 24 cases 8 and 10: nan was a ValueError traceback, 5000 and 400..300 one state, exit 0
-    ("trajectory_player", "start_time: .nan", ["start_time", "[0, 2033.59] s"]),
+    # nan was a ValueError traceback, 5000 and 400..300 played one state with exit 0; nan and
+    # -5 fail the parameter's range, 5000 (in range) the plan's span (ghame_min_heat)
+    ("trajectory_player", "start_time: .nan", ["start_time", "Max: 10000.0"]),
     ("trajectory_player", "start_time: 5000.0", ["start_time", "[0, 2033.59] s"]),
-    ("trajectory_player", "start_time: -5.0", ["start_time", "[0, 2033.59] s"]),
+    ("trajectory_player", "start_time: -5.0", ["start_time", "Min: 0.0"]),
     (
         "trajectory_player",
         "start_time: 400.0\n    end_time: 300.0",
