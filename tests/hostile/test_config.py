@@ -39,8 +39,9 @@ BAD_PARAMS = [  # (exe, parameter YAML, words the one error line must hold)
     ("gms_analyzer", "queue_depth: 0", ["queue_depth", "Max: 1000000"]),
     ("gms_analyzer", "max_batch: 1000000000", ["max_batch", "Max: 100000"]),
     ("hq_monitor", "queue_depth: 2000000", ["queue_depth", "Max: 1000000"]),
-    ("rerun_recorder", "cockpit_p_ref: 1.5", ["cockpit_p_ref", "0 <= P < 1.25"]),
-    ("rerun_recorder", "cockpit_p_ref: -0.1", ["cockpit_p_ref", "0 <= P < 1.25"]),
+    ("rerun_recorder", "cockpit_p_ref: 1.5", ["cockpit_p_ref", "Max: 1.25"]),
+    ("rerun_recorder", "cockpit_p_ref: -0.1", ["cockpit_p_ref", "Min: 0.0"]),
+    ("rerun_recorder", "cockpit_p_ref: 1.25", ["cockpit_p_ref", "0 <= P < 1.25"]),  # in range
 ]
 
 

@@ -32,6 +32,7 @@ from pathlib import Path
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import Log
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -530,6 +531,11 @@ def run_recorder(
     except InputError as exc:
         print(f"[{getattr(factory, '__name__', 'recorder')}] error: {exc}", file=sys.stderr)
         code = exc.exit_code
+    except ParameterException as exc:  # a value outside its descriptor's range (run.run_node)
+        print(
+            f"[{getattr(factory, '__name__', 'recorder')}] error: parameter: {exc}", file=sys.stderr
+        )
+        code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 0
     finally:
