@@ -117,37 +117,75 @@ def assemble(
         qbar = full(d.dynamic_pressure)
         levels = level_arrays.rate_modes(modes, n_alpha, spec, qbar)
         overall = level_arrays.overall_level(levels, spec)
-        k1 = np.broadcast_to(so.k1_per_s, shape)
-        k2 = np.broadcast_to(so.k2_per_s, shape)
         clock_tp = np.abs(separation(np.broadcast_to(so.k1, shape), np.broadcast_to(so.k2, shape)))
         tp = clock_tp < tol
         for m in modes.values():
             tp = tp | m.near_turning_point
 
+    return masked_batch(
+        ok,
+        t=t,
+        xi=d.xi,
+        so=so,
+        n_alpha=n_alpha,
+        w=(w_lon, w_lat),
+        roots=(roots_lon, roots_lat),
+        modes=modes,
+        levels=levels,
+        overall=overall,
+        assessed=level_arrays.assessed(qbar, spec),
+        turning_point=tp,
+        extrapolated=aero.extrapolated,
+    )
+
+
+def masked_batch(
+    ok: np.ndarray,
+    *,
+    t,
+    xi,
+    so,
+    n_alpha,
+    w: tuple[np.ndarray, np.ndarray],
+    roots: tuple[np.ndarray, np.ndarray],
+    modes: dict[str, ModeArrays],
+    levels: dict[str, np.ndarray],
+    overall: np.ndarray,
+    assessed: np.ndarray,
+    turning_point: np.ndarray,
+    extrapolated,
+) -> BatchAnalysis:
+    """The BatchAnalysis of the valid states ``ok`` (n_draws, n_samples); elsewhere NaN (complex
+    NaN for roots), Level 0, not assessed. so: the second-order solution (P, omega1, omega0, the
+    clock roots); w, roots: (longitudinal, lateral) quartic coefficients and roots."""
+    shape = ok.shape
+
     def masked(x):
-        return np.where(ok, full(x), NAN)
+        return np.where(ok, np.broadcast_to(np.asarray(x, dtype=float), shape), NAN)
 
     bad_c = complex(NAN, NAN)
+    clock = np.stack([np.broadcast_to(so.k1_per_s, shape), np.broadcast_to(so.k2_per_s, shape)], -1)
+    ok3 = ok[..., None]
     return BatchAnalysis(
         t=np.asarray(t, dtype=float),
-        xi=np.asarray(d.xi, dtype=float),
+        xi=np.asarray(xi, dtype=float),
         valid=ok,
         p=masked(so.p),
         p_damping=masked(so.p_damping),
         omega1=masked(so.omega1),
         omega0=masked(so.omega0),
-        clock_roots=np.where(ok[..., None], np.stack([k1, k2], axis=-1), bad_c),
+        clock_roots=np.where(ok3, clock, bad_c),
         n_alpha=masked(n_alpha),
-        w_lon=np.where(ok[..., None], w_lon, NAN),
-        w_lat=np.where(ok[..., None], w_lat, NAN),
-        roots_lon=np.where(ok[..., None], roots_lon, bad_c),
-        roots_lat=np.where(ok[..., None], roots_lat, bad_c),
+        w_lon=np.where(ok3, w[0], NAN),
+        w_lat=np.where(ok3, w[1], NAN),
+        roots_lon=np.where(ok3, roots[0], bad_c),
+        roots_lat=np.where(ok3, roots[1], bad_c),
         modes={k: _mask_mode(m, ok) for k, m in modes.items()},
         levels={k: np.where(ok, lv, 0).astype(np.int8) for k, lv in levels.items()},
         overall_level=np.where(ok, overall, 0).astype(np.int8),
-        hq_assessed=ok & level_arrays.assessed(qbar, spec),
-        turning_point=tp & ok,
-        aero_extrapolated=np.asarray(aero.extrapolated, dtype=bool),
+        hq_assessed=ok & assessed,
+        turning_point=turning_point & ok,
+        aero_extrapolated=np.asarray(extrapolated, dtype=bool),
     )
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from reentry_gms.stability import level_arrays
-from reentry_gms.stability.batch import BatchAnalysis, _mask_mode
+from reentry_gms.stability.batch import BatchAnalysis, masked_batch
 from reentry_gms.stability.handling_qualities import NOT_ASSESSED
 from reentry_gms.stability.mode_arrays import (
     _FIELDS,
@@ -134,8 +134,6 @@ def assemble(d, t, sample_ok, eigenvalues, names, trimmed, tol: float, spec) -> 
             k: np.where(applies, lv, NOT_ASSESSED).astype(np.int8) for k, lv in levels.items()
         }
         overall = level_arrays.overall_level(levels, spec)
-        k1 = np.broadcast_to(so.k1_per_s, shape)
-        k2 = np.broadcast_to(so.k2_per_s, shape)
         tp = np.abs(separation(np.broadcast_to(so.k1, shape), np.broadcast_to(so.k2, shape))) < tol
         for m in rated.values():
             tp = tp | m.near_turning_point
@@ -143,28 +141,18 @@ def assemble(d, t, sample_ok, eigenvalues, names, trimmed, tol: float, spec) -> 
         roots_lon, roots_lat = lon.reshape(*shape, 4), lat.reshape(*shape, 4)
         w_lon, w_lat = monic(roots_lon), monic(roots_lat)
 
-    def masked(x):
-        return np.where(ok, full(x), NAN)
-
-    bad_c = complex(NAN, NAN)
-    return BatchAnalysis(
-        t=np.asarray(t, dtype=float),
-        xi=np.asarray(d.xi, dtype=float),
-        valid=ok,
-        p=masked(so.p),
-        p_damping=masked(so.p_damping),
-        omega1=masked(so.omega1),
-        omega0=masked(so.omega0),
-        clock_roots=np.where(ok[..., None], np.stack([k1, k2], axis=-1), bad_c),
-        n_alpha=masked(n_alpha),
-        w_lon=np.where(ok[..., None], w_lon, NAN),
-        w_lat=np.where(ok[..., None], w_lat, NAN),
-        roots_lon=np.where(ok[..., None], roots_lon, bad_c),
-        roots_lat=np.where(ok[..., None], roots_lat, bad_c),
-        modes={k: _mask_mode(m, ok) for k, m in rated.items()},
-        levels={k: np.where(ok, lv, 0).astype(np.int8) for k, lv in levels.items()},
-        overall_level=np.where(ok, overall, 0).astype(np.int8),
-        hq_assessed=ok & applies,
-        turning_point=tp & ok,
-        aero_extrapolated=np.asarray(d.aero.extrapolated, dtype=bool),
+    return masked_batch(
+        ok,
+        t=t,
+        xi=d.xi,
+        so=so,
+        n_alpha=n_alpha,
+        w=(w_lon, w_lat),
+        roots=(roots_lon, roots_lat),
+        modes=rated,
+        levels=levels,
+        overall=overall,
+        assessed=applies,
+        turning_point=tp,
+        extrapolated=d.aero.extrapolated,
     )
