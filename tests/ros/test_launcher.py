@@ -134,3 +134,28 @@ def test_launch_bad_arguments_are_one_line_exit_2(tmp_path):
     assert r.returncode == 2 and "--rtf" in r.stderr and "Traceback" not in r.stderr
     r = _launch("--params-file", str(tmp_path / "none.yaml"), "--out", str(tmp_path))
     assert r.returncode == 2 and "none.yaml" in r.stderr
+
+
+def test_foxglove_without_recording_serves_and_view_without_recording_is_refused(
+    domain_id, tmp_path
+):
+    """--foxglove with --no-record starts the bridge (it did nothing, without a word); --view
+    needs the rerun_recorder's stream, so with --no-record it is one line and exit 2."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    out = tmp_path / "fox"
+    r = _launch("--start-time", "1000", "--end-time", "1010", "--rtf", "5", "--no-record",
+                "--no-standby", "--foxglove", str(port), "--out", str(out),
+                "--domain-id", str(domain_id))  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"Foxglove WebSocket server (live): ws://127.0.0.1:{port}" in r.stdout, r.stdout
+    log = (out / "logs" / "foxglove_bridge.log").read_text()
+    assert f"Foxglove WebSocket server on ws://127.0.0.1:{port}" in log, log
+    forwarded = re.search(r"forwarded (\d+) messages", log)
+    assert forwarded and int(forwarded.group(1)) > 0, log  # it bridged the run's topics
+    r = _launch("--no-record", "--view", "--out", str(tmp_path / "view"))
+    assert r.returncode == 2 and "not with --no-record" in r.stderr, r.stdout + r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr

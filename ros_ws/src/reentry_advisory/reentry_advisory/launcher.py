@@ -56,6 +56,7 @@ from reentry_advisory.standby import PROMOTE_SIGNAL, STANDBY_ENV
 from reentry_advisory.suite_graph import SuiteGraph
 from reentry_gms.advisory.liveness import STALL_S
 from reentry_gms.advisory.run_identity import new_run_id
+from reentry_gms.errors import InputError
 from reentry_gms.io import safe_paths
 
 RECORDERS = ("mcap_recorder", "rerun_recorder")
@@ -183,6 +184,8 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         entities: every node of the run, the standbys and the supervisor."""
         from reentry_advisory.run import check_params_file
 
+        if self.opts.view and not self.opts.record:
+            raise InputError("--view streams the rerun_recorder's review: not with --no-record")
         params_doc = check_params_file(str(self.params))
         self._check_play_window(params_doc)
         self.dispersion = self._check_dispersion(params_doc)
@@ -319,9 +322,11 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         return p
 
     def _recorders(self) -> list[tuple[str, list[str]]]:
+        """The recorders' (name, parameters) (none with --no-record); sets the live views'."""
+        out: list[tuple[str, list[str]]] = []
         if not self.opts.record:
-            return []
-        out = []
+            self.live_nodes = self._live_views(out)  # --foxglove needs no recording
+            return out
         common = ["diagnostics_period_s:=0.5"]
         wanted = {
             "mcap_recorder": [f"output_path:={self._out_file('reentry_advisory')}"],
@@ -360,7 +365,7 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         o, extra = self.opts, []
         rerun = next((p for n, p in recorders if n == "rerun_recorder"), None)
         if o.view and rerun is None:
-            self.log("launch: --view needs the rerun_recorder (not with --no-record)")
+            self.log("launch: --view: the rerun_recorder is not installed; running without it")
         elif o.view and (
             port := lv.choose_port(o.view_port, lv.DEFAULT_WEB_PORT, "--view", self.log)
         ):
