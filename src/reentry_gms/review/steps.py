@@ -39,6 +39,7 @@ class AdvisoryStep:
     level3_probability_ahead: float | None = None
     level3_probability_ahead_time: float | None = None  # [s] mission time of that largest value
     dispersion_draws: int = 0
+    level3_by_mode: dict[str, tuple[float, float]] | None = None  # mode -> (peak [-], at [s])
     replans: int = 0  # re-plans from the run's own player so far (the look-ahead's plan changed)
     late_s: float = 0.0  # [s wall] > 0: arrived this long after its state (liveness.overdue)
 

@@ -461,6 +461,7 @@ class ReviewRecording:
                 math.nan if when is None else when,
                 float(wt.max()),
                 s.dispersion_draws,
+                s.level3_by_mode,
             )
             lines.append(f"**{text}**")
         if s.turning_point:
