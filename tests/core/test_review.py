@@ -119,3 +119,29 @@ def test_readable_range_fits_the_data_in_few_power_of_ten_steps(lo, hi, want):
     assert a <= lo and b >= hi
     pad = PAD * (want[1] - want[0])  # the end labels drawn inside the plot
     assert (a, b) == pytest.approx((want[0] - pad, want[1] + pad))
+
+
+def test_readout_says_the_verdict_first_the_plan_note_and_the_modes_look_ahead():
+    """The cockpit readout (core, readout.readout_text) of a synthetic step: the verdict from
+    the roots above P, the dispersion line with the modes before the overall, the plan note."""
+    import dataclasses
+
+    from reentry_gms.review.readout import readout_text
+
+    adv, _, hq, _ = steps.synthetic_steps(5)[2]
+    hq = dataclasses.replace(hq, unstable=True, verdict="unstable: height mode diverges (75 s)")
+    n = len(adv.window_time)
+    adv = dataclasses.replace(
+        adv,
+        band_valid=np.ones(n, bool), band_low=adv.window_p - 0.01, band_high=adv.window_p + 0.01,
+        level3_probability_ahead=1.0, level3_probability_ahead_time=adv.mission_time,
+        dispersion_draws=20, level3_by_mode={"roll": (1.0, 0.0), "phugoid": (0.25, 30.0)},
+    )  # fmt: skip
+    text = readout_text(adv, hq, "plan not flyable: lift surplus 3.9 m/s^2", 0.5, -1)
+    lines = text.split("\n")
+    assert lines[0].startswith("### ELAPSED TIME T+")
+    verdict = text.index("**UNSTABLE: height mode diverges (75 s)**")
+    assert verdict < text.index("P = ")  # the verdict above P
+    assert "roll 100 %, phugoid 25 % (peak at t = 30.0 s); overall 100 %" in text
+    assert "**plan not flyable: lift surplus 3.9 m/s^2**" in text
+    assert "height P - 0.50" in text

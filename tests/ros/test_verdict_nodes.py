@@ -79,6 +79,9 @@ def test_review_readout_and_log_say_unstable(flown, tmp_path):
     from reentry_advisory.rerun_recorder import advisory_step, hq_step
     from reentry_advisory.rerun_review import ReviewRecording
 
+    from reentry_gms.advisory.bar_graph import bar_graph
+    from reentry_gms.review.readout import readout_text, window_arrays
+
     c = flown
     review = ReviewRecording(tmp_path / "review.rrd")
     texts: list[tuple[float, str]] = []
@@ -88,12 +91,10 @@ def test_review_readout_and_log_say_unstable(flown, tmp_path):
     for adv in c.stability:
         review.log_hq(hq_step(hq_by_seq[adv.sequence]))
         step = advisory_step(adv)
-        wt, wp, wv = review._window(step)
-        from reentry_gms.advisory.bar_graph import bar_graph
-
-        readouts[round(adv.mission_time, 3)] = review._readout(
-            step, wt, wp, wv, bar_graph(wt, wp, wv, review.p_ref).i_min
-        )
+        wt, wp, wv = window_arrays(step)
+        i_min = bar_graph(wt, wp, wv, review.p_ref).i_min
+        text = readout_text(step, review._hq, "", review.p_ref, i_min)
+        readouts[round(adv.mission_time, 3)] = text
     review.close()
     at = readouts[1850.0]
     assert "**UNSTABLE: " in at and "short period" in at

@@ -52,12 +52,12 @@ import rerun as rr
 
 from reentry_advisory.review_blueprint import blueprint
 from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
-from reentry_gms.advisory.dispersion_band import level3_ahead_text
 from reentry_gms.io import safe_paths
 from reentry_gms.review.axes import readable_range
 from reentry_gms.review.cockpit import cockpit_due, cockpit_range
 from reentry_gms.review.events import AdvisoryEvents, LogEvent
 from reentry_gms.review.geometry import root_grid, root_legend, ticks
+from reentry_gms.review.readout import band_now, readout_text, window_arrays
 from reentry_gms.review.steps import (
     AdvisoryStep,
     FlightStep,
@@ -77,7 +77,6 @@ from reentry_gms.review.style import (
     MODE_COLORS,
     MODE_LABELS,
     MODES,
-    P_MEANING,
     ROS_LOG_LEVELS,
     SECONDS_TIMELINE,
     TRACK_PERIOD_S,
@@ -334,7 +333,7 @@ class ReviewRecording:
     def log_advisory(self, s: AdvisoryStep) -> None:
         self._xi = float(s.xi)
         self._log_ns = s.log_time_ns
-        wt, wp, wv = self._window(s)
+        wt, wp, wv = window_arrays(s)
         if s.valid:
             self._row("stability/p", s.mission_time, float(s.p))
         self._row("stability/zero", s.mission_time, 0.0)
@@ -345,7 +344,7 @@ class ReviewRecording:
             i = int(np.argmin(wp[ahead]))
             min_ahead, t_min = float(wp[ahead][i]), float(wt[ahead][i])
             self._row("stability/p_min_ahead", s.mission_time, min_ahead)
-        now = self._band_now(s)
+        now = band_now(s)
         if now is not None:  # the dispersion's 5-95 % P band beside P on the P plot
             self._row("stability/p_band_5", s.mission_time, now[0])
             self._row("stability/p_band_95", s.mission_time, now[1])
@@ -358,29 +357,10 @@ class ReviewRecording:
         self._last_adv = s
         self._maybe_flush()
 
-    @staticmethod
-    def _band_now(s: AdvisoryStep) -> tuple[float, float] | None:
-        """(5 %, 95 %) P of the dispersion at the bar 'now', or None."""
-        if s.band_valid is None or s.band_low is None or s.band_high is None:
-            return None
-        wt = np.asarray(s.window_time, dtype=float)
-        i = np.flatnonzero(np.abs(wt) <= 1e-9)
-        if not i.size or not bool(np.asarray(s.band_valid)[i[0]]):
-            return None
-        return float(s.band_low[i[0]]), float(s.band_high[i[0]])
-
-    @staticmethod
-    def _window(s: AdvisoryStep) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Window times [s], P (invalid samples as 0, never NaN) and validity."""
-        wt = np.asarray(s.window_time, dtype=float)
-        wv = np.asarray(s.window_valid, dtype=bool)
-        wp = np.where(wv, np.asarray(s.window_p, dtype=float), 0.0)
-        return wt, wp, wv
-
     def _log_cockpit(self, s: AdvisoryStep) -> None:
         """The cockpit bar graph (past | now | window minimum | ahead: P - p_ref, see
         ``bar_graph``), the readout, the Levels."""
-        wt, wp, wv = self._window(s)
+        wt, wp, wv = window_arrays(s)
         self._log_ns = s.log_time_ns
         self._time(s.mission_time, s.xi)
         self._cockpit_t = s.mission_time
@@ -419,65 +399,11 @@ class ReviewRecording:
         log(
             "cockpit/readout",
             rr.TextDocument(
-                self._readout(s, wt, wp, wv, bars.i_min), media_type=rr.MediaType.MARKDOWN
+                readout_text(s, self._hq, self._plan_note, self.p_ref, bars.i_min),
+                media_type=rr.MediaType.MARKDOWN,
             ),
         )
         self._log_levels(s.mission_time)
-
-    def _readout(self, s: AdvisoryStep, wt, wp, wv, i_min: int) -> str:
-        hq = self._hq
-        if s.valid:
-            state = f"P = {s.p:+.4f} ({P_MEANING})"
-        else:
-            state = f"**P invalid** ({s.invalid_reason or 'no reason given'})"
-        lines = [
-            f"### ELAPSED TIME T+\u00a0{s.mission_time:.1f}\u00a0s",
-            f"xi = {s.xi:,.0f} vehicle lengths",
-        ]
-        if s.late_s > 0:
-            lines.insert(1, f"**LATE ANSWER ({s.late_s:.1f} s after its state): not current**")
-        if hq is not None and hq.verdict:  # the verdict from the roots, above P
-            text = hq.verdict
-            if hq.unstable and text.startswith("unstable"):
-                text = "UNSTABLE" + text[len("unstable") :]
-            lines.append(f"**{text}**")
-        lines.append(state)
-        if hq is not None and not hq.assessed and hq.not_assessed_reason:
-            lines.append(f"Levels {hq.not_assessed_reason}")
-        if i_min >= 0:
-            lines.append(f"window min P = {wp[i_min]:+.4f} at {wt[i_min]:+.0f} s (amber bar)")
-        if hq is not None:
-            lines.append(
-                f"**{next_level3_text(next_level3(hq.predicted, s.mission_time), s.mission_time)}**"
-            )
-        band = self._band_now(s)
-        if band is not None:
-            lines.append(f"dispersion: P 5-95 % now {band[0]:+.4f} .. {band[1]:+.4f}")
-        if s.band_valid is not None:  # a dispersion of the plan: how likely Level 3 ahead
-            prob = s.level3_probability_ahead
-            when = s.level3_probability_ahead_time
-            text = level3_ahead_text(
-                math.nan if prob is None else prob,
-                math.nan if when is None else when,
-                float(wt.max()),
-                s.dispersion_draws,
-                s.level3_by_mode,
-            )
-            lines.append(f"**{text}**")
-        if s.turning_point:
-            lines.append("turning point: GMS slow factor not valid")
-        if s.aero_extrapolated:
-            lines.append("aerodynamics extrapolated")
-        if s.replans:
-            lines.append(f"**RE-PLAN: look-ahead from plan {s.replans + 1} of the run**")
-        if self._plan_note:
-            lines.append(f"**{self._plan_note}**")
-        lines.append(
-            f"bars: blue past 30 s, red now, amber window minimum, grey next 60 s; "
-            f"height P - {self.p_ref:.2f} (y axis; 0 is P = {self.p_ref:.2f}); red band: "
-            f"0 < P < {self.p_ref:.2f}, its lower edge P = 0; invalid samples: no bar"
-        )
-        return lines[0] + "\n\n" + "  \n".join(lines[1:])  # markdown hard line breaks
 
     def _log_levels(self, now: float) -> None:
         """The Levels-now readout: one coloured label per mode, overall, and the next region."""
