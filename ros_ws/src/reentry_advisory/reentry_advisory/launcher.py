@@ -357,35 +357,11 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         return [f"topics:=[{','.join(names)}]"]
 
     def _live_views(self, recorders: list[tuple[str, list[str]]]) -> list[tuple[str, list[str]]]:
-        """--view: start the Rerun web viewer, stream the review into it; --foxglove: the bridge
-        node (stopped with the recorders). A default port that is taken: one line, no live view;
-        a port the user asked for that is taken: LivePortError (exit 2)."""
-        from reentry_advisory import live_view as lv
+        """--view and --foxglove (live_view.start_live_views): the bridge node to start."""
+        from reentry_advisory.live_view import start_live_views
 
-        o, extra = self.opts, []
         rerun = next((p for n, p in recorders if n == "rerun_recorder"), None)
-        if o.view and rerun is None:
-            self.log("launch: --view: the rerun_recorder is not installed; running without it")
-        elif o.view and (
-            port := lv.choose_port(o.view_port, lv.DEFAULT_WEB_PORT, "--view", self.log)
-        ):
-            self.out.joinpath("logs").mkdir(parents=True, exist_ok=True)
-            self.viewer = lv.RerunWebViewer(port, log_file=self.out / "logs" / "rerun_web.log")
-            try:
-                self.viewer.start()
-            except RuntimeError as exc:
-                self.log(f"launch: --view: {exc}; running without it")
-                self.viewer = None
-            else:
-                rerun.append(f"live_url:={self.viewer.grpc_url}")
-                self.log(f"launch: Rerun web viewer (live): {self.viewer.url}")
-        if o.foxglove and (
-            port := lv.choose_port(
-                o.foxglove_port, lv.DEFAULT_FOXGLOVE_PORT, "--foxglove", self.log
-            )
-        ):
-            extra.append(("foxglove_bridge", [f"port:={port}"]))
-            self.log(f"launch: Foxglove WebSocket server (live): ws://{lv.HOST}:{port}")
+        self.viewer, extra = start_live_views(self.opts, self.out, rerun, self.log)
         return extra
 
     # ---- processes ----------------------------------------------------------------------------

@@ -139,3 +139,31 @@ class RerunWebViewer:
         p, self.proc = self.proc, None
         if p is not None:
             stop_process_group(p, 5.0, (signal.SIGTERM, signal.SIGKILL))
+
+
+def start_live_views(opts, out: Path, rerun_params: list[str] | None, log=print):
+    """--view: start the Rerun web viewer and stream the review into it (``rerun_params``: the
+    rerun_recorder's parameters, given its live_url; None: not installed); --foxglove: the
+    bridge node (stopped with the recorders). A default port that is taken: one line, no live
+    view; a port the user asked for that is taken: LivePortError (exit 2). Returns (the viewer
+    or None, [("foxglove_bridge", parameters)] or [])."""
+    viewer, extra = None, []
+    if opts.view and rerun_params is None:
+        log("launch: --view: the rerun_recorder is not installed; running without it")
+    elif opts.view and (port := choose_port(opts.view_port, DEFAULT_WEB_PORT, "--view", log)):
+        out.joinpath("logs").mkdir(parents=True, exist_ok=True)
+        viewer = RerunWebViewer(port, log_file=out / "logs" / "rerun_web.log")
+        try:
+            viewer.start()
+        except RuntimeError as exc:
+            log(f"launch: --view: {exc}; running without it")
+            viewer = None
+        else:
+            rerun_params.append(f"live_url:={viewer.grpc_url}")
+            log(f"launch: Rerun web viewer (live): {viewer.url}")
+    if opts.foxglove and (
+        port := choose_port(opts.foxglove_port, DEFAULT_FOXGLOVE_PORT, "--foxglove", log)
+    ):
+        extra.append(("foxglove_bridge", [f"port:={port}"]))
+        log(f"launch: Foxglove WebSocket server (live): ws://{HOST}:{port}")
+    return viewer, extra
