@@ -333,13 +333,3 @@ def test_header_stamp_must_be_the_mission_time():
     assert "outside [0, 10000]" in stamp_problem(2e4, 2e4)
     assert modes_problem(5000.0, 1.0, [], stamp=101.3).startswith("header stamp")
     assert modes_problem(101.3, 1.0, [], stamp=101.3) == ""
-
-
-def test_per_mode_look_ahead_probabilities_are_checked():
-    from reentry_gms.advisory.input_checks import mode_peaks_problem
-
-    assert mode_peaks_problem(["roll", "spiral"], [0.2, float("nan")], [810.0, 0.0]) == ""
-    assert "modes" in mode_peaks_problem(["roll"], [0.2, 0.3], [1.0, 2.0])
-    assert "unknown or repeated" in mode_peaks_problem(["roll", "roll"], [0.2, 0.3], [1.0, 2.0])
-    assert "unknown or repeated" in mode_peaks_problem(["bogus"], [0.2], [1.0])
-    assert "outside 0..1" in mode_peaks_problem(["roll"], [1.5], [1.0])

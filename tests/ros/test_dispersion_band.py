@@ -93,11 +93,6 @@ def test_analyzer_publishes_the_band_per_bar_and_level3_ahead(summary, flown):
         assert m.level3_probability_ahead_valid
         assert m.level3_probability_ahead == pytest.approx(want, abs=1e-12)
         assert m.level3_probability_ahead_time == pytest.approx(when, abs=1e-9)
-        per_mode = band.mode_peaks(m.mission_time, 60.0)  # the overall alone is 0 or 1 here
-        assert list(m.level3_probability_modes) == list(per_mode)
-        for k, (p_mode, t_mode) in enumerate(per_mode.values()):
-            assert m.level3_probability_ahead_per_mode[k] == pytest.approx(p_mode, abs=1e-12)
-            assert m.level3_probability_ahead_time_per_mode[k] == pytest.approx(t_mode, abs=1e-9)
         values = [*m.window_p_low, *m.window_p_high, *m.window_level3_probability]
         assert all(math.isfinite(v) for v in values)
 
@@ -151,8 +146,6 @@ def test_rrd_shows_the_band_on_the_p_plot_and_the_readout(summary, flown):
     readout = store.reader(index="mission_time", contents="/cockpit/readout").to_arrow_table()
     texts = [v[0] for v in readout["/cockpit/readout:TextDocument:text"].to_pylist()]
     assert texts and all("P(Level 3 or worse) within 60 s:" in x for x in texts), texts[-1]
-    # per mode first, then the overall (the overall alone is 0 or 1 wherever a mode is certain)
-    assert all("within 60 s: short period " in x and "; overall " in x for x in texts), texts[-1]
     assert all("dispersion: P 5-95 % now" in x for x in texts)
 
 

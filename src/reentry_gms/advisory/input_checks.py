@@ -414,19 +414,6 @@ def advisory_problem(
     return ""
 
 
-def mode_peaks_problem(modes: Sequence[str], peaks: Sequence[float], times: Sequence[float]) -> str:
-    """'' for usable per-mode look-ahead probabilities (StabilityAdvisory
-    level3_probability_modes, _ahead_per_mode, _ahead_time_per_mode), else the reason: equal
-    lengths, each mode once among MODE_NAMES, each peak in 0..1 or nan (not covered)."""
-    if not len(modes) == len(peaks) == len(times):
-        return f"{len(modes)} modes, {len(peaks)} peaks and {len(times)} times"
-    if len(set(modes)) != len(modes) or not set(modes) <= set(MODE_NAMES):
-        return f"per-mode probabilities for {list(modes)[:8]}: unknown or repeated modes"
-    if any(not (0.0 <= p <= 1.0) for p in peaks if not math.isnan(p)):
-        return "a per-mode probability outside 0..1"
-    return ""
-
-
 def hq_problem(
     mission_time: float,
     overall_level: int,

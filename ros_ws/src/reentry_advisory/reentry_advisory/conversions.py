@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import array
-import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -245,7 +244,6 @@ class BandAtBars:
     level3_probability: np.ndarray
     ahead: float
     ahead_time: float
-    per_mode: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)  # (peak, t)
 
 
 def stability_advisory_msg(
@@ -294,9 +292,6 @@ def stability_advisory_msg(
     adv.level3_probability_ahead_valid = math.isfinite(band.ahead)
     adv.level3_probability_ahead = band.ahead if math.isfinite(band.ahead) else 0.0
     adv.level3_probability_ahead_time = band.ahead_time if math.isfinite(band.ahead) else 0.0
-    adv.level3_probability_modes = list(band.per_mode)
-    adv.level3_probability_ahead_per_mode = [float(p) for p, _ in band.per_mode.values()]
-    adv.level3_probability_ahead_time_per_mode = [float(t) for _, t in band.per_mode.values()]
     return adv
 
 

@@ -276,8 +276,7 @@ class GmsAnalyzer(Node):
         low, high, ok = band.at_bars(times, source)
         prob, _ = band.level3_probability(times)
         ahead, ahead_t = band.level3_peak(now, self.window.future_s)
-        per_mode = band.mode_peaks(now, self.window.future_s)
-        return conversions.BandAtBars(band.draws, low, high, ok, prob, ahead, ahead_t, per_mode)
+        return conversions.BandAtBars(band.draws, low, high, ok, prob, ahead, ahead_t)
 
     def summary(self) -> dict:
         ok = math.isfinite(self.p_min)

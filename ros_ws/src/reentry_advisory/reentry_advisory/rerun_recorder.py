@@ -116,15 +116,6 @@ def _band(m: StabilityAdvisory) -> dict:
             float(m.level3_probability_ahead_time) if m.level3_probability_ahead_valid else None
         ),
         "dispersion_draws": int(m.dispersion_draws),
-        "level3_by_mode": {
-            name: (float(p), float(t))
-            for name, p, t in zip(
-                m.level3_probability_modes,
-                m.level3_probability_ahead_per_mode,
-                m.level3_probability_ahead_time_per_mode,
-                strict=True,
-            )
-        },
     }
 
 
@@ -184,13 +175,7 @@ def advisory_problem(m: StabilityAdvisory) -> str:
     """Why a StabilityAdvisory cannot be logged ('' if it can): the core's checks."""
     fields = WINDOW_FIELDS + (BAND_FIELDS if m.has_dispersion else ())
     window = {f: np.asarray(getattr(m, f)) for f in fields}
-    return checks.advisory_problem(m.mission_time, m.xi, m.valid, m.p, window) or (
-        checks.mode_peaks_problem(
-            m.level3_probability_modes,
-            m.level3_probability_ahead_per_mode,
-            m.level3_probability_ahead_time_per_mode,
-        )
-    )
+    return checks.advisory_problem(m.mission_time, m.xi, m.valid, m.p, window)
 
 
 def modes_problem(m: ModalState) -> str:

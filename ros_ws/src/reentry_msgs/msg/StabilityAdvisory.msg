@@ -48,11 +48,3 @@ bool level3_probability_ahead_valid   # the dispersion covers some of the look-a
 string run_id
 string plan_digest
 uint32 replans                  # re-plans from the run's own player accepted so far (0: the first plan)
-
-# The same look-ahead per mode (the overall is 0 or 1 wherever a mode is certain): the modes of
-# the dispersion summary, the largest fraction of draws with that mode at Level 3 or worse over
-# now .. +window_future_s [-] and where it is first reached [s] (nan: not covered). Empty
-# without a dispersion.
-string[] level3_probability_modes
-float64[] level3_probability_ahead_per_mode
-float64[] level3_probability_ahead_time_per_mode
