@@ -117,10 +117,6 @@ def assemble(
         qbar = full(d.dynamic_pressure)
         levels = level_arrays.rate_modes(modes, n_alpha, spec, qbar)
         overall = level_arrays.overall_level(levels, spec)
-        clock_tp = np.abs(separation(np.broadcast_to(so.k1, shape), np.broadcast_to(so.k2, shape)))
-        tp = clock_tp < tol
-        for m in modes.values():
-            tp = tp | m.near_turning_point
 
     return masked_batch(
         ok,
@@ -134,7 +130,7 @@ def assemble(
         levels=levels,
         overall=overall,
         assessed=level_arrays.assessed(qbar, spec),
-        turning_point=tp,
+        tol=tol,
         extrapolated=aero.extrapolated,
     )
 
@@ -152,13 +148,19 @@ def masked_batch(
     levels: dict[str, np.ndarray],
     overall: np.ndarray,
     assessed: np.ndarray,
-    turning_point: np.ndarray,
+    tol: float,
     extrapolated,
 ) -> BatchAnalysis:
     """The BatchAnalysis of the valid states ``ok`` (n_draws, n_samples); elsewhere NaN (complex
     NaN for roots), Level 0, not assessed. so: the second-order solution (P, omega1, omega0, the
     clock roots); w, roots: (longitudinal, lateral) quartic coefficients and roots."""
     shape = ok.shape
+    # a turning point: the clock roots (Eq. 4.9-4.10) or a mode's pair within tol of each other
+    k1, k2 = np.broadcast_to(so.k1, shape), np.broadcast_to(so.k2, shape)
+    with np.errstate(all="ignore"):
+        turning_point = np.abs(separation(k1, k2)) < tol
+    for m in modes.values():
+        turning_point = turning_point | m.near_turning_point
 
     def masked(x):
         return np.where(ok, np.broadcast_to(np.asarray(x, dtype=float), shape), NAN)

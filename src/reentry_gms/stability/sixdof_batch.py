@@ -134,9 +134,6 @@ def assemble(d, t, sample_ok, eigenvalues, names, trimmed, tol: float, spec) -> 
             k: np.where(applies, lv, NOT_ASSESSED).astype(np.int8) for k, lv in levels.items()
         }
         overall = level_arrays.overall_level(levels, spec)
-        tp = np.abs(separation(np.broadcast_to(so.k1, shape), np.broadcast_to(so.k2, shape))) < tol
-        for m in rated.values():
-            tp = tp | m.near_turning_point
         lon, lat = quartic_roots(flat)
         roots_lon, roots_lat = lon.reshape(*shape, 4), lat.reshape(*shape, 4)
         w_lon, w_lat = monic(roots_lon), monic(roots_lat)
@@ -153,6 +150,6 @@ def assemble(d, t, sample_ok, eigenvalues, names, trimmed, tol: float, spec) -> 
         levels=levels,
         overall=overall,
         assessed=applies,
-        turning_point=tp,
+        tol=tol,
         extrapolated=d.aero.extrapolated,
     )
