@@ -178,3 +178,22 @@ def test_a_stall_timeout_out_of_range_is_one_line_exit_2(tmp_path, value):
     assert r.returncode == 2, r.stdout + r.stderr
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "--stall-timeout" in lines[0] and "[0.5, 600]" in lines[0], lines
+
+
+@pytest.mark.slow
+def test_a_catch_up_batch_longer_than_the_stall_timeout_is_work_not_a_stall(tmp_path):
+    """Found in CI (a loaded machine, the default entry with a busy core): the analyzer, far
+    behind, spent 2.2 s of wall time in one catch-up batch of 100 states; its status comes from a
+    timer, which waited for the batch, so the supervisor took it for a hung node, SIGKILLed it,
+    and the 8,029 states in its queue (and the answers its writer still held for a lagging
+    recorder) were lost: LOSS, exit 1. Here every state costs 30 ms on purpose (a batch of 100
+    is 3 s, beyond the 2 s stall timeout): a node that is working says so while it works; the run
+    is complete, with no stall and no restart."""
+    from tests.ros.test_run_accounting import WINDOW, WINDOW_STATES, _launch, assert_complete
+
+    out = tmp_path / "run"
+    r = _launch(out, *WINDOW, "--node-param", "gms_analyzer:test_delay_s:=0.03")
+    doc = assert_complete(r, out, WINDOW_STATES)
+    text = r.stdout + r.stderr
+    assert "stalled" not in text and "restart" not in text, text
+    assert doc["stalls"] == [], doc["stalls"]

@@ -68,6 +68,8 @@ class NodeDiagnostics:
         self._problems_since_publish = 0
         self._error = ""
         self._started = time.monotonic()
+        self.period_s = period_s
+        self._published_at = self._started
         # Relative: a namespaced suite reports on <ns>/diagnostics (/diagnostics in the root).
         self.pub = node.create_publisher(DiagnosticArray, "diagnostics", qos.DIAGNOSTICS)
         # Wall (steady) time: the nodes run on sim time, which stops while the replay is paused.
@@ -123,6 +125,14 @@ class NodeDiagnostics:
         s.values = kv
         return s
 
+    def heartbeat(self) -> None:
+        """Publish now if a period has passed since the last status: called from long work (a
+        catch-up batch), so that a node that is working is heard as working. The statuses are
+        the supervisor's liveness signal (stall_watch.py); a batch that outlasts the stall
+        timeout on a CPU-starved machine was taken for a hung node, killed, and lost its queue."""
+        if time.monotonic() - self._published_at >= self.period_s:
+            self.publish()
+
     def publish(self) -> DiagnosticArray:
         # Counted before the status is built, so the last message states its own number: the
         # launcher's accounting compares it with the /diagnostics messages of this node recorded.
@@ -132,6 +142,7 @@ class NodeDiagnostics:
         msg.status = [self.status()] + (self.extra() if self.extra is not None else [])
         self._problems_since_publish = 0
         self.pub.publish(msg)
+        self._published_at = time.monotonic()
         return msg
 
 

@@ -83,6 +83,7 @@ PARAMETERS = {
         **RO,
     ),
     "run_id": RUN_ID_SPEC,
+    "test_delay_s": parameters.TEST_DELAY,  # per state
 }
 
 
@@ -95,6 +96,7 @@ class GmsAnalyzer(Node):
         p = parameters.declare(self, PARAMETERS)
         self.max_batch = max(1, p["max_batch"])
         self.summary_file = p["summary_file"]
+        self.test_delay_s = p["test_delay_s"]
         self.p_min, self.p_min_time = math.inf, 0.0
         self.look_ahead = p["look_ahead"]
         self.window = CockpitWindow(p["window_past_s"], p["window_future_s"], p["window_step_s"])
@@ -218,6 +220,7 @@ class GmsAnalyzer(Node):
                 self.diag.problem(key, f"state {msg.sequence}: {reason}")
             accepted.append((msg, sample, epoch, reason))
         results = self._evaluate([(m, s) for m, s, _, reason in accepted if not reason])
+        self.diag.heartbeat()
         for msg, sample, epoch, reason in accepted:
             if epoch:
                 self._new_epoch()
@@ -252,6 +255,8 @@ class GmsAnalyzer(Node):
         self._epoch += 1  # a prediction still running from before this point is discarded
 
     def _publish(self, msg: FlightState, result, reason: str) -> None:
+        if self.test_delay_s > 0:
+            time.sleep(self.test_delay_s)  # test only: an analyzer slower than the stream
         # Modes first: the monitor (the latency-critical path) needs only them.
         self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
         now = float(msg.mission_time) if math.isfinite(msg.mission_time) else 0.0
@@ -268,6 +273,7 @@ class GmsAnalyzer(Node):
         self.diag.count("published")
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", now)
+        self.diag.heartbeat()  # a long catch-up batch is heard as work, not as a hang
 
     def _band_at_bars(self, band: DispersionBand, now: float, source) -> conversions.BandAtBars:
         """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times; none at a bar from

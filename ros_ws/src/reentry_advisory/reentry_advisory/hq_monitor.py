@@ -174,6 +174,7 @@ class HqMonitor(Node):
         # Take what is queued in one go (see batching.py): same order, fewer executor wake-ups.
         for m in (msg, *take_more(self.modes_sub, MAX_BATCH - 1)):
             self._handle_modes(m)
+            self.diag.heartbeat()  # a long batch is heard as work (NodeDiagnostics.heartbeat)
 
     def _handle_modes(self, msg: ModalState) -> None:
         if not self.runs.own("/reentry/modes", msg.run_id):

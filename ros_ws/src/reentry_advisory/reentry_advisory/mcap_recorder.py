@@ -206,9 +206,7 @@ PARAMETERS = {
     "overwrite": Spec(True, "replace a bag already in output_path", read_only=True),
     "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
-    "test_delay_s": Spec(
-        0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
-    ),  # fmt: skip
+    "test_delay_s": parameters.TEST_DELAY,
     "run_id": RUN_ID_SPEC,
 }
 

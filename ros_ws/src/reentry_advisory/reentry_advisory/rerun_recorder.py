@@ -237,9 +237,7 @@ PARAMETERS = {
         read_only=True,
     ),
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
-    "test_delay_s": Spec(
-        0.0, "[s wall] extra time per message (tests: a slow recorder)", (0.0, 10.0), read_only=True
-    ),  # fmt: skip
+    "test_delay_s": parameters.TEST_DELAY,
     "live_url": Spec(
         "", "gRPC URL of a Rerun viewer to stream to as well ('' = none)", read_only=True
     ),  # fmt: skip
