@@ -346,6 +346,21 @@ def test_after_kill_9_of_the_analyzer_the_table_counts_what_the_bag_holds(domain
     held = _assert_table_is_the_bag_by_identity(out, doc)
     print(f"after kill -9 of gms_analyzer: in the bag {held}; LOSS lines {doc['loss']}")
     assert doc["restarts"].get("gms_analyzer") == 1, doc["restarts"]
+    # The summary covers both of the analyzer's processes (found: the advisories and the P
+    # minimum of the promoted standby alone, "P minimum: no valid P received"): its advisory
+    # count is the table's, its P minimum the lowest valid P in the bag, at that state's time.
+    published = _rows(doc)["/reentry/stability"]["published"]
+    assert f"analyzer: {published} advisories," in text, text
+    from reentry_advisory.mcap_bag import open_bag
+    from rclpy.serialization import deserialize_message
+    from reentry_msgs.msg import StabilityAdvisory
+
+    answers = [
+        deserialize_message(m.data, StabilityAdvisory)
+        for m in open_bag(out / "reentry_advisory").messages(["/reentry/stability"])
+    ]
+    low = min((a for a in answers if a.valid), key=lambda a: a.p)
+    assert f"P minimum {low.p:.6g} at t = {low.mission_time:.1f} s" in text, text
 
 
 def test_identity_count_and_losses_go_by_the_players_states():

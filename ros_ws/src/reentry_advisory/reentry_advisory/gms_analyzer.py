@@ -233,6 +233,9 @@ class GmsAnalyzer(Node):
             self.history.add(result.t, result.p, result.valid)
             if result.valid and result.p < self.p_min:
                 self.p_min, self.p_min_time = float(result.p), float(msg.mission_time)
+                # also in the status: a process killed before its summary still tells its minimum
+                self.diag.set("p_min", self.p_min)
+                self.diag.set("p_min_time", self.p_min_time)
             if self.look_ahead == "predictor":
                 self._maybe_predict(sample)
             self._publish(msg, result, "")

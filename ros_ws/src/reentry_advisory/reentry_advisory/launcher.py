@@ -147,6 +147,7 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         self.failures: list[str] = []  # what went wrong, for the summary (besides LOSS)
         self.restarts: dict[str, int] = collections.Counter()
         self.past: dict[str, list[Incarnation]] = collections.defaultdict(list)
+        self.table_published: dict[str, int | None] = {}  # per topic, the accounting table's
         self._pending_restart: dict[str, float] = {}  # name -> monotonic time to restart at
         self.spares: dict[str, LaunchedNode] = {}  # name -> its warm standby (standby.py)
         self._spare_due: dict[str, float] = {}  # name -> monotonic time to start a new standby
@@ -267,8 +268,9 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         """A node process (``spare``: its warm standby, kept in ``self.spares``): part of the
         launch description before the launch runs, included into the running launch after.
         The first process of a node logs to logs/<name>.log, a later one to logs/<name>.<k>.log."""
-        if name in (*PRODUCERS, *RECORDERS) and name not in self.summary_files:
-            params = [*params, *self._summary_param(name)]
+        if name in (*PRODUCERS, *RECORDERS):  # every process, a restarted or promoted one too
+            params = [p for p in params if not p.startswith("summary_file:=")]
+            params += self._summary_param(name)
         self.processes[name] += 1
         k = self.processes[name]
         handle = LaunchedNode(

@@ -130,6 +130,7 @@ class RunReport:
                 acc.Row(acc.COCKPIT_ROW, cockpit_frames_expected(times, period),
                         rrd=rrd.counts.get("/cockpit/readout", 0), note=f"one per {period:g} s")
             )  # fmt: skip
+        self.table_published = {r.topic: r.published for r in rows}
         lost = acc.losses(rows)
         files = {}
         for name, fc in (("bag", bag), ("rrd", rrd)):
@@ -334,8 +335,17 @@ class RunReport:
             self.log("launch: no summary from hq_monitor")
             return
         a = self._summary("gms_analyzer") or {}
-        doc = dict(doc, p_min=a.get("p_min"), p_min_time=a.get("p_min_time"))
-        for line in format_summary(doc, self.n_states, self.diag.get("gms_analyzer", {})):
+        # every process of the analyzer: a replaced one's minimum is in its last status
+        mins = [(a.get("p_min"), a.get("p_min_time"))] + [
+            (i.counters.get("p_min"), i.counters.get("p_min_time"))
+            for i in self.past.get("gms_analyzer", [])
+        ]
+        found = [(float(p), float(t)) for p, t in mins if p is not None and t is not None]
+        p_min, p_min_time = min(found) if found else (None, None)
+        doc = dict(doc, p_min=p_min, p_min_time=p_min_time)
+        counters = self._counters("gms_analyzer")  # its advisories: as the table counts them
+        counters["published"] = self.table_published.get("/reentry/stability", 0)
+        for line in format_summary(doc, self.n_states, counters):
             self.log(line)
 
 
