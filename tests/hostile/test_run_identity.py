@@ -351,8 +351,8 @@ def test_after_kill_9_of_the_analyzer_the_table_counts_what_the_bag_holds(domain
     # count is the table's, its P minimum the lowest valid P in the bag, at that state's time.
     published = _rows(doc)["/reentry/stability"]["published"]
     assert f"analyzer: {published} advisories," in text, text
-    from reentry_advisory.mcap_bag import open_bag
     from rclpy.serialization import deserialize_message
+    from reentry_advisory.mcap_bag import open_bag
     from reentry_msgs.msg import StabilityAdvisory
 
     answers = [
