@@ -13,6 +13,17 @@ open Foxglove, "Open connection", ``ws://127.0.0.1:8765``, and import
 ``config/foxglove/reentry_advisory_layout.json``. The latched plan is sent again to each client
 that subscribes to it (Foxglove channels keep no history).
 
+Subprotocols: the port accepts ``foxglove.sdk.v1`` (current Foxglove; Lichtblick since lichtblick#819, 2025-12)
+and ``foxglove.websocket.v1`` (@foxglove/ws-protocol 0.8, older Lichtblick). The SDK's server
+accepts only the first, in every release up to its newest sources, and cannot be told
+otherwise; the two names denote the same protocol for all the suite uses (``foxglove_relay``
+says with whose words). So the SDK serves on a private loopback port and ``FoxgloveRelay``
+(tornado) owns the public port, accepts either name and relays the frames unchanged: one
+implementation of the protocol (the SDK's), one port for every client. Rejected instead: a
+second server for websocket.v1 on another port (foxglove-websocket 0.1.4, deprecated and
+inactive upstream: two implementations, two ports to tell users about), and the protocol written
+here by hand.
+
 Parameters: port (8765), topics (default: the suite's eight and /rosout).
 A port that cannot be bound: one error line naming it, exit code 2 (the launcher checks the port
 first and runs without the bridge when it is taken).
@@ -29,6 +40,7 @@ from rclpy.node import Node
 
 from reentry_advisory import parameters
 from reentry_advisory.bag_schema import message_definition
+from reentry_advisory.foxglove_relay import SUBPROTOCOLS, FoxgloveRelay
 from reentry_advisory.live_view import DEFAULT_FOXGLOVE_PORT, HOST
 from reentry_advisory.mcap_recorder import CHATTER, SUITE_TOPICS, recording_qos
 from reentry_advisory.mission_clock import MissionClock
@@ -77,17 +89,21 @@ class FoxgloveBridge(Node):
         self.channels: dict[str, foxglove.Channel] = {}
         self.latched: dict[str, tuple[bytes, int]] = {}
         self.mission_ns = 0  # latest valid /clock [ns]: the log time of what is forwarded
+        # the SDK's server on a free private port; the relay on the public one
+        self.server = foxglove.start_server(
+            name="reentry_advisory",
+            host=HOST,
+            port=0,
+            capabilities=[Capability.Time],
+            server_listener=_Listener(self),
+        )
+        self.relay = FoxgloveRelay(HOST, port, self.server.port, log=self.get_logger().warning)
         try:
-            self.server = foxglove.start_server(
-                name="reentry_advisory",
-                host=HOST,
-                port=port,
-                capabilities=[Capability.Time],
-                server_listener=_Listener(self),
-            )
-        except Exception as exc:  # noqa: BLE001 (the SDK raises its own error types)
+            self.relay.start()
+        except OSError as exc:
+            self.server.stop()
             raise BridgePortError(
-                f"foxglove_bridge: cannot serve on {HOST}:{port}: {exc}"
+                f"foxglove_bridge: cannot serve on {HOST}:{port}: {exc.strerror or exc}"
             ) from None
         for topic in [str(t) for t in p["topics"]]:
             if topic not in topics:
@@ -106,8 +122,8 @@ class FoxgloveBridge(Node):
                 raw=True,
             )
         self.get_logger().info(
-            f"Foxglove WebSocket server on ws://{HOST}:{self.server.port} "
-            f"({len(self.channels)} topics)"
+            f"Foxglove WebSocket server on ws://{HOST}:{self.relay.port} "
+            f"({len(self.channels)} topics; subprotocols {', '.join(SUBPROTOCOLS)})"
         )
 
     def _mission_time(self, ns: int) -> None:
@@ -123,6 +139,7 @@ class FoxgloveBridge(Node):
         self.forwarded += 1
 
     def close(self) -> None:
+        self.relay.stop()
         self.server.stop()
         self.get_logger().info(
             f"forwarded {self.forwarded} messages; {self.mission.rejected} invalid /clock not used"
