@@ -145,3 +145,124 @@ def test_a_websocket_v1_client_decodes_every_suite_topic_of_a_live_run(tmp_path,
     assert any(s.name for _, m in got["/diagnostics"] for s in m.status)
     assert any(m.name for _, m in got["/rosout"])
     print("websocket.v1 client:", counts, f"{len(times)} time messages")
+
+
+@pytest.fixture
+def sdk_and_relay():
+    """The SDK's server on a free port with one channel, and the relay in front of it."""
+    import foxglove
+    from foxglove.websocket import Capability
+    from reentry_advisory.foxglove_relay import FoxgloveRelay
+
+    refused: list[str] = []
+    server = foxglove.start_server(name="t", port=0, capabilities=[Capability.Time])
+    schema = foxglove.Schema(name="t/msg/T", encoding="ros2msg", data=b"uint8[] data")
+    channel = foxglove.Channel("/t", schema=schema, message_encoding="cdr")
+    relay = FoxgloveRelay(lv.HOST, 0, server.port, log=refused.append).start()
+    try:
+        yield server, channel, relay, refused
+    finally:
+        relay.stop()
+        server.stop()
+
+
+def _connect(port: int, subprotocols):
+    import websocket
+
+    return websocket.create_connection(
+        f"ws://{lv.HOST}:{port}", subprotocols=subprotocols, timeout=10
+    )
+
+
+@pytest.mark.parametrize(
+    ("offered", "chosen"),
+    [
+        (["foxglove.websocket.v1"], "foxglove.websocket.v1"),
+        (["foxglove.sdk.v1"], "foxglove.sdk.v1"),
+        (["foxglove.websocket.v1", "foxglove.sdk.v1"], "foxglove.websocket.v1"),
+        (["x.v2", "foxglove.sdk.v1"], "foxglove.sdk.v1"),
+    ],
+)
+def test_the_relay_negotiates_either_name_and_relays_frames_unchanged(
+    sdk_and_relay, offered, chosen
+):
+    """Either name, the client's preference first; the SDK's frames arrive byte for byte (a
+    5 MB message, as a whole-entry plan), the client's subscribe reaches the SDK."""
+    server, channel, relay, _ = sdk_and_relay
+    ws = _connect(relay.port, offered)
+    try:
+        assert ws.getsubprotocol() == chosen
+        info = json.loads(ws.recv())
+        assert info["op"] == "serverInfo" and info["capabilities"] == ["time"], info
+        adv = json.loads(ws.recv())
+        assert adv["op"] == "advertise" and adv["channels"][0]["topic"] == "/t", adv
+        sub = {"id": 3, "channelId": adv["channels"][0]["id"]}
+        ws.send(json.dumps({"op": "subscribe", "subscriptions": [sub]}))
+        payload = bytes(range(256)) * 20_000
+        deadline = time.monotonic() + 10
+        msg = b""
+        while time.monotonic() < deadline:  # until the SDK has seen the subscription
+            channel.log(payload, log_time=42)
+            ws.settimeout(0.5)
+            try:
+                msg = ws.recv()
+                break
+            except Exception:  # noqa: BLE001 (websocket-client's timeout)
+                continue
+        assert msg[:13] == struct.pack("<BIQ", MESSAGE_DATA, 3, 42) and msg[13:] == payload
+        server.broadcast_time(7_000_000_000)
+        ws.settimeout(10)
+        while (msg := ws.recv())[0] != TIME:
+            pass  # more copies of the payload logged while waiting for the subscription
+        assert msg == struct.pack("<BQ", TIME, 7_000_000_000)
+    finally:
+        ws.close()
+
+
+@pytest.mark.parametrize("offered", [None, ["x.v2"]])
+def test_the_relay_refuses_a_client_offering_neither_name(sdk_and_relay, offered):
+    import websocket
+
+    *_, relay, refused = sdk_and_relay
+    with pytest.raises(websocket.WebSocketBadStatusException) as exc:
+        _connect(relay.port, offered)
+    assert exc.value.status_code == 400
+    deadline = time.monotonic() + 5
+    while not refused and time.monotonic() < deadline:  # logged once the response is out
+        time.sleep(0.05)
+    assert len(refused) == 1 and "HTTP 400" in refused[0], refused
+
+
+def test_the_relay_binds_a_port_in_time_wait_and_refuses_a_taken_one(sdk_and_relay):
+    from reentry_advisory.foxglove_relay import FoxgloveRelay
+
+    from tests.ros.test_live_view import _time_wait_port
+
+    server, *_ = sdk_and_relay
+    port = _time_wait_port()
+    relay = FoxgloveRelay(lv.HOST, port, server.port).start()
+    try:
+        assert relay.port == port
+        ws = _connect(port, ["foxglove.websocket.v1"])
+        assert json.loads(ws.recv())["op"] == "serverInfo"
+        ws.close()
+        with pytest.raises(OSError):
+            FoxgloveRelay(lv.HOST, port, server.port).start()  # taken: listening
+    finally:
+        relay.stop()
+
+
+def test_stopping_the_relay_closes_its_clients(sdk_and_relay):
+    import websocket
+
+    server, _, relay, _ = sdk_and_relay
+    ws = _connect(relay.port, ["foxglove.websocket.v1"])
+    json.loads(ws.recv())
+    relay.stop()
+    ws.settimeout(5)
+    with pytest.raises((websocket.WebSocketConnectionClosedException, ConnectionError)):
+        while ws.recv() not in ("", b""):
+            pass
+        raise ConnectionError("closed")
+    with socket.socket() as s:
+        assert s.connect_ex((lv.HOST, relay.port)) != 0  # nothing listens any more
