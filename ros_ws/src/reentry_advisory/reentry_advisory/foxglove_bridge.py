@@ -13,16 +13,16 @@ open Foxglove, "Open connection", ``ws://127.0.0.1:8765``, and import
 ``config/foxglove/reentry_advisory_layout.json``. The latched plan is sent again to each client
 that subscribes to it (Foxglove channels keep no history).
 
-Subprotocols: the port accepts ``foxglove.sdk.v1`` (current Foxglove; Lichtblick since lichtblick#819, 2025-12)
-and ``foxglove.websocket.v1`` (@foxglove/ws-protocol 0.8, older Lichtblick). The SDK's server
-accepts only the first, in every release up to its newest sources, and cannot be told
-otherwise; the two names denote the same protocol for all the suite uses (``foxglove_relay``
-says with whose words). So the SDK serves on a private loopback port and ``FoxgloveRelay``
-(tornado) owns the public port, accepts either name and relays the frames unchanged: one
-implementation of the protocol (the SDK's), one port for every client. Rejected instead: a
-second server for websocket.v1 on another port (foxglove-websocket 0.1.4, deprecated and
-inactive upstream: two implementations, two ports to tell users about), and the protocol written
-here by hand.
+Subprotocols: the port accepts ``foxglove.sdk.v1`` (current Foxglove; Lichtblick since
+lichtblick#819) and ``foxglove.websocket.v1`` (@foxglove/ws-protocol 0.8, older Lichtblick). The
+SDK's server accepts only the first (one constant in its handshake, in 0.30.3, the newest
+release, and in its sources) and takes no option for it; the two names denote the same protocol
+for all the suite uses (``foxglove_relay`` says on whose word). So the SDK serves on a private
+loopback port and ``FoxgloveRelay`` (tornado) owns the public port, accepts either name and
+relays the frames unchanged: one implementation of the protocol (the SDK's), one port for
+every client. Not chosen: a second server for websocket.v1 on another port (foxglove-websocket
+0.1.4, deprecated upstream: two implementations, a second port to tell users of), or the
+protocol written here by hand.
 
 Parameters: port (8765), topics (default: the suite's eight and /rosout).
 A port that cannot be bound: one error line naming it, exit code 2 (the launcher checks the port

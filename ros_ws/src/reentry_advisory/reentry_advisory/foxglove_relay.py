@@ -1,13 +1,21 @@
 """One WebSocket port for both names of the Foxglove protocol, no ROS import.
 
-The Foxglove SDK's server (foxglove-sdk, also in its newest sources) completes the WebSocket
-handshake only for the subprotocol ``foxglove.sdk.v1`` and answers HTTP 400 otherwise; the
-@foxglove/ws-protocol client (0.8) and Lichtblick builds before foxglove.sdk.v1 support offer
-only ``foxglove.websocket.v1``. The two names denote one protocol: the SDK's server sends the
-messages of the websocket.v1 specification (serverInfo, advertise, subscribe, the binary
-Message Data and Time with their opcodes and layouts), and Lichtblick added the new name "just
-adding the new subprotocol name alongside the older one" after Foxglove's statement that
-foxglove.sdk.v1 "is identical to foxglove.websocket.v1" (lichtblick-suite/lichtblick#819).
+The Foxglove SDK's server (foxglove-sdk 0.30.3, the newest release, and its sources) completes
+the WebSocket handshake only for the subprotocol ``foxglove.sdk.v1`` and answers HTTP 400
+otherwise; the @foxglove/ws-protocol client (0.8) and Lichtblick builds before the new name
+offer only ``foxglove.websocket.v1``.
+
+The two names denote one protocol, on these words: the websocket.v1 specification
+(foxglove/ws-protocol docs/spec.md, last version before its removal in 2025-07) says "The
+current version of this document corresponds to subprotocol `foxglove.websocket.v1`. The server
+must select a subprotocol with which it is compatible"; the Lichtblick change that added the new
+name (lichtblick-suite/lichtblick#819) states, after Foxglove's discussion #1131, that
+foxglove.sdk.v1 "is identical to foxglove.websocket.v1" for now (not promised for the long
+term). For what the suite uses, the SDK sends only messages of that specification with its
+layouts (serverInfo, advertise, the binary Message Data: opcode 1, u32 subscription id, u64 log
+time; Time: opcode 2, u64) and takes the client's subscribe/unsubscribe; the live test
+(tests/ros/test_foxglove_websocket_v1.py) holds a websocket.v1 client to the specification's
+list, so an SDK upgrade that diverges fails there.
 
 ``FoxgloveRelay`` listens on the public port with tornado (a maintained WebSocket server,
 already in the environment as a dependency of Dask distributed) and accepts either name; for
