@@ -26,6 +26,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
+  <!-- the Foxglove bridge's WebSocket relay (foxglove_relay.py) -->
+  <exec_depend>python3-tornado</exec_depend>
   <!-- No rosdep key (pip only; pinned in requirements/lock.txt, installed by make setup):
        reentry_gms (this repository's src/), mcap, mcap-ros2-support, rosbags, rerun-sdk,
        foxglove-sdk. -->
