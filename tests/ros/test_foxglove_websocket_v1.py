@@ -12,6 +12,7 @@ import socket
 import struct
 import subprocess
 import sys
+import threading
 import time
 from collections import defaultdict
 
@@ -34,17 +35,28 @@ TIMED = (
 )
 
 
-def _wait_port(port: int, proc: subprocess.Popen, timeout: float) -> None:
+def _lines(proc: subprocess.Popen) -> list[str]:
+    """The process' output lines, read as they come (a daemon thread)."""
+    lines: list[str] = []
+
+    def read() -> None:
+        for line in proc.stdout:
+            lines.append(line.rstrip("\n"))
+
+    threading.Thread(target=read, daemon=True).start()
+    return lines
+
+
+def _wait_line(lines: list[str], text: str, proc: subprocess.Popen, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
+        if any(text in ln for ln in lines):
+            return
         if proc.poll() is not None:
-            out, err = proc.communicate()
-            pytest.fail(f"launch exited ({proc.returncode}) before the server listened: {out}{err}")
-        with socket.socket() as s:
-            if s.connect_ex((lv.HOST, port)) == 0:
-                return
-        time.sleep(0.2)
-    pytest.fail(f"nothing listened on {lv.HOST}:{port} within {timeout} s")
+            time.sleep(0.5)  # the reader's last lines
+            pytest.fail(f"launch exited ({proc.returncode}) before printing {text!r}: {lines}")
+        time.sleep(0.05)
+    pytest.fail(f"launch did not print {text!r} within {timeout} s: {lines}")
 
 
 def test_a_websocket_v1_client_decodes_every_suite_topic_of_a_live_run(tmp_path, domain_id):
@@ -57,13 +69,14 @@ def test_a_websocket_v1_client_decodes_every_suite_topic_of_a_live_run(tmp_path,
         [sys.executable, "-m", "reentry_advisory.cli", "launch", "--start-time", "1000",
          "--end-time", "1060", "--rtf", "5", "--no-record", "--no-standby",
          "--foxglove", str(port), "--out", str(tmp_path / "run"), "--domain-id", str(domain_id)],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )  # fmt: skip
+    lines = _lines(launch)
     try:
-        _wait_port(port, launch, timeout=90)
-        ws = websocket.create_connection(
-            f"ws://{lv.HOST}:{port}", subprotocols=[WEBSOCKET_V1], timeout=30
-        )
+        url = f"ws://{lv.HOST}:{port}"
+        _wait_line(lines, f"Foxglove WebSocket server (live): {url}", launch, timeout=90)
+        # the URL is printed once the server listens: the first connection attempt succeeds
+        ws = websocket.create_connection(url, subprotocols=[WEBSOCKET_V1], timeout=30)
         assert ws.getsubprotocol() == WEBSOCKET_V1
         channels: dict[int, dict] = {}  # advertised channel id -> channel
         subs: dict[int, dict] = {}  # our subscription id -> channel
@@ -111,12 +124,12 @@ def test_a_websocket_v1_client_decodes_every_suite_topic_of_a_live_run(tmp_path,
             else:
                 other_ops.append(f"binary opcode {opcode}")
         ws.close()
-        out, err = launch.communicate(timeout=120)
+        launch.wait(timeout=120)
     finally:
         if launch.poll() is None:
             launch.terminate()
-            launch.communicate(timeout=60)
-    assert launch.returncode == 0, out + err
+            launch.wait(timeout=60)
+    assert launch.returncode == 0, "\n".join(lines)
     assert info is not None and "time" in info["capabilities"], info
     assert not other_ops, other_ops  # every message was one the websocket.v1 spec describes
     topics = {c["topic"] for c in channels.values()}

@@ -135,6 +135,20 @@ def test_a_port_in_time_wait_is_free_for_a_relaunch():
     assert lv.choose_port(port, 1, "--foxglove") == port
 
 
+def test_the_url_is_announced_once_the_port_listens():
+    port = lv.free_port()
+    lines: list[str] = []
+    t = lv.announce_when_listening(port, "URL", lines.append, timeout=20, poll=0.05)
+    time.sleep(0.5)
+    assert lines == []  # nothing listens yet: nothing printed
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind((lv.HOST, port))
+        s.listen()
+        t.join(timeout=5)
+    assert lines == ["URL"] and not t.is_alive()
+
+
 def test_choose_port_rules():
     with socket.socket() as s:
         s.bind((lv.HOST, 0))

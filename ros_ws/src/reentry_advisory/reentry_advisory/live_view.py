@@ -17,6 +17,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from urllib.parse import quote
@@ -144,9 +145,10 @@ class RerunWebViewer:
 def start_live_views(opts, out: Path, rerun_params: list[str] | None, log=print):
     """--view: start the Rerun web viewer and stream the review into it (``rerun_params``: the
     rerun_recorder's parameters, given its live_url; None: not installed); --foxglove: the
-    bridge node (stopped with the recorders). A default port that is taken: one line, no live
-    view; a port the user asked for that is taken: LivePortError (exit 2). Returns (the viewer
-    or None, [("foxglove_bridge", parameters)] or [])."""
+    bridge node (stopped with the recorders), its URL printed once it listens. A default port
+    that is taken: one line, no live view; a port the user asked for that is taken:
+    LivePortError (exit 2). Returns (the viewer or None, [("foxglove_bridge", parameters)] or
+    [])."""
     viewer, extra = None, []
     if opts.view and rerun_params is None:
         log("launch: --view: the rerun_recorder is not installed; running without it")
@@ -165,5 +167,29 @@ def start_live_views(opts, out: Path, rerun_params: list[str] | None, log=print)
         port := choose_port(opts.foxglove_port, DEFAULT_FOXGLOVE_PORT, "--foxglove", log)
     ):
         extra.append(("foxglove_bridge", [f"port:={port}"]))
-        log(f"launch: Foxglove WebSocket server (live): ws://{HOST}:{port}")
+        announce_when_listening(
+            port, f"launch: Foxglove WebSocket server (live): ws://{HOST}:{port}", log
+        )
     return viewer, extra
+
+
+def announce_when_listening(
+    port: int, line: str, log=print, timeout: float = 120.0, poll: float = 0.1
+) -> threading.Thread:
+    """Log ``line`` once something accepts connections on ``HOST:port`` (the bridge starts
+    seconds after the launch plan is made: a URL printed then was refused), from a daemon
+    thread; after ``timeout`` [s wall] nothing (the launcher reports a live view that died)."""
+
+    def wait() -> None:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with socket.socket() as s:
+                s.settimeout(1.0)
+                if s.connect_ex((HOST, int(port))) == 0:
+                    log(line)
+                    return
+            time.sleep(poll)
+
+    t = threading.Thread(target=wait, name=f"announce {port}", daemon=True)
+    t.start()
+    return t
