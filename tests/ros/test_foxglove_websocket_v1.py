@@ -279,3 +279,19 @@ def test_stopping_the_relay_closes_its_clients(sdk_and_relay):
         raise ConnectionError("closed")
     with socket.socket() as s:
         assert s.connect_ex((lv.HOST, relay.port)) != 0  # nothing listens any more
+
+
+def test_the_bridge_on_a_taken_port_is_one_line_exit_2(domain_id):
+    from tests.ros.harness import EXE_DIR, ros_env
+
+    with socket.socket() as s:
+        s.bind((lv.HOST, 0))
+        s.listen()
+        port = s.getsockname()[1]
+        p = subprocess.run(
+            [str(EXE_DIR / "foxglove_bridge"), "--ros-args", "-p", f"port:={port}"],
+            env=ros_env(domain_id), capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+    lines = [ln for ln in (p.stdout + p.stderr).splitlines() if ln.strip()]
+    assert p.returncode == 2 and len(lines) == 1, p.stdout + p.stderr
+    assert f"127.0.0.1:{port}" in lines[0] and "Traceback" not in p.stderr
