@@ -1,8 +1,8 @@
 """One WebSocket port for both names of the Foxglove protocol, no ROS import.
 
-The Foxglove SDK's server (foxglove-sdk 0.30.3, the newest release, and its sources) completes
-the WebSocket handshake only for the subprotocol ``foxglove.sdk.v1`` and answers HTTP 400
-otherwise; the @foxglove/ws-protocol client (0.8) and Lichtblick builds before the new name
+The Foxglove SDK's server (foxglove-sdk 0.30.3, the newest release; its sources of 2026-08)
+completes the WebSocket handshake only for the subprotocol ``foxglove.sdk.v1`` and answers HTTP
+400 otherwise; the @foxglove/ws-protocol client (0.8) and Lichtblick builds before the new name
 offer only ``foxglove.websocket.v1``.
 
 The two names denote one protocol, on these words: the websocket.v1 specification

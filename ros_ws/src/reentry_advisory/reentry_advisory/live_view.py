@@ -7,6 +7,8 @@
   (``rr.serve_grpc``/``rr.serve_web_viewer`` of the SDK bind 0.0.0.0 and take no address.)
 - ``choose_port``: a port already taken is one line naming it and the run goes on without that
   live view, unless the user asked for that specific port (then ``LivePortError``, exit 2).
+- ``announce_when_listening``: the Foxglove server's URL is printed once its port accepts
+  connections (the bridge node listens seconds after the launch is planned).
 Everything binds 127.0.0.1 only.
 """
 
