@@ -146,8 +146,16 @@ def test_a_websocket_v1_client_decodes_every_suite_topic_of_a_live_run(tmp_path,
         mt = [m.mission_time for _, m in got[topic]]
         assert all(math.isfinite(t) and 999.0 <= t <= 1061.0 for t in mt), (topic, mt[:5])
         assert all(b > a for a, b in zip(mt, mt[1:], strict=False)), (topic, mt[:20])
-        # each is logged at the mission time the bridge had when it arrived (the latest /clock)
-        assert all(t_ns >= times[0] for t_ns, _ in got[topic][1:]), topic
+        # logged at the bridge's latest /clock when it arrived (0 before the first): never
+        # earlier than its own mission time less one player step (a state may overtake its
+        # /clock, another topic), never past the last time broadcast
+        logged = [(t_ns, m.mission_time) for t_ns, m in got[topic]]
+        zeros = [k for k, (t_ns, _) in enumerate(logged) if t_ns == 0]
+        assert zeros == list(range(len(zeros))), (topic, zeros)
+        late = [
+            (t_ns, t) for t_ns, t in logged if t_ns and not t - 0.5 <= t_ns / 1e9 <= times[-1] / 1e9
+        ]
+        assert not late, (topic, late[:5])
     stab = got["/reentry/stability"][-1][1]
     assert len(stab.window_p) == len(stab.window_time) > 0
     assert all(math.isfinite(p) for p, v in zip(stab.window_p, stab.window_valid, strict=True) if v)
@@ -295,3 +303,20 @@ def test_the_bridge_on_a_taken_port_is_one_line_exit_2(domain_id):
     lines = [ln for ln in (p.stdout + p.stderr).splitlines() if ln.strip()]
     assert p.returncode == 2 and len(lines) == 1, p.stdout + p.stderr
     assert f"127.0.0.1:{port}" in lines[0] and "Traceback" not in p.stderr
+
+
+def test_the_relay_accepts_a_browser_client_of_another_origin(sdk_and_relay):
+    """The Foxglove web app connects from its own origin, as the SDK's server allows."""
+    import websocket
+
+    *_, relay, _ = sdk_and_relay
+    ws = websocket.create_connection(
+        f"ws://{lv.HOST}:{relay.port}",
+        subprotocols=["foxglove.websocket.v1"],
+        origin="https://app.foxglove.dev",
+        timeout=10,
+    )
+    try:
+        assert json.loads(ws.recv())["op"] == "serverInfo"
+    finally:
+        ws.close()
