@@ -320,3 +320,19 @@ def test_the_relay_accepts_a_browser_client_of_another_origin(sdk_and_relay):
         assert json.loads(ws.recv())["op"] == "serverInfo"
     finally:
         ws.close()
+
+
+def test_a_client_is_closed_with_a_reason_when_the_sdk_server_is_gone():
+    import websocket
+    from reentry_advisory.foxglove_relay import FoxgloveRelay
+
+    relay = FoxgloveRelay(lv.HOST, 0, lv.free_port()).start()  # nothing listens upstream
+    try:
+        ws = _connect(relay.port, ["foxglove.websocket.v1"])
+        ws.settimeout(10)
+        opcode, frame = ws.recv_data(control_frame=True)
+        assert opcode == websocket.ABNF.OPCODE_CLOSE
+        assert struct.unpack("!H", frame[:2])[0] == 1011 and b"unreachable" in frame[2:]
+        ws.close()
+    finally:
+        relay.stop()

@@ -33,6 +33,7 @@ import asyncio
 import socket
 import threading
 
+from tornado.httpclient import HTTPClientError
 from tornado.httpserver import HTTPServer
 from tornado.netutil import bind_sockets
 from tornado.web import Application
@@ -60,6 +61,7 @@ class _RelayHandler(WebSocketHandler):
         self.upstream_url = upstream_url
         self.relay = relay
         self.upstream = None
+        self._pump: asyncio.Future | None = None
 
     def check_origin(self, origin: str) -> bool:  # noqa: ARG002 (tornado's signature)
         return True  # the Foxglove web app connects from its own origin, as to the SDK's server
@@ -81,11 +83,11 @@ class _RelayHandler(WebSocketHandler):
                 subprotocols=[SDK_SUBPROTOCOL],
                 max_message_size=MAX_MESSAGE_BYTES,
             )
-        except OSError as exc:
+        except (OSError, HTTPClientError) as exc:
             self.close(1011, f"Foxglove server unreachable: {exc}")
             return
         self.relay.clients.add(self)
-        asyncio.ensure_future(self._downstream())
+        self._pump = asyncio.ensure_future(self._downstream())
 
     async def _downstream(self) -> None:
         upstream = self.upstream
@@ -98,8 +100,12 @@ class _RelayHandler(WebSocketHandler):
         self.close()
 
     def on_message(self, message: str | bytes) -> None:
-        if self.upstream is not None:
+        if self.upstream is None:
+            return
+        try:
             self.upstream.write_message(message, binary=isinstance(message, bytes))
+        except WebSocketClosedError:
+            self.close(1011, "Foxglove server closed the connection")
 
     def on_close(self) -> None:
         self.relay.clients.discard(self)
@@ -165,6 +171,10 @@ class FoxgloveRelay:
             for client in list(self.clients):
                 client.close(1001, "server stopping")
             await asyncio.sleep(0.2)  # the close frames go out
+            rest = [t for t in asyncio.all_tasks() if t is not asyncio.current_task()]
+            for t in rest:
+                t.cancel()
+            await asyncio.gather(*rest, return_exceptions=True)
             loop.stop()
 
         asyncio.run_coroutine_threadsafe(shutdown(), loop)
