@@ -333,3 +333,14 @@ def test_header_stamp_must_be_the_mission_time():
     assert "outside [0, 10000]" in stamp_problem(2e4, 2e4)
     assert modes_problem(5000.0, 1.0, [], stamp=101.3).startswith("header stamp")
     assert modes_problem(101.3, 1.0, [], stamp=101.3) == ""
+
+
+def test_per_mode_look_ahead_probabilities_are_checked():
+    from reentry_gms.advisory.input_checks import mode_peaks_problem
+
+    ok = [True, True, False, True, True]
+    assert mode_peaks_problem([0.2, 1.0, 0.0, 0.0, 0.5], [810.0] * 5, ok) == ""
+    assert "4/5/5 elements, not 5" in mode_peaks_problem([0.2] * 4, [1.0] * 5, ok)
+    assert mode_peaks_problem([0.2, 1.5, 0.0, 0.0, 0.5], [1.0] * 5, ok).startswith("phugoid:")
+    assert mode_peaks_problem([0.2, 0.2, 7.0, 0.0, 0.5], [1.0] * 5, ok) == ""  # roll: not valid
+    assert "dutch_roll" in mode_peaks_problem([0.2] * 5, [1.0] * 4 + [float("nan")], ok)

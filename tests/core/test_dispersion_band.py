@@ -177,3 +177,58 @@ def test_dispersion_command_prints_the_per_mode_probabilities(summary_path):
     for m, v in prob["informative"].items():
         assert (f"{m.replace('_', ' ')} {prob['max'][m]:.3g}" + (" (varies)" if v else "")) in line
     assert line.endswith(f"; overall {prob['max']['overall']:.3g}")
+
+
+def test_mode_peaks_as_arrays_in_mode_names_order_and_the_readout_gives_them(summary_path):
+    """The messages' fixed-size per-mode fields (ModePeaks, MODE_NAMES order, 0 and not valid
+    where there is nothing) hold mode_peaks exactly; the cockpit readout built from them gives
+    every mode's percentage, computed from the summary's series, before the overall."""
+    import dataclasses
+
+    from reentry_gms.advisory.dispersion_band import ModePeaks
+    from reentry_gms.review import steps
+    from reentry_gms.review.readout import readout_text
+    from reentry_gms.stability.modes import MODE_NAMES
+
+    doc = json.loads(summary_path.read_text())
+    prob = doc["probability_level3_or_worse"]
+    band = DispersionBand.load(summary_path)
+    varies = [m for m, v in prob["informative"].items() if v and m != "overall"]
+    series = np.array(prob[varies[0]])
+    now = float(band.t[max(int(np.argmax((series > 0) & (series < 1))) - 10, 0)])
+    peaks = band.mode_peak_arrays(now, 60.0)
+    want = band.mode_peaks(now, 60.0)
+    assert peaks.prob.shape == peaks.time.shape == peaks.valid.shape == (len(MODE_NAMES),)
+    assert peaks.valid.all() and list(want) == list(MODE_NAMES)
+    inside = (band.t >= now) & (band.t <= now + 60.0)
+    look = np.concatenate([[now], band.t[inside], [now + 60.0]])
+    for k, m in enumerate(MODE_NAMES):  # the summary's series, interpolated at the span's ends
+        assert peaks.prob[k] == pytest.approx(np.interp(look, band.t, prob[m]).max(), abs=1e-12)
+        assert (peaks.prob[k], peaks.time[k]) == want[m]
+    assert 0.0 < peaks.prob[MODE_NAMES.index(varies[0])] < 1.0  # a mode that informs
+    assert peaks.as_dict() == want
+
+    # a mode the summary lacks and a look-ahead not covered: 0, not valid, never NaN
+    partial = ModePeaks.from_peaks({"roll": (1.0, 700.0), "spiral": (float("nan"), float("nan"))})
+    assert partial.valid.tolist() == [False, False, True, False, False]
+    assert partial.prob.tolist() == [0.0, 0.0, 1.0, 0.0, 0.0]
+    assert partial.time.tolist() == [0.0, 0.0, 700.0, 0.0, 0.0]
+    assert partial.as_dict() == {"roll": (1.0, 700.0)}
+    assert band.mode_peak_arrays(band.t[-1] + 1.0, 60.0).valid.tolist() == [False] * 5
+
+    adv, _, hq, _ = steps.synthetic_steps(5)[2]
+    overall, when = band.level3_peak(now, 60.0)
+    n = len(adv.window_time)
+    adv = dataclasses.replace(
+        adv, mission_time=now, band_valid=np.ones(n, bool), band_low=adv.window_p - 0.01,
+        band_high=adv.window_p + 0.01, level3_probability_ahead=overall,
+        level3_probability_ahead_time=when, dispersion_draws=band.draws,
+        level3_by_mode=peaks.as_dict(),
+    )  # fmt: skip
+    text = readout_text(adv, hq, "", 0.5, -1)
+    line = next(ln for ln in text.splitlines() if "P(Level 3 or worse) within 60 s:" in ln)
+    pos = [line.index(f"{m.replace('_', ' ')} {100 * p:.0f} %") for m, p in
+           zip(MODE_NAMES, peaks.prob, strict=True)]  # fmt: skip
+    assert pos == sorted(pos) and pos[-1] < line.index(f"; overall {100 * overall:.0f} %")
+    k = MODE_NAMES.index(varies[0])
+    assert f"(peak at t = {peaks.time[k]:.1f} s)" in line  # a probability between 0 and 1: when

@@ -201,6 +201,11 @@ class DispersionBand:
         """Per mode of the summary, :meth:`level3_peak` of that mode's probability."""
         return {m: self._peak(v, now, future_s) for m, v in self.level3_by_mode.items()}
 
+    def mode_peak_arrays(self, now: float, future_s: float) -> ModePeaks:
+        """:meth:`mode_peaks` as arrays in MODE_NAMES order (the messages' fixed-size per-mode
+        fields): a mode the summary lacks, or a look-ahead not covered, is 0 and not valid."""
+        return ModePeaks.from_peaks(self.mode_peaks(now, future_s))
+
     def _peak(self, values: np.ndarray, now: float, future_s: float) -> tuple[float, float]:
         if not math.isfinite(now):
             return math.nan, math.nan
@@ -212,6 +217,35 @@ class DispersionBand:
         prob = np.where(ok, prob, -1.0)
         i = int(np.argmax(prob))  # the first of equal maxima: the earliest time
         return float(prob[i]), float(times[i])
+
+
+@dataclass(frozen=True)
+class ModePeaks:
+    """Per mode, in MODE_NAMES order: prob [-] the look-ahead peak of P(mode at Level 3 or
+    worse), time [s] the mission time where it is first reached, valid (the summary gives the
+    mode and covers some of the look-ahead); 0 where not valid, never NaN."""
+
+    prob: np.ndarray
+    time: np.ndarray
+    valid: np.ndarray
+
+    @classmethod
+    def from_peaks(cls, peaks: dict[str, tuple[float, float]]) -> ModePeaks:
+        """From :meth:`DispersionBand.mode_peaks` (mode -> (peak, time), nan: not covered)."""
+        got = [peaks.get(m, (math.nan, math.nan)) for m in MODE_NAMES]
+        prob = np.array([p for p, _ in got], dtype=float)
+        time = np.array([t for _, t in got], dtype=float)
+        valid = np.isfinite(prob) & np.isfinite(time)
+        return cls(np.where(valid, prob, 0.0), np.where(valid, time, 0.0), valid)
+
+    def as_dict(self) -> dict[str, tuple[float, float]]:
+        """mode -> (peak [-], time [s]) of the valid modes, in MODE_NAMES order: what
+        :func:`level3_ahead_text` takes."""
+        return {
+            m: (float(p), float(t))
+            for m, p, t, ok in zip(MODE_NAMES, self.prob, self.time, self.valid, strict=True)
+            if ok
+        }
 
 
 def level3_ahead_text(

@@ -10,7 +10,8 @@
   negative, malformed or outside the plan is rejected, backwards is counted.
 - ``advisory_problem``, ``hq_problem``: a received StabilityAdvisory / HandlingQualities (as
   plain values) before a consumer (the recorders, a display) uses a field: names known, enums in
-  range, array lengths equal, numbers finite.
+  range, array lengths equal, numbers finite; ``mode_peaks_problem`` their per-mode look-ahead
+  probabilities.
 """
 
 from __future__ import annotations
@@ -411,6 +412,19 @@ def advisory_problem(
             *(v for v, ok in zip(window[values], window[flags], strict=True) if ok)
         ):
             return f"non-finite valid {values}"
+    return ""
+
+
+def mode_peaks_problem(prob: Sequence[float], time: Sequence[float], valid: Sequence[bool]) -> str:
+    """'' for usable per-mode look-ahead probabilities (the messages'
+    level3_probability_ahead_mode, _mode_time, _mode_valid: one element per MODE_NAMES), else
+    the reason: each array that long, every valid probability in 0..1 and its time finite."""
+    lengths = (len(prob), len(time), len(valid))
+    if any(n != len(MODE_NAMES) for n in lengths):
+        return f"per-mode arrays of {'/'.join(map(str, lengths))} elements, not {len(MODE_NAMES)}"
+    for name, p, t, ok in zip(MODE_NAMES, prob, time, valid, strict=True):
+        if ok and not (_finite(p, t) and 0.0 <= p <= 1.0):
+            return f"{name}: valid P(Level 3 or worse) {p} at {t} s: not in 0..1 or not finite"
     return ""
 
 
