@@ -65,6 +65,27 @@ def flown(summary, tmp_path_factory):
     return out
 
 
+def _mode_peaks_from_json(summary, now: float, horizon: float = 60.0):
+    """Per mode (MODE_NAMES order) the largest P(Level 3 or worse) over [now, now + horizon]
+    and where it is first reached, from summary.json's own series: linear between its samples,
+    evaluated at the span's ends and every sample inside."""
+    from reentry_gms.stability.modes import MODE_NAMES
+
+    prob = json.loads(summary.read_text())["probability_level3_or_worse"]
+    t = np.array(prob["t_s"])
+    look = np.concatenate([[now], t[(t >= now) & (t <= now + horizon)], [now + horizon]])
+    series = np.array([np.interp(look, t, prob[m]) for m in MODE_NAMES])
+    first = np.argmax(series, axis=1)  # the first of equal maxima
+    return series.max(axis=1), look[first]
+
+
+def _check_mode_fields(m, summary) -> None:
+    want, when = _mode_peaks_from_json(summary, m.mission_time)
+    assert list(m.level3_probability_ahead_mode_valid) == [True] * 5
+    np.testing.assert_allclose(m.level3_probability_ahead_mode, want, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.level3_probability_ahead_mode_time, when, rtol=0, atol=1e-9)
+
+
 def _bag(out, topic: str) -> list:
     from mcap_ros2.reader import read_ros2_messages
 
@@ -93,6 +114,7 @@ def test_analyzer_publishes_the_band_per_bar_and_level3_ahead(summary, flown):
         assert m.level3_probability_ahead_valid
         assert m.level3_probability_ahead == pytest.approx(want, abs=1e-12)
         assert m.level3_probability_ahead_time == pytest.approx(when, abs=1e-9)
+        _check_mode_fields(m, summary)  # per mode, from the summary's numbers
         values = [*m.window_p_low, *m.window_p_high, *m.window_level3_probability]
         assert all(math.isfinite(v) for v in values)
 
@@ -108,6 +130,7 @@ def test_monitor_says_how_likely_level3_is_ahead(summary, flown):
         assert m.has_dispersion and m.dispersion_draws == DRAWS and m.level3_probability_valid
         assert m.level3_probability_ahead == pytest.approx(want, abs=1e-12)
         assert m.level3_probability_ahead_time == pytest.approx(when, abs=1e-9)
+        _check_mode_fields(m, summary)
     statuses = [
         s
         for d in _bag(flown, "/diagnostics")
@@ -145,8 +168,17 @@ def test_rrd_shows_the_band_on_the_p_plot_and_the_readout(summary, flown):
         np.testing.assert_allclose(got, band.at(t)[want_index], rtol=0, atol=1e-12)
     readout = store.reader(index="mission_time", contents="/cockpit/readout").to_arrow_table()
     texts = [v[0] for v in readout["/cockpit/readout:TextDocument:text"].to_pylist()]
+    times = [d.total_seconds() for d in readout["mission_time"].to_pylist()]
     assert texts and all("P(Level 3 or worse) within 60 s:" in x for x in texts), texts[-1]
     assert all("dispersion: P 5-95 % now" in x for x in texts)
+    from reentry_gms.stability.modes import MODE_NAMES
+
+    for t, text in zip(times, texts, strict=True):  # every mode, then the overall
+        want, _ = _mode_peaks_from_json(summary, t)
+        line = next(ln for ln in text.splitlines() if "P(Level 3 or worse) within 60 s:" in ln)
+        pos = [line.index(f"{name.replace('_', ' ')} {100 * p:.0f} %")
+               for name, p in zip(MODE_NAMES, want, strict=True)]  # fmt: skip
+        assert pos == sorted(pos) and pos[-1] < line.index("; overall "), line
 
 
 def _other_trajectory(tmp_path):

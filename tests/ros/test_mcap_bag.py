@@ -14,6 +14,7 @@ from reentry_advisory import mcap_bag as mb
 from reentry_advisory.bag_recover import recover
 from reentry_advisory.bag_schema import interface_file
 
+from reentry_gms.stability.modes import MODE_NAMES
 from tests.ros.harness import ROOT
 
 ADV = "reentry_msgs/msg/StabilityAdvisory"
@@ -45,7 +46,16 @@ def _advisory(k: int):
     # junk bytes to such a message; rosbags refuses it as a size mismatch)
     m.window_p_low = m.window_p_high = m.window_level3_probability = [0.0] * 91
     m.window_band_valid = [False] * 91
+    if k % 2:  # as with a dispersion: the per-mode look-ahead (fixed float64[5]/bool[5])
+        m.has_dispersion, m.dispersion_draws = True, 200
+        m.level3_probability_ahead_mode, m.level3_probability_ahead_mode_time = _per_mode(k)
+        m.level3_probability_ahead_mode_valid = [True, True, True, k % 3 != 0, True]
     return m
+
+
+def _per_mode(k: int) -> tuple[list[float], list[float]]:
+    """Distinct per-mode probabilities [-] and times [s] of message k (MODE_NAMES order)."""
+    return [(k + j) % 11 / 10.0 for j in range(5)], [0.1 * k + 2.0 * j for j in range(5)]
 
 
 def _hq(k: int):
@@ -57,7 +67,21 @@ def _hq(k: int):
     m.modes = [ModeLevel(name="phugoid", level=3, level3_or_worse=True, reason="zeta < 0")]
     m.overall_level = 3
     m.predicted = [HqRegion(mode="roll", level=4, start_time=1.0, end_time=2.0, predicted=True)]
+    m.has_dispersion = True
+    m.level3_probability_ahead_mode, m.level3_probability_ahead_mode_time = _per_mode(k + 1)
+    m.level3_probability_ahead_mode_valid = [True] * 5
     return m
+
+
+PER_MODE = (
+    "level3_probability_ahead_mode",
+    "level3_probability_ahead_mode_time",
+    "level3_probability_ahead_mode_valid",
+)
+
+
+def _per_mode_fields(m) -> list[list]:
+    return [[x.item() if hasattr(x, "item") else x for x in getattr(m, f)] for f in PER_MODE]
 
 
 def test_schema_text_is_rosbag2_concatenation_and_hash_matches_rosbags():
@@ -121,7 +145,7 @@ def test_bag_opens_with_mcap_ros2_and_rosbags_with_counts_and_values(tmp_path):
     adv = [m for _, ch, _, m in got if ch.topic == "/reentry/stability"]
     hq = [m for _, ch, _, m in got if ch.topic == "/reentry/handling_qualities"]
     assert len(adv) == len(hq) == 200
-    for (a, _), ra, rh in zip(sent, adv, hq, strict=True):
+    for (a, h), ra, rh in zip(sent, adv, hq, strict=True):
         assert (ra.sequence, ra.valid, ra.invalid_reason, ra.p) == (
             a.sequence,
             a.valid,
@@ -132,6 +156,8 @@ def test_bag_opens_with_mcap_ros2_and_rosbags_with_counts_and_values(tmp_path):
             a.window_source
         )
         assert rh.modes[0].reason == "zeta < 0" and rh.predicted[0].level == 4
+        assert _per_mode_fields(ra) == _per_mode_fields(a)
+        assert _per_mode_fields(rh) == _per_mode_fields(h)
 
     # reader 2: rosbags on the bag folder (metadata.yaml, hashes checked against the schemas)
     with AnyReader([bag]) as r:
@@ -143,8 +169,25 @@ def test_bag_opens_with_mcap_ros2_and_rosbags_with_counts_and_values(tmp_path):
         vals = [
             r.deserialize(raw, c.msgtype) for c, _, raw in r.messages([conn["/reentry/stability"]])
         ]
+        hq_vals = [
+            r.deserialize(raw, c.msgtype)
+            for c, _, raw in r.messages([conn["/reentry/handling_qualities"]])
+        ]
     assert [v.p for v in vals] == [a.p for a, _ in sent]
     np.testing.assert_array_equal(vals[17].window_p, sent[17][0].window_p)
+    for (a, h), ra, rh in zip(sent, vals, hq_vals, strict=True):
+        assert _per_mode_fields(ra) == _per_mode_fields(a)
+        assert _per_mode_fields(rh) == _per_mode_fields(h)
+        assert ra.MODE_NAMES.split() == list(MODE_NAMES) == a.MODE_NAMES.split()
+
+    # reader 3: rclpy on the bag's bytes (the generated classes)
+    from rclpy.serialization import deserialize_message
+    from reentry_msgs.msg import StabilityAdvisory
+
+    with open(mcap, "rb") as f:
+        raws = [m.data for _, ch, m in make_reader(f).iter_messages(topics=["/reentry/stability"])]
+    got = [deserialize_message(raw, StabilityAdvisory) for raw in raws]
+    assert [_per_mode_fields(g) for g in got] == [_per_mode_fields(a) for a, _ in sent]
 
     # the rosbag2 metadata record and metadata.yaml agree, and match the summary statistics
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]

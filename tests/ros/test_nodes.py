@@ -78,6 +78,10 @@ def test_every_state_answered_once_and_p_equals_batch(flown):
         assert list(m.window_p_low) == list(m.window_p_high) == [0.0] * n
         assert list(m.window_level3_probability) == [0.0] * n
         assert not any(m.window_band_valid) and len(m.window_band_valid) == n
+    for m in [*c.stability, *c.hq]:  # per mode: the fixed five elements, 0 and not valid
+        assert list(m.level3_probability_ahead_mode) == [0.0] * 5
+        assert list(m.level3_probability_ahead_mode_time) == [0.0] * 5
+        assert list(m.level3_probability_ahead_mode_valid) == [False] * 5
     assert not any(h.has_dispersion or h.level3_probability_ahead for h in c.hq)
 
     # Modes: the same roots as the batch (conjugates listed once).

@@ -22,6 +22,7 @@ from reentry_msgs.msg import (
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 
+from reentry_gms.advisory.dispersion_band import ModePeaks
 from reentry_gms.advisory.input_checks import MODE_FIGURES
 from reentry_gms.advisory.run_identity import plan_digest
 from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
@@ -235,7 +236,8 @@ def named_roots(msg: ModalState) -> tuple[list[str], list[complex]]:
 @dataclass(frozen=True)
 class BandAtBars:
     """The dispersion band at the cockpit window's bars (reentry_gms.advisory.dispersion_band):
-    5 % and 95 % P, where valid, P(Level 3 or worse) per bar, and its peak ahead [-, s]."""
+    5 % and 95 % P, where valid, P(Level 3 or worse) per bar, its peak ahead [-, s], and the
+    peak ahead per mode."""
 
     draws: int
     low: np.ndarray
@@ -244,6 +246,7 @@ class BandAtBars:
     level3_probability: np.ndarray
     ahead: float
     ahead_time: float
+    modes: ModePeaks
 
 
 def stability_advisory_msg(
@@ -292,7 +295,30 @@ def stability_advisory_msg(
     adv.level3_probability_ahead_valid = math.isfinite(band.ahead)
     adv.level3_probability_ahead = band.ahead if math.isfinite(band.ahead) else 0.0
     adv.level3_probability_ahead_time = band.ahead_time if math.isfinite(band.ahead) else 0.0
+    _set_mode_peaks(adv, band.modes)
     return adv
+
+
+def _set_mode_peaks(msg, peaks: ModePeaks) -> None:
+    """The per-mode look-ahead fields (StabilityAdvisory and HandlingQualities: float64[5] in
+    MODE_NAMES order, 0 where not valid)."""
+    msg.level3_probability_ahead_mode = float64_seq(peaks.prob)
+    msg.level3_probability_ahead_mode_time = float64_seq(peaks.time)
+    msg.level3_probability_ahead_mode_valid = np.asarray(peaks.valid, bool).tolist()
+
+
+def mode_peaks(msg) -> ModePeaks | None:
+    """The per-mode look-ahead of a StabilityAdvisory / HandlingQualities with a dispersion
+    (None without one, or from a bag recorded before the fields existed)."""
+    if not getattr(msg, "has_dispersion", False) or not hasattr(
+        msg, "level3_probability_ahead_mode_valid"
+    ):
+        return None
+    return ModePeaks(
+        np.asarray(msg.level3_probability_ahead_mode, dtype=float),
+        np.asarray(msg.level3_probability_ahead_mode_time, dtype=float),
+        np.asarray(msg.level3_probability_ahead_mode_valid, dtype=bool),
+    )
 
 
 def hq_region_msg(r) -> HqRegion:
@@ -323,14 +349,14 @@ def handling_qualities_msg(
     overall_level: int,
     overall,
     predicted: list | None = None,
-    level3_ahead: tuple[int, float, float] | None = None,
+    level3_ahead: tuple[int, float, float, ModePeaks] | None = None,
     verdict=None,
 ) -> HandlingQualities:
     """HandlingQualities answering ``modes``: the Level per mode, the overall Level and its
     Level-3-or-worse region (``overall``: the RegionTracker), whether the criteria apply (and
     why not), the stability verdict from the roots (stability.verdict.StabilityVerdict; None
     for an invalid state), the predicted regions ahead, and (draws, P(Level 3 or worse) ahead
-    [-], its time [s]) where a dispersion band is loaded."""
+    [-], its time [s], the same per mode) where a dispersion band is loaded."""
     hq = HandlingQualities()
     hq.header, hq.sequence, hq.mission_time = modes.header, modes.sequence, modes.mission_time
     hq.run_id, hq.plan_digest = modes.run_id, modes.plan_digest
@@ -350,7 +376,8 @@ def handling_qualities_msg(
     if predicted is not None:
         hq.predicted = [hq_region_msg(r) for r in predicted]
     if level3_ahead is not None:
-        draws, prob, when = level3_ahead
+        draws, prob, when, per_mode = level3_ahead
+        _set_mode_peaks(hq, per_mode)
         hq.has_dispersion = True
         hq.dispersion_draws = draws
         hq.level3_probability_valid = math.isfinite(prob)

@@ -276,13 +276,14 @@ class GmsAnalyzer(Node):
         self.diag.heartbeat()  # a long catch-up batch is heard as work, not as a hang
 
     def _band_at_bars(self, band: DispersionBand, now: float, source) -> conversions.BandAtBars:
-        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times; none at a bar from
-        the predictor (DispersionBand.at_bars)."""
+        """The dispersion's 5-95 % P band and P(Level >= 3) at the bar times (none at a bar from
+        the predictor: DispersionBand.at_bars), its peak ahead overall and per mode."""
         times = now + self.window.rel
         low, high, ok = band.at_bars(times, source)
         prob, _ = band.level3_probability(times)
         ahead, ahead_t = band.level3_peak(now, self.window.future_s)
-        return conversions.BandAtBars(band.draws, low, high, ok, prob, ahead, ahead_t)
+        modes = band.mode_peak_arrays(now, self.window.future_s)
+        return conversions.BandAtBars(band.draws, low, high, ok, prob, ahead, ahead_t, modes)
 
     def summary(self) -> dict:
         ok = math.isfinite(self.p_min)

@@ -44,7 +44,7 @@ from reentry_advisory.diagnostics import OK, WARN, NodeDiagnostics, report_summa
 from reentry_advisory.dispersion import plan_band
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.run_guard import RUN_ID_SPEC, RunGuard
-from reentry_gms.advisory.dispersion_band import DispersionBand, level3_ahead_text
+from reentry_gms.advisory.dispersion_band import DispersionBand, ModePeaks, level3_ahead_text
 from reentry_gms.advisory.hq_regions import (
     MODE_NAMES,
     OVERALL,
@@ -229,15 +229,16 @@ class HqMonitor(Node):
         self.diag.set("last_sequence", msg.sequence)
         self.diag.set("last_mission_time", t)
 
-    def _level3_ahead(self, t: float) -> tuple[int, float, float] | None:
-        """(draws, P(Level 3 or worse) within the horizon, its time) of the dispersion band."""
+    def _level3_ahead(self, t: float) -> tuple[int, float, float, ModePeaks] | None:
+        """(draws, P(Level 3 or worse) within the horizon, its time, the same per mode) of the
+        dispersion band."""
         band = self.band  # read once (the plan callback may replace it)
         if band is None:
             self.level3_ahead, self.level3_modes = (math.nan, math.nan), {}
             return None
         self.level3_ahead = band.level3_peak(t, self.horizon)
         self.level3_modes = band.mode_peaks(t, self.horizon)
-        return (band.draws, *self.level3_ahead)
+        return (band.draws, *self.level3_ahead, ModePeaks.from_peaks(self.level3_modes))
 
     # ---- verdicts and summary -----------------------------------------------------------------
     def _verdicts(self) -> list[DiagnosticStatus]:

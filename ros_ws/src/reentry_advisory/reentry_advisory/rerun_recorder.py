@@ -105,6 +105,7 @@ def _band(m: StabilityAdvisory) -> dict:
     """The dispersion band fields of AdvisoryStep (none without a dispersion)."""
     if not getattr(m, "has_dispersion", False):
         return {}
+    peaks = conversions.mode_peaks(m)
     return {
         "band_low": np.asarray(m.window_p_low, dtype=float),
         "band_high": np.asarray(m.window_p_high, dtype=float),
@@ -116,6 +117,7 @@ def _band(m: StabilityAdvisory) -> dict:
             float(m.level3_probability_ahead_time) if m.level3_probability_ahead_valid else None
         ),
         "dispersion_draws": int(m.dispersion_draws),
+        "level3_by_mode": None if peaks is None else peaks.as_dict(),
     }
 
 
@@ -175,7 +177,10 @@ def advisory_problem(m: StabilityAdvisory) -> str:
     """Why a StabilityAdvisory cannot be logged ('' if it can): the core's checks."""
     fields = WINDOW_FIELDS + (BAND_FIELDS if m.has_dispersion else ())
     window = {f: np.asarray(getattr(m, f)) for f in fields}
-    return checks.advisory_problem(m.mission_time, m.xi, m.valid, m.p, window)
+    peaks = conversions.mode_peaks(m)
+    return checks.advisory_problem(m.mission_time, m.xi, m.valid, m.p, window) or (
+        "" if peaks is None else checks.mode_peaks_problem(peaks.prob, peaks.time, peaks.valid)
+    )
 
 
 def modes_problem(m: ModalState) -> str:

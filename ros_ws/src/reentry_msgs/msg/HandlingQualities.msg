@@ -31,6 +31,12 @@ uint32 dispersion_draws                   # Monte Carlo draws behind the probabi
 bool level3_probability_valid             # the dispersion covers some of now .. +look_ahead_s
 float64 level3_probability_ahead          # [-] largest fraction of draws with overall Level 3 or worse over now .. +look_ahead_s
 float64 level3_probability_ahead_time     # [s] mission time where it is first reached
+# The same per mode, element k for the k-th name of StabilityAdvisory.MODE_NAMES (the overall is
+# 1 wherever one mode is Level 3 or worse in every draw); fixed size, invalid elements 0 with
+# their valid flag false.
+float64[5] level3_probability_ahead_mode      # [-] 0..1: largest fraction of draws with that mode at Level 3 or worse over now .. +look_ahead_s
+float64[5] level3_probability_ahead_mode_time # [s] mission time where it is first reached
+bool[5] level3_probability_ahead_mode_valid   # the summary gives that mode and covers some of the look-ahead
 
 # Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
 # run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).

@@ -8,6 +8,9 @@ uint8 SOURCE_NOW = 1            # the current sample
 uint8 SOURCE_PLAN = 2           # look-ahead sample taken from the plan
 uint8 SOURCE_PREDICTOR = 3      # look-ahead sample from the 3-DOF predictor
 
+# The modes of the *_mode arrays below, in index order (space-separated; the core's MODE_NAMES)
+string MODE_NAMES = "short_period phugoid roll spiral dutch_roll"
+
 # header: stamp and frame_id ("base_link", REP 105) of the flight state this answers
 std_msgs/Header header
 uint32 sequence                 # sequence of the flight state this answers
@@ -30,8 +33,10 @@ string look_ahead               # "plan" or "predictor"
 # dispersion_summary of gms_analyzer (docs/dispersion.md). Without one, or while the plan received
 # is not the trajectory dispersed: has_dispersion false, the arrays of the window's length with
 # 0 and false, the numbers 0 (never NaN). Per bar, at the bar's mission time on the plan's
-# trajectory. (Never empty arrays: rmw_fastrtps gives a message with empty float64[] fields 8
-# bytes of trailing junk, which rosbags refuses as a size mismatch.)
+# trajectory. (Never empty arrays: rclpy's serialize_message (rmw_fastrtps' rmw_serialize) sizes
+# its buffer with the element alignment of an empty float64[], which Fast CDR does not write, so
+# such a message can end in up to 4 uninitialised bytes per field, and rosbags refuses more than
+# 3 as a size mismatch; the DDS path sends the exact length. Fixed-size arrays are never empty.)
 bool has_dispersion                   # a dispersion summary of this plan is applied
 uint32 dispersion_draws               # number of Monte Carlo draws behind the band
 float64[] window_p_low                # [-] 5 % percentile of P over the draws (0 where not covered)
@@ -41,6 +46,14 @@ float64[] window_level3_probability   # [-] per bar: fraction of draws with over
 float64 level3_probability_ahead      # [-] largest of those over now .. +window_future_s (0 if none)
 float64 level3_probability_ahead_time # [s] mission time where that largest value is first reached
 bool level3_probability_ahead_valid   # the dispersion covers some of the look-ahead
+
+# The same look-ahead per mode, element k for the k-th name of MODE_NAMES. The overall Level is
+# the worst mode's, so where one mode is Level 3 or worse in every draw (the GHAME roll mode on
+# this entry) the overall probability is 1 and says nothing: these are what the pilot reads.
+# Fixed size 5 (never empty, see above); an invalid element is 0 with its valid flag false.
+float64[5] level3_probability_ahead_mode      # [-] 0..1: largest fraction of draws with that mode at Level 3 or worse over now .. +window_future_s
+float64[5] level3_probability_ahead_mode_time # [s] mission time where that largest value is first reached
+bool[5] level3_probability_ahead_mode_valid   # the summary gives that mode and covers some of the look-ahead
 
 # Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
 # run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
