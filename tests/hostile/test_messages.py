@@ -268,12 +268,21 @@ def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_i
                     window_band_valid=[True] * 91,
                 ),  # fmt: skip
                 adv(2, window_valid=[True] * 90),
-                adv(3),
+                adv(
+                    3,
+                    has_dispersion=True,
+                    window_p_low=np.zeros(91),
+                    window_p_high=np.zeros(91),
+                    window_band_valid=[True] * 91,
+                    level3_probability_ahead_mode=[0.0, 0.25, 1.5, 0.0, 1.0],
+                    level3_probability_ahead_mode_valid=[True] * 5,
+                ),  # fmt: skip
+                adv(4),
             ],
             "/reentry/flight_state": [state(0), state(1, latitude=math.nan), state(2)],
             "/reentry/plan": [short_lat, plan],
         }
-        bad = {"/reentry/handling_qualities": 6, "/reentry/modes": 3, "/reentry/stability": 2}
+        bad = {"/reentry/handling_qualities": 6, "/reentry/modes": 3, "/reentry/stability": 3}
         bad |= {"/reentry/flight_state": 1, "/reentry/plan": 1}
         for topic, msgs in sent.items():
             for m in msgs:
