@@ -362,3 +362,50 @@ def test_an_lz4_chunk_that_inflates_beyond_its_stated_size_is_refused(tmp_path):
                   uncompressed_crc=0, uncompressed_size=1000)  # fmt: skip
     with pytest.raises(mb.BagError, match="chunk 1"):
         mb._chunk_records(chunk, "bag: chunk 1")
+
+
+@pytest.mark.parametrize("dispersion", [False, True], ids=["no-dispersion", "dispersion"])
+def test_the_nodes_advisories_serialized_by_rclpy_have_the_exact_cdr_length(dispersion):
+    """rclpy's serialize_message sizes its buffer with rosidl_typesupport_fastrtps' estimate,
+    which counts the element alignment of an empty float64[] that Fast CDR does not write: a
+    message whose trailing float64[] is empty ends in uninitialised bytes and rosbags refuses
+    it (the per-mode string[]/float64[] fields tried before did). StabilityAdvisory and
+    HandlingQualities as the nodes build them (conversions), for a rejected state, with and
+    without a dispersion, are exactly as long as rosbags' own serialization and read the same."""
+    import array
+
+    from rclpy.serialization import deserialize_message, serialize_message
+    from reentry_advisory import conversions
+    from reentry_msgs.msg import FlightState, HandlingQualities, ModalState, StabilityAdvisory
+    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys.msg import get_types_from_msg
+
+    from reentry_gms.advisory.dispersion_band import ModePeaks
+    from reentry_gms.advisory.hq_regions import RegionTracker
+    from reentry_gms.advisory.window import Bars
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    for name in (ADV, HQ):
+        ts.register(get_types_from_msg(mb.message_definition(name), name))
+    n = 91
+    state = FlightState(mission_time=812.5, sequence=7, run_id="r", plan_digest="d" * 64)
+    bars = Bars(np.zeros(n), np.zeros(n, bool), np.zeros(n, np.uint8), 0.0, 0.0)
+    peaks = ModePeaks.from_peaks({"phugoid": (0.25, 840.0), "roll": (1.0, 812.5)})
+    band = conversions.BandAtBars(
+        8, np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(n), 1.0, 812.5, peaks
+    )
+    adv = conversions.stability_advisory_msg(
+        state, None, "speed <= 0", "plan", array.array("d", np.arange(-30.0, 61.0)), bars,
+        band if dispersion else None,
+    )  # fmt: skip
+    hq = conversions.handling_qualities_msg(
+        ModalState(mission_time=812.5), [], 0, RegionTracker("overall", 1.0), None,
+        (8, 1.0, 812.5, peaks) if dispersion else None,
+    )  # fmt: skip
+    for msg, cls, name in ((adv, StabilityAdvisory, ADV), (hq, HandlingQualities, HQ)):
+        raw = serialize_message(msg)
+        got = ts.deserialize_cdr(raw, name)
+        assert len(ts.serialize_cdr(got, name)) == len(raw), name
+        assert _per_mode_fields(got) == _per_mode_fields(deserialize_message(raw, cls))
+        want = peaks if dispersion else ModePeaks.from_peaks({})
+        assert _per_mode_fields(got) == [a.tolist() for a in (want.prob, want.time, want.valid)]
