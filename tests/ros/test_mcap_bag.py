@@ -14,6 +14,7 @@ from reentry_advisory import mcap_bag as mb
 from reentry_advisory.bag_recover import recover
 from reentry_advisory.bag_schema import interface_file
 
+from reentry_gms.stability.modes import MODE_NAMES
 from tests.ros.harness import ROOT
 
 ADV = "reentry_msgs/msg/StabilityAdvisory"
@@ -45,7 +46,16 @@ def _advisory(k: int):
     # junk bytes to such a message; rosbags refuses it as a size mismatch)
     m.window_p_low = m.window_p_high = m.window_level3_probability = [0.0] * 91
     m.window_band_valid = [False] * 91
+    if k % 2:  # as with a dispersion: the per-mode look-ahead (fixed float64[5]/bool[5])
+        m.has_dispersion, m.dispersion_draws = True, 200
+        m.level3_probability_ahead_mode, m.level3_probability_ahead_mode_time = _per_mode(k)
+        m.level3_probability_ahead_mode_valid = [True, True, True, k % 3 != 0, True]
     return m
+
+
+def _per_mode(k: int) -> tuple[list[float], list[float]]:
+    """Distinct per-mode probabilities [-] and times [s] of message k (MODE_NAMES order)."""
+    return [(k + j) % 11 / 10.0 for j in range(5)], [0.1 * k + 2.0 * j for j in range(5)]
 
 
 def _hq(k: int):
@@ -57,7 +67,21 @@ def _hq(k: int):
     m.modes = [ModeLevel(name="phugoid", level=3, level3_or_worse=True, reason="zeta < 0")]
     m.overall_level = 3
     m.predicted = [HqRegion(mode="roll", level=4, start_time=1.0, end_time=2.0, predicted=True)]
+    m.has_dispersion = True
+    m.level3_probability_ahead_mode, m.level3_probability_ahead_mode_time = _per_mode(k + 1)
+    m.level3_probability_ahead_mode_valid = [True] * 5
     return m
+
+
+PER_MODE = (
+    "level3_probability_ahead_mode",
+    "level3_probability_ahead_mode_time",
+    "level3_probability_ahead_mode_valid",
+)
+
+
+def _per_mode_fields(m) -> list[list]:
+    return [[x.item() if hasattr(x, "item") else x for x in getattr(m, f)] for f in PER_MODE]
 
 
 def test_schema_text_is_rosbag2_concatenation_and_hash_matches_rosbags():
@@ -121,7 +145,7 @@ def test_bag_opens_with_mcap_ros2_and_rosbags_with_counts_and_values(tmp_path):
     adv = [m for _, ch, _, m in got if ch.topic == "/reentry/stability"]
     hq = [m for _, ch, _, m in got if ch.topic == "/reentry/handling_qualities"]
     assert len(adv) == len(hq) == 200
-    for (a, _), ra, rh in zip(sent, adv, hq, strict=True):
+    for (a, h), ra, rh in zip(sent, adv, hq, strict=True):
         assert (ra.sequence, ra.valid, ra.invalid_reason, ra.p) == (
             a.sequence,
             a.valid,
@@ -132,6 +156,8 @@ def test_bag_opens_with_mcap_ros2_and_rosbags_with_counts_and_values(tmp_path):
             a.window_source
         )
         assert rh.modes[0].reason == "zeta < 0" and rh.predicted[0].level == 4
+        assert _per_mode_fields(ra) == _per_mode_fields(a)
+        assert _per_mode_fields(rh) == _per_mode_fields(h)
 
     # reader 2: rosbags on the bag folder (metadata.yaml, hashes checked against the schemas)
     with AnyReader([bag]) as r:
@@ -143,8 +169,25 @@ def test_bag_opens_with_mcap_ros2_and_rosbags_with_counts_and_values(tmp_path):
         vals = [
             r.deserialize(raw, c.msgtype) for c, _, raw in r.messages([conn["/reentry/stability"]])
         ]
+        hq_vals = [
+            r.deserialize(raw, c.msgtype)
+            for c, _, raw in r.messages([conn["/reentry/handling_qualities"]])
+        ]
     assert [v.p for v in vals] == [a.p for a, _ in sent]
     np.testing.assert_array_equal(vals[17].window_p, sent[17][0].window_p)
+    for (a, h), ra, rh in zip(sent, vals, hq_vals, strict=True):
+        assert _per_mode_fields(ra) == _per_mode_fields(a)
+        assert _per_mode_fields(rh) == _per_mode_fields(h)
+        assert ra.MODE_NAMES.split() == list(MODE_NAMES) == a.MODE_NAMES.split()
+
+    # reader 3: rclpy on the bag's bytes (the generated classes)
+    from rclpy.serialization import deserialize_message
+    from reentry_msgs.msg import StabilityAdvisory
+
+    with open(mcap, "rb") as f:
+        raws = [m.data for _, ch, m in make_reader(f).iter_messages(topics=["/reentry/stability"])]
+    got = [deserialize_message(raw, StabilityAdvisory) for raw in raws]
+    assert [_per_mode_fields(g) for g in got] == [_per_mode_fields(a) for a, _ in sent]
 
     # the rosbag2 metadata record and metadata.yaml agree, and match the summary statistics
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
@@ -319,3 +362,50 @@ def test_an_lz4_chunk_that_inflates_beyond_its_stated_size_is_refused(tmp_path):
                   uncompressed_crc=0, uncompressed_size=1000)  # fmt: skip
     with pytest.raises(mb.BagError, match="chunk 1"):
         mb._chunk_records(chunk, "bag: chunk 1")
+
+
+@pytest.mark.parametrize("dispersion", [False, True], ids=["no-dispersion", "dispersion"])
+def test_the_nodes_advisories_serialized_by_rclpy_have_the_exact_cdr_length(dispersion):
+    """rclpy's serialize_message sizes its buffer with rosidl_typesupport_fastrtps' estimate,
+    which counts the element alignment of an empty float64[] that Fast CDR does not write: a
+    message whose trailing float64[] is empty ends in uninitialised bytes and rosbags refuses
+    it (the per-mode string[]/float64[] fields tried before did). StabilityAdvisory and
+    HandlingQualities as the nodes build them (conversions), for a rejected state, with and
+    without a dispersion, are exactly as long as rosbags' own serialization and read the same."""
+    import array
+
+    from rclpy.serialization import deserialize_message, serialize_message
+    from reentry_advisory import conversions
+    from reentry_msgs.msg import FlightState, HandlingQualities, ModalState, StabilityAdvisory
+    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys.msg import get_types_from_msg
+
+    from reentry_gms.advisory.dispersion_band import ModePeaks
+    from reentry_gms.advisory.hq_regions import RegionTracker
+    from reentry_gms.advisory.window import Bars
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    for name in (ADV, HQ):
+        ts.register(get_types_from_msg(mb.message_definition(name), name))
+    n = 91
+    state = FlightState(mission_time=812.5, sequence=7, run_id="r", plan_digest="d" * 64)
+    bars = Bars(np.zeros(n), np.zeros(n, bool), np.zeros(n, np.uint8), 0.0, 0.0)
+    peaks = ModePeaks.from_peaks({"phugoid": (0.25, 840.0), "roll": (1.0, 812.5)})
+    band = conversions.BandAtBars(
+        8, np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(n), 1.0, 812.5, peaks
+    )
+    adv = conversions.stability_advisory_msg(
+        state, None, "speed <= 0", "plan", array.array("d", np.arange(-30.0, 61.0)), bars,
+        band if dispersion else None,
+    )  # fmt: skip
+    hq = conversions.handling_qualities_msg(
+        ModalState(mission_time=812.5), [], 0, RegionTracker("overall", 1.0), None,
+        (8, 1.0, 812.5, peaks) if dispersion else None,
+    )  # fmt: skip
+    for msg, cls, name in ((adv, StabilityAdvisory, ADV), (hq, HandlingQualities, HQ)):
+        raw = serialize_message(msg)
+        got = ts.deserialize_cdr(raw, name)
+        assert len(ts.serialize_cdr(got, name)) == len(raw), name
+        assert _per_mode_fields(got) == _per_mode_fields(deserialize_message(raw, cls))
+        want = peaks if dispersion else ModePeaks.from_peaks({})
+        assert _per_mode_fields(got) == [a.tolist() for a in (want.prob, want.time, want.valid)]
