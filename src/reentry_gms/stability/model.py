@@ -525,11 +525,11 @@ class StabilityModel:
                 result = SixDofResult(
                     trim=str(ref.trim[k]),
                     trim_reason=ref.trim_reason[k],
-                    controls=tuple(float(c) for c in ref.controls[k]),
-                    controls_needed=tuple(float(c) for c in ref.controls_needed[k]),
+                    controls=tuple(ref.controls[k].tolist()),
+                    controls_needed=tuple(ref.controls_needed[k].tolist()),
                     qbar=float(ref.qbar[k]),
                     height=modes.pop("height"),
-                    eigenvalues=tuple(complex(x) for x in lam),
+                    eigenvalues=tuple(lam.tolist()),
                     mode_of_eigenvalue=names,
                 )
                 six[i] = (modes, result)
@@ -573,8 +573,11 @@ class StabilityModel:
         """The rigid body's linear models of the samples idx under n_draws parameter sets
         (draw-major, n_draws * len(idx) states): the deck as the perturbation disperses it (d.aero)
         and the dispersed mass properties."""
-        sub = {k: np.asarray(cols[k], dtype=float)[idx] for k in REFERENCE_COLUMNS}
-        sub["bank"] = np.asarray(bank, dtype=float)[idx]
+        every = idx.size == len(cols["t"])  # no fancy indexing when every sample is valid
+        sub = {k: np.asarray(cols[k], dtype=float) for k in REFERENCE_COLUMNS}
+        sub["bank"] = np.asarray(bank, dtype=float)
+        if not every:
+            sub = {k: v[idx] for k, v in sub.items()}
         rb = self.rigid_body
         with np.errstate(all="ignore"):
             ref, atm, coef = rb.reference_inputs(sub)

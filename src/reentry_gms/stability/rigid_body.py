@@ -663,6 +663,7 @@ class RigidBody:
         self.trim_impossible_reason = (
             f"trim impossible: the deck has no {' or '.join(missing)}" if missing else ""
         )
+        self._mass_column = np.array([[float(getattr(vehicle, f))] for f in MASS_FIELDS])
         self._jac, self._fn, self._columns = _symbolic(
             vehicle, self.control_limit, self.lon_trim, self.lat_trim
         )
@@ -807,6 +808,9 @@ class RigidBody:
     ):
         """(ref (5, N), atm (4, N), coef (57, N)) of the trajectory columns (arrays, SI; bank
         0 when absent)."""
+        one = self._one_sample(cols)
+        if one is not None:
+            return one[0], one[1], self.coefficient_matrix(one[2], one[3], aero)
         v = np.atleast_1d(np.asarray(cols["speed"], dtype=float))
         mu = cols.get("bank")
         mu = np.zeros_like(v) if mu is None else np.atleast_1d(np.asarray(mu, dtype=float))
@@ -826,12 +830,32 @@ class RigidBody:
         )
         return ref, atm, self.coefficient_matrix(alpha, mach, aero)
 
+    def _one_sample(self, cols: Mapping[str, np.ndarray]):
+        """(ref, atm, alpha, mach) of reference_inputs for a single sample, from Python floats
+        (the same operations: numpy on (1,) arrays costs ~100 us more per sample); None when
+        the columns hold more than one sample."""
+        vals = []
+        for k in (*REFERENCE_FIELDS, "bank"):
+            x = cols.get(k)
+            x = [0.0] if x is None else np.asarray(x, dtype=float).reshape(-1).tolist()
+            if len(x) != 1:
+                return None
+            vals.append(x[0])
+        v, gam, h, alpha, rho, mach, mu = vals
+        ref = np.array([[v], [gam], [h], [alpha], [mu]])
+        dlnrho = np.interp(h, self._h_grid, self._dlnrho)
+        a_sound = np.divide(v, mach)  # numpy semantics (Mach 0: inf, not ZeroDivisionError)
+        atm = np.array([[rho], [a_sound], [dlnrho], [np.interp(h, self._h_grid, self._dlna)]])
+        return ref, atm, np.array([alpha]), np.array([mach])
+
     def mass_rows(self, vehicle: Vehicle | None = None, n: int = 1) -> np.ndarray:
         """(N_MASS, n): the MASS_FIELDS of vehicle (default this one's; fields scalars or
         arrays broadcasting to (n,))."""
-        v = vehicle or self.vehicle
+        if vehicle is None or vehicle is self.vehicle:  # frozen: its column computed once
+            col = self._mass_column
+            return np.repeat(col, n, axis=1) if n != 1 else col.copy()
         return np.vstack(
-            [np.broadcast_to(np.asarray(getattr(v, f), float), (n,)) for f in MASS_FIELDS]
+            [np.broadcast_to(np.asarray(getattr(vehicle, f), float), (n,)) for f in MASS_FIELDS]
         )
 
     def _call(self, ref, atm, coef, mass=None) -> dict[str, np.ndarray]:
@@ -873,9 +897,8 @@ class RigidBody:
         if self.trim_impossible_reason:
             trim[:] = "impossible"
             reasons = [self.trim_impossible_reason] * n
-        else:
-            over = ~(np.abs(needed) <= lim).all(axis=1)
-            rows = np.flatnonzero(over)
+        elif not (within := np.abs(needed) <= lim).all():
+            rows = np.flatnonzero(~within.all(axis=1))
             trim[rows] = "untrimmable"
             size = np.where(np.isfinite(needed[rows]), np.abs(needed[rows]), np.inf)
             worst = np.argmax(size, axis=1).tolist()
