@@ -94,3 +94,44 @@ def test_dispersion_changes_the_rigid_body_modes(case):
         nominal.modes["short_period"].omega_n[0, ok]
     )
     assert np.nanmedian(rel) > 1e-3
+
+
+def test_array_naming_equals_identify_on_every_state_of_the_entry(monkeypatch):
+    """sixdof_modes.identify_names (the batch's eigenvalue names) equals identify() per state on
+    every state of the entry, nominal and under three dispersed draws, and names array-at-a-time
+    every root structure the entry has, a longitudinal pair past its turning point included
+    (two real roots: 1 pair + 3 real longitudinal roots); identify() per state for < 1 %."""
+    from reentry_gms.stability import sixdof_modes
+    from reentry_gms.stability.perturbation import NOMINAL
+
+    traj = load_trajectory(default_trajectory())
+    model = StabilityModel.default(model="sixdof")
+    rng = np.random.default_rng(11)
+    params = Perturbation(
+        factor={k: 1.0 + 0.1 * rng.normal(size=3) for k in ("cm_alpha", "cm_q", "cl_alpha")}
+    )
+    cols = model._columns(traj)
+    lams, parts = [], []
+    for p, n_draws in ((NOMINAL, 1), (params, 3)):
+        d = model._derived(cols, [], traj.reference_length, p)
+        idx = np.array([i for i, r in enumerate(d.reasons) if not r])
+        la = model._sixdof_linear(d, cols, cols["bank"], idx, p, n_draws)
+        lams.append(la.eigenvalues)
+        parts.append(la.participation)
+    lam, part = np.concatenate(lams), np.concatenate(parts)
+    per_state = sixdof_modes.identify
+    fallback = []
+
+    def counted(*args, **kwargs):
+        fallback.append(1)
+        return per_state(*args, **kwargs)
+
+    monkeypatch.setattr(sixdof_modes, "identify", counted)
+    names = sixdof_modes.identify_names(lam, part)
+    monkeypatch.setattr(sixdof_modes, "identify", per_state)
+    lon = np.isin(names, ("short_period", "phugoid", "height"))
+    lon_pairs = (lon & (lam.imag > 0)).sum(axis=1)
+    assert (lon_pairs == 1).sum() > 50  # the structure is there, and named array-at-a-time
+    assert len(fallback) < 0.01 * lam.shape[0], len(fallback)
+    for i in range(lam.shape[0]):
+        assert tuple(names[i]) == per_state(lam[i], part[i])[1], i

@@ -55,9 +55,13 @@ def _units(idx: list[int], lam: list[complex]) -> list[tuple[int, ...]]:
         if i in used:
             continue
         if lam[i].imag != 0.0:
-            cands = [j for j in idx if j not in used and j != i and lam[j].imag != 0.0]
             ci = lam[i].conjugate()
-            j = min(cands, key=lambda j: abs(lam[j] - ci))
+            nxt = i + 1  # LAPACK's order: the exact conjugate next (the nearest, and first)
+            if nxt in idx and nxt not in used and lam[nxt] == ci:
+                j = nxt
+            else:
+                cands = [j for j in idx if j not in used and j != i and lam[j].imag != 0.0]
+                j = min(cands, key=lambda j: abs(lam[j] - ci))
             out.append((i, j))
             used.update((i, j))
         else:
@@ -156,7 +160,7 @@ def identify(
 ) -> tuple[dict[str, ModeResult], tuple[str, ...]]:
     """Modes of one linear model (module docstring): name -> ModeResult, and the mode name of
     each eigenvalue (in the order given)."""
-    lam = [complex(x) for x in np.asarray(eigenvalues).tolist()]
+    lam = np.asarray(eigenvalues, dtype=complex).tolist()
     rows = (_WEIGHTS @ np.asarray(participation, dtype=float)).tolist()
     score = dict(zip(_SCORED, rows, strict=True))
     lon, lat = _split(_units(list(range(len(lam))), lam), score["lateral"])
@@ -269,33 +273,72 @@ def _fast_names(rows, n_pairs: int, score, pair_start, real, names) -> None:
         sel = best_k == k
         lon_pairs = n_pairs - k
         lon_reals = n_real - (4 - 2 * k)
-        if not sel.any() or lon_pairs != 2 or lon_reals != 1:
+        if not sel.any() or (lon_pairs, lon_reals) not in ((2, 1), (1, 3)):
             continue
         lat_p = ps[:, :k]
         lat_r = rs[:, : 4 - 2 * k]
-        # longitudinal: the two pairs not lateral in unit order, the real root not lateral
+        # longitudinal: the pairs and the real roots not lateral, in unit order
         is_lat = (pf[:, :, None] == lat_p[:, None, :]).any(axis=2)
-        lon_p = np.sort(np.where(is_lat, 99, pf), axis=1)[:, :2]
+        lon_p = np.sort(np.where(is_lat, 99, pf), axis=1)[:, :lon_pairs]
         r_lat = (rr[:, :, None] == lat_r[:, None, :]).any(axis=2)
-        h = np.where(r_lat, 99, rr).min(axis=1)
-        a, b = lon_p[:, 0], lon_p[:, 1]
-        t1 = _ordered_sum(
-            [s("short_period", a) + s("short_period", a + 1), s("phugoid", b) + s("phugoid", b + 1)]
-        )
-        t2 = _ordered_sum(
-            [s("short_period", b) + s("short_period", b + 1), s("phugoid", a) + s("phugoid", a + 1)]
-        )
-        swap = (t2 + s("height", h)) > (t1 + s("height", h))
-        sp, ph = np.where(swap, b, a), np.where(swap, a, b)
+        lon_r = np.sort(np.where(r_lat, 99, rr), axis=1)[:, :lon_reals]
         lab = np.full((m, 9), "", dtype=object)
-        for idx, name in ((sp, "short_period"), (ph, "phugoid")):
-            lab[a0, idx] = name
-            lab[a0, idx + 1] = name
-        lab[a0, h] = "height"
+        _longitudinal_names(lon_p, lon_r, s, a0, lab)
         _lateral_names(k, lat_p, lat_r, s, a0, lab)
         out[sel] = lab[sel]
         done |= sel
     names[rows[done]] = out[done]
+
+
+def _best(cands, a0, lab) -> None:
+    """Label each row with the first best-scoring candidate (strictly greater wins, as
+    _assign): cands = [(score (m,), ((index arrays..., name), ...))]."""
+    best = np.zeros(a0.size, dtype=int)
+    best_total = cands[0][0]
+    for c, (total, _) in enumerate(cands[1:], start=1):
+        better = total > best_total
+        best = np.where(better, c, best)
+        best_total = np.where(better, total, best_total)
+    for c, (_, parts) in enumerate(cands):
+        rows = best == c
+        if not rows.any():
+            continue
+        for part in parts:
+            *idx, name = part
+            for i in idx:
+                lab[a0[rows], i[rows]] = name
+
+
+def _longitudinal_names(lon_p, lon_r, s, a0, lab) -> None:
+    """identify()'s longitudinal candidates (_candidates / _pairings order, the sums in
+    _assign's order): two conjugate pairs and the height root, or one pair and three real
+    roots (short period or phugoid past its turning point)."""
+
+    def pair(name, i, j):
+        return s(name, i) + s(name, j)
+
+    cands = []
+    if lon_p.shape[1] == 2:
+        a, b = lon_p[:, 0], lon_p[:, 1]
+        h = lon_r[:, 0]
+        for sp, ph in ((a, b), (b, a)):
+            total = _ordered_sum([pair("short_period", sp, sp + 1), pair("phugoid", ph, ph + 1)])
+            cands.append((total + s("height", h), ((sp, sp + 1, "short_period"),
+                          (ph, ph + 1, "phugoid"), (h, "height"))))  # fmt: skip
+    else:
+        q = lon_p[:, 0]
+        combos = [(i, j, 3 - i - j) for i, j in itertools.combinations(range(3), 2)]
+        for i, j, rest in combos:  # the pair is the short period, two reals the phugoid
+            ri, rj, h = lon_r[:, i], lon_r[:, j], lon_r[:, rest]
+            total = _ordered_sum([pair("short_period", q, q + 1), pair("phugoid", ri, rj)])
+            cands.append((total + s("height", h), ((q, q + 1, "short_period"),
+                          (ri, rj, "phugoid"), (h, "height"))))  # fmt: skip
+        for i, j, rest in combos:  # two reals the short period, the pair the phugoid
+            ri, rj, h = lon_r[:, i], lon_r[:, j], lon_r[:, rest]
+            total = _ordered_sum([pair("short_period", ri, rj), pair("phugoid", q, q + 1)])
+            cands.append((total + s("height", h), ((ri, rj, "short_period"),
+                          (q, q + 1, "phugoid"), (h, "height"))))  # fmt: skip
+    _best(cands, a0, lab)
 
 
 def _lateral_names(k: int, lat_p, lat_r, s, a0, lab) -> None:
@@ -330,17 +373,4 @@ def _lateral_names(k: int, lat_p, lat_r, s, a0, lab) -> None:
                      (p1, p1 + 1, "roll_spiral"))))  # fmt: skip
         cands.append((dr_of(p1, p1 + 1) + coupled(p0), ((p1, p1 + 1, "dutch_roll"),
                      (p0, p0 + 1, "roll_spiral"))))  # fmt: skip
-    best = np.zeros(a0.size, dtype=int)
-    best_total = cands[0][0]
-    for c, (total, _) in enumerate(cands[1:], start=1):
-        better = total > best_total
-        best = np.where(better, c, best)
-        best_total = np.where(better, total, best_total)
-    for c, (_, parts) in enumerate(cands):
-        rows = best == c
-        if not rows.any():
-            continue
-        for part in parts:
-            *idx, name = part
-            for i in idx:
-                lab[a0[rows], i[rows]] = name
+    _best(cands, a0, lab)
