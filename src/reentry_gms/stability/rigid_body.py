@@ -900,12 +900,11 @@ class RigidBody:
         elif not (within := np.abs(needed) <= lim).all():
             rows = np.flatnonzero(~within.all(axis=1))
             trim[rows] = "untrimmable"
-            size = np.where(np.isfinite(needed[rows]), np.abs(needed[rows]), np.inf)
-            worst = np.argmax(size, axis=1).tolist()
-            deg = np.degrees(needed[rows, worst]).tolist() if rows.size else []
-            for i, w, d in zip(rows.tolist(), worst, deg, strict=True):
+            for i, need in zip(rows.tolist(), needed[rows].tolist(), strict=True):
+                size = [abs(x) if math.isfinite(x) else math.inf for x in need]
+                w = size.index(max(size))  # the largest (non-finite: infinite), first of ties
                 reasons[i] = (
-                    f"untrimmable: {names[w]} {d:.1f} deg needed, "
+                    f"untrimmable: {names[w]} {math.degrees(need[w]):.1f} deg needed, "
                     f"limits +-{math.degrees(lim):.0f} deg"
                 )
         return Reference(
