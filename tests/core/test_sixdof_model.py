@@ -125,6 +125,37 @@ def test_evaluate_equals_analyze(traj, sixdof):
         assert e.p == pytest.approx(r.p, rel=1e-12)
 
 
+def test_analyze_names_and_modes_every_state_as_evaluate(traj, sixdof):
+    """analyze() names the eigenvalues array-at-a-time (sixdof_modes.identify_names) and
+    builds the figures from the names; evaluate() runs identify() on one state: on every sample
+    of the entry the same names, kinds, roots, separations, turning-point flags and Levels."""
+    a = sixdof.analyze(traj)
+    checked = 0
+    for i, r in enumerate(a.results):
+        e = sixdof.evaluate({k: float(np.asarray(v)[i]) for k, v in traj.data.items()})
+        assert e.valid == r.valid, i
+        if not e.valid:
+            continue
+        checked += 1
+        # one state and the array path form the Jacobian with different roundings: the
+        # eigenvalues agree to rounding of the spectrum's scale (measured 4e-15 1/s of 0.13),
+        # LAPACK may list them in another order (at 1309 s), each under the same name
+        ev, rv = np.array(e.sixdof.eigenvalues), np.array(r.sixdof.eigenvalues)
+        scale = 1e-10 * np.abs(ev).max()
+        match = np.abs(ev[:, None] - rv[None, :]).argmin(axis=1)
+        np.testing.assert_allclose(ev, rv[match], rtol=0, atol=scale)
+        names = [r.sixdof.mode_of_eigenvalue[j] for j in match]
+        assert list(e.sixdof.mode_of_eigenvalue) == names, i
+        for m in MODE_NAMES:
+            em, rm = e.modes[m], r.modes[m]
+            assert (em.kind, em.level, em.near_turning_point) == (rm.kind, rm.level,
+                    rm.near_turning_point), (i, m)  # fmt: skip
+            np.testing.assert_allclose(em.roots, rm.roots, rtol=0, atol=scale)
+            assert em.separation == pytest.approx(rm.separation, rel=1e-6, abs=1e-9)
+        assert e.turning_point == r.turning_point, i
+    assert checked > 0.9 * len(a.results)
+
+
 def test_missing_bank_is_a_reason_not_a_crash(traj, sixdof):
     s = sample_at(traj, 1700.0)
     del s["bank"]

@@ -60,7 +60,7 @@ from reentry_gms.stability.perturbation import NOMINAL, Perturbation
 from reentry_gms.stability.rigid_body import DECK_FIELDS, MASS_FIELDS, TOTAL_FIELDS, RigidBody
 from reentry_gms.stability.rigid_body import REFERENCE_FIELDS as REFERENCE_COLUMNS
 from reentry_gms.stability.sixdof_modes import identify as identify_sixdof
-from reentry_gms.stability.sixdof_modes import identify_names
+from reentry_gms.stability.sixdof_modes import identify_names, modes_of_names
 from reentry_gms.stability.vehicle import Vehicle, load_vehicle
 from reentry_gms.stability.verdict import (
     StabilityVerdict,
@@ -511,12 +511,20 @@ class StabilityModel:
         if idx.size:
             la = self._sixdof_linear(d, cols, bank, idx, self.perturbation, 1)
             ref = la.reference
+            finite = np.isfinite(la.eigenvalues).all(axis=1)
+            finite &= np.isfinite(la.participation).all(axis=(1, 2))
+            # many states: the names array-at-a-time (identify's, tested), figures per state
+            named = identify_names(la.eigenvalues, la.participation) if idx.size > 1 else None
             for k, i in enumerate(idx.tolist()):
                 lam = la.eigenvalues[k]
-                if not (np.isfinite(lam).all() and np.isfinite(la.participation[k]).all()):
+                if not finite[k]:
                     d.reasons[i].append("non-finite 6-DOF linear model")
                     continue
-                modes, names = identify_sixdof(lam, la.participation[k], self.tp_tol)
+                if named is None:
+                    modes, names = identify_sixdof(lam, la.participation[k], self.tp_tol)
+                else:
+                    names = tuple(named[k])
+                    modes = modes_of_names(lam.tolist(), names, self.tp_tol)
                 lon = [*modes["short_period"].roots, *modes["phugoid"].roots]
                 lat = [*modes["dutch_roll"].roots, *modes["roll"].roots]
                 lat += [] if len(modes["roll"].roots) == 2 else list(modes["spiral"].roots)

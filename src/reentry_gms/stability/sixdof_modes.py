@@ -165,36 +165,49 @@ def identify(
     score = dict(zip(_SCORED, rows, strict=True))
     lon, lat = _split(_units(list(range(len(lam))), lam), score["lateral"])
     names = [""] * len(lam)
-    modes: dict[str, ModeResult] = {}
     lon_pairs, lon_single = _assign(lon, score, ("short_period", "phugoid"), ("height",))
     lat_pairs, lat_single = _assign(lat, score, ("dutch_roll",), ("roll", "spiral"))
-    for name, u in zip(("short_period", "phugoid"), lon_pairs, strict=True):
-        modes[name] = pair_figures(name, lam[u[0]], lam[u[1]], tol)
+    for name, u in zip(
+        ("short_period", "phugoid", "dutch_roll"), [*lon_pairs, *lat_pairs], strict=True
+    ):
         for i in u:
             names[i] = name
-    (dr,) = lat_pairs
-    modes["dutch_roll"] = pair_figures("dutch_roll", complex(lam[dr[0]]), complex(lam[dr[1]]), tol)
-    for i in dr:
-        names[i] = "dutch_roll"
-    h = lon_single[0][0]
-    modes["height"] = single_figures("height", complex(lam[h].real), False, math.nan)
-    names[h] = "height"
+    names[lon_single[0][0]] = "height"
     if len(lat_single) == 1:  # a coupled roll-spiral oscillation
-        u = lat_single[0]
-        rs = pair_figures("roll", complex(lam[u[0]]), complex(lam[u[1]]), tol)
+        for i in lat_single[0]:
+            names[i] = "roll_spiral"
+    else:
+        names[lat_single[0][0]], names[lat_single[1][0]] = "roll", "spiral"
+    return modes_of_names(lam, names, tol), tuple(names)
+
+
+def modes_of_names(lam: list[complex], names, tol: float = TURNING_POINT_TOLERANCE):
+    """The six modes (name -> ModeResult) of one linear model from its eigenvalues [1/s]
+    (Python complex) and the mode name of each (identify, identify_names): the figures of each
+    mode's roots (modes.py; a pair's figures do not depend on the order of its roots); a
+    "roll_spiral" pair is the coupled roll-spiral oscillation, reported for both."""
+    at: dict[str, list[int]] = {}
+    for i, name in enumerate(names):
+        at.setdefault(name, []).append(i)
+    modes: dict[str, ModeResult] = {}
+    for name in ("short_period", "phugoid", "dutch_roll"):
+        i, j = at[name]
+        modes[name] = pair_figures(name, lam[i], lam[j], tol)
+    (h,) = at["height"]
+    modes["height"] = single_figures("height", complex(lam[h].real), False, math.nan)
+    if "roll_spiral" in at:
+        i, j = at["roll_spiral"]
+        rs = pair_figures("roll", lam[i], lam[j], tol)
         coupled = dict(rs.__dict__)
         coupled.update(name="spiral", criteria={})
         modes["roll"], modes["spiral"] = rs, ModeResult(**coupled)
-        for i in u:
-            names[i] = "roll_spiral"
     else:
-        k_roll, k_spiral = lam[lat_single[0][0]].real, lam[lat_single[1][0]].real
+        k_roll, k_spiral = lam[at["roll"][0]].real, lam[at["spiral"][0]].real
         sep = separation(complex(k_roll), complex(k_spiral))
         near = abs(sep) < tol
         modes["roll"] = single_figures("roll", complex(k_roll), near, sep)
         modes["spiral"] = single_figures("spiral", complex(k_spiral), near, sep)
-        names[lat_single[0][0]], names[lat_single[1][0]] = "roll", "spiral"
-    return {k: modes[k] for k in SIXDOF_MODE_NAMES}, tuple(names)
+    return {k: modes[k] for k in SIXDOF_MODE_NAMES}
 
 
 def identify_names(eigenvalues: np.ndarray, participation: np.ndarray) -> np.ndarray:
