@@ -900,12 +900,12 @@ class RigidBody:
         elif not (within := np.abs(needed) <= lim).all():
             rows = np.flatnonzero(~within.all(axis=1))
             trim[rows] = "untrimmable"
-            for i, need in zip(rows.tolist(), needed[rows].tolist(), strict=True):
-                size = [abs(x) if math.isfinite(x) else math.inf for x in need]
-                w = size.index(max(size))  # the largest (non-finite: infinite), first of ties
+            need = needed[rows]
+            worst = np.where(np.isfinite(need), np.abs(need), np.inf).argmax(axis=1).tolist()
+            limits = f"limits +-{math.degrees(lim):.0f} deg"
+            for i, w, nd in zip(rows.tolist(), worst, need.tolist(), strict=True):
                 reasons[i] = (
-                    f"untrimmable: {names[w]} {math.degrees(need[w]):.1f} deg needed, "
-                    f"limits +-{math.degrees(lim):.0f} deg"
+                    f"untrimmable: {names[w]} {math.degrees(nd[w]):.1f} deg needed, {limits}"
                 )
         return Reference(
             x0=out["x0"].T,
