@@ -40,10 +40,10 @@ def root_columns(names: np.ndarray) -> dict[str, np.ndarray]:
         hit = names == mode
         k = 2 if mode in PAIR_MODES or mode == "roll_spiral" else 1
         cols = np.full((n, k), -1, dtype=int)
-        count = hit.sum(axis=1)
-        ok = count == k
-        order = np.argsort(~hit, axis=1, kind="stable")[:, :k]
-        cols[ok] = order[ok]
+        rank = np.cumsum(hit, axis=1)  # the j-th hit of a row: hit and rank j
+        ok = rank[:, -1] == k
+        for j in range(k):
+            cols[ok, j] = np.argmax(hit & (rank == j + 1), axis=1)[ok]
         out[mode] = cols
     return out
 
