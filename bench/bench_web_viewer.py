@@ -5,7 +5,8 @@ how long a whole-entry review takes to load, beside a small one in the same run.
    default plan at 5 Hz, from ``reentry_gms.review.steps.synthetic_steps``, logged by
    ``rerun_review.ReviewRecording`` and compacted as the rerun_recorder finishes its file) served
    by ``rerun --serve-web FILE``; seconds from opening the printed URL to a frame in which every
-   view of the blueprint shows its data (the browser test's pixel checks). The issue's target:
+   view of the blueprint shows its data (the browser test's pixel checks, but for the Levels-now
+   labels, which depend on the state at the file's end). The issue's target:
    under a minute (it took 461 s before the compaction). Reference, measured in the same run and
    the same browser: an 80-step review (``ratio`` = whole entry / small), which is what the
    viewer's start (the 43 MB wasm, compiled once per browser) costs by itself.
@@ -65,12 +66,17 @@ def _load_s(browser, rrd: Path, png: Path) -> tuple[float, list[str]]:
         lv._wait_listening(web, served, 60)
         url = lv.viewer_page(web, f"rerun+http://{lv.HOST}:{grpc}/proxy")
         t0 = time.monotonic()
+
+        def missing(png_bytes: bytes) -> list[str]:
+            # the Levels-now labels depend on the state at the end of the file, not on loading
+            return [v for v in _missing_views(png_bytes) if not v.startswith("Levels now")]
+
         try:
             screenshot_when_stable(
-                browser, url, png, timeout=READY_TIMEOUT_S, ready=lambda b: not _missing_views(b)
+                browser, url, png, timeout=READY_TIMEOUT_S, ready=lambda b: not missing(b)
             )
         except TimeoutError:
-            return READY_TIMEOUT_S, _missing_views(png.read_bytes()) if png.is_file() else ["all"]
+            return READY_TIMEOUT_S, missing(png.read_bytes()) if png.is_file() else ["all"]
         return time.monotonic() - t0, []
     finally:
         os.killpg(served.pid, 15)
