@@ -50,6 +50,7 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
+from reentry_advisory import rerun_arrays
 from reentry_advisory.review_blueprint import blueprint
 from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
 from reentry_gms.io import safe_paths
@@ -97,7 +98,18 @@ BATCH_TICK_S = 1.0
 (Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
-"""rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
+_BAR_COLORS = {
+    name: rerun_arrays.color(c)
+    for name, c in (
+        ("past", PAST_COLOR),
+        ("now", NOW_COLOR),
+        ("min", MIN_COLOR),
+        ("ahead", AHEAD_COLOR),
+    )
+}
+_TRANSPARENT = rerun_arrays.color((0, 0, 0, 0))
+_BOUNDARY_BAND = rerun_arrays.color(BOUNDARY_BAND_COLOR)
+_SCALE_WIDTHS = np.array([1e-6, 1e-6])
 
 
 class ReviewRecording:
@@ -373,28 +385,22 @@ class ReviewRecording:
         # (from the base down to P = 0) clipped to it
         log(
             "cockpit/scale",
-            rr.BarChart(
-                np.array([lo, hi]),
-                abscissa=span,
-                color=(0, 0, 0, 0),
-                widths=np.array([1e-6, 1e-6], dtype=np.float32),
-            ),
+            rerun_arrays.bar_chart(np.array([lo, hi]), span, _TRANSPARENT, _SCALE_WIDTHS),
         )
         log(
             "cockpit/boundary",
-            rr.BarChart(
+            rerun_arrays.bar_chart(
                 np.array([max(-self.p_ref, lo)]),
-                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
-                color=BOUNDARY_BAND_COLOR,
-                widths=np.array([span[1] - span[0]], dtype=np.float32),
+                span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
+                _BOUNDARY_BAND,
+                np.array([span[1] - span[0]]),
             ),
         )
-        colors = {"past": PAST_COLOR, "now": NOW_COLOR, "min": MIN_COLOR, "ahead": AHEAD_COLOR}
-        for name, color in colors.items():
+        for name, color in _BAR_COLORS.items():
             m = bars.members(name)
             log(
                 f"cockpit/{name}",
-                rr.BarChart(bars.height[m], abscissa=wt[m], color=color, widths=_bar_widths(wt[m])),
+                rerun_arrays.bar_chart(bars.height[m], wt[m], color, _bar_widths(wt[m])),
             )
         log(
             "cockpit/readout",
