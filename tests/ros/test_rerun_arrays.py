@@ -1,49 +1,84 @@
-"""The cockpit's BarChart arrays built in Arrow equal Rerun's own conversion, and a review
-recorded with them holds the same cockpit components as one recorded through rr.BarChart."""
+"""The cockpit's BarChart columns built in Arrow equal Rerun's own conversion, and a review whose
+cockpit frames go out as columns holds the same rows as one logging each frame with rr.log."""
 
 from __future__ import annotations
 
 import numpy as np
+import pyarrow as pa
 import pytest
 import rerun as rr
 from reentry_advisory import rerun_arrays
 from reentry_advisory import rerun_review as rv
-from rerun.components import TensorDataBatch
+from rerun.components import ColorBatch, TensorDataBatch
 
 from reentry_gms.review import steps as review_steps
 
 
-@pytest.mark.parametrize("n", [0, 1, 2, 91])
-def test_tensor_equals_rerun_conversion(n):
-    v = np.linspace(-1.5, 2.5, n)
-    ours, theirs = rerun_arrays.tensor_f64(v), TensorDataBatch(v).as_arrow_array()
-    assert ours.type == theirs.type
-    assert ours.equals(theirs)
+@pytest.mark.parametrize("sizes", [[], [0], [1], [2, 0, 91], [91] * 5])
+def test_tensors_equal_rerun_conversion_of_each(sizes):
+    rng = np.random.default_rng(3)
+    vectors = [rng.normal(size=n) for n in sizes]
+    ours = rerun_arrays.tensors_f64(vectors)
+    assert ours.type == TensorDataBatch._ARROW_DATATYPE
+    assert len(ours) == len(sizes)
+    for i, v in enumerate(vectors):
+        assert ours.slice(i, 1).equals(TensorDataBatch(v).as_arrow_array()), i
 
 
-def test_tensor_of_a_strided_view_is_its_values():
+def test_tensors_of_strided_views_are_their_values():
     v = np.arange(20.0)[::3]
-    assert rerun_arrays.tensor_f64(v).equals(TensorDataBatch(v.copy()).as_arrow_array())
+    ours = rerun_arrays.tensors_f64([v, v[::-1]])
+    assert ours.slice(1, 1).equals(TensorDataBatch(v[::-1].copy()).as_arrow_array())
 
 
-def _reference_bar_chart(values, abscissa, color_array, widths):
-    """rr.BarChart the way Rerun converts numpy input itself."""
-    return rr.BarChart(
-        values,
-        abscissa=abscissa,
-        color=color_array.to_pylist()[0],
-        widths=np.asarray(widths, dtype=np.float32),
-    )
+def test_colors_pack_as_rerun_does():
+    for rgba in [(90, 140, 200), (0, 0, 0, 0), (230, 30, 30, 128)]:
+        packed = rerun_arrays.repeat(rerun_arrays.color(rgba), 3)
+        assert packed.equals(pa.concat_arrays([ColorBatch(rgba).as_arrow_array()] * 3))
 
 
-def _cockpit_rows(path) -> dict[str, list]:
-    """Per cockpit entity: its rows as {column: value} (timelines and components; row ids left
-    out), sorted: the batcher may cut the chunks differently between two recordings."""
+class RowByRowReview(rv.ReviewRecording):
+    """The reference: every cockpit frame logged with rr.log, Rerun converting numpy itself."""
+
+    def _send_frames(self, frames):
+        for f in frames:
+            self._log_ns, self._xi = f.log_ns, float(f.xi)
+            self._time(f.mission_time)
+            for name, (values, abscissa, widths) in f.charts.items():
+                color = (
+                    rv._BAR_COLORS.get(name)
+                    or {
+                        "scale": rv._TRANSPARENT,
+                        "boundary": rv._BOUNDARY_BAND,
+                    }[name]
+                )
+                self.rec.log(
+                    f"cockpit/{name}",
+                    rr.BarChart(
+                        values,
+                        abscissa=abscissa,
+                        color=color,
+                        widths=np.asarray(widths, dtype=np.float32),
+                    ),
+                )
+            self.rec.log(
+                "cockpit/readout", rr.TextDocument(f.readout, media_type=rr.MediaType.MARKDOWN)
+            )
+            pos = np.array([[1.8, float(i)] for i in range(len(f.labels))])
+            self.rec.log(
+                "levels/now",
+                rr.Points2D(pos, colors=f.colors, labels=f.labels, radii=-8.0, show_labels=True),
+            )
+
+
+def _rows(path, prefixes=("/cockpit/", "/levels/")) -> dict[str, list]:
+    """Per entity under ``prefixes``: its rows as {column: value} (timelines and components;
+    row ids left out), sorted: two recordings may cut their chunks differently."""
     from rerun.chunk import RrdReader
 
     out: dict[str, list] = {}
     for ch in RrdReader(str(path)).stream():
-        if not ch.entity_path.startswith("/cockpit/") or ch.is_static:
+        if not ch.entity_path.startswith(prefixes) or ch.is_static:
             continue
         batch = ch.to_record_batch()
         keep = [
@@ -58,17 +93,29 @@ def _cockpit_rows(path) -> dict[str, list]:
     return {e: sorted(rows, key=str) for e, rows in out.items()}
 
 
-def test_review_cockpit_components_equal_rerun_conversion(tmp_path, monkeypatch):
-    steps = review_steps.synthetic_steps(40)
-    rv.record_steps(tmp_path / "fast.rrd", steps, recording_id="r", compact=False)
-    monkeypatch.setattr(rerun_arrays, "bar_chart", _reference_bar_chart)
-    rv.record_steps(tmp_path / "ref.rrd", steps, recording_id="r", compact=False)
-    fast, ref = _cockpit_rows(tmp_path / "fast.rrd"), _cockpit_rows(tmp_path / "ref.rrd")
-    assert set(fast) == {f"/cockpit/{k}" for k in rv_cockpit_entities()}
-    for entity, rows in ref.items():
-        assert len(rows) >= 20, entity  # a frame per mission second of 40 steps at 0.5 s
+def _record(cls, path, steps, log_ns):
+    review = cls(path, recording_id="r", compact=False, batch_steps=7)
+    for k, (adv, modes, hq, flight) in enumerate(steps):
+        ns = None if log_ns is None else log_ns + k * 200_000_000
+        review.log_flight(flight)
+        adv.log_time_ns = ns
+        review.log_advisory(adv)
+        review.log_modes(modes)
+        review.log_hq(hq)
+    review.close()
+    return review
+
+
+@pytest.mark.parametrize("log_ns", [None, 1_798_000_000_123_456_789])
+def test_cockpit_columns_hold_the_rows_rr_log_writes(tmp_path, log_ns):
+    steps = review_steps.synthetic_steps(61)  # 30.5 s at 0.5 s: a frame per second, one at close
+    ours = _record(rv.ReviewRecording, tmp_path / "columns.rrd", steps, log_ns)
+    ref = _record(RowByRowReview, tmp_path / "rows.rrd", steps, log_ns)
+    assert ours.cockpit_updates == ref.cockpit_updates == 31
+    fast, slow = _rows(tmp_path / "columns.rrd"), _rows(tmp_path / "rows.rrd")
+    assert set(slow) == {f"/{e}" for e in rv.COCKPIT_ENTITIES}
+    assert set(fast) == set(slow)
+    for entity, rows in slow.items():
+        assert len(rows) == 31, entity
+        assert ("log_time" in rows[0]) == (log_ns is not None)
         assert fast[entity] == rows, entity
-
-
-def rv_cockpit_entities():
-    return ("scale", "boundary", "past", "now", "min", "ahead", "readout")

@@ -45,6 +45,7 @@ import os
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -110,6 +111,42 @@ _BAR_COLORS = {
 _TRANSPARENT = rerun_arrays.color((0, 0, 0, 0))
 _BOUNDARY_BAND = rerun_arrays.color(BOUNDARY_BAND_COLOR)
 _SCALE_WIDTHS = np.array([1e-6, 1e-6])
+_WIDTHS = "BarChart:widths"
+
+
+COCKPIT_ENTITIES = (
+    *(f"cockpit/{k}" for k in ("scale", "boundary", "past", "now", "min", "ahead", "readout")),
+    "levels/now",
+)
+
+
+@dataclass
+class CockpitFrame:
+    """One cockpit update: per bar chart (scale, boundary, past, now, min, ahead) its values
+    (P - p_ref), abscissa [s from now] and widths [s]; the readout markdown; the Levels-now
+    labels and colours (packed RGBA)."""
+
+    mission_time: float  # [s]
+    xi: int  # [-] vehicle lengths, rounded (the xi timeline)
+    log_ns: int | None  # ROS reception time [ns since epoch], None without one
+    charts: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    readout: str
+    labels: list[str]
+    colors: list[int]
+
+
+def _time_columns(ts, xs, ls) -> list[rr.TimeColumn]:
+    """Index columns of buffered rows: mission time [s], whole seconds, xi and, when every
+    row has one, the reception time [ns since epoch] (the timelines ``_time`` sets)."""
+    ts = np.asarray(ts, dtype=float)
+    indexes = [
+        rr.TimeColumn("mission_time", duration=ts),
+        rr.TimeColumn(SECONDS_TIMELINE, sequence=np.floor(ts).astype(np.int64)),
+        rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
+    ]
+    if all(v is not None for v in ls):
+        indexes.append(rr.TimeColumn("log_time", timestamp=np.asarray(ls, dtype="datetime64[ns]")))
+    return indexes
 
 
 class ReviewRecording:
@@ -166,6 +203,7 @@ class ReviewRecording:
         self._last_adv: AdvisoryStep | None = None
         self._cockpit_t = -np.inf  # mission time of the last cockpit update
         self._cockpit_pending: AdvisoryStep | None = None
+        self._frames: list[CockpitFrame] = []  # cockpit frames not sent yet
         self._events = AdvisoryEvents()
         self._hq: HqStep | None = None
         self._track: list[tuple[float, float]] = []  # flown ground track [deg]
@@ -283,19 +321,14 @@ class ReviewRecording:
         self.rec.log("advisory/ros", rr.TextLog(text, level=ROS_LOG_LEVELS.get(level, "INFO")))
 
     def flush(self) -> None:
-        """Send the buffered per-step rows as columns."""
+        """Send the buffered per-step rows and cockpit frames as columns."""
+        if self._frames:
+            self._send_frames(self._frames)
+            self._frames = []
         for entity, (ts, xs, ls, vs) in self._series.items():
             if not ts:
                 continue
-            indexes = [
-                rr.TimeColumn("mission_time", duration=np.asarray(ts)),
-                rr.TimeColumn(SECONDS_TIMELINE, sequence=np.floor(ts).astype(np.int64)),
-                rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
-            ]
-            if all(v is not None for v in ls):
-                indexes.append(
-                    rr.TimeColumn("log_time", timestamp=np.asarray(ls, dtype="datetime64[ns]"))
-                )
+            indexes = _time_columns(ts, xs, ls)
             if entity.startswith("roots/"):
                 cols = rr.Points2D.columns(positions=np.concatenate(vs)).partition(
                     [len(v) for v in vs]
@@ -371,47 +404,39 @@ class ReviewRecording:
 
     def _log_cockpit(self, s: AdvisoryStep) -> None:
         """The cockpit bar graph (past | now | window minimum | ahead: P - p_ref, see
-        ``bar_graph``), the readout, the Levels."""
+        ``bar_graph``), the readout, the Levels: one frame, buffered (``CockpitFrame``) and
+        sent as columns with the series."""
         wt, wp, wv = window_arrays(s)
-        self._log_ns = s.log_time_ns
-        self._time(s.mission_time, s.xi)
         self._cockpit_t = s.mission_time
         self.cockpit_updates += 1
-        log = self.rec.log
         bars = bar_graph(wt, wp, wv, self.p_ref)
         lo, hi = cockpit_range(bars.height[bars.valid])
         span = np.array(WINDOW_SPAN)
         # two transparent bars outside the window pin the y range; the band 0 < P < p_ref
         # (from the base down to P = 0) clipped to it
-        log(
-            "cockpit/scale",
-            rerun_arrays.bar_chart(np.array([lo, hi]), span, _TRANSPARENT, _SCALE_WIDTHS),
-        )
-        log(
-            "cockpit/boundary",
-            rerun_arrays.bar_chart(
-                np.array([max(-self.p_ref, lo)]),
-                span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
-                _BOUNDARY_BAND,
-                np.array([span[1] - span[0]]),
-            ),
-        )
-        for name, color in _BAR_COLORS.items():
+        charts = {
+            "scale": (np.array([lo, hi]), span, _SCALE_WIDTHS),
+            # Rerun 0.41 draws a bar from its abscissa to the right
+            "boundary": (np.array([max(-self.p_ref, lo)]), span[:1], np.array([span[1] - span[0]])),
+        }
+        for name in _BAR_COLORS:
             m = bars.members(name)
-            log(
-                f"cockpit/{name}",
-                rerun_arrays.bar_chart(bars.height[m], wt[m], color, _bar_widths(wt[m])),
-            )
-        log(
-            "cockpit/readout",
-            rr.TextDocument(
+            charts[name] = (bars.height[m], wt[m], _bar_widths(wt[m]))
+        labels, colors = self._levels_now(s.mission_time)
+        self._frames.append(
+            CockpitFrame(
+                s.mission_time,
+                int(round(float(s.xi))),
+                s.log_time_ns,
+                charts,
                 readout_text(s, self._hq, self._plan_note, self.p_ref, bars.i_min),
-                media_type=rr.MediaType.MARKDOWN,
-            ),
+                labels,
+                colors,
+            )
         )
-        self._log_levels(s.mission_time)
+        self._pending_rows += len(COCKPIT_ENTITIES)
 
-    def _log_levels(self, now: float) -> None:
+    def _levels_now(self, now: float) -> tuple[list[str], list[int]]:
         """The Levels-now readout: one coloured label per mode, overall, and the next region."""
         hq = self._hq
         names = [*MODES, "overall"]
@@ -432,11 +457,50 @@ class ReviewRecording:
         colors = [level_color(lv) for lv in levels] + [
             level_color(region.level) if region else level_color(1)
         ]
-        pos = np.array([[1.8, float(i)] for i in range(len(labels))])
-        self.rec.log(
-            "levels/now",
-            rr.Points2D(pos, colors=colors, labels=labels, radii=-8.0, show_labels=True),
+        return labels, colors
+
+    def _send_frames(self, frames: list[CockpitFrame]) -> None:
+        """The buffered cockpit frames as one column chunk per entity (a row per frame, at
+        the frame's mission time, xi and reception time, as ``_time`` sets them)."""
+        indexes = _time_columns(
+            [f.mission_time for f in frames], [f.xi for f in frames], [f.log_ns for f in frames]
         )
+        send = self.rec.send_columns
+        for name, color in (
+            ("scale", _TRANSPARENT),
+            ("boundary", _BOUNDARY_BAND),
+            *_BAR_COLORS.items(),
+        ):
+            values, abscissa, widths = zip(*(f.charts[name] for f in frames), strict=True)
+            cols = rr.BarChart.columns(
+                values=rerun_arrays.tensors_f64(values),
+                abscissa=rerun_arrays.tensors_f64(abscissa),
+                color=rerun_arrays.repeat(color, len(frames)),
+                widths=np.concatenate(widths).astype(np.float32),
+            )
+            n_bars = [len(w) for w in widths]  # widths: one per bar, the rest one per frame
+            cols = [
+                c.partition(n_bars) if c.component_descriptor().component == _WIDTHS else c
+                for c in cols
+            ]
+            send(f"cockpit/{name}", indexes=indexes, columns=cols)
+        send(
+            "cockpit/readout",
+            indexes=indexes,
+            columns=rr.TextDocument.columns(
+                text=[f.readout for f in frames],
+                media_type=[rr.MediaType.MARKDOWN] * len(frames),
+            ),
+        )
+        n = [len(f.labels) for f in frames]
+        pos = np.concatenate([np.c_[np.full(k, 1.8), np.arange(k, dtype=float)] for k in n])
+        points = rr.Points2D.columns(
+            positions=pos,
+            colors=np.concatenate([np.asarray(f.colors, dtype=np.uint32) for f in frames]),
+            labels=[label for f in frames for label in f.labels],
+        ).partition(n)
+        once = rr.Points2D.columns(radii=[-8.0] * len(frames), show_labels=[True] * len(frames))
+        send("levels/now", indexes=indexes, columns=[*points, *once])
 
     def log_modes(self, s: ModesStep) -> None:
         self._xi = float(s.xi)
