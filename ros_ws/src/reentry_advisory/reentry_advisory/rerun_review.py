@@ -154,12 +154,15 @@ class ReviewRecording:
     optionally a live gRPC sink for a viewer).
 
     Cost control (a live entry runs at up to 1000 steps per wall second): per-step series (P,
-    the window minimum, the P = 0 line, the roots, the flight context) are buffered and sent as
-    columns every ``batch_steps`` steps (``flush()``; about 3 us per row against 60-240 us per
-    ``log`` call); the cockpit bars, readout and Levels (about 3 ms per update, BarChart
-    tensors) are logged at most once per ``cockpit_period_s`` of mission time (0: every step)
-    and always for the last step at ``close()``. Text-log entries and Level changes are logged
-    at once."""
+    the window minimum, the P = 0 line, the roots, the flight context) and the cockpit frames
+    (bars, readout and Levels, at most once per ``cockpit_period_s`` of mission time, 0: every
+    step, and always for the last step at ``close()``) are buffered and sent as columns, one
+    chunk per entity, by ``flush()`` (the recorder calls it every ``flush_interval`` of wall
+    time) or once ``batch_steps`` steps' rows are pending. A flush costs about 0.6 ms per entity
+    whatever its rows (measured: 22 ms per flush of about 35 entities; about 3 us per row,
+    against 60-240 us per ``log`` call and about 5 ms for a cockpit frame logged row by row),
+    so the row bound is set for the flush timer to govern up to about 500 steps per wall
+    second. Text-log entries and Level changes are logged at once."""
 
     def __init__(
         self,
@@ -168,7 +171,7 @@ class ReviewRecording:
         recording_id: str = "reentry_advisory",
         application_id: str = "reentry_advisory",
         cockpit_period_s: float = 1.0,
-        batch_steps: int = 200,
+        batch_steps: int = 2500,
         live_url: str | None = None,
         p_ref: float = P_REF,
         batch_tick_s: float = BATCH_TICK_S,
