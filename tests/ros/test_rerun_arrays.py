@@ -7,7 +7,7 @@ import numpy as np
 import pyarrow as pa
 import pytest
 import rerun as rr
-from reentry_advisory import rerun_arrays
+from reentry_advisory import rerun_arrays, review_columns
 from reentry_advisory import rerun_review as rv
 from rerun.components import ColorBatch, TensorDataBatch
 
@@ -45,13 +45,7 @@ class RowByRowReview(rv.ReviewRecording):
             self._log_ns, self._xi = f.log_ns, float(f.xi)
             self._time(f.mission_time)
             for name, (values, abscissa, widths) in f.charts.items():
-                color = (
-                    rv._BAR_COLORS.get(name)
-                    or {
-                        "scale": rv._TRANSPARENT,
-                        "boundary": rv._BOUNDARY_BAND,
-                    }[name]
-                )
+                color = review_columns.CHART_COLORS[name]
                 self.rec.log(
                     f"cockpit/{name}",
                     rr.BarChart(

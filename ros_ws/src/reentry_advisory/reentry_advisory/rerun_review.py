@@ -45,14 +45,20 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
 
-from reentry_advisory import rerun_arrays
 from reentry_advisory.review_blueprint import blueprint
+from reentry_advisory.review_columns import (
+    BAR_GROUPS,
+    COCKPIT_ENTITIES,
+    SCALE_WIDTHS,
+    CockpitFrame,
+    send_cockpit,
+    time_columns,
+)
 from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
 from reentry_gms.io import safe_paths
 from reentry_gms.review.axes import readable_range
@@ -69,13 +75,11 @@ from reentry_gms.review.steps import (
     next_level3_text,
 )
 from reentry_gms.review.style import (
-    BOUNDARY_BAND_COLOR,
     FLIGHT_COLORS,
     FLIGHT_SERIES,
     HQ_ENTITY,
     LEVEL_COLORS,
     LEVEL_STATES,
-    MIN_COLOR,
     MODE_COLORS,
     MODE_LABELS,
     MODES,
@@ -97,56 +101,6 @@ from reentry_gms.trajectory.path_following import reason
 BATCH_TICK_S = 1.0
 """[s wall] Rerun's chunk batcher tick: rows logged within it go out as one chunk per entity
 (Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
-
-PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
-_BAR_COLORS = {
-    name: rerun_arrays.color(c)
-    for name, c in (
-        ("past", PAST_COLOR),
-        ("now", NOW_COLOR),
-        ("min", MIN_COLOR),
-        ("ahead", AHEAD_COLOR),
-    )
-}
-_TRANSPARENT = rerun_arrays.color((0, 0, 0, 0))
-_BOUNDARY_BAND = rerun_arrays.color(BOUNDARY_BAND_COLOR)
-_SCALE_WIDTHS = np.array([1e-6, 1e-6])
-_WIDTHS = "BarChart:widths"
-
-
-COCKPIT_ENTITIES = (
-    *(f"cockpit/{k}" for k in ("scale", "boundary", "past", "now", "min", "ahead", "readout")),
-    "levels/now",
-)
-
-
-@dataclass
-class CockpitFrame:
-    """One cockpit update: per bar chart (scale, boundary, past, now, min, ahead) its values
-    (P - p_ref), abscissa [s from now] and widths [s]; the readout markdown; the Levels-now
-    labels and colours (packed RGBA)."""
-
-    mission_time: float  # [s]
-    xi: int  # [-] vehicle lengths, rounded (the xi timeline)
-    log_ns: int | None  # ROS reception time [ns since epoch], None without one
-    charts: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
-    readout: str
-    labels: list[str]
-    colors: list[int]
-
-
-def _time_columns(ts, xs, ls) -> list[rr.TimeColumn]:
-    """Index columns of buffered rows: mission time [s], whole seconds, xi and, when every
-    row has one, the reception time [ns since epoch] (the timelines ``_time`` sets)."""
-    ts = np.asarray(ts, dtype=float)
-    indexes = [
-        rr.TimeColumn("mission_time", duration=ts),
-        rr.TimeColumn(SECONDS_TIMELINE, sequence=np.floor(ts).astype(np.int64)),
-        rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
-    ]
-    if all(v is not None for v in ls):
-        indexes.append(rr.TimeColumn("log_time", timestamp=np.asarray(ls, dtype="datetime64[ns]")))
-    return indexes
 
 
 class ReviewRecording:
@@ -331,7 +285,7 @@ class ReviewRecording:
         for entity, (ts, xs, ls, vs) in self._series.items():
             if not ts:
                 continue
-            indexes = _time_columns(ts, xs, ls)
+            indexes = time_columns(ts, xs, ls)
             if entity.startswith("roots/"):
                 cols = rr.Points2D.columns(positions=np.concatenate(vs)).partition(
                     [len(v) for v in vs]
@@ -418,11 +372,11 @@ class ReviewRecording:
         # two transparent bars outside the window pin the y range; the band 0 < P < p_ref
         # (from the base down to P = 0) clipped to it
         charts = {
-            "scale": (np.array([lo, hi]), span, _SCALE_WIDTHS),
+            "scale": (np.array([lo, hi]), span, SCALE_WIDTHS),
             # Rerun 0.41 draws a bar from its abscissa to the right
             "boundary": (np.array([max(-self.p_ref, lo)]), span[:1], np.array([span[1] - span[0]])),
         }
-        for name in _BAR_COLORS:
+        for name in BAR_GROUPS:
             m = bars.members(name)
             charts[name] = (bars.height[m], wt[m], _bar_widths(wt[m]))
         labels, colors = self._levels_now(s.mission_time)
@@ -463,47 +417,7 @@ class ReviewRecording:
         return labels, colors
 
     def _send_frames(self, frames: list[CockpitFrame]) -> None:
-        """The buffered cockpit frames as one column chunk per entity (a row per frame, at
-        the frame's mission time, xi and reception time, as ``_time`` sets them)."""
-        indexes = _time_columns(
-            [f.mission_time for f in frames], [f.xi for f in frames], [f.log_ns for f in frames]
-        )
-        send = self.rec.send_columns
-        for name, color in (
-            ("scale", _TRANSPARENT),
-            ("boundary", _BOUNDARY_BAND),
-            *_BAR_COLORS.items(),
-        ):
-            values, abscissa, widths = zip(*(f.charts[name] for f in frames), strict=True)
-            cols = rr.BarChart.columns(
-                values=rerun_arrays.tensors_f64(values),
-                abscissa=rerun_arrays.tensors_f64(abscissa),
-                color=rerun_arrays.repeat(color, len(frames)),
-                widths=np.concatenate(widths).astype(np.float32),
-            )
-            n_bars = [len(w) for w in widths]  # widths: one per bar, the rest one per frame
-            cols = [
-                c.partition(n_bars) if c.component_descriptor().component == _WIDTHS else c
-                for c in cols
-            ]
-            send(f"cockpit/{name}", indexes=indexes, columns=cols)
-        send(
-            "cockpit/readout",
-            indexes=indexes,
-            columns=rr.TextDocument.columns(
-                text=[f.readout for f in frames],
-                media_type=[rr.MediaType.MARKDOWN] * len(frames),
-            ),
-        )
-        n = [len(f.labels) for f in frames]
-        pos = np.concatenate([np.c_[np.full(k, 1.8), np.arange(k, dtype=float)] for k in n])
-        points = rr.Points2D.columns(
-            positions=pos,
-            colors=np.concatenate([np.asarray(f.colors, dtype=np.uint32) for f in frames]),
-            labels=[label for f in frames for label in f.labels],
-        ).partition(n)
-        once = rr.Points2D.columns(radii=[-8.0] * len(frames), show_labels=[True] * len(frames))
-        send("levels/now", indexes=indexes, columns=[*points, *once])
+        send_cockpit(self.rec, frames)
 
     def log_modes(self, s: ModesStep) -> None:
         self._xi = float(s.xi)
