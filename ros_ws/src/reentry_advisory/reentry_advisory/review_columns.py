@@ -14,13 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 import rerun as rr
 
-from reentry_advisory import rerun_arrays
+from reentry_advisory.rerun_arrays import color, repeat, tensors_f64
 from reentry_gms.review.style import BOUNDARY_BAND_COLOR, MIN_COLOR, SECONDS_TIMELINE
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
 BAR_GROUPS = ("past", "now", "min", "ahead")  # bar_graph's members, one entity each
 CHART_COLORS = {
-    name: rerun_arrays.color(c)
+    name: color(c)
     for name, c in (
         ("scale", (0, 0, 0, 0)),  # two transparent bars that pin the y range
         ("boundary", BOUNDARY_BAND_COLOR),
@@ -70,12 +70,12 @@ def send_cockpit(rec: rr.RecordingStream, frames: list[CockpitFrame]) -> None:
     indexes = time_columns(
         [f.mission_time for f in frames], [f.xi for f in frames], [f.log_ns for f in frames]
     )
-    for name, color in CHART_COLORS.items():
+    for name, packed in CHART_COLORS.items():
         values, abscissa, widths = zip(*(f.charts[name] for f in frames), strict=True)
         cols = rr.BarChart.columns(
-            values=rerun_arrays.tensors_f64(values),
-            abscissa=rerun_arrays.tensors_f64(abscissa),
-            color=rerun_arrays.repeat(color, len(frames)),
+            values=tensors_f64(values),
+            abscissa=tensors_f64(abscissa),
+            color=repeat(packed, len(frames)),
             widths=np.concatenate(widths).astype(np.float32),
         )
         n_bars = [len(w) for w in widths]  # widths: one per bar, the rest one per frame
