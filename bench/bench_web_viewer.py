@@ -19,8 +19,6 @@ A review that shows no such frame within ``READY_TIMEOUT_S`` is measured as that
 
 from __future__ import annotations
 
-import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -50,27 +48,15 @@ def _review(path: Path, n: int) -> dict:
 def _load_s(browser, rrd: Path, png: Path) -> tuple[float, list[str]]:
     """Seconds from opening the served file's URL to a frame with every view drawn, and the
     views missing from the last frame (none: ready; else the time is the timeout)."""
-    from reentry_advisory import live_view as lv
-
-    from tests.ros.browser import screenshot_when_stable
+    from tests.ros.browser import screenshot_when_stable, served_rrd
     from tests.ros.test_live_view import _missing_views
 
-    web, grpc = lv.free_port(), lv.free_port()
-    served = subprocess.Popen(
-        [lv.rerun_cli(), "--serve-web", "--bind", lv.HOST, "--port", str(grpc),
-         "--web-viewer-port", str(web), str(rrd)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True,
-        env=dict(os.environ, RERUN_ANALYTICS="0"),
-    )  # fmt: skip
-    try:
-        lv._wait_listening(web, served, 60)
-        url = lv.viewer_page(web, f"rerun+http://{lv.HOST}:{grpc}/proxy")
+    def missing(png_bytes: bytes) -> list[str]:
+        # the Levels-now labels depend on the state at the end of the file, not on loading
+        return [v for v in _missing_views(png_bytes) if not v.startswith("Levels now")]
+
+    with served_rrd(rrd) as url:
         t0 = time.monotonic()
-
-        def missing(png_bytes: bytes) -> list[str]:
-            # the Levels-now labels depend on the state at the end of the file, not on loading
-            return [v for v in _missing_views(png_bytes) if not v.startswith("Levels now")]
-
         try:
             screenshot_when_stable(
                 browser, url, png, timeout=READY_TIMEOUT_S, ready=lambda b: not missing(b)
@@ -78,9 +64,6 @@ def _load_s(browser, rrd: Path, png: Path) -> tuple[float, list[str]]:
         except TimeoutError:
             return READY_TIMEOUT_S, missing(png.read_bytes()) if png.is_file() else ["all"]
         return time.monotonic() - t0, []
-    finally:
-        os.killpg(served.pid, 15)
-        served.wait(timeout=10)
 
 
 def run(ctx) -> list[dict]:

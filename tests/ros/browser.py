@@ -3,7 +3,9 @@ web viewer: open a page, wait until the canvas has rendered a stable frame, scre
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
 import tempfile
 import time
 from contextlib import contextmanager
@@ -48,6 +50,27 @@ def chromium(size=(1600, 900)):
                 browser.close()
     finally:
         shutil.rmtree(profile, ignore_errors=True)
+
+
+@contextmanager
+def served_rrd(path: Path):
+    """``rerun --serve-web FILE`` on 127.0.0.1 (how a finished review is shared): yields the web
+    viewer's URL for it once the page's port listens; the server is stopped after."""
+    from reentry_advisory import live_view as lv
+
+    web, grpc = lv.free_port(), lv.free_port()
+    served = subprocess.Popen(
+        [lv.rerun_cli(), "--serve-web", "--bind", lv.HOST, "--port", str(grpc),
+         "--web-viewer-port", str(web), str(path)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True,
+        env=dict(os.environ, RERUN_ANALYTICS="0"),
+    )  # fmt: skip
+    try:
+        lv._wait_listening(web, served, 60)
+        yield lv.viewer_page(web, f"rerun+http://{lv.HOST}:{grpc}/proxy")
+    finally:
+        os.killpg(served.pid, 15)
+        served.wait(timeout=10)
 
 
 def screenshot_when_stable(

@@ -20,7 +20,13 @@ from reentry_advisory import review_columns
 
 from reentry_gms.review import geometry
 from reentry_gms.review import steps as review_steps
-from tests.ros.browser import browser_problem, chromium, color_count, screenshot_when_stable
+from tests.ros.browser import (
+    browser_problem,
+    chromium,
+    color_count,
+    screenshot_when_stable,
+    served_rrd,
+)
 from tests.ros.harness import ROOT, NodeProcess
 
 # Known regions of the review blueprint (fractions of the page; rerun_review.blueprint() shares)
@@ -79,22 +85,13 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     _skip_without_browser()
     rrd = tmp_path / "r.rrd"
     rv.record_steps(rrd, review_steps.synthetic_steps(80))
-    web, grpc = lv.free_port(), lv.free_port()
-    served = subprocess.Popen(
-        [lv.rerun_cli(), "--serve-web", "--bind", lv.HOST, "--port", str(grpc),
-         "--web-viewer-port", str(web), str(rrd)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True,
-        env=dict(os.environ, RERUN_ANALYTICS="0"),
-    )  # fmt: skip
     viewer = lv.RerunWebViewer(lv.free_port(), log_file=tmp_path / "web.log").start()
     try:
         assert viewer.url.startswith("http://127.0.0.1:") and "&renderer=webgl" in viewer.url
         rv.record_steps(
             tmp_path / "live.rrd", review_steps.synthetic_steps(80), live_url=viewer.grpc_url
         )
-        lv._wait_listening(web, served, 60)
-        file_url = lv.viewer_page(web, f"rerun+http://{lv.HOST}:{grpc}/proxy")
-        with chromium() as browser:
+        with served_rrd(rrd) as file_url, chromium() as browser:
             live_png = tmp_path / "web_live.png"
             shot, console = _page_views(browser, viewer.url, live_png)
             assert not _missing_views(shot)
@@ -102,8 +99,6 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
             assert not _missing_views(file_shot)
     finally:
         viewer.stop()
-        os.killpg(served.pid, 15)
-        served.wait(timeout=10)
     offline = ("font", "ERR_NAME_NOT_RESOLVED", "ERR_INTERNET_DISCONNECTED")  # tiles, web fonts
     errors = [c for c in console if c.startswith("error") and not any(o in c for o in offline)]
     print("\n".join(errors[:20]))  # shown in the test output; harmless offline loads left out
