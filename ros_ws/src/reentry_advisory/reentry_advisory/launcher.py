@@ -147,7 +147,6 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         self.failures: list[str] = []  # what went wrong, for the summary (besides LOSS)
         self.restarts: dict[str, int] = collections.Counter()
         self.past: dict[str, list[Incarnation]] = collections.defaultdict(list)
-        self.table_published: dict[str, int | None] = {}  # per topic, the accounting table's
         self._pending_restart: dict[str, float] = {}  # name -> monotonic time to restart at
         self.spares: dict[str, LaunchedNode] = {}  # name -> its warm standby (standby.py)
         self._spare_due: dict[str, float] = {}  # name -> monotonic time to start a new standby

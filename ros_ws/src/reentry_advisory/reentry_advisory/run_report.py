@@ -130,7 +130,6 @@ class RunReport:
                 acc.Row(acc.COCKPIT_ROW, cockpit_frames_expected(times, period),
                         rrd=rrd.counts.get("/cockpit/readout", 0), note=f"one per {period:g} s")
             )  # fmt: skip
-        self.table_published = {r.topic: r.published for r in rows}
         lost = acc.losses(rows)
         files = {}
         for name, fc in (("bag", bag), ("rrd", rrd)):
@@ -204,7 +203,7 @@ class RunReport:
                 + f" ({st['start_s']:.1f} s after play) for {st['duration_s']:.1f} s of wall time, "
                 f"detected after {st['detected_after_s']:.1f} s; {st['ended']}"
             )
-        self._print_summary()
+        self._print_summary(answered("/reentry/stability"))
         if (line := flyability_line(player, n_states)) is not None:
             self.log(line)
         asked = self.opts.rtf or player.get("real_time_factor")  # None: the params file's
@@ -328,8 +327,9 @@ class RunReport:
             f"sustain at most ~{cores * 1e3 / total:.0f} states per wall second"
         )
 
-    def _print_summary(self) -> None:
-        """The monitor's summary (regions) and the analyzer's P minimum."""
+    def _print_summary(self, advisories: int) -> None:
+        """The monitor's summary (regions) and the analyzer's P minimum; ``advisories``: as the
+        accounting table counts them."""
         doc = self._summary("hq_monitor")
         if doc is None:
             self.log("launch: no summary from hq_monitor")
@@ -343,8 +343,7 @@ class RunReport:
         found = [(float(p), float(t)) for p, t in mins if p is not None and t is not None]
         p_min, p_min_time = min(found) if found else (None, None)
         doc = dict(doc, p_min=p_min, p_min_time=p_min_time)
-        counters = self._counters("gms_analyzer")  # its advisories: as the table counts them
-        counters["published"] = self.table_published.get("/reentry/stability", 0)
+        counters = dict(self._counters("gms_analyzer"), published=advisories)
         for line in format_summary(doc, self.n_states, counters):
             self.log(line)
 
