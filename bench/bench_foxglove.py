@@ -86,7 +86,7 @@ def _burst(ws, channel, n: int) -> tuple[float, int]:
 def run(ctx) -> list[dict]:
     sys.path.insert(0, str(ROOT / "ros_ws" / "src" / "reentry_advisory"))
     import foxglove
-    from reentry_advisory.foxglove_relay import FoxgloveRelay
+    from reentry_advisory.live.foxglove_relay import FoxgloveRelay
 
     rounds = 2 if ctx.quick else 6
     n_lat, n_burst = (50, 1000) if ctx.quick else (200, 5000)

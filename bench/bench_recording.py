@@ -44,7 +44,7 @@ def _payloads() -> list[tuple[str, str, bytes]]:
 
 
 def _bagwriter_rate(payloads, n: int) -> float:
-    from reentry_advisory import mcap_bag
+    from reentry_advisory.bag import mcap_bag
 
     with tempfile.TemporaryDirectory() as tmp:
         w = mcap_bag.BagWriter(Path(tmp) / "bag", flush_interval=1.0)
@@ -59,7 +59,7 @@ def _bagwriter_rate(payloads, n: int) -> float:
 
 
 def _rosbags_rate(payloads, n: int) -> float:
-    from reentry_advisory import mcap_bag
+    from reentry_advisory.bag import mcap_bag
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,8 +85,8 @@ def _rosbags_rate(payloads, n: int) -> float:
 
 def _recorder_rate(n: int) -> dict:
     """Burst of n StabilityAdvisory messages to a real mcap_recorder process over DDS."""
-    from reentry_advisory import qos
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import StabilityAdvisory
 
     from tests.ros.harness import NodeProcess, RosTestContext, new_domain_id
@@ -126,7 +126,7 @@ def _recorder_rate(n: int) -> dict:
 
 def _review_step_ms(steps, batched: bool) -> float:
     import rerun as rr
-    from reentry_advisory import rerun_review as rv
+    from reentry_advisory.recorders import rerun_review as rv
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "r.rrd"

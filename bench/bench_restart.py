@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 def _fly(out: Path, domain: int, kills: list[str], cold: bool) -> list[tuple[str, float, float]]:
     """(node, gap [s mission], load) per kill of one launcher run."""
     from rclpy.serialization import deserialize_message
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
     from reentry_msgs.msg import FlightState, HandlingQualities, StabilityAdvisory
 
     from tests.ros.test_launcher_faults import _answer_gap

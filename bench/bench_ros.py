@@ -55,7 +55,7 @@ FLOOR_READERS = {
 
 def _floor_messages():
     """One state's five messages, at the suite's real payload sizes."""
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
     from reentry_msgs.msg import (
         HandlingQualities,
         ModalState,
@@ -93,7 +93,7 @@ def _floor_main(role: str, n: int) -> int:
     """--floor-source N: publish N states once every reader has matched; --floor-sink N: take
     them with FLOOR_READERS readers. Each prints its CPU time for the N states [s]."""
     import rclpy
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
 
     rclpy.init()
     node = rclpy.create_node(f"bench_floor_{role}")
@@ -167,7 +167,7 @@ def _echo_main() -> int:
     """The echo peer: republish every /bench/ping on /bench/pong."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
 
     rclpy.init()
@@ -219,7 +219,7 @@ class _Ros:
 
 
 def _states(traj, t0: float, t1: float, rate: float):
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     ts = t0 + np.arange(int(round((t1 - t0) * rate)) + 1) / rate
     return ts, [
@@ -228,7 +228,7 @@ def _states(traj, t0: float, t1: float, rate: float):
 
 
 def _echo(ros: _Ros, traj, n_latency: int, n_burst: int) -> tuple[np.ndarray, list[float]]:
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
 
     sent: dict[int, float] = {}
@@ -289,7 +289,7 @@ def _echo(ros: _Ros, traj, n_latency: int, n_burst: int) -> tuple[np.ndarray, li
 
 
 def _e2e_latency(ros: _Ros, traj, t0: float, t1: float, rate: float) -> tuple[np.ndarray, int, int]:
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState, HandlingQualities
     from rosgraph_msgs.msg import Clock
 
@@ -367,7 +367,7 @@ class Child:
         return "\n".join(self.lines[-n:])
 
     def stop(self) -> None:
-        from reentry_advisory.processes import stop_process_group
+        from reentry_advisory.ros.processes import stop_process_group
 
         stop_process_group(self.proc)
 
@@ -390,7 +390,7 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
     the player by at most 10 % of the play time at the end (sustained, not merely buffered; the
     recorders may finish later, reported). Each run also gives each node's CPU time per flight
     state, which bounds what the machine's cores can sustain."""
-    from reentry_advisory.suite_launch import run_launch
+    from reentry_advisory.supervisor.suite_launch import run_launch
 
     best, runs = 0.0, []
     for rtf in candidates:
@@ -434,7 +434,7 @@ def _max_rtf(candidates: list[float], rate_hz: float, out: Path) -> tuple[float,
 
 
 def run(ctx) -> list[dict]:
-    from reentry_advisory.dds import apply_env, dds_env, exe_dir, node_env
+    from reentry_advisory.supervisor.dds import apply_env, dds_env, exe_dir, node_env
     from run import summarize
 
     from reentry_gms.io.trajectory_file import load_trajectory
@@ -591,7 +591,7 @@ def run(ctx) -> list[dict]:
 
 def _e2e_latency_after_plan(ros, traj, procs, t0, t1):
     """Publish the plan, wait for both nodes to log 'plan analysed', then time the stream."""
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import TrajectoryPlan
 
     plan_pub = ros.node.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED)

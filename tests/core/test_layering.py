@@ -112,57 +112,122 @@ def test_the_check_catches_a_violation(tmp_path):
         bad.unlink()
 
 
-# ---- the ROS packages ---------------------------------------------------------------------------
+# ---- the ROS package -----------------------------------------------------------------------------
 ROS_PKG = SRC.parents[1] / "ros_ws" / "src" / "reentry_advisory" / "reentry_advisory"
 ROS_IMPORTS = (*ROS_MODULES, "rcl_interfaces", "diagnostic_msgs", "sensor_msgs", "rosgraph_msgs",
                "std_srvs", "launch", "launch_ros")  # fmt: skip
-# reentry_advisory modules that import no ROS (bags, the review, the run's checks, the
-# waiting rules, stopping processes): usable and tested without a ROS environment. They import
-# only each other and the core.
+# What each subpackage of reentry_advisory may import from it (besides itself). The direction:
+# core <- bag <- ros (the helper layer) <- recorders, live <- nodes, supervisor <- cli.
+ROS_ALLOWED: dict[str, set[str]] = {
+    "bag": set(),
+    "ros": {"bag"},
+    "live": {"ros"},
+    "recorders": {"ros", "bag"},
+    "nodes": {"ros", "bag", "live", "recorders"},
+    "supervisor": {"ros", "bag", "live", "recorders"},
+    "cli": {"ros", "bag", "live", "recorders", "nodes", "supervisor"},
+    "__init__": {"ros"},
+}
+# Modules that import no ROS: usable and tested without a ROS environment; they import only each
+# other and the core. Every module of a subpackage listed with "*".
 ROS_FREE = {
-    "bag_schema", "mcap_bag", "bag_recover",
-    "review_blueprint", "rerun_review", "readiness", "processes", "preflight", "names",
+    "bag.*", "live.*", "recorders.rerun_review", "recorders.review_blueprint", "ros.readiness",
+    "ros.names", "ros.processes", "supervisor.preflight",
 }  # fmt: skip
-NODES = {"trajectory_player", "gms_analyzer", "hq_monitor", "mcap_recorder", "rerun_recorder",
-         "bag_replay", "foxglove_bridge"}  # fmt: skip
+
+
+def _ros_modules() -> dict[str, Path]:
+    """Dotted name below reentry_advisory -> file, for every module of the package."""
+    out = {}
+    for path in sorted(ROS_PKG.rglob("*.py")):
+        parts = path.relative_to(ROS_PKG).with_suffix("").parts
+        if parts[-1] == "__init__" and len(parts) > 1:
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _ros_free(name: str) -> bool:
+    return name in ROS_FREE or f"{name.split('.')[0]}.*" in ROS_FREE
 
 
 def _ros_imports(path: Path) -> list[tuple[int, str]]:
+    """(line, dotted module) of every absolute import; ``from pkg import mod`` gives pkg.mod when
+    mod is a module of the package."""
     tree = ast.parse(path.read_text(), filename=str(path))
+    modules = _ros_modules()
     found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             found += [(node.lineno, a.name) for a in node.names]
         elif isinstance(node, ast.ImportFrom) and not node.level:
-            found.append((node.lineno, node.module or ""))
+            mod = node.module or ""
+            found.append((node.lineno, mod))
+            if mod.startswith("reentry_advisory"):
+                below = mod.removeprefix("reentry_advisory").lstrip(".")
+                for a in node.names:
+                    sub = f"{below}.{a.name}".lstrip(".")
+                    if sub in modules:
+                        found.append((node.lineno, f"reentry_advisory.{sub}"))
     return found
 
 
+def test_the_package_is_laid_out_by_concept():
+    """No module at the package's top level besides __init__, and every subpackage has a rule."""
+    top = {p.stem for p in ROS_PKG.glob("*.py")}
+    subs = {p.parent.name for p in ROS_PKG.glob("*/__init__.py")}
+    assert top == {"__init__"}, f"modules at the top level: {sorted(top - {'__init__'})}"
+    assert subs == set(ROS_ALLOWED) - {"__init__"}
+    listed = {n for n in ROS_FREE if not n.endswith(".*")}
+    assert listed <= set(_ros_modules()), "a listed ROS-free module is missing"
+
+
 def test_ros_free_modules_import_no_ros():
-    assert ROS_FREE <= {p.stem for p in ROS_PKG.glob("*.py")}, "a listed module is missing"
     bad = []
-    for name in sorted(ROS_FREE):
-        for line, mod in _ros_imports(ROS_PKG / f"{name}.py"):
+    for name, path in _ros_modules().items():
+        if not _ros_free(name):
+            continue
+        for line, mod in _ros_imports(path):
             top, _, rest = mod.partition(".")
             if top in ROS_IMPORTS:
-                bad.append(f"{name}.py:{line}: {mod} (imports no ROS)")
-            elif top == "reentry_advisory" and rest.split(".")[0] not in ROS_FREE:
-                bad.append(f"{name}.py:{line}: {mod} (imports only the ROS-free modules)")
+                bad.append(f"{name}:{line}: {mod} (imports no ROS)")
+            elif top == "reentry_advisory" and rest and not _ros_free(rest):
+                if rest in _ros_modules() and "." in rest:
+                    bad.append(f"{name}:{line}: {mod} (imports only the ROS-free modules)")
     assert not bad, "\n".join(bad)
 
 
-def test_nodes_do_not_import_the_launch_and_the_core_not_the_nodes():
-    """The direction: core <- helper layer <- nodes <- launch; a node imports no launch module,
-    the core no ROS package module."""
-    launch_side = {"launcher", "suite_launch", "suite_graph", "ordered_stop", "run_report",
-                   "launched", "launch_arguments", "cli_launch"}  # fmt: skip
+@pytest.mark.parametrize("name", sorted(_ros_modules()))
+def test_ros_package_import_direction(name):
+    """A subpackage imports only those its rule allows (e.g. a node no supervisor module), and
+    the core no module of the ROS package."""
+    path = _ros_modules()[name]
+    me = name.split(".")[0]
+    allowed = ROS_ALLOWED[me] | {me}
     bad = []
-    for name in sorted(NODES):
-        for line, mod in _ros_imports(ROS_PKG / f"{name}.py"):
-            if mod.startswith("reentry_advisory.") and mod.split(".")[1] in launch_side:
-                bad.append(f"{name}.py:{line}: {mod}")
-    for path in MODULES:
-        for line, mod in _imports(path):
-            if mod.split(".")[0] == "reentry_advisory":
-                bad.append(f"{path.relative_to(SRC)}:{line}: {mod}")
+    for line, mod in _ros_imports(path):
+        parts = mod.split(".")
+        if parts[0] == "reentry_advisory" and len(parts) > 1 and parts[1] not in allowed:
+            bad.append(f"line {line}: {mod} ({me} may import {sorted(allowed)})")
+    assert not bad, f"reentry_advisory.{name} breaks the layering:\n" + "\n".join(bad)
+
+
+def test_the_ros_check_catches_a_violation():
+    """The rule is not vacuous: a node importing the supervisor is reported."""
+    bad = ROS_PKG / "nodes" / "_layering_probe.py"
+    try:
+        bad.write_text("from reentry_advisory.supervisor import launcher\n")
+        with pytest.raises(AssertionError, match="breaks the layering"):
+            test_ros_package_import_direction("nodes._layering_probe")
+    finally:
+        bad.unlink()
+
+
+def test_the_core_imports_no_ros_package_module():
+    bad = [
+        f"{path.relative_to(SRC)}:{line}: {mod}"
+        for path in MODULES
+        for line, mod in _imports(path)
+        if mod.split(".")[0] == "reentry_advisory"
+    ]
     assert not bad, "\n".join(bad)

@@ -25,7 +25,7 @@ def main() -> None:
     args = ap.parse_args()
 
     import rclpy
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import TrajectoryPlan
 
     rclpy.init()

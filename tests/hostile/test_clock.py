@@ -51,7 +51,7 @@ def test_negative_and_absurd_clock_mid_run_are_counted_and_the_run_completes(
     ros, domain_id, tmp_path
 ):
     from builtin_interfaces.msg import Time
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from rosgraph_msgs.msg import Clock
 
     out = tmp_path / "run"
@@ -110,7 +110,7 @@ def test_each_node_on_sim_time_survives_a_negative_clock_and_still_answers(ros, 
     the state, and ``use_sim_time`` still reads true (rclpy's TimeSource keeps the parameter)."""
     from builtin_interfaces.msg import Time
     from rcl_interfaces.srv import GetParameters
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import FlightState
     from rosgraph_msgs.msg import Clock
 

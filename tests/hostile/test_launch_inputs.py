@@ -65,9 +65,9 @@ def test_launch_argument_nan_through_the_launch_file_is_one_line(tmp_path):
     """The same check as launch arguments (what `ros2 launch ... start_time:=nan` passes):
     run_launch turns it into one InputError, exit 2, and the launch file never raises."""
     from reentry_advisory.cli import build_parser
-    from reentry_advisory.cli_launch import launch_arguments
-    from reentry_advisory.launch_arguments import LaunchArgumentError
-    from reentry_advisory.suite_launch import run_launch
+    from reentry_advisory.cli.launch import launch_arguments
+    from reentry_advisory.supervisor.launch_arguments import LaunchArgumentError
+    from reentry_advisory.supervisor.suite_launch import run_launch
 
     args = build_parser().parse_args(["launch", "--out", str(tmp_path / "out"), "--no-record"])
     arguments = launch_arguments(args) | {"start_time": "nan"}
@@ -88,7 +88,7 @@ def test_last_log_lines_of_a_silent_process_say_so(tmp_path):
     """The launcher's "its last log lines:" is never followed by nothing: a process that logged
     nothing is named as such, with its log file."""
     from launch.actions import ExecuteProcess
-    from reentry_advisory.launched import LaunchedNode
+    from reentry_advisory.supervisor.launched import LaunchedNode
 
     node = LaunchedNode("silent", ExecuteProcess(cmd=["true"]), tmp_path / "logs" / "silent.log")
     text = node.last_lines()

@@ -25,9 +25,9 @@ RATE_HZ = 5.0  # the params file's flight-state rate
 def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domain_id, tmp_path):
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
-    from reentry_advisory.diagnostics import level_value
-    from reentry_advisory.mcap_bag import open_bag
-    from reentry_advisory.stall_watch import LIVENESS_STATUS
+    from reentry_advisory.bag.mcap_bag import open_bag
+    from reentry_advisory.ros.diagnostics import level_value
+    from reentry_advisory.supervisor.stall_watch import LIVENESS_STATUS
     from reentry_msgs.msg import FlightState, StabilityAdvisory
 
     from reentry_gms.advisory.liveness import STALL_S
@@ -99,7 +99,7 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
         f"({len(errors)} ERROR naming gms_analyzer)"
     )
     assert late == [], late
-    from reentry_advisory.rerun_review import rows_per_entity
+    from reentry_advisory.recorders.rerun_review import rows_per_entity
 
     rrd = rows_per_entity(out / "reentry_advisory.rrd")
     rec = doc["recorders"]["rerun_recorder"]
@@ -121,7 +121,7 @@ def test_answers_of_an_analyzer_resumed_after_a_stall_are_marked_late_in_the_coc
     that arrives more than the stall timeout after its state as LATE (not current)."""
     import json
 
-    from reentry_advisory.rerun_review import rows_per_entity
+    from reentry_advisory.recorders.rerun_review import rows_per_entity
 
     from tests.ros import suite
 

@@ -69,7 +69,7 @@ def interface_only_profile(path: Path, address: str) -> Path:
 
 
 def interface_env(domain_id: int, profile: Path) -> dict[str, str]:
-    from reentry_advisory.dds import node_env
+    from reentry_advisory.supervisor.dds import node_env
 
     env = node_env(domain_id)
     env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(profile)
@@ -113,7 +113,7 @@ def _result(p: subprocess.Popen) -> dict:
 
 
 def test_a_participant_on_the_eth0_address_does_not_discover_the_suite(tmp_path, domain_id):
-    from reentry_advisory.dds import node_env
+    from reentry_advisory.supervisor.dds import node_env
 
     address = non_loopback_ipv4()
     if address is None:
@@ -158,7 +158,7 @@ def test_a_participant_on_the_eth0_address_does_not_discover_the_suite(tmp_path,
 
 
 def test_launcher_environment_keeps_dds_on_this_machine(monkeypatch):
-    from reentry_advisory.dds import node_env
+    from reentry_advisory.supervisor.dds import node_env
 
     monkeypatch.setenv("ROS_STATIC_PEERS", "192.0.2.99")
     monkeypatch.setenv("ROS_DISCOVERY_SERVER", "192.0.2.99:11811")
@@ -193,7 +193,7 @@ def test_launch_network_option_warns(tmp_path):
 def test_headless_render_viewer_listens_on_loopback_only():
     """The viewer `render` spawns: every TCP listener on 127.0.0.1. Control: the SDK's own
     ViewerClient.spawn listens on 0.0.0.0 (what was found), so the check can fail."""
-    from reentry_advisory import cli_render
+    from reentry_advisory.cli import render as cli_render
     from rerun.experimental import ViewerClient
 
     problem = cli_render.renderer_problem()

@@ -13,7 +13,7 @@ from tests.ros import suite
 
 
 def _plan_msgs():
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     from reentry_gms.io.trajectory_file import load_trajectory
     from reentry_gms.paths import default_trajectory
@@ -46,7 +46,7 @@ def _plan_msgs():
 
 
 def _modes(seq, t, **edit):
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
     from reentry_msgs.msg import ModalState, Mode
 
     m = ModalState(sequence=seq, mission_time=t, xi=1.0, valid=True)
@@ -71,7 +71,7 @@ def _modes(seq, t, **edit):
 
 
 def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id):
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import FlightState, ModalState, TrajectoryPlan
 
     from reentry_gms.io.trajectory_file import load_trajectory
@@ -182,8 +182,8 @@ def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_i
     (KeyError in rerun_review.log_hq, exit 1). Every field the recorder uses is checked by the
     core (input_checks: names, Levels, array lengths, finite numbers): bad messages on every
     topic are counted per topic and skipped, the good ones around them are in the .rrd."""
-    from reentry_advisory import conversions, qos
-    from reentry_advisory.rerun_review import rows_per_entity
+    from reentry_advisory.recorders.rerun_review import rows_per_entity
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import (
         FlightState,
         HandlingQualities,

@@ -166,8 +166,8 @@ def test_recover_onto_a_link_of_its_input_keeps_the_input(tmp_path):
 
 
 def test_bag_writer_and_node_summary_refuse_planted_links(tmp_path):
-    from reentry_advisory import mcap_bag
-    from reentry_advisory.diagnostics import write_json
+    from reentry_advisory.bag import mcap_bag
+    from reentry_advisory.ros.diagnostics import write_json
 
     targets = _targets(tmp_path, 3)
     bag = tmp_path / "out" / "bag"
@@ -188,7 +188,7 @@ def test_bag_writer_and_node_summary_refuse_planted_links(tmp_path):
 
 
 def test_rerun_review_refuses_a_planted_rrd_link(tmp_path):
-    from reentry_advisory.rerun_review import ReviewRecording
+    from reentry_advisory.recorders.rerun_review import ReviewRecording
 
     (target,) = _targets(tmp_path, 1)
     rrd = tmp_path / "out" / "reentry_advisory.rrd"

@@ -61,7 +61,7 @@ def _recover_cli(src: Path, out: Path) -> tuple[int, str, list[str]]:
 
 
 def _sequences(path: Path) -> list[int]:
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
 
     return [m.sequence for m in open_bag(path).messages([FS_TOPIC])]
 
@@ -142,8 +142,8 @@ def test_fuzzed_bags_recover_every_intact_chunk_and_nothing_else(tmp_path, bag14
     exactly the messages of the chunks no damage touched (when a channel record survives:
     chunk 0 or the summary section), in order, each once; exit 1 exactly when that is less
     than what was intact or nothing."""
-    from reentry_advisory.bag_recover import recover
-    from reentry_advisory.mcap_bag import BagError, open_bag
+    from reentry_advisory.bag.bag_recover import recover
+    from reentry_advisory.bag.mcap_bag import BagError, open_bag
 
     path, chunks = bag14
     good = path.read_bytes()

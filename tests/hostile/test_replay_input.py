@@ -52,7 +52,7 @@ def write_bag(
     payload=None,
 ) -> Path:
     """A real MCAP of ``n`` FlightState messages (several chunks), optionally crafted."""
-    from reentry_advisory import mcap_bag
+    from reentry_advisory.bag import mcap_bag
 
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "wb") as f:
@@ -161,7 +161,7 @@ def test_planted_package_in_cwd_never_runs(tmp_path):
 
 def test_resolver_imports_installed_types():
     """Positive control: the suite's own and the ROS types resolve to their rosidl classes."""
-    from reentry_advisory.interface_types import message_class
+    from reentry_advisory.bag.interface_types import message_class
     from reentry_msgs.msg import FlightState
     from rosgraph_msgs.msg import Clock
 
@@ -198,7 +198,7 @@ def test_damaged_chunk_is_refused_and_nothing_is_replayed(tmp_path, ros, domain_
 
 
 def test_damaged_zstd_chunk_is_refused(tmp_path):
-    from reentry_advisory import mcap_bag
+    from reentry_advisory.bag import mcap_bag
 
     bag = write_bag(tmp_path / "z.mcap", n=400, compression=CompressionType.ZSTD, chunk_size=8192)
     offsets = chunk_offsets(bag)
@@ -213,7 +213,7 @@ def test_damaged_zstd_chunk_is_refused(tmp_path):
 def test_record_length_of_2_to_the_40_is_refused(tmp_path):
     """The length field of the first chunk set to 2^40: one line with the limit, no attempt to
     read a terabyte."""
-    from reentry_advisory.mcap_bag import MAX_RECORD_BYTES
+    from reentry_advisory.bag.mcap_bag import MAX_RECORD_BYTES
 
     bag = write_bag(tmp_path / "len.mcap")
     first = chunk_offsets(bag)[0]
@@ -227,7 +227,7 @@ def test_record_length_of_2_to_the_40_is_refused(tmp_path):
 
 
 def test_64_mib_message_is_refused(tmp_path):
-    from reentry_advisory.mcap_bag import MAX_MESSAGE_BYTES
+    from reentry_advisory.bag.mcap_bag import MAX_MESSAGE_BYTES
 
     big = 64 << 20
     bag = write_bag(
@@ -273,7 +273,7 @@ def test_mcap_info_and_recover_survive_crafted_records(tmp_path):
     )
     assert p.returncode == 0, p.stderr
     assert f"chunk 2 at offset {offsets[2]}" in p.stdout
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
 
     kept = open_bag(fixed).counts[FS_TOPIC]
     print(f"sent 120, recovered {kept} (every chunk but the damaged one)")
@@ -318,7 +318,7 @@ def test_link_in_the_bag_folder_leading_out_is_refused(tmp_path):
 
 def test_a_valid_bag_still_opens(tmp_path):
     """Control: the checks accept what the suite and the mcap library write."""
-    from reentry_advisory.cli_replay import check_replayable
+    from reentry_advisory.cli.replay import check_replayable
 
     for comp in (CompressionType.NONE, CompressionType.ZSTD):
         bag = check_replayable(str(write_bag(tmp_path / f"ok_{comp.name}.mcap", compression=comp)))

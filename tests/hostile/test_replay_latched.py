@@ -23,8 +23,8 @@ def _bag(tmp_path):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rcl_interfaces.msg import Log
     from rclpy.serialization import serialize_message
-    from reentry_advisory import mcap_bag
-    from reentry_advisory.conversions import plan_msg
+    from reentry_advisory.bag import mcap_bag
+    from reentry_advisory.ros.conversions import plan_msg
     from reentry_msgs.msg import FlightState
 
     from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
@@ -58,7 +58,7 @@ def test_replay_republishes_every_message_of_transient_local_topics(ros, domain_
     from diagnostic_msgs.msg import DiagnosticArray
     from rcl_interfaces.msg import Log
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState, TrajectoryPlan
 
     bag = _bag(tmp_path)

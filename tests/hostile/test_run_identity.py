@@ -54,7 +54,7 @@ def _bag_identities(out) -> dict[str, Counter]:
     """(run id, sequence) per topic, read from the bag by the test itself."""
     import reentry_msgs.msg as msgs
     from rclpy.serialization import deserialize_message
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
 
     types = {
         "/reentry/flight_state": msgs.FlightState,
@@ -123,13 +123,13 @@ def test_a_second_default_launch_on_the_domain_refuses_and_the_first_completes(d
 
 
 def test_the_domain_lock_goes_with_its_holder_even_on_kill_9(tmp_path):
-    from reentry_advisory.domain_lock import DomainLock
+    from reentry_advisory.supervisor.domain_lock import DomainLock
 
     from reentry_gms.errors import InputError
 
     code = (
         "import sys, time; from pathlib import Path;"
-        "from reentry_advisory.domain_lock import DomainLock;"
+        "from reentry_advisory.supervisor.domain_lock import DomainLock;"
         f"DomainLock(7, Path({str(tmp_path)!r})).acquire('run-x'); print('held', flush=True);"
         "time.sleep(60)"
     )
@@ -163,7 +163,7 @@ def test_the_domain_lock_goes_with_its_holder_even_on_kill_9(tmp_path):
 def _spoofs(plan):
     """The received plan altered: alpha +10 deg and times +1000 s, each with its digest
     recomputed (a careful forger), plus one of another run; the run id copied in the first two."""
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     from reentry_gms.advisory.run_identity import plan_digest
 
@@ -184,7 +184,7 @@ def _spoofs(plan):
 
 
 def test_a_spoofed_plan_is_refused_and_the_run_keeps_its_own(ros, domain_id, tmp_path):
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import TrajectoryPlan
 
     from tests.ros import suite
@@ -266,7 +266,7 @@ def test_foreign_states_ahead_of_the_player_are_counted_never_answered_nor_recor
     own while it plays: nothing foreign is answered or recorded, each node says how many it
     refused, and the table counts the bag by (run id, sequence), so the foreign states cannot
     balance it: what is missing of the run's own is exactly the LOSS line."""
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import FlightState, StabilityAdvisory
 
     from reentry_gms.io.trajectory_file import load_trajectory
@@ -352,7 +352,7 @@ def test_after_kill_9_of_the_analyzer_the_table_counts_what_the_bag_holds(domain
     published = _rows(doc)["/reentry/stability"]["published"]
     assert f"analyzer: {published} advisories," in text, text
     from rclpy.serialization import deserialize_message
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
     from reentry_msgs.msg import StabilityAdvisory
 
     answers = [
@@ -366,7 +366,7 @@ def test_after_kill_9_of_the_analyzer_the_table_counts_what_the_bag_holds(domain
 def test_identity_count_and_losses_go_by_the_players_states():
     """The table's rule on its own: foreign, duplicated and unknown-sequence messages never fill
     a missing state; recorded cells are held against the player's states."""
-    from reentry_advisory import accounting as acc
+    from reentry_advisory.supervisor import accounting as acc
 
     ids = Counter({("run-a", k): 1 for k in range(10) if k != 4})
     ids[("run-a", 3)] += 2  # duplicated
@@ -387,7 +387,7 @@ def test_a_replan_from_the_runs_own_player_is_taken_counted_and_shown(ros, domai
     second, different plan is a re-plan (logged, counted on /diagnostics, ``replans`` in the
     advisories that follow, re-analysed), while a plan of run "run-u" from it is refused."""
     import rclpy
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import FlightState, TrajectoryPlan
 
     from reentry_gms.io.trajectory_file import Trajectory, load_trajectory

@@ -14,7 +14,7 @@ from tests.ros import suite
 
 
 def _publisher(ros):
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
 
     return ros.node.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
@@ -34,7 +34,7 @@ def test_far_future_stamp_in_a_live_run_costs_only_itself(ros, domain_id):
     10 min ahead (inside the plan) and one 9.5 s ahead (inside the old fixed 10 s tolerance;
     the clock's cadence, 0.2 s here, makes it 1 s) between the player's. Every player state is
     answered, none of the three."""
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
     from std_srvs.srv import Trigger
 
     c = suite.collect(ros)
@@ -95,7 +95,7 @@ def test_far_future_stamp_in_a_live_run_costs_only_itself(ros, domain_id):
 def test_without_clock_or_plan_the_analyzer_resynchronises(ros, domain_id):
     """No /clock (wall time) and no plan: nothing bounds a stamp, so the outlier is accepted;
     the states after it cost at most RESYNC_STATES - 1, then the analyzer follows again."""
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     from reentry_gms.io.trajectory_file import load_trajectory
     from reentry_gms.paths import default_trajectory

@@ -119,7 +119,7 @@ def test_core_entry_points_refuse_the_bomb_one_line_exit_2(tmp_path, capsys):
 
 
 def test_node_and_launcher_refuse_the_bomb_params_file(tmp_path, domain_id):
-    from reentry_advisory.run import ParamsFileError, check_params_file
+    from reentry_advisory.ros.run import ParamsFileError, check_params_file
 
     path = tmp_path / "params.yaml"
     path.write_text(PARAMS_BOMB)

@@ -56,7 +56,7 @@ def chromium(size=(1600, 900)):
 def served_rrd(path: Path):
     """``rerun --serve-web FILE`` on 127.0.0.1 (how a finished review is shared): yields the web
     viewer's URL for it once the page's port listens; the server is stopped after."""
-    from reentry_advisory import live_view as lv
+    from reentry_advisory.live import live_view as lv
 
     web, grpc = lv.free_port(), lv.free_port()
     served = subprocess.Popen(

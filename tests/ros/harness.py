@@ -16,8 +16,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from reentry_advisory.dds import apply_env, dds_env
-from reentry_advisory.processes import stop_process_group
+from reentry_advisory.ros.processes import stop_process_group
+from reentry_advisory.supervisor.dds import apply_env, dds_env
 
 ROOT = Path(__file__).resolve().parents[2]
 INSTALL = ROOT / "ros_ws" / "install"

@@ -31,7 +31,7 @@ class Collected:
 def collect(ros) -> Collected:
     """Subscribe the test node to every stream of the suite (and /diagnostics)."""
     from diagnostic_msgs.msg import DiagnosticArray
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState, HandlingQualities, ModalState, StabilityAdvisory
 
     c = Collected()
@@ -86,7 +86,7 @@ def model():
 def states_trajectory(states):
     """The flight states received, as a Trajectory (the batch analysis' input)."""
     import numpy as np
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     from reentry_gms.io.trajectory_file import Trajectory
 

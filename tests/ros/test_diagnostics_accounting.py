@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.serialization import serialize_message
-from reentry_advisory.accounting import DiagStatuses
+from reentry_advisory.supervisor.accounting import DiagStatuses
 
 
 def _status(name: str, number: int | None) -> bytes:

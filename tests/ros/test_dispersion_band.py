@@ -211,7 +211,7 @@ def test_launch_refuses_a_summary_of_another_trajectory_or_a_malformed_one(summa
 def test_nodes_refuse_a_bad_summary_and_a_foreign_plan_gets_no_band(summary, tmp_path):
     """Nodes started with a malformed summary exit 2 with one line naming it; nodes with a good
     summary that receive a plan of another trajectory publish no band and say why."""
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import TrajectoryPlan
 
     from reentry_gms.io.trajectory_file import load_trajectory

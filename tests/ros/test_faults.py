@@ -19,7 +19,7 @@ def _wait_counter(ros, c, name, key, value, timeout=15.0):
 def test_bad_flight_states_are_counted_and_never_published_as_nan(ros, domain_id):
     """NaN/inf/absurd states: answered invalid with P = 0 (no NaN anywhere); duplicate and
     out-of-order stamps: dropped; all counted on /diagnostics; the analyzer keeps running."""
-    from reentry_advisory import conversions, qos
+    from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import FlightState
 
     from reentry_gms.io.trajectory_file import load_trajectory

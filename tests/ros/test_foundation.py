@@ -39,7 +39,7 @@ def test_generated_messages_import_and_round_trip():
 
 
 def test_player_process_publishes_flight_states_over_dds(ros, domain_id, synthetic_trajectory_csv):
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
 
     got: list[FlightState] = []
@@ -66,7 +66,7 @@ def test_player_process_publishes_flight_states_over_dds(ros, domain_id, synthet
 
 def test_params_file_is_honoured(ros, domain_id, synthetic_trajectory_csv, tmp_path):
     """--ros-args --params-file sets the node's parameters (here: start time and rate)."""
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
 
     params = tmp_path / "player.yaml"

@@ -17,7 +17,7 @@ import time
 from collections import defaultdict
 
 import pytest
-from reentry_advisory import live_view as lv
+from reentry_advisory.live import live_view as lv
 
 from tests.ros.harness import ROOT
 
@@ -62,7 +62,7 @@ def _wait_line(lines: list[str], text: str, proc: subprocess.Popen, timeout: flo
 def test_a_websocket_v1_client_decodes_every_suite_topic_of_a_live_run(tmp_path, domain_id):
     import websocket
     from mcap_ros2._dynamic import generate_dynamic
-    from reentry_advisory.mcap_recorder import SUITE_TOPICS
+    from reentry_advisory.recorders.runtime import SUITE_TOPICS
 
     port = lv.free_port()
     launch = subprocess.Popen(
@@ -173,7 +173,7 @@ def sdk_and_relay():
     """The SDK's server on a free port with one channel, and the relay in front of it."""
     import foxglove
     from foxglove.websocket import Capability
-    from reentry_advisory.foxglove_relay import FoxgloveRelay
+    from reentry_advisory.live.foxglove_relay import FoxgloveRelay
 
     refused: list[str] = []
     server = foxglove.start_server(name="t", port=0, capabilities=[Capability.Time])
@@ -255,7 +255,7 @@ def test_the_relay_refuses_a_client_offering_neither_name(sdk_and_relay, offered
 
 
 def test_the_relay_binds_a_port_in_time_wait_and_refuses_a_taken_one(sdk_and_relay):
-    from reentry_advisory.foxglove_relay import FoxgloveRelay
+    from reentry_advisory.live.foxglove_relay import FoxgloveRelay
 
     from tests.ros.test_live_view import _time_wait_port
 
@@ -324,7 +324,7 @@ def test_the_relay_accepts_a_browser_client_of_another_origin(sdk_and_relay):
 
 def test_a_client_is_closed_with_a_reason_when_the_sdk_server_is_gone():
     import websocket
-    from reentry_advisory.foxglove_relay import FoxgloveRelay
+    from reentry_advisory.live.foxglove_relay import FoxgloveRelay
 
     relay = FoxgloveRelay(lv.HOST, 0, lv.free_port()).start()  # nothing listens upstream
     try:

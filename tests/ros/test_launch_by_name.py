@@ -19,7 +19,7 @@ ROS2 = shutil.which("ros2")
 
 
 def test_the_launch_argument_resolves_shipped_names_and_paths(tmp_path):
-    from reentry_advisory.launch_arguments import LaunchArgumentError, trajectory
+    from reentry_advisory.supervisor.launch_arguments import LaunchArgumentError, trajectory
 
     from reentry_gms.paths import config_dir
 

@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 
 import pytest
-from reentry_advisory import live_view as lv
-from reentry_advisory import rerun_review as rv
+from reentry_advisory.live import live_view as lv
+from reentry_advisory.recorders import rerun_review as rv
 
 from reentry_gms.review import geometry
 from reentry_gms.review import steps as review_steps
@@ -196,9 +196,9 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
     import websocket
     from builtin_interfaces.msg import Time
     from rclpy.serialization import deserialize_message
-    from reentry_advisory import qos
-    from reentry_advisory.conversions import header
-    from reentry_advisory.mcap_recorder import SUITE_TOPICS
+    from reentry_advisory.recorders.runtime import SUITE_TOPICS
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.conversions import header
     from reentry_msgs.msg import StabilityAdvisory
     from rosgraph_msgs.msg import Clock
 
@@ -291,12 +291,12 @@ def test_foxglove_bridge_forwards_the_suite_topics_as_cdr(ros, domain_id):
 
 
 def test_foxglove_layout_is_the_shipped_file_and_uses_suite_topics():
-    from reentry_advisory.foxglove_layout import layout_json
-    from reentry_advisory.mcap_recorder import SUITE_TOPICS
+    from reentry_advisory.live.foxglove_layout import layout_json
+    from reentry_advisory.recorders.runtime import SUITE_TOPICS
 
     shipped = ROOT / "config" / "foxglove" / "reentry_advisory_layout.json"
     assert shipped.read_text() == layout_json(), (
-        "regenerate: python -m reentry_advisory.foxglove_layout > " + str(shipped)
+        "regenerate: python -m reentry_advisory.live.foxglove_layout > " + str(shipped)
     )
     text = shipped.read_text()
     topics = set(re.findall(r'"(/[a-z_/]+)[.\"]', text))

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from reentry_advisory import mcap_bag as mb
-from reentry_advisory.bag_recover import recover
-from reentry_advisory.bag_schema import interface_file
+from reentry_advisory.bag import mcap_bag as mb
+from reentry_advisory.bag.bag_recover import recover
+from reentry_advisory.bag.bag_schema import interface_file
 
 from reentry_gms.stability.modes import MODE_NAMES
 from tests.ros.harness import ROOT
@@ -26,7 +26,7 @@ def _installed_msg(type_name: str) -> str:
 
 
 def _advisory(k: int):
-    from reentry_advisory.conversions import stamp
+    from reentry_advisory.ros.conversions import stamp
     from reentry_msgs.msg import StabilityAdvisory
 
     m = StabilityAdvisory()
@@ -375,7 +375,7 @@ def test_the_nodes_advisories_serialized_by_rclpy_have_the_exact_cdr_length(disp
     import array
 
     from rclpy.serialization import deserialize_message, serialize_message
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
     from reentry_msgs.msg import FlightState, HandlingQualities, ModalState, StabilityAdvisory
     from rosbags.typesys import Stores, get_typestore
     from rosbags.typesys.msg import get_types_from_msg

@@ -141,8 +141,8 @@ def test_monitor_summary_regions_equal_batch_intervals(flown):
 def test_window_bars_history_now_and_plan(flown):
     """Bars every 1 s from -30 to +60 s; past bars are the node's own live P, the future is the
     plan's batch P interpolated linearly, bar 0 is P now."""
-    from reentry_advisory import conversions
-    from reentry_advisory.gms_analyzer import SeriesP
+    from reentry_advisory.nodes.gms_analyzer import SeriesP
+    from reentry_advisory.ros import conversions
     from reentry_msgs.msg import StabilityAdvisory as SA
 
     from reentry_gms.io.trajectory_file import load_trajectory

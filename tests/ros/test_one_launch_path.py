@@ -126,8 +126,8 @@ def test_ctrl_c_at_the_terminal_of_ros2_launch_stops_the_suite_in_order(tmp_path
     import signal
     import time
 
-    from reentry_advisory.mcap_bag import open_bag
-    from reentry_advisory.rerun_review import rows_per_entity
+    from reentry_advisory.bag.mcap_bag import open_bag
+    from reentry_advisory.recorders.rerun_review import rows_per_entity
 
     from tests.ros.test_launcher import _no_leftover_nodes
 

@@ -30,12 +30,13 @@ FILE_ONLY = {"use_sim_time", "strict_parameters"}  # declared by rclpy / run.py 
 
 
 def _specs(node: str) -> dict:
-    return importlib.import_module(f"reentry_advisory.{node}").PARAMETERS
+    package = "recorders" if node.endswith("_recorder") else "nodes"
+    return importlib.import_module(f"reentry_advisory.{package}.{node}").PARAMETERS
 
 
 @pytest.mark.parametrize("node", NODES)
 def test_every_parameter_has_one_spec_whose_default_it_satisfies(node):
-    from reentry_advisory.parameters import Spec
+    from reentry_advisory.ros.parameters import Spec
 
     specs = _specs(node)
     assert specs
@@ -71,8 +72,8 @@ def test_every_numeric_parameter_has_a_range_and_a_unit(node):
 
 
 def test_diagnostics_period_is_one_spec_with_the_bounds_the_node_checks():
-    from reentry_advisory import diagnostics
-    from reentry_advisory.parameters import DIAGNOSTICS_PERIOD
+    from reentry_advisory.ros import diagnostics
+    from reentry_advisory.ros.parameters import DIAGNOSTICS_PERIOD
 
     assert DIAGNOSTICS_PERIOD.range == (diagnostics.MIN_PERIOD_S, diagnostics.MAX_PERIOD_S)
     for node in NODES:
@@ -81,7 +82,7 @@ def test_diagnostics_period_is_one_spec_with_the_bounds_the_node_checks():
 
 
 def test_params_file_gives_only_declared_parameters_within_their_specs():
-    from reentry_advisory.parameters import _coerce
+    from reentry_advisory.ros.parameters import _coerce
 
     doc = yaml.safe_load((ROOT / "config" / "advisory.yaml").read_text())
     seen = set()
@@ -104,7 +105,7 @@ def test_params_file_gives_only_declared_parameters_within_their_specs():
 
 
 def test_launch_arguments_have_the_players_ranges():
-    from reentry_advisory.launch_arguments import ARGUMENTS
+    from reentry_advisory.supervisor.launch_arguments import ARGUMENTS
 
     player = _specs("trajectory_player")
     assert ARGUMENTS["rtf"][2] == player["real_time_factor"].range
@@ -112,7 +113,7 @@ def test_launch_arguments_have_the_players_ranges():
 
 
 def test_a_value_outside_its_spec_is_one_line_naming_it():
-    from reentry_advisory.parameters import Spec
+    from reentry_advisory.ros.parameters import Spec
 
     from reentry_gms.errors import InputError
 

@@ -76,7 +76,7 @@ def _fly(trajectory_file: str | None, dispersion_summary: str | None = None) -> 
     """Player + analyzer (look_ahead predictor) as processes; every message collected.
     trajectory_file None: the Orbiter's own path by name (the thesis reproduction's, whose
     window the checks below were made for; not the advisory's default)."""
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import TrajectoryPlan
     from std_srvs.srv import Trigger
 
@@ -146,7 +146,7 @@ class Core:
     """Independent recomputation of the predictor bars (and the plan's P) for one flight."""
 
     def __init__(self, flown: dict):
-        from reentry_advisory import conversions
+        from reentry_advisory.ros import conversions
 
         from reentry_gms.trajectory.dynamics import predict
 

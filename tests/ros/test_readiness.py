@@ -3,7 +3,7 @@ wait (done when nothing is behind, stalled when what is behind has not moved for
 
 from __future__ import annotations
 
-from reentry_advisory.readiness import Drain
+from reentry_advisory.ros.readiness import Drain
 
 
 class _Clock:

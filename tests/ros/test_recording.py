@@ -33,7 +33,7 @@ RECORDER = "reentry_advisory: mcap_recorder"
 def _messages(k: int) -> dict:
     """One message per per-sample topic for step k (distinct values per step)."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from reentry_advisory.conversions import header, nav_sat_fix, stamp
+    from reentry_advisory.ros.conversions import header, nav_sat_fix, stamp
     from reentry_msgs.msg import (
         FlightState,
         HandlingQualities,
@@ -97,7 +97,7 @@ def _messages(k: int) -> dict:
 
 def _publishers(ros) -> dict:
     from diagnostic_msgs.msg import DiagnosticArray
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import (
         FlightState,
         HandlingQualities,
@@ -124,7 +124,7 @@ def _publishers(ros) -> dict:
 def _recorder_status(ros) -> dict:
     """Latest mcap_recorder diagnostics: {'level', 'message', key: value...}, updated in place."""
     from diagnostic_msgs.msg import DiagnosticArray
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
 
     latest: dict = {}
 
@@ -158,7 +158,7 @@ def _start_recorder(domain_id, bag: Path, flush: float = 0.5, *extra: str) -> No
 
 def _publish_run(ros, pubs, n: int, period: float = 0.004) -> dict[str, list]:
     """Publish the plan, then n steps at ~1/period Hz; returns what was sent per topic."""
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
 
@@ -203,8 +203,9 @@ def test_recorder_bag_opens_with_two_readers_counts_and_payloads_match(ros, doma
     import json
 
     from rclpy.serialization import deserialize_message
-    from reentry_advisory import mcap_bag, qos
-    from reentry_advisory.mcap_recorder import SUITE_TOPICS
+    from reentry_advisory.bag import mcap_bag
+    from reentry_advisory.recorders.runtime import SUITE_TOPICS
+    from reentry_advisory.ros import qos
     from rmw_dds_common.msg import Gid
     from rosbags.highlevel import AnyReader
     from std_msgs.msg import String
@@ -376,7 +377,7 @@ def test_sigkill_then_recover_gets_everything_older_than_the_flush_interval(
         timeout=60,
     )
     assert p.returncode == 0, p.stderr
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
 
     got = [m for _, m in _read_mcap_ros2(fixed)["/reentry/flight_state"]]
     seqs = [m.sequence for m in got]
@@ -391,7 +392,7 @@ def test_sigkill_then_recover_gets_everything_older_than_the_flush_interval(
 def test_unwritable_output_and_full_disk_are_reported_and_the_suite_keeps_running(
     ros, domain_id, tmp_path, synthetic_trajectory_csv
 ):
-    from reentry_advisory import qos
+    from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
 
     # (a) the output folder cannot be created (its parent is a file)
@@ -440,7 +441,8 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
     """bag_replay (via `reentry-advisory replay`) sends every recorded message, bytes unchanged
     (up to the trailing CDR alignment padding), in order, latched plan first, /clock as recorded."""
     from rclpy.serialization import serialize_message
-    from reentry_advisory import mcap_bag, qos
+    from reentry_advisory.bag import mcap_bag
+    from reentry_advisory.ros import qos
 
     from tests.ros.harness import ROOT, ros_env
 
@@ -454,7 +456,7 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
     }
     for t in topics:
         w.add_topic(t, types[t], [mcap_bag.qos(depth=1000)])
-    from reentry_advisory.conversions import plan_msg
+    from reentry_advisory.ros.conversions import plan_msg
 
     from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
 
@@ -534,7 +536,7 @@ def _suite_nodes_present() -> str:
 def _read_bag(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:
     """rclpy-decoded messages per topic, in file (log-time) order."""
     from rclpy.serialization import deserialize_message
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
     from reentry_msgs.msg import HandlingQualities, ModalState, StabilityAdvisory
 
     cls = {
@@ -651,7 +653,7 @@ def test_replay_into_fresh_analyzer_and_monitor_reproduces_recorded_outputs(
         rec.stop()
     live = _read_bag(live_bag, outputs)
     n = len(live["/reentry/stability"])
-    from reentry_advisory.mcap_bag import open_bag
+    from reentry_advisory.bag.mcap_bag import open_bag
 
     states = open_bag(live_bag).counts["/reentry/flight_state"]
     assert n > 100 and n == states and all(len(v) == n for v in live.values()), (

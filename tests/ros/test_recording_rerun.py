@@ -8,7 +8,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from reentry_advisory import rerun_review as rv
+from reentry_advisory.recorders import rerun_review as rv
 
 from reentry_gms.review import steps as review_steps
 from reentry_gms.review import style as review_style
@@ -199,8 +199,8 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
 
 
 def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, domain_id, tmp_path):
-    from reentry_advisory import qos
-    from reentry_advisory.conversions import header
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.conversions import header
     from reentry_msgs.msg import (
         HandlingQualities,
         ModalState,
@@ -297,7 +297,7 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
 
 def _renderer_unavailable() -> str:
     """Why `reentry-advisory render` cannot run here ('' if it can)."""
-    from reentry_advisory.cli_render import renderer_problem
+    from reentry_advisory.cli.render import renderer_problem
 
     return renderer_problem()
 
@@ -347,8 +347,8 @@ def test_rrd_timelines_line_up_with_the_bag(ros, domain_id, tmp_path):
     the same sample: within 0.25 s on a loaded machine); its mission_time is the message's
     stamp (mission time starts at ROS time 0), to the nanosecond."""
     from mcap_ros2.reader import read_ros2_messages
-    from reentry_advisory import qos
-    from reentry_advisory.conversions import header
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.conversions import header
     from reentry_msgs.msg import FlightState, StabilityAdvisory
     from rerun.chunk import RrdReader
 

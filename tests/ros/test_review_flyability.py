@@ -9,7 +9,7 @@ import numpy as np
 
 
 def _state(traj, fy, t: float, seq: int):
-    from reentry_advisory import conversions
+    from reentry_advisory.ros import conversions
 
     sample = traj.at(t)
     sample.update({c: v[0] for c, v in fy.at(traj.t, np.array([t])).columns().items()})
@@ -17,8 +17,8 @@ def _state(traj, fy, t: float, seq: int):
 
 
 def test_readout_and_log_say_plan_not_flyable(tmp_path):
-    from reentry_advisory.rerun_recorder import flight_step
-    from reentry_advisory.rerun_review import AdvisoryStep, ReviewRecording
+    from reentry_advisory.recorders.rerun_recorder import flight_step
+    from reentry_advisory.recorders.rerun_review import AdvisoryStep, ReviewRecording
 
     from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
     from reentry_gms.stability.rigid_body import RigidBody

@@ -87,7 +87,7 @@ class Cli:
         raise AssertionError(f"{needle!r} not in {log.name} within {timeout} s:\n{_tail(log)}")
 
     def close(self) -> None:
-        from reentry_advisory.processes import stop_process_group
+        from reentry_advisory.ros.processes import stop_process_group
 
         for p, _ in self.background:
             stop_process_group(p)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from reentry_advisory.stall_watch import RECEIVED, owed_inputs
+from reentry_advisory.supervisor.stall_watch import RECEIVED, owed_inputs
 
 
 def test_dropped_and_rejected_inputs_are_not_owed_clock_rejections_are_not_inputs():

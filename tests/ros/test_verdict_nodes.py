@@ -76,8 +76,8 @@ def test_divergent_short_period_is_unstable_in_the_hq_message(flown):
 
 
 def test_review_readout_and_log_say_unstable(flown, tmp_path):
-    from reentry_advisory.rerun_recorder import advisory_step, hq_step
-    from reentry_advisory.rerun_review import ReviewRecording
+    from reentry_advisory.recorders.rerun_recorder import advisory_step, hq_step
+    from reentry_advisory.recorders.rerun_review import ReviewRecording
 
     from reentry_gms.advisory.bar_graph import bar_graph
     from reentry_gms.review.readout import readout_text, window_arrays

@@ -10,13 +10,13 @@ REPO_CONFIG = Path(__file__).resolve().parents[3] / "config"
 # Node executables: installed to install/reentry_advisory/lib/reentry_advisory/<exe> (setup.cfg),
 # which is where `ros2 run reentry_advisory <exe>` looks.
 NODES = {
-    "trajectory_player": "reentry_advisory.trajectory_player:main",
-    "gms_analyzer": "reentry_advisory.gms_analyzer:main",
-    "hq_monitor": "reentry_advisory.hq_monitor:main",
-    "mcap_recorder": "reentry_advisory.mcap_recorder:main",
-    "rerun_recorder": "reentry_advisory.rerun_recorder:main",
-    "bag_replay": "reentry_advisory.bag_replay:main",
-    "foxglove_bridge": "reentry_advisory.foxglove_bridge:main",
+    "trajectory_player": "reentry_advisory.nodes.trajectory_player:main",
+    "gms_analyzer": "reentry_advisory.nodes.gms_analyzer:main",
+    "hq_monitor": "reentry_advisory.nodes.hq_monitor:main",
+    "mcap_recorder": "reentry_advisory.recorders.mcap_recorder:main",
+    "rerun_recorder": "reentry_advisory.recorders.rerun_recorder:main",
+    "bag_replay": "reentry_advisory.nodes.bag_replay:main",
+    "foxglove_bridge": "reentry_advisory.nodes.foxglove_bridge:main",
 }
 
 setup(

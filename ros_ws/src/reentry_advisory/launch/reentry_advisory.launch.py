@@ -8,7 +8,7 @@ through LaunchService with its options as these arguments. gms_analyzer, hq_moni
 recorders (unless record:=false), trajectory_player and the warm standbys, every node on the
 player's clock (use_sim_time) with the params file installed to
 share/reentry_advisory/config/advisory.yaml, DDS on localhost; the supervisor action
-(reentry_advisory.launcher) plays the entry once everything is ready, restarts a crashed
+(reentry_advisory.supervisor.launcher) plays the entry once everything is ready, restarts a crashed
 analyzer or monitor, stops the producers first and the recorders once they hold everything,
 prints the accounting table and ends the launch (non-zero exit code on any loss).
 
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
-from reentry_advisory.launch_arguments import ARGUMENTS
-from reentry_advisory.suite_launch import suite
+from reentry_advisory.supervisor.launch_arguments import ARGUMENTS
+from reentry_advisory.supervisor.suite_launch import suite
 
 
 def generate_launch_description() -> LaunchDescription:

@@ -1,0 +1,1 @@
+"""Live viewing of a run (Rerun web viewer, Foxglove), no ROS import."""

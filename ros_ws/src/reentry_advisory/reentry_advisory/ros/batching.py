@@ -1,0 +1,44 @@
+"""Keeping up with a fast stream: deep reader queues, and draining a subscription's queue inside
+its callback, so a node that falls behind catches up in batches instead of paying the executor's
+wake-up for every message.
+
+rclpy's executor takes one message per ready subscription and wait cycle (about 0.1 ms of Python
+per message here). ``take_more`` takes the messages that are already queued with the same call
+the executor itself uses (``Subscription.handle.take_message``, rclpy/executors.py
+``_take_subscription``); order and content are exactly those the callback would have seen.
+"""
+
+from __future__ import annotations
+
+from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
+
+from reentry_advisory.ros import qos
+
+
+def take_more(sub: Subscription, limit: int, with_info: bool = False) -> list:
+    """Up to ``limit`` further messages already waiting on ``sub`` (possibly none); with
+    ``with_info`` each as (message, MessageInfo dict), as a callback taking the info gets it."""
+    out = []
+    try:
+        with sub.handle:
+            while len(out) < limit:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                out.append(taken if with_info else taken[0])
+    except (AttributeError, TypeError):  # an rclpy without this internal call: one at a time
+        pass
+    return out
+
+
+def deep_stream(depth: int) -> QoSProfile:
+    """qos.STREAM with a deeper reader queue: DDS keeps receiving (and acknowledging) in its own
+    thread while this Python node is starved of CPU, so a burst lag of up to ``depth`` messages
+    costs delay, not loss."""
+    return QoSProfile(
+        history=qos.STREAM.history,
+        depth=max(int(depth), qos.STREAM.depth),
+        reliability=qos.STREAM.reliability,
+        durability=qos.STREAM.durability,
+    )
