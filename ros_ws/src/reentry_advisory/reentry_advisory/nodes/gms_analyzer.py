@@ -37,15 +37,14 @@ from reentry_msgs.msg import FlightState, ModalState, StabilityAdvisory, Traject
 from reentry_advisory.ros import conversions, parameters, qos, standby
 from reentry_advisory.ros.batching import deep_stream, take_more
 from reentry_advisory.ros.diagnostics import NodeDiagnostics, report_summary
-from reentry_advisory.ros.dispersion import plan_band
 from reentry_advisory.ros.mission_clock import MissionClock
+from reentry_advisory.ros.plan_intake import take_plan
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC, RunGuard
 from reentry_gms.advisory.dispersion_band import DispersionBand
 from reentry_gms.advisory.evaluation import evaluate_samples, prediction_series
 from reentry_gms.advisory.input_checks import StampGate, input_problem
 from reentry_gms.advisory.window import CockpitWindow, SeriesP
-from reentry_gms.errors import InputError
-from reentry_gms.io.trajectory_file import Trajectory, check_trajectory
+from reentry_gms.io.trajectory_file import Trajectory
 from reentry_gms.stability.model import DEFAULT_MODEL, MODELS
 
 LOOK_AHEAD = ("plan", "predictor")
@@ -150,24 +149,13 @@ class GmsAnalyzer(Node):
 
     # ---- plan ---------------------------------------------------------------------------------
     def _on_plan(self, msg: TrajectoryPlan, info: dict) -> None:
-        try:  # a malformed plan is counted and dropped; the previous plan (if any) stays
-            traj = conversions.plan_trajectory(msg)
-            check_trajectory("/reentry/plan", traj.data, traj.reference_length)
-        except InputError as exc:
-            self.diag.problem("plans_rejected", str(exc))
-            self.get_logger().error(f"plan rejected: {exc}")
+        traj = take_plan(self, msg, info)
+        if traj is None:
             return
-        verdict = self.runs.plan(msg, info, traj)  # another run's or writer's: refused
-        if not verdict.accept or verdict.repeat:
-            return
-        self.gate.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
-        self.mission.set_plan_span(float(traj.t[0]), float(traj.t[-1]))
         self.plan = traj
-        self.band = plan_band(self, self.band_file, traj)
         self._plan_generation += 1
         generation = self._plan_generation
         self.diag.set("plan", f"received ({len(msg.mission_time)} samples), analysing")
-        self.diag.count("plans_received")
         threading.Thread(target=self._analyse_plan, args=(traj, generation), daemon=True).start()
 
     def _analyse_plan(self, traj: Trajectory, generation: int) -> None:

@@ -31,7 +31,6 @@ stops the recorders at once (files still finished) and the summary says what is 
 from __future__ import annotations
 
 import collections
-import importlib.util
 import shutil
 import tempfile
 import time
@@ -44,6 +43,7 @@ from reentry_advisory.supervisor.dds import (
     PACKAGE,
     default_params_file,
     domain_id_from_env,
+    exe_dir,
     node_env,
     own_domain_id,
 )
@@ -337,9 +337,9 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
             ],
         }
         for name in RECORDERS:
-            if importlib.util.find_spec(f"{PACKAGE}.{name}") is None:
+            if not (exe_dir() / name).is_file():
                 self.log(
-                    f"launch: warning: {name} is not installed (module {PACKAGE}.{name}); "
+                    f"launch: warning: {name} is not installed ({exe_dir() / name}); "
                     "not recording with it"
                 )
                 continue
