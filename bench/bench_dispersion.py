@@ -1,4 +1,4 @@
-"""Dispersion throughput (issue 14): draws per second of the embedded entry on a Dask
+"""Dispersion throughput: draws per second of the embedded entry on a Dask
 LocalCluster of 1 and of 2 worker processes (``local_cluster``, as the command starts them; the
 clusters started before timing), their ratio (target >= 1.7 on the 2 cores), and beside them the
 peer: the same chunks on a plain process pool of 1 and 2 processes (concurrent.futures, no
@@ -99,7 +99,7 @@ def run(ctx) -> list[dict]:
             reference={"name": "1 Dask worker", "median": med["dask1"]},
             ratio=ratio,
             ratio_definition="median draws/s on 2 workers / on 1 worker",
-            target=">= 1.7x from 1 to 2 workers on the 2 cores (issue 14)",
+            target=">= 1.7x from 1 to 2 workers on the 2 cores",
             peer={
                 "name": "process pool, 2 / 1 processes (the machine's share at that moment)",
                 "ratio": pool_ratio,
@@ -153,7 +153,7 @@ def thousand_draws(traj, config) -> dict:
         [elapsed],
         "s",
         "dispersion 1000 draws of the embedded entry, LocalCluster 2 workers",
-        target="< 120 s (issue 14)",
+        target="< 120 s",
         cpu_s=cpu,
         notes=(
             f"cluster start-up included, outputs not written; CPU {cpu:.1f} s (client + "

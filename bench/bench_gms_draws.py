@@ -1,5 +1,5 @@
 """The alpha-mode GMS solution of 10,000 dispersed draws at once (``second_order_rows``) vs
-solve_ivp per draw at matched accuracy (issue 14; target >= 100x per draw).
+solve_ivp per draw at matched accuracy.
 
 Coefficients: omega1, omega0 (Eqs. 4.9-4.10, per xi, 1966 samples) of 100 draws of
 config/dispersions/ghame_aero_mass.yaml analysed by ``analyze_batch`` (thesis model), each
@@ -129,7 +129,7 @@ def run(ctx) -> list[dict]:
             },
             ratio=ratio,
             ratio_definition="median solve_ivp time per draw / (GMS time of all draws / draws)",
-            target=">= 100x (issue 14)",
+            target=">= 100x",
             notes=(
                 f"{xi.size} samples per draw; {general} of {n_rows} rows had real clock roots "
                 f"(vectorised too); kernel warm-up {warm_up:.2f} s once per process (not timed); "

@@ -5,7 +5,7 @@ hq_monitor in turn (each kill waits until the node's next warm standby is ready)
 mission time from the last flight state published before it to the first answer of the
 promoted process (/reentry/stability resp. /reentry/handling_qualities), read from the bag.
 Reference, side by side: the same with ``--no-standby`` (a cold restart, fewer kills: each
-takes tens of seconds). Ratio: cold / warm median. Target (issue 16): <= 2 s at 1x.
+takes tens of seconds). Ratio: cold / warm median. Target: <= 2 s at 1x.
 """
 
 from __future__ import annotations
@@ -99,7 +99,7 @@ def run(ctx) -> list[dict]:
         reference={"name": ref["name"], "median": ref["median"]},
         ratio=ref["median"] / entry["median"],
         ratio_definition="cold restart median / warm standby median",
-        target="<= 2 s of mission time at 1x (issue 16)",
+        target="<= 2 s of mission time at 1x",
         notes=f"per kill (node, gap s, load): warm {warm}, cold {cold}",
     )
     return [entry, ref]

@@ -170,7 +170,7 @@ def run(ctx) -> list[dict]:
             },
             ratio=ratio,
             ratio_definition="median evaluate per sample / median analyze_batch per sample-draw",
-            target=">= 20x cheaper per sample than evaluate (issue 14)",
+            target=">= 20x cheaper per sample than evaluate",
             notes=f"{BATCH_DRAWS} dispersed draws x {n} samples per call",
         ),
     ]

@@ -1,5 +1,5 @@
 # GHAME's own minimum-heat-load entry to Orbiter 049's entry interface, range targets and
-# constraints (issue 22): the same problem as orbiter049_min_heat.yaml, flown by GHAME with its
+# constraints: the same problem as orbiter049_min_heat.yaml, flown by GHAME with its
 # trimmed aerodynamics (trajectory/ghame_point_mass.py: the project's deck with the elevon
 # trimming Cm = 0, |elevon| <= 20 deg as a path constraint at every node). Heating: Betts'
 # Orbiter stagnation fit for both vehicles (like for like; no GHAME heating data exists).

@@ -71,7 +71,7 @@ def test_live_regions_track_every_mode_and_overall_and_close_on_epoch():
 
 
 def test_live_overall_leaves_the_phugoid_out_like_the_batch():
-    # issue 11: the live monitor's overall Level follows include_phugoid_in_overall (default
+    # the live monitor's overall Level follows include_phugoid_in_overall (default
     # false in the spec, as handling_qualities.overall_level of the batch analysis)
     from reentry_gms.stability.handling_qualities import include_phugoid_in_overall, load_spec
 
@@ -84,7 +84,7 @@ def test_live_overall_leaves_the_phugoid_out_like_the_batch():
 
 
 def test_region_label_gives_the_share_of_its_samples_per_level():
-    # issue 11: a merged Level-3-or-worse region labelled by the share of its samples per Level
+    # a merged Level-3-or-worse region labelled by the share of its samples per Level
     tr = RegionTracker("phugoid", 1.0)
     samples = [(float(i), 3) for i in range(19)] + [(19.0, 4)]  # 95 % Level 3, 5 % worse
     samples += [(19.5, 2), (20.0, 3)]  # a short recovery inside the region counts too

@@ -79,7 +79,7 @@ def _play(gate, states):
 
 
 def test_far_future_stamp_ahead_of_the_clock_is_rejected_and_not_the_latest():
-    """Issue 16 case 1 with /clock known: the bad state alone is lost."""
+    """With /clock known, a far-future stamp: the bad state alone is lost."""
     from reentry_gms.advisory.input_checks import CLOCK_TOLERANCE_S
 
     g = StampGate()
@@ -109,7 +109,7 @@ def test_stamp_outside_the_plan_is_rejected():
 
 
 def test_without_clock_or_plan_a_future_stamp_costs_at_most_resync_states():
-    """Issue 16 case 1 when nothing bounds the stamp: the gate resynchronises after
+    """A far-future stamp when nothing bounds it: the gate resynchronises after
     RESYNC_STATES consecutive states that agree with each other and not with the latest."""
     from reentry_gms.advisory.input_checks import RESYNC_STATES
 
@@ -139,7 +139,7 @@ def test_a_replayed_old_burst_does_not_resync_unless_it_agrees():
 
 
 def test_sequence_wrap_counts_the_states_between_and_a_huge_jump_counts_none():
-    """Issue 16 case 11: a sequence jump of ~2^32 is not added to states_missing."""
+    """A sequence jump of ~2^32 is not added to states_missing."""
     g = StampGate()
     g.check(1.0, 0)
     g.check(1.1, 2**32 - 2)  # a jump of 2^32 - 3 forward: not plausible as lost states

@@ -1,5 +1,5 @@
-"""model: thesis (reproduction, equal to the outputs before issue 11) and model: consistent
-(actual qbar, trim, V^2/r, Ixz, CAP one way): the issue's measured defects reproduced, the
+"""model: thesis (reproduction, equal to the outputs captured before the consistent model)
+and model: consistent (actual qbar, trim, V^2/r, Ixz, CAP one way): the issue's measured defects reproduced, the
 consistent roots equal to the eigenvalues of its own state matrices."""
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def cons_thesis_aero(traj):
 
 def _rated_everywhere(**kw) -> StabilityModel:
     """The thesis model as printed, rating every sample as the thesis does (Sec. 7.2): the
-    outputs captured before issue 11 had no handling-quality applicability limit."""
+    outputs captured before the consistent model had no handling-quality applicability limit."""
     base = StabilityModel.default(model="thesis", **kw)
     return StabilityModel(base.vehicle, base.aero, hq.rating_everywhere(base.spec), **kw)
 
@@ -94,7 +94,7 @@ def test_thesis_model_equals_outputs_before_issue_11(traj, name, kw):
     [("default", {}), ("dp_trim", {"force_scale": "dynamic_pressure", "a6_cm": "trim"})],
 )
 def test_thesis_model_levels_only_in_aerodynamic_flight(traj, name, kw):
-    # the same Levels as before issue 11 where qbar >= 10 psf; below it none (reaction control)
+    # the same Levels as the captured outputs where qbar >= 10 psf; below it none (reaction control)
     a = StabilityModel.default(model="thesis", **kw).analyze(traj)
     gold = GOLDEN[name]
     qbar = 0.5 * traj.data["density"] * traj.data["speed"] ** 2
@@ -299,7 +299,7 @@ def test_consistent_batch_path_equals_analyze(traj, cons):
 
 @pytest.mark.parametrize("seam", ["alpha21", "mach24"])
 def test_p_is_c1_across_the_seams(seam):
-    # issue 11 must-show: P (which holds the alpha slopes) C1 across alpha = 21 deg and Mach 24 in
+    # P (which holds the alpha slopes) C1 across alpha = 21 deg and Mach 24 in
     # the consistent model, by finite differences on both sides of the seam
     eps = 1e-4
     offs = np.array([-2 * eps, -eps, eps, 2 * eps])

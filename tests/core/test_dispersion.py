@@ -1,4 +1,4 @@
-"""Monte Carlo dispersion (issue 14): the dispersion file's validation, distribution sanity
+"""Monte Carlo dispersion: the dispersion file's validation, distribution sanity
 (zero width = nominal exactly; a linear case has the analytic variance), reproducibility across
 chunk sizes and subsets, the CLI's outputs. The Dask runs are in test_dispersion_dask.py."""
 
@@ -268,7 +268,7 @@ def test_combined_files_that_together_reach_a_non_positive_mass_are_refused(tmp_
 
 
 def test_the_aero_band_and_the_mass_property_files_combine(model, short):
-    """The shipped files together: the method band (issue 11) after the wind-tunnel-to-flight
+    """The shipped files together: the method band after the wind-tunnel-to-flight
     magnitudes. The first file's draws are those of the file alone (its normals come first in
     each draw's stream); P is close to additive in the two files' changes (Eq. 4.29 is linear
     in CL_alpha, CD and Cm_alpha), so with independent files the variances of P add: checked

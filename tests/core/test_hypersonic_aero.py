@@ -1,5 +1,5 @@
 """Hypersonic panel method (Newtonian limits, held-out checks) and the extended GHAME deck
-(C1 seams at 21 deg and Mach 24, overlap error within the band, validity flags; issue 11)."""
+(C1 seams at 21 deg and Mach 24, overlap error within the band, validity flags)."""
 
 from __future__ import annotations
 
@@ -100,7 +100,7 @@ def test_geometry_matches_table_2_1():
 
 
 def test_issue_measured_facts(table):
-    # issue 11: at 21 deg, Mach 6 modified Newtonian CL ~0.98x the table's, CL_alpha ~1.06x;
+    # at 21 deg, Mach 6 modified Newtonian CL ~0.98x the table's, CL_alpha ~1.06x;
     # Newtonian CL_alpha rises ~8 % to a maximum near 27-30 deg, ~0.6x the 21 deg value at 45 deg
     g = ha.ghame_geometry(n_axial=20, n_azimuth=32)
     a = np.radians(np.arange(19.0, 50.5, 0.5))

@@ -48,7 +48,7 @@ def test_demand_of_the_orbiter_path_is_the_orbiter_s_own_lift_and_drag(orbiter):
 
 
 def test_the_issue_s_finding_at_1200_s_the_orbiter_path_is_not_ghame_s(orbiter, model):
-    # issue 22: at the Orbiter's alpha GHAME makes L/m = 13.1 m/s^2 where the path needs ~6.1
+    # at the Orbiter's alpha GHAME makes L/m = 13.1 m/s^2 where the path needs ~6.1
     # (vertical); and no elevon within +-20 deg holds its Cm
     fy = flyability(orbiter, model)
     i = int(np.searchsorted(orbiter.t, 1200.0))

@@ -1,4 +1,4 @@
-"""Hostile-input and fault tests (issue 16): real files, real processes, real DDS. They need the
+"""Hostile-input and fault tests: real files, real processes, real DDS. They need the
 built workspace and the environment of scripts/env.sh, as the ROS integration tests do, and
 use the same fixtures (domain_id, ros)."""
 

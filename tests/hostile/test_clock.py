@@ -1,4 +1,4 @@
-"""Issue 24 case 1: a hostile /clock. ``Clock(clock=Time(sec=-1))`` published once by any local
+"""A hostile /clock. ``Clock(clock=Time(sec=-1))`` published once by any local
 process killed trajectory_player, gms_analyzer, hq_monitor and rerun_recorder in rclpy's time
 source (``ValueError: Seconds value must not be negative``); the run stopped at 64 of 501 states.
 

@@ -1,4 +1,4 @@
-"""Issue 16 cases 9, 10 (config side): every bad parameter or params file is one line naming it
+"""Every bad parameter or params file is one line naming it
 and exit 2, sizes are bounded with a message that states the limit, ints are accepted where a
 float is meant, unknown keys are a warning naming them (an error with strict_parameters)."""
 

@@ -1,4 +1,4 @@
-"""Issue 16 cases 8 and 9 (files): unit mistakes and oversized or unreadable trajectory files
+"""Unit mistakes and oversized or unreadable trajectory files
 are one line naming file, row and column, exit 2 (through `reentry-gms trajectory check`)."""
 
 from __future__ import annotations
@@ -128,7 +128,7 @@ def test_too_many_rows_fail_fast_with_the_limit(tmp_path, capsys, monkeypatch):
     ],
 )
 def test_hostile_problem_yaml_is_one_line_exit_2(tmp_path, capsys, label, content, words):
-    """Issue 16 case 9: a problem YAML for `reentry-gms trajectory generate` (before: a
+    """A problem YAML for `reentry-gms trajectory generate` (before: a
     RecursionError or UnicodeDecodeError traceback, exit 1)."""
     path = tmp_path / "problem.yaml"
     path.write_bytes(content)
@@ -155,7 +155,7 @@ def _shift_t(offset=0.0, factor=1.0):
 def test_times_the_suite_cannot_fly_are_refused_naming_the_row(
     tmp_path, capsys, default, label, edit, words
 ):
-    """Issue 24 cases 1 and 8: these passed `check` ("OK"), then the shifted file's negative
+    """These passed `check` ("OK"), then the shifted file's negative
     /clock killed the nodes and the rescaled one failed the player in np.arange."""
     path = _write(tmp_path, default, edit)
     with pytest.raises(TrajectoryFileError) as err:
@@ -177,7 +177,7 @@ def test_trajectory_player_refuses_a_negative_time_file_exit_2(tmp_path, default
 
 
 def test_sparse_2_gib_file_is_refused_before_memory_grows(tmp_path, capsys):
-    """Issue 24 case 9: `truncate -s 2G x.csv; reentry-gms trajectory check x.csv` peaked at
+    """`truncate -s 2G x.csv; reentry-gms trajectory check x.csv` peaked at
     4.3 GB (one 2 GiB "line" of NUL bytes). Now refused from its size (MAX_FILE_BYTES): Python
     allocations during the check stay under 1 MiB and it takes well under a second."""
     import time
@@ -217,7 +217,7 @@ def test_a_line_without_end_is_read_with_a_limit(tmp_path, capsys, monkeypatch):
 
 
 def test_utf8_byte_order_mark_is_accepted(tmp_path, capsys, default):
-    """Issue 24 case 10: a UTF-8 BOM (a spreadsheet's export) gave "missing column(s) t, xi,
+    """A UTF-8 BOM (a spreadsheet's export) gave "missing column(s) t, xi,
     ..."; it is accepted and the file reads exactly as without it."""
     plain = save_trajectory(default, tmp_path / "plain.csv")
     bom = tmp_path / "bom.csv"

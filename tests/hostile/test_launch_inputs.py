@@ -1,5 +1,4 @@
-"""Start times and trajectories the suite cannot fly, given to the launcher (issue 24, cases 8
-and 10).
+"""Start times and trajectories the suite cannot fly, given to the launcher.
 
 What was found: `launch --start-time nan` (and inf) ended in "Caught exception in launch",
 exit 1 (the launch argument check raised inside the launch file); a CSV with times x1e15 passed

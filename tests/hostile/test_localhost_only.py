@@ -1,4 +1,4 @@
-"""Issue 16, case 4: localhost means localhost. What was found: the suite's sockets bound 0.0.0.0;
+"""Localhost means localhost. What was found: the suite's sockets bound 0.0.0.0;
 a participant using only the eth0 address discovered hq_monitor and received /diagnostics;
 ROS_STATIC_PEERS passed through the launcher; the headless render viewer listened on 0.0.0.0.
 

@@ -1,5 +1,5 @@
-"""Issue 16 case 7 (node side) and case 11 (counters): every node validates every message it
-consumes. Malformed plans, flight states and modal states sent straight to gms_analyzer and
+"""Every node validates every message it consumes, and counts what it drops. Malformed plans,
+flight states and modal states sent straight to gms_analyzer and
 hq_monitor are counted and dropped (or answered invalid); the nodes keep running and never
 publish NaN."""
 
@@ -178,7 +178,7 @@ def _hq(seq, **edit):
 
 
 def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_id, tmp_path):
-    """Issue 24 case 5: one HandlingQualities with a mode named "bogus" killed the rerun_recorder
+    """One HandlingQualities with a mode named "bogus" killed the rerun_recorder
     (KeyError in rerun_review.log_hq, exit 1). Every field the recorder uses is checked by the
     core (input_checks: names, Levels, array lengths, finite numbers): bad messages on every
     topic are counted per topic and skipped, the good ones around them are in the .rrd."""

@@ -1,4 +1,4 @@
-"""`--out` that cannot be written, and two runs on one `--out` (issue 24, cases 8 and 10).
+"""`--out` that cannot be written, and two runs on one `--out`.
 
 What was found: `launch --out` on a read-only file system or a `chattr +i` folder ended in a
 traceback (mkdir in safe_paths._open_dir; "Caught exception in launch ... [Errno 30]

@@ -1,4 +1,4 @@
-"""Issue 16, case 3: output paths. What was found: symlinks inside ``--out`` were followed (5 of 5
+"""Output paths. What was found: symlinks inside ``--out`` were followed (5 of 5
 planted links overwrote their targets outside ``--out``); ``mcap recover --out`` onto a hard link
 of its input destroyed the input.
 

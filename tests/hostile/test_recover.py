@@ -1,4 +1,4 @@
-"""`mcap recover` on damaged and duplicated bags (issue 24, case 10).
+"""`mcap recover` on damaged and duplicated bags.
 
 What was found: recover exited 0 after recovering 0 messages, kept duplicated chunks, and
 recovered nothing when chunk 0 had one flipped byte although 13 of 14 chunks were intact (it

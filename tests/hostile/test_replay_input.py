@@ -1,4 +1,4 @@
-"""Issue 16, case 2: replay never executes or trusts a bag.
+"""Replay never executes or trusts a bag.
 
 Every bag here is a real MCAP file written with the ``mcap`` library, then crafted (a schema name,
 a flipped byte, a length field, a metadata.yaml) the way a hostile tester did. What was found

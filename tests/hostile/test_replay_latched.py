@@ -1,4 +1,4 @@
-"""`replay` and transient-local topics (issue 24, case 10).
+"""`replay` and transient-local topics.
 
 What was found: replay republished only the last recorded message of each transient-local topic
 (86 of 2,920 messages of /diagnostics and /rosout dropped without a word). A real bag (BagWriter)

@@ -1,4 +1,4 @@
-"""Issue 24 cases 2, 3 and 6: a run has an identity.
+"""A run has an identity.
 
 2. Two suites started with default settings (both ROS_DOMAIN_ID 42 from scripts/env.sh)
    cross-talked: suite A answered 1 of its own 351 states and 351 of B's. Now the second launch

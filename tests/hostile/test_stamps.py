@@ -1,4 +1,4 @@
-"""Issue 16 case 1: one flight state with a far-future stamp must not silence the analyzer.
+"""One flight state with a far-future stamp must not silence the analyzer.
 
 Before the fix: the far-future stamp became the analyzer's latest and every later state was
 dropped as out of order (1,033 of 1,501 in a live launch). Now: judged against /clock and the

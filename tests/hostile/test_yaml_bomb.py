@@ -1,4 +1,4 @@
-"""Issue 24 case 7: a 401-byte params file (nine levels of YAML anchors, ~387 million leaves)
+"""A 401-byte params file (nine levels of YAML anchors, ~387 million leaves)
 hung the launcher for over 150 s (``run._depth_and_keys`` walked the aliased tree). Now the core
 loader (reentry_gms.io.yaml_file) bounds alias uses and the expanded size on the composed node
 graph before anything is constructed, for every YAML input: params files (each node, the

@@ -1,4 +1,4 @@
-"""The cockpit band over real processes (issue 14). One short launcher run (a 40 s window of the
+"""The cockpit band over real processes. One short launcher run (a 40 s window of the
 embedded entry, recorders on) with ``--dispersion-summary`` (a real `reentry-gms dispersion`
 summary.json of the embedded entry): the analyzer's StabilityAdvisory carries, with the 91 bars,
 the 5-95 % P band and the probability of Level 3 or worse per bar and ahead; the monitor's

@@ -1,5 +1,5 @@
-"""Faults around the launcher and the recorders (issue 16, cases 5, 6, 7 and supervision), each
-over real processes, counted by the launcher's accounting (run_summary.json)."""
+"""Faults around the launcher and the recorders and their supervision, each over real
+processes, counted by the launcher's accounting (run_summary.json)."""
 
 from __future__ import annotations
 

@@ -72,7 +72,7 @@ def test_every_state_answered_once_and_p_equals_batch(flown):
     assert batch.valid.sum() > 0.9 * n
     for m in c.stability:
         assert all(math.isfinite(x) for x in [m.p, *m.window_p, m.window_min_p])
-        # no dispersion_summary: no band (flag false, arrays empty, numbers 0; issue 14)
+        # no dispersion_summary: no band (flag false, arrays empty, numbers 0)
         assert not m.has_dispersion and m.dispersion_draws == 0 and m.level3_probability_ahead == 0
         n = len(m.window_time)
         assert list(m.window_p_low) == list(m.window_p_high) == [0.0] * n

@@ -128,7 +128,7 @@ def flights(tmp_path_factory):
 
     tmp = tmp_path_factory.mktemp("predictor")
     departing = _departing_file(tmp / "departs.csv")
-    # the plan-following flight also carries a dispersion band of its plan (issue 14)
+    # the plan-following flight also carries a dispersion band of its plan
     code = main(
         ["dispersion", str(default_trajectory()), "--config"]
         + [str(config_dir() / "dispersions" / "ghame_aero_mass.yaml"), "--draws", "4"]

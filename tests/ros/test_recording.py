@@ -523,13 +523,13 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
 
 
 def _suite_nodes_present() -> str:
-    """'' when the node engineer's analyzer and monitor exist (issue 6), else why not."""
+    """'' when the node engineer's analyzer and monitor exist, else why not."""
     from tests.ros.harness import EXE_DIR
 
     pkg = Path(__file__).resolve().parents[2] / "ros_ws/src/reentry_advisory/reentry_advisory"
     for name in ("gms_analyzer", "hq_monitor"):
         if not (pkg / f"{name}.py").is_file() or not (EXE_DIR / name).is_file():
-            return f"{name} not written yet (issue 6)"
+            return f"{name} not written yet"
     return ""
 
 

@@ -1,4 +1,4 @@
-"""Nothing recorded is lost silently: the launcher's accounting over real runs (issue 10).
+"""Nothing recorded is lost silently: the launcher's accounting over real runs.
 
 Every test runs `reentry-advisory launch` as a real process (all nodes as processes over DDS)
 and reads its table, its run_summary.json and the files themselves (the bag with `mcap`, the
