@@ -1,6 +1,6 @@
 """model: thesis (reproduction, equal to the outputs captured before the consistent model)
-and model: consistent (actual qbar, trim, V^2/r, Ixz, CAP one way): the issue's measured defects reproduced, the
-consistent roots equal to the eigenvalues of its own state matrices."""
+and model: consistent (actual qbar, trim, V^2/r, Ixz, CAP one way): the thesis model's measured
+defects reproduced, the consistent roots equal to the eigenvalues of its own state matrices."""
 
 from __future__ import annotations
 
