@@ -1,6 +1,6 @@
 """Every node validates every message it consumes, and counts what it drops. Malformed plans,
-flight states and modal states sent straight to gms_analyzer and hq_monitor are counted and dropped (or answered invalid); the nodes keep running and never
-publish NaN."""
+flight states and modal states sent straight to gms_analyzer and hq_monitor are counted and
+dropped (or answered invalid); the nodes keep running and never publish NaN."""
 
 from __future__ import annotations
 
