@@ -67,6 +67,19 @@ else
   echo "[setup] warning: not root, skipping chromium; the web-viewer browser tests will be skipped"
 fi
 
+# --- 2d. optional: Tesseract OCR for the browser tests' reading of the viewer's canvas -------------
+# The web viewer draws all its text (tick labels, the latency badge, the readout) into a canvas;
+# the browser test reads it back with the tesseract CLI. Without it those checks are skipped.
+step "optional Debian package for reading the web viewer's canvas text (tesseract-ocr)"
+if dpkg -s tesseract-ocr >/dev/null 2>&1; then
+  echo "present"
+elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends tesseract-ocr >/dev/null; } \
+    && echo "installed" || echo "[setup] warning: tesseract-ocr not installed; the browser tests' tick-label and latency checks will be skipped"
+else
+  echo "[setup] warning: not root, skipping tesseract-ocr; the browser tests' tick-label and latency checks will be skipped"
+fi
+
 # --- 3. venv -------------------------------------------------------------------------------------
 current="create .venv"
 step "$current"
