@@ -76,42 +76,68 @@ def served_rrd(path: Path):
 def screenshot_when_stable(
     browser, url: str, out: Path, *, timeout: float = 240.0, ready=None
 ) -> tuple[bytes, list[str]]:
-    """Open url in a new page of ``browser``, screenshot every 2 s until ``ready(png_bytes)``
-    holds for two consecutive frames (default: two identical frames; the live viewer repaints
-    while it follows the time cursor, so its frames need not be identical); returns (png,
-    console messages; the last one: 'timing: ...', seconds to the page's load event, to the
-    visible canvas and to the ready frame). The page is closed after.
+    """Open url in a new page of ``browser`` (``viewer_page``), screenshot it once ``ready``
+    (``ViewerPage.wait_ready``) and close the page; returns (png, console messages; the last one:
+    'timing: ...', seconds to the page's load event, to the visible canvas and to the ready
+    frame)."""
+    with viewer_page(browser, url, timeout=timeout) as page:
+        shot = page.wait_ready(out, timeout=timeout, ready=ready)
+        return shot, page.console
+
+
+class ViewerPage:
+    """A page of the web viewer kept open: its console, the times of its start, screenshots.
 
     What takes the time: the viewer's index.html keeps its canvas hidden (``visibility:
     hidden``) until the 43 MB ``re_viewer_bg.wasm`` is fetched, compiled, instantiated and the
     app started; meanwhile ``#center_text`` says "Loading Application Bundle... NN%". A canvas
-    still hidden at ``timeout`` raises TimeoutError quoting that text."""
-    console: list[str] = []
-    page = browser.new_page()
-    t0 = time.monotonic()
-    try:
-        page.on("console", lambda m: console.append(f"{m.type}: {m.text}"))
+    still hidden at the timeout raises TimeoutError quoting that text."""
+
+    def __init__(self, page, url: str, timeout: float) -> None:
+        self.page = page
+        self.console: list[str] = []
+        self.t0 = time.monotonic()
+        page.on("console", lambda m: self.console.append(f"{m.type}: {m.text}"))
         page.goto(url, wait_until="load", timeout=timeout * 1000)
-        t_load = time.monotonic() - t0
-        deadline = t0 + timeout
-        _wait_for_visible_canvas(page, deadline)
-        t_canvas = time.monotonic() - t0
+        self.t_load = time.monotonic() - self.t0
+        _wait_for_visible_canvas(page, self.t0 + timeout)
+        self.t_canvas = time.monotonic() - self.t0
+
+    def screenshot(self, timeout: float = 60.0) -> bytes:
+        # a software-rendered frame of the whole page can take long on a busy machine
+        return self.page.screenshot(timeout=max(1.0, timeout) * 1000)
+
+    def wait_ready(self, out: Path, *, timeout: float = 240.0, ready=None) -> bytes:
+        """Screenshot every 2 s until ``ready(png_bytes)`` holds for two consecutive frames
+        (default: two identical frames; the live viewer repaints while it follows the time
+        cursor, so its frames need not be identical), counted from the page's opening; the
+        frame is written to ``out`` and a 'timing: ...' line appended to the console. No such
+        frame by then: TimeoutError (the last frame is written to ``out``)."""
+        deadline = self.t0 + timeout
         previous = b""
         while time.monotonic() < deadline:
             time.sleep(2.0)
-            # a software-rendered frame of the whole page can take long on a busy machine
-            shot = page.screenshot(timeout=max(1.0, deadline - time.monotonic()) * 1000)
+            shot = self.screenshot(deadline - time.monotonic())
             ok = ready(shot) if ready is not None else shot == previous
             if ok and previous and (ready is None or ready(previous)):
                 out.write_bytes(shot)
-                console.append(
-                    f"timing: load {t_load:.0f} s, canvas visible {t_canvas:.0f} s, "
-                    f"ready frame {time.monotonic() - t0:.0f} s"
+                self.console.append(
+                    f"timing: load {self.t_load:.0f} s, canvas visible {self.t_canvas:.0f} s, "
+                    f"ready frame {time.monotonic() - self.t0:.0f} s"
                 )
-                return shot, console
+                return shot
             previous = shot
         out.write_bytes(previous)
-        raise TimeoutError(f"no stable, ready frame of {url} within {timeout:g} s")
+        raise TimeoutError(f"no stable, ready frame within {timeout:g} s")
+
+
+@contextmanager
+def viewer_page(browser, url: str, *, timeout: float = 240.0):
+    """A ``ViewerPage`` of ``url`` in a new page of ``browser`` (once its canvas is visible),
+    closed after."""
+    page = browser.new_page()
+    try:
+        yield ViewerPage(page, url, timeout)
     finally:
         page.close()
 

@@ -10,6 +10,7 @@ import shutil
 import socket
 import struct
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -19,12 +20,14 @@ from reentry_advisory import rerun_review as rv
 
 from reentry_gms.review import geometry
 from reentry_gms.review import steps as review_steps
+from tests.ros import screen_text
 from tests.ros.browser import (
     browser_problem,
     chromium,
     color_count,
     screenshot_when_stable,
     served_rrd,
+    viewer_page,
 )
 from tests.ros.harness import ROOT, NodeProcess
 
@@ -42,6 +45,40 @@ VIEW_CHECKS = {
     "altitude": ((0.0, 0.62, 0.19, 0.77), rv.FLIGHT_COLORS["altitude"]),
     "heat rate": ((0.57, 0.80, 0.75, 0.95), rv.FLIGHT_COLORS["heat_rate"]),
 }
+
+
+# The flight-context plots of the blueprint at 1600x900 (page fractions x0, y0, x1, y1 of each
+# pane below its title bar): each must carry y tick labels.
+FLIGHT_PANES = {
+    name: (x0, y0, x1, y1)
+    for (y0, y1), row in (
+        ((0.619, 0.781), ("altitude", "speed", "flight-path angle", "Mach")),
+        ((0.810, 0.964), ("dynamic pressure", "alpha, bank", "load factor", "heat rate")),
+    )
+    for name, (x0, x1) in zip(
+        row, ((0.0, 0.1875), (0.1906, 0.376), (0.38, 0.565), (0.5688, 0.754)), strict=True
+    )
+}
+READOUT_BOX = (0.0, 0.07, 0.18, 0.14)  # "ELAPSED TIME T+ 39.5 s"
+TOP_BAR_BOX = (0.0, 0.0, 0.45, 0.04)  # the viewer's "305.1 s latency" badge
+# Behind the stream by more than this [s], the live page must show its latency badge, within
+# BADGE_SLACK_S of the lag read (docs/recording.md: under SwiftShader it falls minutes behind).
+LIVE_LAG_BOUND_S = 10.0
+BADGE_SLACK_S = 5.0  # the readout's 1 s period, the 1 s batching, the screenshot's frame time
+LAG_GAP_S = 10.0  # wall seconds between the two latency readings
+
+
+def _px(png: bytes, box: tuple[float, float, float, float]) -> tuple[int, int, int, int]:
+    import io
+
+    from PIL import Image
+
+    w, h = Image.open(io.BytesIO(png)).size
+    return (round(box[0] * w), round(box[1] * h), round(box[2] * w), round(box[3] * h))
+
+
+def _tick_labels(png: bytes) -> dict[str, screen_text.AxisLabels]:
+    return {k: screen_text.y_axis_labels(png, _px(png, b)) for k, b in FLIGHT_PANES.items()}
 
 
 def _missing_views(png: bytes, min_pixels: int = 40) -> list[str]:
@@ -74,30 +111,144 @@ def _page_views(browser, url: str, png: Path) -> tuple[bytes, list[str]]:
     return shot, console
 
 
+class PacedStream(threading.Thread):
+    """The review streamed live as the rerun_recorder does under ``launch --view``: synthetic
+    advisory steps at 5 Hz of mission time, paced at real time (one mission second per wall
+    second), buffered rows sent every wall second (the recorder's ``flush_interval``).
+    ``sent``: the mission time [s] of the newest step sent."""
+
+    def __init__(self, path: Path, live_url: str, steps: int = 3000, dt: float = 0.2) -> None:
+        super().__init__(name="paced review stream", daemon=True)
+        self.review = rv.ReviewRecording(path, live_url=live_url)
+        self.steps = review_steps.synthetic_steps(steps, dt=dt)
+        self.sent = -1.0
+        self.done = threading.Event()
+
+    def run(self) -> None:
+        t0 = last_flush = time.monotonic()
+        for adv, modes, hq, flight in self.steps:
+            if self.done.wait(max(0.0, t0 + adv.mission_time - time.monotonic())):
+                break
+            self.review.log_flight(flight)
+            self.review.log_advisory(adv)
+            self.review.log_modes(modes)
+            self.review.log_hq(hq)
+            if time.monotonic() - last_flush >= 1.0:
+                self.review.flush()
+                last_flush = time.monotonic()
+            self.sent = adv.mission_time
+        self.review.close()
+
+    def stop(self) -> None:
+        self.done.set()
+        self.join(timeout=60)
+
+
+def _live_lag(page, stream: PacedStream, out: Path | None = None) -> dict:
+    """How far the live page trails the stream now: the readout's "T+ x s" read from a
+    screenshot against the mission time sent just before and after it [s], and the viewer's
+    own latency badge [s] (None: it shows none)."""
+    before = stream.sent
+    shot = page.screenshot()
+    after = stream.sent
+    if out is not None:
+        out.write_bytes(shot)
+    readout = screen_text.text(shot, _px(shot, READOUT_BOX))
+    badge = screen_text.text(shot, _px(shot, TOP_BAR_BOX))
+    shown = re.search(r"T\+\s*(-?\d+(?:\.\d+)?)\s*s", readout)
+    latency = re.search(r"(\d+(?:\.\d+)?)\s*s\s*latency", badge)
+    return {
+        "wall_s": time.monotonic() - page.t0,
+        "sent_s": (before, after),
+        "shown_s": float(shown.group(1)) if shown else None,
+        "lag_s": after - float(shown.group(1)) if shown else None,
+        "badge_s": float(latency.group(1)) if latency else None,
+        "readout": readout,
+        "badge": badge,
+    }
+
+
+def _live_ready(png: bytes) -> bool:
+    """Every view drawn (the Levels-now view: a Level-1 or a Level-3 label, whichever holds now
+    in the stream)."""
+    missing = _missing_views(png)
+    levels = [m for m in missing if m.startswith("Levels now")]
+    return not [m for m in missing if m not in levels] and len(levels) < 2
+
+
 @pytest.mark.slow
 def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_path):
-    """Live: a ReviewRecording streams (its GrpcSink) into `rerun --serve-web` on 127.0.0.1, as
-    the rerun_recorder does under `launch --view`; headless Chromium opens the printed URL and
-    every view of the blueprint shows its data (pixel checks on the view regions). A file:
-    `rerun --serve-web FILE.rrd` (how a finished review is shared), the same views, in the same
-    browser (one Chromium: the viewer's wasm is compiled once)."""
+    """Live: a review paced at real time streams (its GrpcSink) into `rerun --serve-web` on
+    127.0.0.1, as the rerun_recorder does under `launch --view`; headless Chromium opens the
+    printed URL as the stream starts; once every view of the blueprint shows its data (pixel
+    checks on the view regions), the page's lag behind the stream is read off the canvas
+    (Tesseract: the readout's T+ against the mission time sent, and the viewer's latency badge)
+    twice, LAG_GAP_S apart: a page more than LIVE_LAG_BOUND_S behind must say so, its
+    latency badge within BADGE_SLACK_S of the lag read. A file: `rerun --serve-web
+    FILE.rrd` (how a finished review is shared), the same views, in the same browser (one
+    Chromium: the viewer's wasm is compiled once), and each flight-context plot's y-axis
+    column reads as tick labels (numbers decreasing down the axis); the same reading of an
+    equal strip over each plot's title, lines and legend finds none (the check can fail)."""
     _skip_without_browser()
+    if reason := screen_text.ocr_problem():
+        pytest.skip(f"the canvas text cannot be read here: {reason}")
     rrd = tmp_path / "r.rrd"
     rv.record_steps(rrd, review_steps.synthetic_steps(80))
     viewer = lv.RerunWebViewer(lv.free_port(), log_file=tmp_path / "web.log").start()
+    stream = PacedStream(tmp_path / "live.rrd", viewer.grpc_url)
+    lags = []
     try:
         assert viewer.url.startswith("http://127.0.0.1:") and "&renderer=webgl" in viewer.url
-        rv.record_steps(
-            tmp_path / "live.rrd", review_steps.synthetic_steps(80), live_url=viewer.grpc_url
-        )
         with served_rrd(rrd) as file_url, chromium() as browser:
             live_png = tmp_path / "web_live.png"
-            shot, console = _page_views(browser, viewer.url, live_png)
-            assert not _missing_views(shot)
+            stream.start()
+            with viewer_page(browser, viewer.url, timeout=400) as page:
+                try:
+                    page.wait_ready(live_png, timeout=400, ready=_live_ready)
+                except TimeoutError as exc:
+                    pytest.fail(f"{exc}; views missing in {live_png}: "
+                                f"{_missing_views(live_png.read_bytes())}")  # fmt: skip
+                print(page.console[-1])  # timing: page load, canvas visible, ready frame [s]
+                lags.append(_live_lag(page, stream, tmp_path / "lag1.png"))
+                time.sleep(LAG_GAP_S)
+                lags.append(_live_lag(page, stream, tmp_path / "lag2.png"))
+                console = page.console
+            stream.stop()
             file_shot, _ = _page_views(browser, file_url, tmp_path / "web_file.png")
             assert not _missing_views(file_shot)
     finally:
+        stream.stop()
         viewer.stop()
+    for lag in lags:
+        print(
+            f"live page at {lag['wall_s']:.0f} s: shows T+ {lag['shown_s']} s, stream at "
+            f"{lag['sent_s'][0]:.1f}-{lag['sent_s'][1]:.1f} s: lag {lag['lag_s']} s; "
+            f"the viewer's badge: {lag['badge_s']} s ({lag['badge']!r})"
+        )
+    for lag in lags:
+        assert lag["shown_s"] is not None, f"no 'T+ ... s' read in the readout: {lag['readout']!r}"
+        lo, hi = (sent - lag["shown_s"] for sent in lag["sent_s"])
+        assert hi >= -1.0, lag  # the page never shows a time not yet sent
+        if lo > LIVE_LAG_BOUND_S:  # behind: the page must say by how much (stream at rtf 1)
+            assert lag["badge_s"] is not None, f"{lo:.0f} s behind, no latency shown: {lag}"
+            assert lo - BADGE_SLACK_S <= lag["badge_s"] <= hi + BADGE_SLACK_S, lag
+    a, b = lags
+    rate = (b["shown_s"] - a["shown_s"]) / (b["wall_s"] - a["wall_s"])
+    print(f"the live page drew {rate:.2f} s of mission time per wall second")
+    labels = _tick_labels(file_shot)
+    for name, lab in labels.items():
+        print(f"y tick labels, {name}: {lab.values} (read {lab.raw})")
+    assert all(lab.is_axis for lab in labels.values()), {
+        k: (v.values, v.raw) for k, v in labels.items() if not v.is_axis
+    }
+    # the same reader on a strip of the same size over each plot's title bar, line and legend
+    for name, lab in labels.items():
+        x0, y0, x1, y1 = lab.strip
+        pane = _px(file_shot, FLIGHT_PANES[name])
+        shifted = (x1 + 20, pane[1] - 28, 2 * x1 - x0 + 20, y1)
+        control = screen_text.numbers_in(file_shot, shifted)
+        print(f"control strip, {name}: {control.values} (read {control.raw})")
+        assert not control.is_axis, (name, shifted, control)
     offline = ("font", "ERR_NAME_NOT_RESOLVED", "ERR_INTERNET_DISCONNECTED")  # tiles, web fonts
     errors = [c for c in console if c.startswith("error") and not any(o in c for o in offline)]
     print("\n".join(errors[:20]))  # shown in the test output; harmless offline loads left out
