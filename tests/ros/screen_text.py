@@ -128,11 +128,18 @@ def numbers_in(
     ``rows`` [px] when given)."""
     im = png if isinstance(png, Image.Image) else Image.open(io.BytesIO(png))
     top, bottom = rows if rows is not None else (strip[1], strip[3])
-    ws = words(im, strip)
-    nums = [
-        (w.y, v)
-        for w in ws
-        if w.conf >= 30 and top <= w.y <= bottom and (v := number(w.text)) is not None
-    ]
-    nums.sort()
-    return AxisLabels([v for _, v in nums], [y for y, _ in nums], strip, [w.text for w in ws])
+    lines = _lines([w for w in words(im, strip) if w.conf >= 30])
+    nums = [(y, v) for y, t in lines if top <= y <= bottom and (v := number(t)) is not None]
+    return AxisLabels([v for _, v in nums], [y for y, _ in nums], strip, [t for _, t in lines])
+
+
+def _lines(ws: list[Word], dy: int = 4) -> list[tuple[int, str]]:
+    """Words on one line (centres within ``dy`` px) joined without spaces, top to bottom: Rerun
+    groups thousands with a thin space ("3 000"), which Tesseract reads as two words."""
+    out: list[tuple[int, list[Word]]] = []
+    for w in sorted(ws, key=lambda w: w.y):
+        if out and w.y - out[-1][0] <= dy:
+            out[-1][1].append(w)
+        else:
+            out.append((w.y, [w]))
+    return [(y, "".join(w.text for w in sorted(g, key=lambda w: w.x))) for y, g in out]

@@ -59,7 +59,7 @@ FLIGHT_PANES = {
         row, ((0.0, 0.1875), (0.1906, 0.376), (0.38, 0.565), (0.5688, 0.754)), strict=True
     )
 }
-READOUT_BOX = (0.0, 0.07, 0.18, 0.14)  # "ELAPSED TIME T+ 39.5 s"
+READOUT_BOX = (0.0, 0.07, 0.18, 0.17)  # "ELAPSED TIME T+ 39.5 s" (on two lines past T+ 999)
 TOP_BAR_BOX = (0.0, 0.0, 0.45, 0.04)  # the viewer's "305.1 s latency" badge
 # Behind the stream by more than this [s], the live page must show its latency badge, within
 # BADGE_SLACK_S of the lag read (docs/recording.md: under SwiftShader it falls minutes behind).
@@ -119,7 +119,7 @@ class PacedStream(threading.Thread):
 
     def __init__(self, path: Path, live_url: str, steps: int = 3000, dt: float = 0.2) -> None:
         super().__init__(name="paced review stream", daemon=True)
-        self.review = rv.ReviewRecording(path, live_url=live_url)
+        self.review = rv.ReviewRecording(path, live_url=live_url, compact=False)
         self.steps = review_steps.synthetic_steps(steps, dt=dt)
         self.sent = -1.0
         self.done = threading.Event()
@@ -155,8 +155,9 @@ def _live_lag(page, stream: PacedStream, out: Path | None = None) -> dict:
         out.write_bytes(shot)
     readout = screen_text.text(shot, _px(shot, READOUT_BOX))
     badge = screen_text.text(shot, _px(shot, TOP_BAR_BOX))
-    shown = re.search(r"T\+\s*(-?\d+(?:\.\d+)?)\s*s", readout)
-    latency = re.search(r"(\d+(?:\.\d+)?)\s*s\s*latency", badge)
+    # the unit's "s" is read as "$" or "5" at times
+    shown = re.search(r"T\+\s*(-?\d+(?:\.\d+)?)", readout)
+    latency = re.search(r"(\d+\.\d)\s*\S?\s*latency", badge)
     return {
         "wall_s": time.monotonic() - page.t0,
         "sent_s": (before, after),
