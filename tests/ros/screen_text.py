@@ -64,6 +64,19 @@ def text(png: bytes, box: tuple[int, int, int, int]) -> str:
     return " ".join(w.text for w in words(png, box)).translate(DASHES)
 
 
+def shown_time(readout: str) -> float | None:
+    """The mission time [s] of the cockpit readout's "ELAPSED TIME T+ 39.5 s" (its "s" is read as
+    "$" or "5" at times, so the unit is not required), or None."""
+    m = re.search(r"T\+\s*(-?\d+(?:\.\d+)?)", readout)
+    return float(m.group(1)) if m else None
+
+
+def latency_badge(top_bar: str) -> float | None:
+    """The seconds of the viewer's top-bar badge "61.8 s latency" (one decimal), or None."""
+    m = re.search(r"(\d+\.\d)\s*\S?\s*latency", top_bar)
+    return float(m.group(1)) if m else None
+
+
 def number(word: str) -> float | None:
     """The word as a number when it is one whole (a tick label), else None."""
     w = word.translate(DASHES)

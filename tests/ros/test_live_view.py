@@ -140,8 +140,13 @@ class PacedStream(threading.Thread):
         self.review.close()
 
     def stop(self) -> None:
+        if self.done.is_set():
+            return
         self.done.set()
-        self.join(timeout=60)
+        if self.ident is None:  # never started
+            self.review.close()
+        else:
+            self.join(timeout=60)
 
 
 def _live_lag(page, stream: PacedStream, out: Path | None = None) -> dict:
@@ -155,15 +160,13 @@ def _live_lag(page, stream: PacedStream, out: Path | None = None) -> dict:
         out.write_bytes(shot)
     readout = screen_text.text(shot, _px(shot, READOUT_BOX))
     badge = screen_text.text(shot, _px(shot, TOP_BAR_BOX))
-    # the unit's "s" is read as "$" or "5" at times
-    shown = re.search(r"T\+\s*(-?\d+(?:\.\d+)?)", readout)
-    latency = re.search(r"(\d+\.\d)\s*\S?\s*latency", badge)
+    shown, latency = screen_text.shown_time(readout), screen_text.latency_badge(badge)
     return {
         "wall_s": time.monotonic() - page.t0,
         "sent_s": (before, after),
-        "shown_s": float(shown.group(1)) if shown else None,
-        "lag_s": after - float(shown.group(1)) if shown else None,
-        "badge_s": float(latency.group(1)) if latency else None,
+        "shown_s": shown,
+        "lag_s": None if shown is None else after - shown,
+        "badge_s": latency,
         "readout": readout,
         "badge": badge,
     }
