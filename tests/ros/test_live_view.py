@@ -259,6 +259,23 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
     _docs_copy(live_png, "review_web_live.png")
 
 
+def test_the_view_line_says_where_the_page_shows_its_lag(tmp_path):
+    """The printed URL line says the page's latency badge tells how far behind the run it is
+    (the browser test measures that it does)."""
+    from types import SimpleNamespace
+
+    opts = SimpleNamespace(view=True, view_port=lv.free_port(), foxglove=False)
+    lines: list[str] = []
+    params: list[str] = []
+    viewer, extra = lv.start_live_views(opts, tmp_path, params, log=lines.append)
+    try:
+        assert viewer is not None and extra == []
+        assert lines == [f"launch: Rerun web viewer (live): {viewer.url} {lv.LAG_NOTE}"]
+        assert "latency" in lv.LAG_NOTE and params == [f"live_url:={viewer.grpc_url}"]
+    finally:
+        viewer.stop()
+
+
 def _time_wait_port() -> int:
     """A port whose last connection is in TIME_WAIT, left by a listener that set SO_REUSEADDR
     as the Foxglove (tokio) and Rerun servers do; nothing listens on it any more."""

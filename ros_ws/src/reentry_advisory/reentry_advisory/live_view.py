@@ -31,6 +31,9 @@ from reentry_gms.io import safe_paths
 HOST = "127.0.0.1"
 DEFAULT_WEB_PORT = 9090  # Rerun's default web-viewer port
 DEFAULT_FOXGLOVE_PORT = 8765  # Foxglove's default WebSocket port
+# The page cannot keep up in software rendering (0.25-0.6 mission s per wall s measured); the
+# viewer's top bar shows by how much, which the browser test checks against the readout.
+LAG_NOTE = '(its top bar shows how far it trails the run: "N s latency")'
 
 
 class LivePortError(InputError):
@@ -164,7 +167,7 @@ def start_live_views(opts, out: Path, rerun_params: list[str] | None, log=print)
             viewer = None
         else:
             rerun_params.append(f"live_url:={viewer.grpc_url}")
-            log(f"launch: Rerun web viewer (live): {viewer.url}")
+            log(f"launch: Rerun web viewer (live): {viewer.url} {LAG_NOTE}")
     if opts.foxglove and (
         port := choose_port(opts.foxglove_port, DEFAULT_FOXGLOVE_PORT, "--foxglove", log)
     ):
