@@ -113,11 +113,16 @@ class ViewerPage:
         cursor, so its frames need not be identical), counted from the page's opening; the
         frame is written to ``out`` and a 'timing: ...' line appended to the console. No such
         frame by then: TimeoutError (the last frame is written to ``out``)."""
+        from playwright.sync_api import TimeoutError as ScreenshotTimeout
+
         deadline = self.t0 + timeout
         previous = b""
         while time.monotonic() < deadline:
             time.sleep(2.0)
-            shot = self.screenshot(deadline - time.monotonic())
+            try:
+                shot = self.screenshot(deadline - time.monotonic())
+            except ScreenshotTimeout:
+                break  # the deadline passed while the frame was drawn
             ok = ready(shot) if ready is not None else shot == previous
             if ok and previous and (ready is None or ready(previous)):
                 out.write_bytes(shot)
@@ -127,7 +132,8 @@ class ViewerPage:
                 )
                 return shot
             previous = shot
-        out.write_bytes(previous)
+        if previous:
+            out.write_bytes(previous)
         raise TimeoutError(f"no stable, ready frame within {timeout:g} s")
 
 

@@ -172,6 +172,15 @@ def _live_lag(page, stream: PacedStream, out: Path | None = None) -> dict:
     }
 
 
+def _fail_not_ready(exc: Exception, png: Path) -> None:
+    """Fail naming the views missing from the last frame and what its readout and badge say."""
+    if not png.is_file():
+        pytest.fail(f"{exc}; no frame")
+    shot = png.read_bytes()
+    said = [screen_text.text(shot, _px(shot, b)) for b in (READOUT_BOX, TOP_BAR_BOX)]
+    pytest.fail(f"{exc}; views missing in {png}: {_missing_views(shot)}; the page says {said}")
+
+
 def _live_ready(png: bytes) -> bool:
     """Every view drawn (the Levels-now view: a Level-1 or a Level-3 label, whichever holds now
     in the stream)."""
@@ -210,8 +219,7 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
                 try:
                     page.wait_ready(live_png, timeout=400, ready=_live_ready)
                 except TimeoutError as exc:
-                    pytest.fail(f"{exc}; views missing in {live_png}: "
-                                f"{_missing_views(live_png.read_bytes())}")  # fmt: skip
+                    _fail_not_ready(exc, live_png)
                 print(page.console[-1])  # timing: page load, canvas visible, ready frame [s]
                 lags.append(_live_lag(page, stream, tmp_path / "lag1.png"))
                 time.sleep(LAG_GAP_S)
