@@ -53,8 +53,8 @@ def words(png: bytes | Image.Image, box: tuple[int, int, int, int], psm: int = 6
     for line in tsv.splitlines()[1:]:
         f = line.split("\t")
         if len(f) == 12 and f[11].strip():
-            left, top, height = (int(f[i]) // SCALE - PAD for i in (6, 7, 9))
-            y = box[1] + top + (height + PAD) // 2
+            left, top = (int(f[i]) // SCALE - PAD for i in (6, 7))
+            y = box[1] + top + int(f[9]) // SCALE // 2
             out.append(Word(f[11].strip(), box[0] + left, y, float(f[10])))
     return out
 
