@@ -31,7 +31,7 @@ from reentry_gms.io import safe_paths
 HOST = "127.0.0.1"
 DEFAULT_WEB_PORT = 9090  # Rerun's default web-viewer port
 DEFAULT_FOXGLOVE_PORT = 8765  # Foxglove's default WebSocket port
-# The page cannot keep up in software rendering (0.18-0.6 mission s per wall s measured); the
+# The page cannot keep up in software rendering (0.18-0.92 mission s per wall s measured); the
 # viewer's top bar shows by how much, which the browser test checks against the readout.
 LAG_NOTE = '(its top bar shows how far it trails the run: "N s latency")'
 
