@@ -42,43 +42,31 @@ else
   echo "cmake, g++, make present"
 fi
 
-# --- 2b. optional: Vulkan software rasteriser (lavapipe) for headless Rerun rendering ------------
-# Only `reentry-advisory render` needs it; without it the render test is skipped with the reason.
-step "optional Debian package for headless rendering (mesa-vulkan-drivers)"
-if dpkg -s mesa-vulkan-drivers >/dev/null 2>&1; then
-  echo "present"
-elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends mesa-vulkan-drivers >/dev/null; } \
-    && echo "installed" || echo "[setup] warning: mesa-vulkan-drivers not installed; 'reentry-advisory render' will not run"
-else
-  echo "[setup] warning: not root, skipping mesa-vulkan-drivers; 'reentry-advisory render' will not run"
-fi
-
-# --- 2c. optional: Chromium for the browser tests of the Rerun web viewer --------------------------
+# --- 2b. optional Debian packages: without one, what needs it is skipped with the reason ---------
+# optional "what it is for" "what happens without it" PACKAGE...
+optional() {
+  local purpose="$1" without="$2"; shift 2
+  step "optional Debian package(s) for $purpose ($*)"
+  local missing=()
+  for pkg in "$@"; do dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg"); done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "present"
+  elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null; } \
+      && echo "installed" || echo "[setup] warning: ${missing[*]} not installed; $without"
+  else
+    echo "[setup] warning: not root, skipping ${missing[*]}; $without"
+  fi
+}
+# Vulkan software rasteriser (lavapipe): only `reentry-advisory render` needs it.
+optional "headless rendering" "'reentry-advisory render' will not run" mesa-vulkan-drivers
 # Playwright (pip) drives Debian's chromium (executable_path=/usr/bin/chromium; `playwright install`
-# is never run: it downloads a browser build from outside). Without it those tests are skipped.
-step "optional Debian packages for the browser tests (chromium, chromium-driver)"
-if dpkg -s chromium >/dev/null 2>&1 && dpkg -s chromium-driver >/dev/null 2>&1; then
-  echo "present"
-elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium chromium-driver >/dev/null; } \
-    && echo "installed" || echo "[setup] warning: chromium not installed; the web-viewer browser tests will be skipped"
-else
-  echo "[setup] warning: not root, skipping chromium; the web-viewer browser tests will be skipped"
-fi
-
-# --- 2d. optional: Tesseract OCR for the browser tests' reading of the viewer's canvas -------------
+# is never run: it downloads a browser build from outside).
+optional "the browser tests" "the web-viewer browser tests will be skipped" chromium chromium-driver
 # The web viewer draws all its text (tick labels, the latency badge, the readout) into a canvas;
-# the browser test reads it back with the tesseract CLI. Without it those checks are skipped.
-step "optional Debian package for reading the web viewer's canvas text (tesseract-ocr)"
-if dpkg -s tesseract-ocr >/dev/null 2>&1; then
-  echo "present"
-elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends tesseract-ocr >/dev/null; } \
-    && echo "installed" || echo "[setup] warning: tesseract-ocr not installed; the browser tests' tick-label and latency checks will be skipped"
-else
-  echo "[setup] warning: not root, skipping tesseract-ocr; the browser tests' tick-label and latency checks will be skipped"
-fi
+# the browser test reads it back with the tesseract CLI.
+optional "reading the web viewer's canvas text" \
+  "the browser tests' tick-label and latency checks will be skipped" tesseract-ocr
 
 # --- 3. venv -------------------------------------------------------------------------------------
 current="create .venv"
