@@ -8,7 +8,7 @@ import numpy as np
 
 
 def _steps(assessed: bool, unstable: bool):
-    from reentry_advisory.recorders.rerun_review import AdvisoryStep, HqStep
+    from reentry_gms.review.recording import AdvisoryStep, HqStep
 
     wt = np.arange(-30.0, 61.0)
     adv = AdvisoryStep(100.0, 1e4, 0.85, True, wt, np.full(wt.size, 0.85), np.ones(wt.size, bool))
@@ -38,7 +38,7 @@ def _steps(assessed: bool, unstable: bool):
 
 
 def test_not_assessed_is_grey_and_says_reaction_control(tmp_path):
-    from reentry_advisory.recorders.rerun_review import LEVEL_COLORS, LEVEL_STATES, ReviewRecording
+    from reentry_gms.review.recording import LEVEL_COLORS, LEVEL_STATES, ReviewRecording
 
     review = ReviewRecording(tmp_path / "r.rrd")
     logged = {}
@@ -65,7 +65,7 @@ def test_not_assessed_is_grey_and_says_reaction_control(tmp_path):
 
 
 def test_unstable_verdict_above_p_and_in_the_log(tmp_path):
-    from reentry_advisory.recorders.rerun_review import ReviewRecording
+    from reentry_gms.review.recording import ReviewRecording
 
     review = ReviewRecording(tmp_path / "r.rrd")
     logged = {}

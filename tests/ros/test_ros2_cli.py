@@ -311,7 +311,8 @@ def test_pkg_executables_are_the_node_executables_only(domain_id):
     """`ros2 pkg executables reentry_advisory` lists the nodes, not the suite's CLI (which is
     bin/reentry-advisory, `python -m reentry_advisory.cli`)."""
     text = (ROOT / "ros_ws" / "src" / PKG / "setup.py").read_text()
-    nodes = re.findall(r'^\s+"(\w+)": "reentry_advisory\.\w+:main",$', text, re.M)
+    nodes = re.findall(r'^\s+"(\w+)": "reentry_advisory\.[\w.]+:main",$', text, re.M)
+    assert len(nodes) == 7, text
     p = Cli(domain_id).run("pkg", "executables", PKG)
     assert p.returncode == 0, p.stderr
     listed = sorted(line.split()[1] for line in p.stdout.splitlines() if line.strip())
