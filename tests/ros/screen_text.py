@@ -73,7 +73,8 @@ def shown_time(readout: str) -> float | None:
 
 def latency_badge(top_bar: str) -> float | None:
     """The seconds of the viewer's top-bar badge "61.8 s latency" (one decimal), or None."""
-    m = re.search(r"(\d+\.\d)\s*\S?\s*latency", top_bar)
+    # between number and word: the unit and what Tesseract makes of it ("s", "5", "$", ". s")
+    m = re.search(r"(\d+\.\d)[\s.,:;'$sS5]{0,6}latency", top_bar)
     return float(m.group(1)) if m else None
 
 
