@@ -73,9 +73,13 @@ def shown_time(readout: str) -> float | None:
 
 def latency_badge(top_bar: str) -> float | None:
     """The seconds of the viewer's top-bar badge "61.8 s latency" (one decimal), or None."""
-    # between number and word: the unit and what Tesseract makes of it ("s", "5", "$", ". s")
-    m = re.search(r"(\d+\.\d)[\s.,:;'$sS5]{0,6}latency", top_bar)
-    return float(m.group(1)) if m else None
+    # between number and word: the unit and what Tesseract makes of it ("s", "5", "$", ". s");
+    # in the number, a stray dot ("5.4.7" for 54.7): the last dot is the decimal point
+    m = re.search(r"(\d[\d.]*\.\d)\d*[\s.,:;'$sS5]{0,6}latency", top_bar)
+    if not m:
+        return None
+    whole, _, tenths = m.group(1).rpartition(".")
+    return float(f"{whole.replace('.', '')}.{tenths}")
 
 
 def number(word: str) -> float | None:

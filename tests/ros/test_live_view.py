@@ -190,6 +190,36 @@ def _live_ready(png: bytes) -> bool:
 
 
 @pytest.mark.slow
+def _lag_problem(lag: dict) -> str:
+    """What is wrong with one reading of the live page's lag ('' if nothing): the readout's T+
+    must be read, never ahead of the stream, and when the page is behind, the viewer's badge must
+    say by how much (within BADGE_SLACK_S of the lag read off the readout)."""
+    if lag["shown_s"] is None:
+        return f"no 'T+ ... s' read in the readout: {lag['readout']!r}"
+    lo, hi = (sent - lag["shown_s"] for sent in lag["sent_s"])
+    if hi < -1.0:
+        return f"the page shows a time not yet sent: {lag}"
+    if lo > LIVE_LAG_BOUND_S:  # behind: the page must say by how much (stream at rtf 1)
+        if lag["badge_s"] is None:
+            return f"{lo:.0f} s behind, no latency shown: {lag}"
+        if not lo - BADGE_SLACK_S <= lag["badge_s"] <= hi + BADGE_SLACK_S:
+            return f"the badge says {lag['badge_s']} s, the readout {lo:.1f}-{hi:.1f} s: {lag}"
+    return ""
+
+
+def _read_lag(page, stream, path, tries: int = 3) -> dict:
+    """One reading of the lag; a screenshot whose text Tesseract misread (the problem printed) is
+    taken again, up to ``tries`` times, 1 s apart. The last reading is returned either way."""
+    for k in range(tries):
+        lag = _live_lag(page, stream, path)
+        problem = _lag_problem(lag)
+        if not problem:
+            return lag
+        print(f"lag reading {k + 1} of {tries}: {problem}")
+        time.sleep(1.0)
+    return lag
+
+
 def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_path):
     """Live: a review paced at real time streams (its GrpcSink) into `rerun --serve-web` on
     127.0.0.1, as the rerun_recorder does under `launch --view`; headless Chromium opens the
@@ -221,9 +251,9 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
                 except TimeoutError as exc:
                     _fail_not_ready(exc, live_png)
                 print(page.console[-1])  # timing: page load, canvas visible, ready frame [s]
-                lags.append(_live_lag(page, stream, tmp_path / "lag1.png"))
+                lags.append(_read_lag(page, stream, tmp_path / "lag1.png"))
                 time.sleep(LAG_GAP_S)
-                lags.append(_live_lag(page, stream, tmp_path / "lag2.png"))
+                lags.append(_read_lag(page, stream, tmp_path / "lag2.png"))
                 console = page.console
             stream.stop()
             file_shot, _ = _page_views(browser, file_url, tmp_path / "web_file.png")
@@ -238,12 +268,7 @@ def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_p
             f"the viewer's badge: {lag['badge_s']} s ({lag['badge']!r})"
         )
     for lag in lags:
-        assert lag["shown_s"] is not None, f"no 'T+ ... s' read in the readout: {lag['readout']!r}"
-        lo, hi = (sent - lag["shown_s"] for sent in lag["sent_s"])
-        assert hi >= -1.0, lag  # the page never shows a time not yet sent
-        if lo > LIVE_LAG_BOUND_S:  # behind: the page must say by how much (stream at rtf 1)
-            assert lag["badge_s"] is not None, f"{lo:.0f} s behind, no latency shown: {lag}"
-            assert lo - BADGE_SLACK_S <= lag["badge_s"] <= hi + BADGE_SLACK_S, lag
+        assert not _lag_problem(lag), _lag_problem(lag)
     a, b = lags
     rate = (b["shown_s"] - a["shown_s"]) / (b["wall_s"] - a["wall_s"])
     print(f"the live page drew {rate:.2f} s of mission time per wall second")

@@ -73,6 +73,7 @@ def test_ocr_misreads_of_units_and_dashes():
     assert screen_text.latency_badge("A Software rasterizer --98.6 s latency") == 98.6
     assert screen_text.latency_badge("& Software rasterizer 61.3. s latency < - Q~") == 61.3
     assert screen_text.latency_badge("A Software rasterizer 65.15 latency < - Q~") == 65.1
+    assert screen_text.latency_badge("A Software rasterizer = 5.4.7 s latency < - Q~") == 54.7
     assert screen_text.latency_badge("A Software rasterizer Q~ Search command") is None
     assert screen_text.number("\u22120.5") == -0.5
     assert screen_text.number("2:2") is None and screen_text.number("#0") is None
