@@ -67,7 +67,7 @@ PARAMETERS = {
     ),
     "max_batch": Spec(100, "[states] analysed in one batch when behind", (1, 100000), **RO),
     "queue_depth": Spec(10000, "[messages] flight-state reader queue", (1, 1000000), **RO),
-    "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
+    "summary_file": parameters.SUMMARY_FILE,
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "model": Spec(
         DEFAULT_MODEL,

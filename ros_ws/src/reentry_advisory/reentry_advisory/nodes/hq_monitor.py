@@ -65,7 +65,7 @@ Spec = parameters.Spec
 PARAMETERS = {
     "debounce_s": Spec(1.0, "[s] a Level-3-or-worse change needs this long", (0.0, 3600.0), **RO),
     "look_ahead_s": Spec(60.0, "[s] predicted regions within this horizon", (0.0, 3600.0), **RO),
-    "summary_file": Spec("", "JSON summary written at exit ('' = none)", **RO),
+    "summary_file": parameters.SUMMARY_FILE,
     "queue_depth": Spec(10000, "[messages] modes reader queue", (1, 1000000), **RO),
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "model": Spec(

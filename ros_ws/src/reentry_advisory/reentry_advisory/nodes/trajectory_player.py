@@ -105,7 +105,7 @@ PARAMETERS = {
         **RO,
     ),
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
-    "summary_file": Spec("", "JSON counts written at exit ('' = none)", **RO),
+    "summary_file": parameters.SUMMARY_FILE,
     "end_ack_timeout_s": Spec(
         30.0,
         "[s wall] at the end, wait this long for readers to acknowledge",

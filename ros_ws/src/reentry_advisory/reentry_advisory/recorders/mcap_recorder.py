@@ -155,7 +155,7 @@ PARAMETERS = {
         read_only=True,
     ),
     "overwrite": Spec(True, "replace a bag already in output_path", read_only=True),
-    "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
+    "summary_file": parameters.SUMMARY_FILE,
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "test_delay_s": parameters.TEST_DELAY,
     "run_id": RUN_ID_SPEC,

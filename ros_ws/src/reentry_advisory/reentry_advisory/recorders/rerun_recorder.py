@@ -5,9 +5,8 @@ Subscribes /reentry/stability, /reentry/modes, /reentry/handling_qualities,
 /rosout (every node's log lines, in the advisory text log as ``[node] message`` at their level,
 at the mission time of the latest advisory; counted under /recorder/rosout like the streams) and
 hands each message, converted, to the core's ``reentry_gms.review.recording.ReviewRecording``
-(views and blueprint there),
-with its ROS reception time (rmw ``received_timestamp``, the clock of the bag's log time) for
-the .rrd's ``log_time`` timeline.
+(views and blueprint there), with its ROS reception time (rmw ``received_timestamp``, the clock
+of the bag's log time) for the .rrd's ``log_time`` timeline.
 SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged and reported on
 /diagnostics; the node keeps running.
 
@@ -235,7 +234,7 @@ PARAMETERS = {
         (0.001, 3600.0),
         read_only=True,
     ),
-    "summary_file": Spec("", "JSON summary written at exit ('' = none)", read_only=True),
+    "summary_file": parameters.SUMMARY_FILE,
     "stall_timeout_s": Spec(
         STALL_S,
         "[s wall] an advisory this long after its flight state is late; none for this long: stale",

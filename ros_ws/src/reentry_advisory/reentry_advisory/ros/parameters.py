@@ -87,6 +87,8 @@ class Spec:
 DIAGNOSTICS_PERIOD = Spec(
     1.0, "[s wall] period of the node's /diagnostics status", (0.1, 3600.0), read_only=True
 )
+#: every node's summary_file (written at exit by diagnostics.report_summary)
+SUMMARY_FILE = Spec("", "JSON summary written at exit ('' = none)", read_only=True)
 # tests only: a node made slow on purpose (a recorder per message, the analyzer per state)
 TEST_DELAY = Spec(
     0.0, "[s wall] extra time per message (tests: a slow node)", (0.0, 10.0), read_only=True
