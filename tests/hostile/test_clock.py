@@ -111,6 +111,7 @@ def test_each_node_on_sim_time_survives_a_negative_clock_and_still_answers(ros, 
     from builtin_interfaces.msg import Time
     from rcl_interfaces.srv import GetParameters
     from reentry_advisory.ros import conversions, qos
+    from reentry_advisory.ros.readiness import node_subscribed
     from reentry_msgs.msg import FlightState
     from rosgraph_msgs.msg import Clock
 
@@ -125,13 +126,10 @@ def test_each_node_on_sim_time_survives_a_negative_clock_and_still_answers(ros, 
         n = ros.node
         clock_pub = n.create_publisher(Clock, "/clock", qos.CLOCK)
         state_pub = n.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+        suite.wait_readers(ros, clock_pub, "gms_analyzer", "hq_monitor")
+        suite.wait_readers(ros, state_pub, "gms_analyzer")
         assert ros.spin_until(
-            lambda: (
-                clock_pub.get_subscription_count() >= 2
-                and state_pub.get_subscription_count() >= 1
-                and n.count_publishers("/reentry/handling_qualities") > 0
-            ),
-            60,
+            lambda: node_subscribed(n, "hq_monitor", "/", "/reentry/modes"), 30
         ), analyzer.output + monitor.output
         clock_pub.publish(Clock(clock=conversions.stamp(500.0)))
         suite.spin_for(ros, 0.3)

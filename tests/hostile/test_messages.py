@@ -84,16 +84,12 @@ def test_malformed_plans_states_and_modes_are_counted_and_dropped(ros, domain_id
         plan_pub = n.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED)
         state_pub = n.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
         modes_pub = n.create_publisher(ModalState, "/reentry/modes", qos.STREAM)
-        assert ros.spin_until(
-            lambda: (
-                plan_pub.get_subscription_count() >= 2
-                and state_pub.get_subscription_count() >= 1
-                and modes_pub.get_subscription_count() >= 1
-                and n.count_publishers("/reentry/handling_qualities") > 0
-            ),
-            40,
-        ), analyzer.output + monitor.output
-        suite.spin_for(ros, 0.5)
+        suite.wait_readers(ros, plan_pub, "gms_analyzer", "hq_monitor")
+        suite.wait_readers(ros, state_pub, "gms_analyzer")
+        suite.wait_readers(ros, modes_pub, "hq_monitor")
+        assert ros.spin_until(lambda: n.count_publishers("/reentry/handling_qualities") > 0, 40), (
+            analyzer.output + monitor.output
+        )
         good, bad_plans = _plan_msgs()
         for m in bad_plans:
             plan_pub.publish(m)
@@ -217,7 +213,8 @@ def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_i
             ),
             "/reentry/plan": n.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED),
         }
-        assert ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 30)
+        for p in pubs.values():
+            suite.wait_readers(ros, p, "rerun_recorder")
         traj = load_trajectory(default_trajectory())
 
         def adv(k, **kw):

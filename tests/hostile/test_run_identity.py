@@ -406,12 +406,8 @@ def test_a_replan_from_the_runs_own_player_is_taken_counted_and_shown(ros, domai
     try:
         plan_pub = player.create_publisher(TrajectoryPlan, "/reentry/plan", qos.LATCHED)
         state_pub = player.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
-        assert ros.spin_until(
-            lambda: (
-                plan_pub.get_subscription_count() >= 2 and state_pub.get_subscription_count() >= 1
-            ),
-            60,
-        ), analyzer.output + monitor.output
+        suite.wait_readers(ros, plan_pub, "gms_analyzer", "hq_monitor")
+        suite.wait_readers(ros, state_pub, "gms_analyzer")
         first = conversions.plan_msg(traj, run_id="run-t")
         plan_pub.publish(first)
         suite.wait_plan_analysed(analyzer, monitor)

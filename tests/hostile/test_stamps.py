@@ -21,12 +21,10 @@ def _publisher(ros):
 
 
 def _wait_analyzer(ros, pub, analyzer):
-    n = ros.node
-    assert ros.spin_until(
-        lambda: pub.get_subscription_count() > 0 and n.count_publishers("/reentry/stability") > 0,
-        30,
-    ), analyzer.output
-    suite.spin_for(ros, 0.5)
+    suite.wait_readers(ros, pub, "gms_analyzer")
+    assert ros.spin_until(lambda: ros.node.count_publishers("/reentry/stability") > 0, 30), (
+        analyzer.output
+    )
 
 
 def test_far_future_stamp_in_a_live_run_costs_only_itself(ros, domain_id):

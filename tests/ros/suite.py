@@ -62,6 +62,25 @@ def call(ros, srv_type, name: str, request=None, timeout: float = 20.0):
     return future.result()
 
 
+def wait_readers(ros, pub, *nodes: str, timeout: float = 60.0, namespace: str = "/") -> None:
+    """Until each of ``nodes`` is in the graph with a reader of ``pub``'s topic and ``pub`` has
+    matched every reader the graph shows (the suite's readiness rule), then 0.5 s more: matching is
+    reported on the writer side first. A count alone (``get_subscription_count() >= 1``) is met by
+    the test's own collector on the same topic before the node under test has subscribed."""
+    from reentry_advisory.ros.readiness import node_subscribed, readers_matched
+
+    n = ros.node
+    topic = pub.topic_name
+    assert ros.spin_until(
+        lambda: (
+            all(node_subscribed(n, name, namespace, topic) for name in nodes)
+            and readers_matched(n, pub, len(nodes))
+        ),
+        timeout,
+    ), f"{topic}: {', '.join(nodes)} not subscribed and matched within {timeout} s"
+    spin_for(ros, 0.5)
+
+
 def wait_plan_analysed(*procs: NodeProcess, timeout: float = 60.0) -> None:
     for p in procs:
         p.wait_for_line(lambda line: "plan analysed" in line, timeout=timeout)

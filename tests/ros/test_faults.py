@@ -30,15 +30,11 @@ def test_bad_flight_states_are_counted_and_never_published_as_nan(ros, domain_id
     try:
         pub = ros.node.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
         n = ros.node
+        suite.wait_readers(ros, pub, "gms_analyzer")
         assert ros.spin_until(
-            lambda: (
-                pub.get_subscription_count() > 0
-                and n.count_publishers("/reentry/stability") > 0
-                and n.count_publishers("/reentry/modes") > 0
-            ),
+            lambda: all(n.count_publishers(t) for t in ("/reentry/stability", "/reentry/modes")),
             30,
         ), analyzer.output
-        suite.spin_for(ros, 0.5)  # graph seen: let the endpoints match too
         traj = load_trajectory(default_trajectory())
 
         def state(t, seq, **bad):

@@ -205,7 +205,7 @@ def test_rerun_recorder_counts_and_drops_malformed_advisories(ros, domain_id, tm
         node.wait_for_line(lambda ln: "logging the review" in ln, timeout=60)
         c = suite.collect(ros)
         pub = ros.node.create_publisher(StabilityAdvisory, "/reentry/stability", qos.STREAM)
-        assert ros.spin_until(lambda: pub.get_subscription_count() > 0, 30)
+        suite.wait_readers(ros, pub, "rerun_recorder")
 
         def adv(k, **kw):
             m = StabilityAdvisory(

@@ -27,3 +27,27 @@ def test_drain_is_done_waiting_or_stalled():
     clock.t = 25.1
     assert d.update({"gms_analyzer": 7}) == "stalled"
     assert d.update({}) == "done"
+
+
+def test_a_count_met_by_the_tests_own_collector_is_not_the_analyzer_subscribed(ros, domain_id):
+    """Found: tests waited for ``get_subscription_count() >= 1`` on /reentry/flight_state while
+    their own collector read that topic, so the wait ended before gms_analyzer had subscribed
+    and the one state sent was never answered (CI: "assert []" after 30 s). suite.wait_readers
+    waits for the named node in the graph and every reader matched."""
+    import pytest
+    from reentry_advisory.ros import qos
+    from reentry_msgs.msg import FlightState
+
+    from tests.ros import suite
+
+    suite.collect(ros)
+    pub = ros.node.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+    assert ros.spin_until(lambda: pub.get_subscription_count() >= 1, 10)  # no analyzer running
+    with pytest.raises(AssertionError, match="gms_analyzer not subscribed"):
+        suite.wait_readers(ros, pub, "gms_analyzer", timeout=2.0)
+    analyzer = suite.node("gms_analyzer", domain_id, "use_sim_time:=false")
+    try:
+        suite.wait_readers(ros, pub, "gms_analyzer")
+        assert pub.get_subscription_count() >= 2, analyzer.output
+    finally:
+        analyzer.stop()
