@@ -23,8 +23,6 @@ from reentry_gms.io.trajectory_file import Trajectory, load_trajectory
 from reentry_gms.paths import config_dir, default_trajectory
 from reentry_gms.stability.model import StabilityModel
 
-pytest.importorskip("distributed")
-
 SRC = Path(__file__).resolve().parents[2] / "src"
 CONFIG = config_dir() / "dispersions" / "ghame_aero_mass.yaml"
 N_DRAWS = 24

@@ -22,8 +22,6 @@ from reentry_gms.validation.jsbsim_aircraft import (
 )
 from reentry_gms.validation.jsbsim_run import BodyState, JsbsimGhame
 
-pytest.importorskip("jsbsim")
-
 ALPHA = np.arange(14.0, 46.0 + 1e-9, 0.5)
 MACH = np.arange(10.0, 26.0 + 1e-9, 0.5)
 

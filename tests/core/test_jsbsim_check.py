@@ -22,8 +22,6 @@ from reentry_gms.paths import config_dir
 from reentry_gms.stability.rigid_body import RigidBody
 from reentry_gms.validation.jsbsim_check import check_point
 
-pytest.importorskip("jsbsim")
-
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):

@@ -522,17 +522,6 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
     assert "replaying" in out and "end of recording" in out
 
 
-def _suite_nodes_present() -> str:
-    """'' when the node engineer's analyzer and monitor exist, else why not."""
-    from tests.ros.harness import EXE_DIR
-
-    pkg = Path(__file__).resolve().parents[2] / "ros_ws/src/reentry_advisory/reentry_advisory"
-    for name in ("gms_analyzer", "hq_monitor"):
-        if not (pkg / f"{name}.py").is_file() or not (EXE_DIR / name).is_file():
-            return f"{name} not written yet"
-    return ""
-
-
 def _read_bag(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:
     """rclpy-decoded messages per topic, in file (log-time) order."""
     from rclpy.serialization import deserialize_message
@@ -609,13 +598,10 @@ def test_replay_into_fresh_analyzer_and_monitor_reproduces_recorded_outputs(
 
     from tests.ros.harness import ROOT, ros_env
 
-    why = _suite_nodes_present()
-    if why:
-        pytest.skip(why)
     outputs = ("/reentry/stability", "/reentry/modes", "/reentry/handling_qualities")
     live_bag, replay_bag = tmp_path / "live", tmp_path / "replayed"
     params = ROOT / "config" / "advisory.yaml"
-    common = ("--params-file", str(params)) if params.is_file() else ()
+    common = ("--params-file", str(params))
 
     def analyzer_and_monitor(*extra: str) -> list[NodeProcess]:
         return [
