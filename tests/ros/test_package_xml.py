@@ -39,8 +39,9 @@ def test_node_imports_are_exec_depends_and_test_imports_test_depends():
     pkg = _package("reentry_advisory")
     exec_deps = {d.name for d in pkg.exec_depends}
     test_deps = {d.name for d in pkg.test_depends}
-    node_files = [*(SRC / "reentry_advisory" / "reentry_advisory").glob("*.py")]
+    node_files = [*(SRC / "reentry_advisory" / "reentry_advisory").rglob("*.py")]
     node_files += [*(SRC / "reentry_advisory" / "launch").glob("*.py")]
+    assert {"gms_analyzer.py", "rerun_recorder.py", "launcher.py"} <= {f.name for f in node_files}
     needed = _ros_imports(node_files) - {"reentry_advisory"}
     assert needed and needed <= exec_deps, needed - exec_deps
     test_files = [*(ROOT / "tests").rglob("*.py")]
