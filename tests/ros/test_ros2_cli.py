@@ -54,15 +54,22 @@ class Cli:
         )
 
     def topic_info(self, topic: str, publishers: int = 1, subscriptions: int = 0) -> str:
-        """ros2 topic info -v once it shows this many endpoints (a --no-daemon query sees only
-        what discovery has found so far), within 60 s."""
+        """ros2 topic info -v once it shows this many endpoints, each with its node's name (a
+        --no-daemon query sees only what discovery has found so far: an endpoint can show up
+        before its participant's node names, as ``_NODE_NAME_UNKNOWN_``), within 60 s."""
         deadline = time.monotonic() + 60
         while True:
             r = self.run("topic", "info", "--no-daemon", "-v", topic)
             counts = [
                 int(x) for x in re.findall(r"(?:Publisher|Subscription) count: (\d+)", r.stdout)
             ]
-            if len(counts) == 2 and counts[0] >= publishers and counts[1] >= subscriptions:
+            named = "_NODE_NAME_UNKNOWN_" not in r.stdout
+            if (
+                named
+                and len(counts) == 2
+                and counts[0] >= publishers
+                and counts[1] >= subscriptions
+            ):
                 return r.stdout
             if time.monotonic() > deadline:
                 raise AssertionError(f"ros2 topic info {topic}: {r.stdout}{r.stderr}")
