@@ -285,22 +285,23 @@ class ExtendedGhameAero(GhameAero):
         n0, n1, n2 = (shapes.spline(ALPHA_EDGE_DEG, k) for k in (0, 1, 2))
         first = self.mach.size - shapes.mach.size
         a, na = self.alpha_deg, self.alpha_deg.size
+        y = np.stack([self.table_values[q] for q in QUANTITIES], axis=1)  # (na, nq, nj)
+        ca = np.full(y.shape[1:], -1.0 / TAU_DEG)  # below Mach 3 (no panel shape): the taper's
+        cb = np.zeros(y.shape[1:])
         for iq, q in enumerate(QUANTITIES):
-            for j in range(self.mach.size):  # below Mach 3 (no panel shape): the taper's
-                y = self.table_values[q][:, j]
-                k = j - first
-                form = PRIMARY_FORM[q] if j >= first else "taper"
-                if form == "slope":
-                    ca, cb = n2[iq, k] / n1[iq, k], 0.0
-                elif form == "value":
-                    b = y[-1] / n0[iq, k]
-                    ca, cb = -1.0 / TAU_DEG, b * (n2[iq, k] + n1[iq, k] / TAU_DEG)
-                else:
-                    ca, cb = -1.0 / TAU_DEG, 0.0
-                s0, s1 = (CubicSpline(a, y, bc_type=("natural", (2, c)))(a[-1], 1) for c in (0, 1))
-                c2 = (ca * s0 + cb) / (1.0 - ca * (s1 - s0))
-                spline = CubicSpline(a, y, bc_type=("natural", (2, c2)))
-                self._coef[iq, j, 1:na, :] = spline.c[::-1, :].T
+            if PRIMARY_FORM[q] == "slope":
+                ca[iq, first:] = n2[iq] / n1[iq]
+            elif PRIMARY_FORM[q] == "value":
+                b = y[-1, iq, first:] / n0[iq]
+                cb[iq, first:] = b * (n2[iq] + n1[iq] / TAU_DEG)
+        # the spline is linear in its end curvature: two solves give the slope's dependence
+        s0, s1 = (
+            CubicSpline(a, y, bc_type=("natural", (2, np.full(ca.shape, c))))(a[-1], 1)
+            for c in (0.0, 1.0)
+        )
+        c2 = (ca * s0 + cb) / (1.0 - ca * (s1 - s0))
+        spline = CubicSpline(a, y, bc_type=("natural", (2, c2)))
+        self._coef[:, :, 1:na, :] = spline.c[::-1].transpose(2, 3, 1, 0)
 
     def _blend(self, lee: str, forms: str) -> _Blend:
         """The blend of one lee-side law and alpha-form set (built on first use)."""
