@@ -21,6 +21,7 @@ import importlib
 import importlib.util
 import os
 import sys
+import types
 import warnings
 from dataclasses import dataclass
 from typing import Protocol
@@ -77,7 +78,13 @@ def _coesa76_module():
     builds a StabilityModel); coesa76 needs only numpy and pkg_resources (1.1 s). The package is
     registered unexecuted while the submodule is imported and called (coesa76 finds its data
     through ``resource_filename('pyatmos', ...)``, which imports the package), and removed after
-    with its submodules, so a later ``import pyatmos`` elsewhere runs in full as usual."""
+    with its submodules, so a later ``import pyatmos`` elsewhere runs in full as usual.
+
+    ``pkg_resources`` (setuptools' deprecated resource API) is the other 0.3-0.5 s: importing it
+    scans every installed distribution, for one call, ``resource_filename('pyatmos', 'data/')``.
+    Unless it is imported already, that call is answered from the package's directory
+    (:func:`_package_file`, what pkg_resources returns for a package on the file system) by a
+    module registered for the import and removed with pyatmos'."""
     # If pyatmos' __init__ does run: no IERS download (needed only by its NRLMSISE/JB2008
     # models, never by coesa76); this machine and CI run offline.
     os.environ.setdefault("ENABLE_IERS_LOAD", "false")
@@ -91,11 +98,27 @@ def _coesa76_module():
         if spec is None:
             raise ModuleNotFoundError("pyatmos is not installed (requirements/lock.txt)")
         sys.modules["pyatmos"] = importlib.util.module_from_spec(spec)
+        shim = "pkg_resources" not in sys.modules
+        if shim:
+            resources = types.ModuleType("pkg_resources")
+            resources.resource_filename = _package_file
+            sys.modules["pkg_resources"] = resources
         try:
             yield importlib.import_module(name)
         finally:
             for key in [k for k in sys.modules if k == "pyatmos" or k.startswith("pyatmos.")]:
                 del sys.modules[key]
+            if shim:
+                del sys.modules["pkg_resources"]
+
+
+def _package_file(package: str, resource: str) -> str:
+    """The file-system path of ``resource`` ('/'-separated) inside installed ``package``, as
+    ``pkg_resources.resource_filename`` gives it for a package unpacked on disk."""
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError(f"{package} is not an installed package")
+    return os.path.join(list(spec.submodule_search_locations)[0], *resource.split("/"))
 
 
 def coesa76_raw(altitude_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -97,3 +97,28 @@ def test_ussa76_does_not_import_pyatmos_heavy_models():
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_coesa76_finds_its_data_without_importing_pkg_resources():
+    """pkg_resources took 0.3-0.5 s of every model build (it scans every installed
+    distribution) for one ``resource_filename('pyatmos', 'data/')``: that call is answered from
+    the package's directory, the same path pkg_resources gives, and nothing is left registered
+    (a later ``import pkg_resources`` is the real one). With pkg_resources imported first, it is
+    the one used, and the densities are the same."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from reentry_gms.atmosphere import _package_file, coesa76_raw\n"
+        "rho = coesa76_raw([80_000.0, 300_000.0])[0]\n"
+        "assert 'pkg_resources' not in sys.modules and 'pyatmos' not in sys.modules\n"
+        "import pkg_resources\n"
+        "assert hasattr(pkg_resources, 'working_set')  # the real one\n"
+        "real = pkg_resources.resource_filename('pyatmos', 'data/')\n"
+        "ours = _package_file('pyatmos', 'data/')\n"
+        "assert ours == real, (ours, real)\n"
+        "assert (coesa76_raw([80_000.0, 300_000.0])[0] == rho).all()\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
