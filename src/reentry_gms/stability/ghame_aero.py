@@ -138,18 +138,24 @@ class GhameAero:
         # 1..8 the table's cells, 9 above 21 deg. Local variable u = alpha - left edge [deg].
         self._edges = np.concatenate([[a[0]], a[:-1], [a[-1]]])  # left edge of each interval
         coef = np.zeros((len(QUANTITIES), self.mach.size, na + 1, 4))
+        # one natural spline through every (quantity, column) at once: each column is solved on
+        # its own, so the pieces are those of one spline per column
+        spline = CubicSpline(
+            a, np.stack([values[q] for q in QUANTITIES], axis=1), bc_type="natural"
+        )
+        coef[:, :, 1:na, :] = spline.c[::-1].transpose(2, 3, 1, 0)  # ascending powers
+        edge_value = {0: spline(a[0]), na: spline(a[-1])}  # (nq, nj)
+        end_slope = spline(a[-1], 1)
         fits: list[FitColumn] = []
         for iq, q in enumerate(QUANTITIES):
             d = self.fit_degree[q]
             for j in range(self.mach.size):
                 y = values[q][:, j]
-                spline = CubicSpline(a, y, bc_type="natural")
-                coef[iq, j, 1:na, :] = spline.c[::-1, :].T  # ascending powers
                 p = np.polyfit(a, y, d)
                 res = y - np.polyval(p, a)
                 for idx, edge in ((0, a[0]), (na, a[-1])):
                     # Taylor coefficients of p about the edge; constant term = table edge value
-                    c = [spline(edge)] + [
+                    c = [edge_value[idx][iq, j]] + [
                         np.polyval(np.polyder(p, k), edge) / math.factorial(k) for k in (1, 2, 3)
                     ]
                     coef[iq, j, idx, :] = c
@@ -161,7 +167,7 @@ class GhameAero:
                         tuple(float(x) for x in p),
                         float(np.sqrt(np.mean(res**2))),
                         float(np.max(np.abs(res))),
-                        float(spline(a[-1], 1)),
+                        float(end_slope[iq, j]),
                         float(np.polyval(np.polyder(p), a[-1])),
                     )
                 )
