@@ -84,10 +84,7 @@ def test_ussa76_does_not_import_pyatmos_heavy_models():
     """Found: building a StabilityModel imported all of pyatmos (astropy, pandas, numba for its
     NRLMSISE-00/JB2008 models: 7-16 s of every node's start on the loaded machine). Only its
     coesa76 module is imported now, and removed after, so a full ``import pyatmos`` would run."""
-    import subprocess
-    import sys
-
-    code = (
+    _in_a_fresh_interpreter(
         "import sys\n"
         "from reentry_gms.atmosphere import USSA76\n"
         "rho = USSA76()(80_000.0).density[0]\n"
@@ -95,8 +92,6 @@ def test_ussa76_does_not_import_pyatmos_heavy_models():
         "assert not heavy and 'pyatmos' not in sys.modules, heavy\n"
         "assert 1e-5 < rho < 3e-5, rho\n"
     )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
 
 
 def test_coesa76_finds_its_data_without_importing_pkg_resources():
@@ -105,10 +100,7 @@ def test_coesa76_finds_its_data_without_importing_pkg_resources():
     the package's directory, the same path pkg_resources gives, and nothing is left registered
     (a later ``import pkg_resources`` is the real one). With pkg_resources imported first, it is
     the one used, and the densities are the same."""
-    import subprocess
-    import sys
-
-    code = (
+    _in_a_fresh_interpreter(
         "import sys\n"
         "from reentry_gms.atmosphere import _package_file, coesa76_raw\n"
         "rho = coesa76_raw([80_000.0, 300_000.0])[0]\n"
@@ -120,5 +112,12 @@ def test_coesa76_finds_its_data_without_importing_pkg_resources():
         "assert ours == real, (ours, real)\n"
         "assert (coesa76_raw([80_000.0, 300_000.0])[0] == rho).all()\n"
     )
+
+
+def _in_a_fresh_interpreter(code: str) -> None:
+    """Run ``code`` in a new Python (what it imports is not this test process's)."""
+    import subprocess
+    import sys
+
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
