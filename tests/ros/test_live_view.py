@@ -189,7 +189,6 @@ def _live_ready(png: bytes) -> bool:
     return not [m for m in missing if m not in levels] and len(levels) < 2
 
 
-@pytest.mark.slow
 def _lag_problem(lag: dict) -> str:
     """What is wrong with one reading of the live page's lag ('' if nothing): the readout's T+
     must be read, never ahead of the stream, and when the page is behind, the viewer's badge must
@@ -220,6 +219,7 @@ def _read_lag(page, stream, path, tries: int = 3) -> dict:
     return lag
 
 
+@pytest.mark.slow
 def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_path):
     """Live: a review paced at real time streams (its GrpcSink) into `rerun --serve-web` on
     127.0.0.1, as the rerun_recorder does under `launch --view`; headless Chromium opens the

@@ -97,7 +97,7 @@ BATCH_TICK_S = 1.0
 (Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
-"""rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
+"""The cockpit bars: the past, the current instant, the look-ahead (the minimum: MIN_COLOR)."""
 
 
 class ReviewRecording:

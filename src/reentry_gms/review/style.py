@@ -51,6 +51,7 @@ P_MEANING = (
     "Eq. 4.29 second-order parameter: > 0, the second-order alpha motion decays; "
     "not the verdict, which is from the roots"
 )
+# rcl_interfaces/msg/Log levels -> Rerun TextLog levels
 ROS_LOG_LEVELS = {10: "DEBUG", 20: "INFO", 30: "WARN", 40: "ERROR", 50: "CRITICAL"}
 
 
