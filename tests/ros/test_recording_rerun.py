@@ -163,12 +163,7 @@ def test_review_rrd_has_expected_entities_rows_and_values(tmp_path):
     assert "height P - 0.40" in text and "0 < P < 0.40" in text, text
     assert bars["mission_time"].to_pylist()[-1].total_seconds() == steps[-1][0].mission_time
     # every entry (the dataframe view keeps one row per instant; chunks hold them all)
-    log = [
-        x[0]
-        for ch in reader.stream()
-        if ch.entity_path == "/advisory"
-        for x in ch.to_record_batch().column("TextLog:text").to_pylist()
-    ]
+    log = [text for text, _, _ in _text_log(path, "/advisory")]
     assert len(log) == review.events
     assert log[0].startswith("advisory started at T+ 0.0 s")
     assert any("phugoid: L3 region entered" in x for x in log)
@@ -276,20 +271,8 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
     assert rows["/advisory"] >= 2
     # /rosout: every line logged as "[node] message" at its level, each marked under
     # /recorder/rosout (what the launcher counts); the early one at the first advisory's time
-    lines = [
-        (x[0], lv[0], t)
-        for ch in RrdReader(str(path)).stream()
-        if ch.entity_path == "/advisory/ros"
-        for x, lv, t in zip(
-            ch.to_record_batch().column("TextLog:text").to_pylist(),
-            ch.to_record_batch().column("TextLog:level").to_pylist(),
-            ch.to_record_batch().column("mission_time").to_pylist(),
-            strict=True,
-        )
-    ]
-    assert ("[test_source] a warning before the flight", "WARN", t0) in [
-        (a, b, c.total_seconds()) for a, b, c in lines
-    ], lines
+    lines = _text_log(path, "/advisory/ros")
+    assert ("[test_source] a warning before the flight", "WARN", t0) in lines, lines
     first = {}
     for ch in RrdReader(str(path)).stream():
         b = ch.to_record_batch()
@@ -298,11 +281,10 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
             if ts:
                 first[ch.entity_path] = min(first.get(ch.entity_path, np.inf), min(ts))
     assert min(first.values()) == t0, sorted(first.items(), key=lambda e: e[1])[:3]
-    assert [s for x, s in _texts(path) if x.startswith("test_node: entered")] == [t0], _texts(path)
+    log = _text_log(path, "/advisory")
+    assert [t for x, _, t in log if x.startswith("test_node: entered")] == [t0], log
     assert any(a.startswith("[rerun_recorder] logging the review") for a, _, _ in lines), lines
-    mid = [
-        c.total_seconds() for a, b, c in lines if a == "[test_source] mid-flight" and b == "INFO"
-    ]
+    mid = [t for a, b, t in lines if a == "[test_source] mid-flight" and b == "INFO"]
     # published with the step at 30 s; stamped with the latest advisory the recorder had
     # processed, which on a loaded machine lags or leads the test's publishing (46.5 s seen)
     assert len(mid) == 1 and t0 < mid[0] <= t0 + 0.5 * (n - 1), lines
@@ -310,17 +292,22 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
     RrdReader(str(path)).store()  # footer present: finished cleanly
 
 
-def _texts(path) -> list[tuple[str, float]]:
-    """(text, mission time [s]) of every /advisory TextLog entry in the file."""
+def _text_log(path, entity: str) -> list[tuple[str, str, float]]:
+    """(text, level, mission time [s]) of every TextLog row of ``entity`` in the file."""
     from rerun.chunk import RrdReader
 
     out = []
     for ch in RrdReader(str(path)).stream():
         b = ch.to_record_batch()
-        if ch.entity_path == "/advisory" and "TextLog:text" in b.schema.names:
-            times = [d.total_seconds() for d in b.column("mission_time").to_pylist()]
+        if ch.entity_path == entity and "TextLog:text" in b.schema.names:
             out += [
-                (x[0], s) for x, s in zip(b.column("TextLog:text").to_pylist(), times, strict=True)
+                (x[0], lv[0], t.total_seconds())
+                for x, lv, t in zip(
+                    b.column("TextLog:text").to_pylist(),
+                    b.column("TextLog:level").to_pylist(),
+                    b.column("mission_time").to_pylist(),
+                    strict=True,
+                )
             ]
     return out
 
