@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.ros import suite
 from tests.ros.harness import NodeProcess
 
 SUITE = (
@@ -176,12 +177,10 @@ def _publish_run(ros, pubs, n: int, period: float = 0.004) -> dict[str, list]:
 
 
 def _wait_matched(ros, pubs, timeout=20.0) -> None:
-    """Until every publisher has matched the recorder, then 0.5 s more: matching is reported on
-    the writer side first, and a volatile sample sent before the reader side matched is lost."""
-    assert ros.spin_until(
-        lambda: all(p.get_subscription_count() >= 1 for p in pubs.values()), timeout=timeout
-    ), "recorder did not match every topic"
-    ros.spin_until(lambda: False, timeout=0.5)
+    """Until every publisher has matched the mcap_recorder (suite.wait_readers: a volatile sample
+    sent before the reader side matched is lost)."""
+    for p in pubs.values():
+        suite.wait_readers(ros, p, "mcap_recorder", timeout=timeout)
 
 
 def _read_mcap_ros2(mcap: Path) -> dict[str, list]:

@@ -14,6 +14,7 @@ from reentry_gms.review import steps as review_steps
 from reentry_gms.review import style as review_style
 from reentry_gms.review.axes import readable_range
 from reentry_gms.review.cockpit import cockpit_frames_expected
+from tests.ros import suite
 from tests.ros.harness import ROOT, NodeProcess
 
 
@@ -220,8 +221,8 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
 
     rosout = ros.node.create_publisher(Log, "/rosout", qos.ROSOUT)
     diag = ros.node.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
-    assert ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 20)
-    ros.spin_until(lambda: False, timeout=0.5)
+    for p in pubs.values():
+        suite.wait_readers(ros, p, "rerun_recorder", timeout=20)
     # a node's log line and status before the first advisory: in the text log at the first
     # advisory's time, never at T+0 (the run starts mid-entry at T0: nothing earlier on any
     # timeline, so the review's plots span the flight, not 0..T0 with the data at the right)
@@ -376,8 +377,8 @@ def test_rrd_timelines_line_up_with_the_bag(ros, domain_id, tmp_path):
     rrn.wait_for_line(lambda ln: "logging the review" in ln, timeout=60)
     pub = ros.node.create_publisher(StabilityAdvisory, "/reentry/stability", qos.STREAM)
     fpub = ros.node.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
-    assert ros.spin_until(lambda: pub.get_subscription_count() >= 2, 30)
-    assert ros.spin_until(lambda: fpub.get_subscription_count() >= 2, 30)
+    for p in (pub, fpub):
+        suite.wait_readers(ros, p, "mcap_recorder", "rerun_recorder", timeout=30)
     n = 40
     for k in range(n):
         t = 1000.25 + 0.5 * k
