@@ -5,6 +5,11 @@ SHELL := /bin/bash
 ROOT := $(CURDIR)
 VENV := $(ROOT)/.venv
 ENV := set +u; source $(ROOT)/scripts/env.sh; set -u
+# Every node, recorder and CLI is a new Python process that imports ~100 of our modules. Where
+# PYTHONDONTWRITEBYTECODE is set (as in the image this project is built and tested on) nothing caches their bytecode, and
+# each process compiles them again: ~0.45 CPU-s per process. So run/test/bench write it first
+# (compileall writes regardless of that variable; ~0.2 s when up to date).
+BYTECODE := python -m compileall -q -j 0 $(ROOT)/src $(ROOT)/ros_ws/src >/dev/null
 STAMP := $(VENV)/.reentry-setup.pip
 SETUP_INPUTS := requirements/lock.txt pyproject.toml scripts/setup.sh scripts/build_ws.sh scripts/build_ros2_cli.sh $(shell find ros_ws/src -type f -not -path '*/__pycache__/*' 2>/dev/null)
 
@@ -19,6 +24,7 @@ ros_ws/install/.setup-done: $(SETUP_INPUTS)
 # make run: the whole entry on embedded defaults (launcher: all nodes as separate processes).
 run: setup
 	$(ENV)
+	$(BYTECODE)
 	reentry-advisory launch $(RUN_ARGS)
 
 # make test: pytest over tests/ (core unit tests and ROS integration tests). Exit 5 (no tests) fails.
@@ -28,6 +34,7 @@ run: setup
 PYTEST_PARALLEL ?= -n 2 --dist loadfile
 test: setup
 	$(ENV)
+	$(BYTECODE)
 	cd $(ROOT)
 	rc=0; python -m pytest $(PYTEST_PARALLEL) $(PYTEST_ARGS) || rc=$$?
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi
@@ -35,15 +42,18 @@ test: setup
 
 test-core: setup
 	$(ENV)
+	$(BYTECODE)
 	python -m pytest tests/core $(PYTEST_ARGS)
 
 test-ros: setup
 	$(ENV)
+	$(BYTECODE)
 	python -m pytest tests/ros $(PYTEST_ARGS)
 
 # make bench: the benchmark suite (not part of make test) -> bench/out/results.json
 bench: setup
 	$(ENV)
+	$(BYTECODE)
 	python bench/run.py $(BENCH_ARGS)
 
 lint: setup

@@ -51,3 +51,47 @@ def test_a_count_met_by_the_tests_own_collector_is_not_the_analyzer_subscribed(r
         assert pub.get_subscription_count() >= 2, analyzer.output
     finally:
         analyzer.stop()
+
+
+def test_a_recorder_on_sim_time_is_subscribed_only_with_its_streams(ros):
+    """A node started with use_sim_time is in the graph with its /clock subscription from its
+    first moment. "Any subscription" was the launch's rule for the recorders, met before they had
+    subscribed to what they record (test_run_accounting: a late-subscribing rerun_recorder lost
+    every state). Each recorder is subscribed once the graph shows all its SUBSCRIBED_TO topics,
+    and those are the streams it records."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    from reentry_advisory.recorders.rerun_recorder import RerunRecorder
+    from reentry_advisory.recorders.runtime import SUITE_TOPICS
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.readiness import SUBSCRIBED_TO, node_subscribed
+
+    streams = {t for t, (_, _, profile) in SUITE_TOPICS.items() if profile is qos.STREAM}
+    assert set(SUBSCRIBED_TO["mcap_recorder"]) == streams  # mcap_recorder records every suite topic
+    assert RerunRecorder.TOPICS == SUBSCRIBED_TO["rerun_recorder"]
+
+    rec = rclpy.create_node(
+        "rerun_recorder",
+        context=ros.node.context,
+        parameter_overrides=[Parameter("use_sim_time", value=True)],
+    )
+    try:
+        graph = ros.node
+
+        def subs() -> set[str]:
+            try:
+                return {
+                    t for t, _ in graph.get_subscriber_names_and_types_by_node(rec.get_name(), "/")
+                }
+            except Exception:  # noqa: BLE001 (not in the graph yet)
+                return set()
+
+        assert ros.spin_until(lambda: subs() == {"/clock"}, 10), subs()
+        assert not node_subscribed(graph, "rerun_recorder", "/")
+        assert node_subscribed(graph, "rerun_recorder", "/", "/clock")
+        for topic in RerunRecorder.TOPICS:
+            msg_type = SUITE_TOPICS[topic][0]
+            rec.create_subscription(msg_type, topic, lambda _m: None, qos.STREAM)
+        assert ros.spin_until(lambda: node_subscribed(graph, "rerun_recorder", "/"), 10), subs()
+    finally:
+        rec.destroy_node()

@@ -226,6 +226,24 @@ def _wait_output(proc: subprocess.Popen, text: str, lines: list[str], timeout: f
     raise AssertionError(f"no {text!r} in the launcher's output:\n{''.join(lines)}")
 
 
+def test_a_recorder_that_subscribes_late_holds_the_play_and_misses_no_state(tmp_path):
+    """rerun_recorder opens its file, then waits 8 s before it subscribes (test_start_delay_s),
+    longer than the analyzer and the monitor take to get ready. Started with use_sim_time, it
+    is in the graph with its /clock subscription from its first moment, and that was all the
+    launch's readiness looked for. Found: play began 5.5 s after start, the window was over before
+    the recorder subscribed, "rerun_recorder had received 0 of 351 /reentry/flight_state no
+    progress for 60 s" on all four streams, LOSS, exit 1; the states were acknowledged by every
+    reader the player had matched. A start slower by less than the window gives the partial
+    "received N of M" seen in full-suite runs. The launch waits for each recorder's stream
+    subscriptions now (readiness.SUBSCRIBED_TO)."""
+    out = tmp_path / "run"
+    window = ("--start-time", "300", "--end-time", "370", "--rtf", "20", "--no-standby")
+    r = _launch(out, *window, "--node-param", "rerun_recorder:test_start_delay_s:=8.0")
+    assert_complete(r, out, 351)
+    ready = next(ln for ln in r.stdout.splitlines() if "all nodes ready after" in ln)
+    assert float(ready.split("after ")[1].split(" s")[0]) >= 8.0, ready
+
+
 def test_sigkilled_recorder_gives_loss_exit_1_and_recover_keeps_its_promise(tmp_path):
     """kill -9 of mcap_recorder mid-entry: the advisory keeps running (every state answered),
     the run ends with LOSS lines for the bag and exit 1, and `mcap recover` gets back every

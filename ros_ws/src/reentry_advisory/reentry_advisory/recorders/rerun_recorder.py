@@ -23,6 +23,7 @@ bars/readout once per mission second; 0 = every step), cockpit_p_ref (0.5: the b
 P, bars are P - cockpit_p_ref; 0 <= value < 1.25, else exit 2), flush_interval [s wall] (1.0:
 buffered series are sent to the file at least this often), summary_file (JSON counts at exit),
 diagnostics_period_s [s wall], test_delay_s (tests only: extra seconds per message),
+test_start_delay_s (tests only: extra seconds between opening the file and subscribing),
 live_url ('': none; a ``rerun+http://127.0.0.1:PORT/proxy`` URL streams the same recording,
 blueprint included, to a Rerun server/web viewer as well: ``reentry-advisory launch --view``).
 Like mcap_recorder, the first SIGINT/SIGTERM drains what is queued, then finishes the file.
@@ -59,6 +60,7 @@ from reentry_advisory.ros.batching import take_more
 from reentry_advisory.ros.diagnostics import level_value, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
+from reentry_advisory.ros.readiness import SUBSCRIBED_TO
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC
 from reentry_gms.advisory import input_checks as checks
 from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, check_p_ref
@@ -243,6 +245,7 @@ PARAMETERS = {
     ),
     "diagnostics_period_s": parameters.DIAGNOSTICS_PERIOD,
     "test_delay_s": parameters.TEST_DELAY,
+    "test_start_delay_s": parameters.TEST_START_DELAY,
     "live_url": Spec(
         "", "gRPC URL of a Rerun viewer to stream to as well ('' = none)", read_only=True
     ),  # fmt: skip
@@ -251,12 +254,7 @@ PARAMETERS = {
 
 
 class RerunRecorder(Node):
-    TOPICS = (
-        "/reentry/stability",
-        "/reentry/modes",
-        "/reentry/handling_qualities",
-        "/reentry/flight_state",
-    )
+    TOPICS = SUBSCRIBED_TO["rerun_recorder"]  # what the launch waits for before it plays
 
     def __init__(self) -> None:
         super().__init__("rerun_recorder")
@@ -299,6 +297,8 @@ class RerunRecorder(Node):
         except Exception as exc:  # noqa: BLE001 (rerun raises its own types for I/O errors)
             self.error = f"cannot open {self.output}: {exc}"
             self.get_logger().error(f"{self.error}; not recording (the suite keeps running)")
+        if p["test_start_delay_s"] > 0:
+            time.sleep(p["test_start_delay_s"])  # test only: a slow start, file open, no reader
         deep = recording_qos(qos.STREAM)
         handlers = (
             (StabilityAdvisory, advisory_problem, self._log_stability),

@@ -93,6 +93,12 @@ SUMMARY_FILE = Spec("", "JSON summary written at exit ('' = none)", read_only=Tr
 TEST_DELAY = Spec(
     0.0, "[s wall] extra time per message (tests: a slow node)", (0.0, 10.0), read_only=True
 )
+TEST_START_DELAY = Spec(
+    0.0,
+    "[s wall] extra time before the node subscribes (tests: a slow start)",
+    (0.0, 60.0),
+    read_only=True,
+)
 
 
 def declare(node: Node, specs: Mapping[str, Spec]) -> dict[str, object]:

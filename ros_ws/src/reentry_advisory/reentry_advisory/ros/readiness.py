@@ -1,6 +1,6 @@
-"""The suite's two waiting rules, written once: "subscribed" (a node is in the graph with its
-subscriptions, a publisher has matched every reader the graph shows) and "drained" (counts
-catching up with what they must reach, or stalled).
+"""The suite's two waiting rules, written once: "subscribed" (a node is in the graph with the
+subscriptions it is there for, a publisher has matched every reader the graph shows) and
+"drained" (counts catching up with what they must reach, or stalled).
 
 Used by the player (wait_for_subscribed, its flight-state readers, its exit when drained), the
 bag replay (its /clock readers), the launch's supervisor (readiness before play, the drain of
@@ -11,15 +11,43 @@ from __future__ import annotations
 import time
 from collections.abc import Hashable, Mapping
 
+# What "subscribed" means for each node of the suite: the graph shows it with a subscription to
+# every one of these topics (relative to the suite's namespace). Not just "any subscription": a
+# node started with use_sim_time is in the graph with its /clock subscription from its first
+# moment, before its constructor has made the ones that matter (a recorder opens its file first).
+SUBSCRIBED_TO: dict[str, tuple[str, ...]] = {
+    "gms_analyzer": ("/reentry/flight_state",),
+    "hq_monitor": ("/reentry/modes",),
+    "rerun_recorder": (
+        "/reentry/stability",
+        "/reentry/modes",
+        "/reentry/handling_qualities",
+        "/reentry/flight_state",
+    ),
+    "mcap_recorder": (
+        "/reentry/flight_state",
+        "/reentry/fix",
+        "/reentry/stability",
+        "/reentry/modes",
+        "/reentry/handling_qualities",
+    ),
+}
+
 
 def node_subscribed(node, name: str, namespace: str, topic: str | None = None) -> bool:
-    """Node ``name`` in ``namespace`` is in ``node``'s graph with a subscription (to ``topic``,
-    a fully qualified name, if given)."""
+    """Node ``name`` in ``namespace`` is in ``node``'s graph with a subscription to ``topic`` (a
+    fully qualified name) if given, else to each of its SUBSCRIBED_TO topics (any subscription
+    for a node not listed there)."""
     try:
         subs = node.get_subscriber_names_and_types_by_node(name, namespace or "/")
     except Exception:  # noqa: BLE001 (rclpy raises when the node is not in the graph yet)
         return False
-    return bool(subs) if topic is None else any(t == topic for t, _ in subs)
+    have = {t for t, _ in subs}
+    if topic is not None:
+        return topic in have
+    prefix = "" if namespace in ("", "/") else namespace.rstrip("/")
+    need = SUBSCRIBED_TO.get(name)
+    return bool(have) if need is None else all(prefix + t in have for t in need)
 
 
 def readers_matched(node, pub, at_least: int = 0) -> bool:

@@ -60,9 +60,9 @@ class SuiteGraph:
         while time.monotonic() < deadline:
             ex.spin_once(timeout_sec=max(0.0, min(0.05, deadline - time.monotonic())))
 
-    def _subscribed(self, node_name: str, topic: str | None) -> bool:
+    def _subscribed(self, node_name: str) -> bool:
         _, _, node, _ = self.ros
-        return node_subscribed(node, node_name, self.ns, None if topic is None else self.ns + topic)
+        return node_subscribed(node, node_name, self.ns)
 
     def _spare_ready(self, name: str) -> bool:
         """The standby's hidden node is in the graph: prepared, its participant discovered."""
@@ -73,14 +73,10 @@ class SuiteGraph:
 
     def _wait_ready(self, recorders: list[str]) -> None:
         deadline = time.monotonic() + self.opts.ready_timeout_s
-        need = {
-            "gms_analyzer": "/reentry/flight_state",
-            "hq_monitor": "/reentry/modes",
-            **dict.fromkeys(recorders),
-        }
         while True:
             self._check_alive()
-            pending = [n for n, topic in need.items() if not self._subscribed(n, topic)]
+            need = ("gms_analyzer", "hq_monitor", *recorders)
+            pending = [n for n in need if not self._subscribed(n)]
             pending += [
                 f"{n} (plan analysis)"
                 for n in ("gms_analyzer", "hq_monitor")
