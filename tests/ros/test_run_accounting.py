@@ -242,6 +242,8 @@ def test_a_recorder_that_subscribes_late_holds_the_play_and_misses_no_state(tmp_
     assert_complete(r, out, 351)
     ready = next(ln for ln in r.stdout.splitlines() if "all nodes ready after" in ln)
     assert float(ready.split("after ")[1].split(" s")[0]) >= 8.0, ready
+    player = (out / "logs" / "trajectory_player.log").read_text()
+    assert "with 3 flight-state subscriber(s)" in player, player  # analyzer and both recorders
 
 
 def test_sigkilled_recorder_gives_loss_exit_1_and_recover_keeps_its_promise(tmp_path):

@@ -309,6 +309,9 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         o = self.opts
         p = ["start_paused:=true", "exit_at_end:=true", "loop:=false"]
         p.append("wait_for_ready:=[gms_analyzer,hq_monitor]")
+        if self.recorders:  # in the player's own graph too: discovery reaches each participant
+            # in its own time, and the player's writer must have matched the recorders' readers
+            p.append(f"wait_for_subscribed:=[{','.join(n for n, _ in self.recorders)}]")
         p.append(f"end_ack_timeout_s:={float(o.record_timeout_s)!r}")
         if o.trajectory:
             p.append(f"trajectory_file:={Path(o.trajectory).resolve()}")
