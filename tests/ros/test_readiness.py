@@ -95,3 +95,43 @@ def test_a_recorder_on_sim_time_is_subscribed_only_with_its_streams(ros):
         assert ros.spin_until(lambda: node_subscribed(graph, "rerun_recorder", "/"), 10), subs()
     finally:
         rec.destroy_node()
+
+
+def test_writers_matched_waits_for_the_named_readers_in_the_nodes_own_graph(ros):
+    """The producers' rule before their first message (player) or their ``ready`` (analyzer,
+    monitor): the named recorders in this node's own graph subscribed, and every reader its
+    writers' topics show there matched. Found without it: a player that started with 3 of the
+    4 flight-state readers it matched later, the rerun_recorder 7 states short, and an hq_monitor
+    whose first 10 answers that recorder never got."""
+    import rclpy
+    from reentry_advisory.recorders.runtime import SUITE_TOPICS
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.readiness import SUBSCRIBED_TO, WritersMatched
+    from reentry_msgs.msg import HandlingQualities
+
+    hq = ros.node.create_publisher(HandlingQualities, "/reentry/handling_qualities", qos.STREAM)
+    gate = WritersMatched(ros.node, [hq], ["rerun_recorder", ""], grace_s=3.0)
+    assert gate.names == ["rerun_recorder"]
+    ros.spin_until(lambda: False, timeout=0.3)
+    assert gate.pending() == ["rerun_recorder"] and not gate()
+    rec = rclpy.create_node("rerun_recorder", context=ros.node.context)
+    try:
+        for topic in SUBSCRIBED_TO["rerun_recorder"]:
+            rec.create_subscription(SUITE_TOPICS[topic][0], topic, lambda _m: None, qos.STREAM)
+        assert ros.spin_until(gate, 10), (gate.pending(), hq.get_subscription_count())
+        assert hq.get_subscription_count() == 1  # matched, not the grace
+    finally:
+        rec.destroy_node()
+
+
+def test_ready_when_is_reported_from_the_first_status_at_which_it_holds(ros):
+    from reentry_advisory.ros.diagnostics import NodeDiagnostics, status_values
+
+    diag = NodeDiagnostics(ros.node, 60.0)
+    holds = [False]
+    diag.ready(when=lambda: holds[0])
+    assert "ready" not in status_values(diag.publish().status[0])
+    holds[0] = True
+    assert status_values(diag.publish().status[0])["ready"] == "true"
+    holds[0] = False  # once reported, ready stays
+    assert status_values(diag.publish().status[0])["ready"] == "true"

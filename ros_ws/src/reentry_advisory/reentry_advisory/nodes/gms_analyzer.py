@@ -39,6 +39,7 @@ from reentry_advisory.ros.batching import deep_stream, take_more
 from reentry_advisory.ros.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.plan_intake import take_plan
+from reentry_advisory.ros.readiness import WritersMatched
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC, RunGuard
 from reentry_gms.advisory.dispersion_band import DispersionBand
 from reentry_gms.advisory.evaluation import evaluate_samples, prediction_series
@@ -82,6 +83,7 @@ PARAMETERS = {
         **RO,
     ),
     "run_id": RUN_ID_SPEC,
+    "wait_for_subscribed": parameters.WAIT_FOR_SUBSCRIBED,  # before it reports ready
     "test_delay_s": parameters.TEST_DELAY,  # per state
 }
 
@@ -135,6 +137,10 @@ class GmsAnalyzer(Node):
             StabilityAdvisory, "reentry/stability", qos.STREAM
         )
         self.modes_pub = self.create_publisher(ModalState, "reentry/modes", qos.STREAM)
+        # ready once the plan is analysed and a first answer would reach every reader
+        self._writers = WritersMatched(
+            self, [self.stability_pub, self.modes_pub], p["wait_for_subscribed"]
+        )
         self.create_subscription(TrajectoryPlan, "reentry/plan", self._on_plan, qos.LATCHED)
         self.state_sub = self.create_subscription(
             FlightState,
@@ -170,7 +176,7 @@ class GmsAnalyzer(Node):
             return
         self.plan_series = series
         self.diag.set("plan", f"{series.t.size} samples analysed in {time.monotonic() - t0:.2f} s")
-        self.diag.ready()
+        self.diag.ready(when=self._writers)
         self.get_logger().info(
             f"plan analysed: {series.t.size} samples, t {series.t[0]:.1f}..{series.t[-1]:.1f} s "
             f"({time.monotonic() - t0:.2f} s)"

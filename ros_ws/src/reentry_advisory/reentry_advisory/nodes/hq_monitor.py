@@ -43,6 +43,7 @@ from reentry_advisory.ros.batching import deep_stream, take_more
 from reentry_advisory.ros.diagnostics import OK, WARN, NodeDiagnostics, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.plan_intake import take_plan
+from reentry_advisory.ros.readiness import WritersMatched
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC, RunGuard
 from reentry_gms.advisory.dispersion_band import DispersionBand, ModePeaks, level3_ahead_text
 from reentry_gms.advisory.hq_regions import (
@@ -80,6 +81,7 @@ PARAMETERS = {
         **RO,
     ),
     "run_id": RUN_ID_SPEC,
+    "wait_for_subscribed": parameters.WAIT_FOR_SUBSCRIBED,  # before it reports ready
 }
 
 
@@ -122,6 +124,8 @@ class HqMonitor(Node):
         self.hq_pub = self.create_publisher(
             HandlingQualities, "reentry/handling_qualities", qos.STREAM
         )
+        # ready once the plan is analysed and a first answer would reach every reader
+        self._writers = WritersMatched(self, [self.hq_pub], p["wait_for_subscribed"])
         self.create_subscription(TrajectoryPlan, "reentry/plan", self._on_plan, qos.LATCHED)
         self.modes_sub = self.create_subscription(
             ModalState,
@@ -154,7 +158,7 @@ class HqMonitor(Node):
             self.plan_regions = regions
             n = regions.count()
             self.diag.set("plan", f"analysed: {n} Level-3-or-worse interval(s)")
-            self.diag.ready()
+            self.diag.ready(when=self._writers)
             self.get_logger().info(f"plan analysed: {n} Level-3-or-worse interval(s)")
 
     # ---- inputs -------------------------------------------------------------------------------

@@ -45,7 +45,7 @@ from std_srvs.srv import Trigger
 from reentry_advisory.ros import conversions, parameters, qos
 from reentry_advisory.ros.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
-from reentry_advisory.ros.readiness import Drain, node_subscribed, readers_matched
+from reentry_advisory.ros.readiness import Drain, WritersMatched
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import (
@@ -118,12 +118,7 @@ PARAMETERS = {
         "diagnostics (gms_analyzer, hq_monitor: plan analysed)",
         **RO,
     ),
-    "wait_for_subscribed": Spec(
-        [""],
-        "hold the first state until these nodes (in this namespace) are in the graph with "
-        "their subscriptions (the recorders)",
-        **RO,
-    ),
+    "wait_for_subscribed": parameters.WAIT_FOR_SUBSCRIBED,
     "run_id": RUN_ID_SPEC,
 }
 
@@ -148,7 +143,6 @@ class TrajectoryPlayer(Node):
         self.paused = p["start_paused"]
         self.min_subscribers = p["min_subscribers"]
         self.wait_ready = {n for n in p["wait_for_ready"] if n}
-        self.wait_subscribed = {n for n in p["wait_for_subscribed"] if n}
         self.ready_nodes: set[str] = set()
         self.node_published: dict[str, int] = {}
         self._drain: Drain | None = None  # exit_at_end: analyzer and monitor catching up
@@ -165,11 +159,13 @@ class TrajectoryPlayer(Node):
         self.end_ack_timeout_s = p["end_ack_timeout_s"]
         self.max_behind = 0  # most samples that were due at one wake-up (lag)
         self._last_clock_wall = -1e9
-        self._holding_since: float | None = None
 
         self.clock_pub = self.create_publisher(ClockMsg, CLOCK_TOPIC, qos.CLOCK)
         self.plan_pub = self.create_publisher(TrajectoryPlan, "reentry/plan", qos.LATCHED)
         self.state_pub = self.create_publisher(FlightState, STATE_TOPIC, qos.STREAM)
+        self._writers = WritersMatched(
+            self, [self.state_pub], p["wait_for_subscribed"], GRAPH_MATCH_GRACE_S
+        )
         # The same position as sensor_msgs/NavSatFix: map panels (Foxglove, Rerun) take it as is.
         self.fix_pub = self.create_publisher(NavSatFix, "reentry/fix", qos.STREAM)
         self.create_service(Trigger, "~/pause", self._on_pause)
@@ -247,10 +243,7 @@ class TrajectoryPlayer(Node):
 
     def _pending_nodes(self) -> list[str]:
         """The nodes of wait_for_ready / wait_for_subscribed that are not ready yet."""
-        pending = sorted(self.wait_ready - self.ready_nodes)
-        ns = self.get_namespace()
-        pending += [n for n in sorted(self.wait_subscribed) if not node_subscribed(self, n, ns)]
-        return pending
+        return sorted(self.wait_ready - self.ready_nodes) + self._writers.pending()
 
     def _subscribers_ready(self) -> bool:
         pending = self._pending_nodes()
@@ -262,12 +255,7 @@ class TrajectoryPlayer(Node):
             return False
         if self.state_pub.get_subscription_count() < self.min_subscribers:
             return False
-        if readers_matched(self, self.state_pub, self.min_subscribers):
-            return True
-        now = time.monotonic()
-        if self._holding_since is None:
-            self._holding_since = now
-        return now - self._holding_since > GRAPH_MATCH_GRACE_S
+        return self._writers()
 
     def _tick(self) -> None:
         if self.paused or self.finished:
@@ -276,7 +264,6 @@ class TrajectoryPlayer(Node):
             if not self._subscribers_ready():
                 self.diag.set("state", "waiting for subscribers")
                 return
-            self._holding_since = None
             self.wall0 = time.monotonic()
             self.get_logger().info(
                 f"started at t = {self.t0:.3f} s with {self.state_pub.get_subscription_count()} "

@@ -64,6 +64,7 @@ class NodeDiagnostics:
         self.counters: Counter[str] = Counter()
         self.values: dict[str, str] = {}
         self.extra: Callable[[], list[DiagnosticStatus]] | None = None
+        self._ready_when: Callable[[], bool] | None = None
         self.last_problem = ""
         self._problems_since_publish = 0
         self._error = ""
@@ -89,10 +90,14 @@ class NodeDiagnostics:
             else str(value)
         )
 
-    def ready(self) -> None:
+    def ready(self, when: Callable[[], bool] | None = None) -> None:
         """Report ``ready: true`` from the next status on (the player's wait_for_ready: a node
-        whose start-up work is done, e.g. the plan analysed). Safe to call from any thread."""
-        self.values["ready"] = "true"
+        whose start-up work is done, e.g. the plan analysed), or from the first status at which
+        ``when()`` holds (checked in the executor's thread). Safe to call from any thread."""
+        if when is None:
+            self.values["ready"] = "true"
+        else:
+            self._ready_when = when
 
     def problem(self, key: str, message: str) -> None:
         """Count a bad input or recoverable fault; the next status is WARN with this message."""
@@ -137,6 +142,9 @@ class NodeDiagnostics:
         # Counted before the status is built, so the last message states its own number: the
         # launcher's accounting compares it with the /diagnostics messages of this node recorded.
         self.counters["diagnostics_published"] += 1
+        when = self._ready_when
+        if when is not None and when():
+            self.values["ready"], self._ready_when = "true", None
         msg = DiagnosticArray()
         msg.header.stamp = self.node.get_clock().now().to_msg()
         msg.status = [self.status()] + (self.extra() if self.extra is not None else [])

@@ -93,6 +93,12 @@ SUMMARY_FILE = Spec("", "JSON summary written at exit ('' = none)", read_only=Tr
 TEST_DELAY = Spec(
     0.0, "[s wall] extra time per message (tests: a slow node)", (0.0, 10.0), read_only=True
 )
+WAIT_FOR_SUBSCRIBED = Spec(
+    [""],
+    "hold the first message until these nodes (in this namespace) are in this node's graph "
+    "subscribed to the streams they record and its writers have matched them (the recorders)",
+    read_only=True,
+)
 TEST_START_DELAY = Spec(
     0.0,
     "[s wall] extra time before the node subscribes (tests: a slow start)",

@@ -212,7 +212,10 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         )
         self.recorders = self._recorders()
         # the watched nodes report twice per second: a stall (stall_watch.py) is 4 missed statuses
-        watched = [f"diagnostics_period_s:={WATCHED_STATUS_PERIOD_S!r}"]
+        watched = [
+            f"diagnostics_period_s:={WATCHED_STATUS_PERIOD_S!r}",
+            *self._wait_for_recorders(),
+        ]
         self._start("gms_analyzer", [*self.dispersion, *watched])
         self._start("hq_monitor", [*self.dispersion, *watched])
         for name, params in self.recorders + self.live_nodes:
@@ -309,9 +312,7 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         o = self.opts
         p = ["start_paused:=true", "exit_at_end:=true", "loop:=false"]
         p.append("wait_for_ready:=[gms_analyzer,hq_monitor]")
-        if self.recorders:  # in the player's own graph too: discovery reaches each participant
-            # in its own time, and the player's writer must have matched the recorders' readers
-            p.append(f"wait_for_subscribed:=[{','.join(n for n, _ in self.recorders)}]")
+        p += self._wait_for_recorders()
         p.append(f"end_ack_timeout_s:={float(o.record_timeout_s)!r}")
         if o.trajectory:
             p.append(f"trajectory_file:={Path(o.trajectory).resolve()}")
@@ -324,6 +325,13 @@ class Launcher(Preflight, SuiteGraph, StallWatch, OrderedStop, RunReport):
         if o.end_time is not None:
             p.append(f"end_time:={float(o.end_time)!r}")
         return p
+
+    def _wait_for_recorders(self) -> list[str]:
+        """Every producer's first message waits until its own graph shows the recorders subscribed
+        and its writers have matched them (readiness.WritersMatched): discovery reaches each
+        participant in its own time, the launch's graph is not the producer's."""
+        names = ",".join(n for n, _ in self.recorders)
+        return [f"wait_for_subscribed:=[{names}]"] if names else []
 
     def _recorders(self) -> list[tuple[str, list[str]]]:
         """The recorders' (name, parameters) (none with --no-record); sets the live views'."""
