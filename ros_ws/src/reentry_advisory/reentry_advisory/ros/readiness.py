@@ -2,7 +2,8 @@
 subscriptions it is there for, a publisher has matched every reader the graph shows) and
 "drained" (counts catching up with what they must reach, or stalled).
 
-Used by the player (wait_for_subscribed, its flight-state readers, its exit when drained), the
+Used by the player (wait_for_subscribed, its flight-state readers, its exit when drained),
+gms_analyzer and hq_monitor (``ready`` only once their writers reach the recorders), the
 bag replay (its /clock readers), the launch's supervisor (readiness before play, the drain of
 analyzer and monitor, the recorders catching up)."""
 
