@@ -6,9 +6,10 @@ ROOT := $(CURDIR)
 VENV := $(ROOT)/.venv
 ENV := set +u; source $(ROOT)/scripts/env.sh; set -u
 # Every node, recorder and CLI is a new Python process that imports ~100 of our modules. Where
-# PYTHONDONTWRITEBYTECODE is set (as in the image this project is built and tested on) nothing caches their bytecode, and
-# each process compiles them again: ~0.45 CPU-s per process. So run/test/bench write it first
-# (compileall writes regardless of that variable; ~0.2 s when up to date).
+# PYTHONDONTWRITEBYTECODE is set (as in the image this project is built and tested on) nothing
+# caches their bytecode, and each process compiles them again: ~0.45 CPU-s per process. So
+# run/test/bench write it first (compileall writes regardless of that variable; ~0.2 s when up
+# to date).
 BYTECODE := python -m compileall -q -j 0 $(ROOT)/src $(ROOT)/ros_ws/src >/dev/null
 STAMP := $(VENV)/.reentry-setup.pip
 SETUP_INPUTS := requirements/lock.txt pyproject.toml scripts/setup.sh scripts/build_ws.sh scripts/build_ros2_cli.sh $(shell find ros_ws/src -type f -not -path '*/__pycache__/*' 2>/dev/null)

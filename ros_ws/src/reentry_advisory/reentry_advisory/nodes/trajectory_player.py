@@ -61,9 +61,6 @@ from reentry_gms.trajectory.path_following import plan_flyability
 # namespace that use sim time take it with the remap /clock:=clock (the launch file does that).
 STATE_TOPIC = "reentry/flight_state"
 CLOCK_TOPIC = "clock"
-# Graph entries can outlive a killed subscriber for a few seconds; do not hold longer than this
-# for subscribers that are known to the graph but never match.
-GRAPH_MATCH_GRACE_S = 3.0
 # exit_at_end waits for the wait_for_ready nodes to answer every state, unless they stall this long.
 DRAIN_STALL_S = 10.0
 
@@ -163,9 +160,7 @@ class TrajectoryPlayer(Node):
         self.clock_pub = self.create_publisher(ClockMsg, CLOCK_TOPIC, qos.CLOCK)
         self.plan_pub = self.create_publisher(TrajectoryPlan, "reentry/plan", qos.LATCHED)
         self.state_pub = self.create_publisher(FlightState, STATE_TOPIC, qos.STREAM)
-        self._writers = WritersMatched(
-            self, [self.state_pub], p["wait_for_subscribed"], GRAPH_MATCH_GRACE_S
-        )
+        self._writers = WritersMatched(self, [self.state_pub], p["wait_for_subscribed"])
         # The same position as sensor_msgs/NavSatFix: map panels (Foxglove, Rerun) take it as is.
         self.fix_pub = self.create_publisher(NavSatFix, "reentry/fix", qos.STREAM)
         self.create_service(Trigger, "~/pause", self._on_pause)
@@ -255,7 +250,7 @@ class TrajectoryPlayer(Node):
             return False
         if self.state_pub.get_subscription_count() < self.min_subscribers:
             return False
-        return self._writers()
+        return self._writers.matched()  # its pending() was part of _pending_nodes
 
     def _tick(self) -> None:
         if self.paused or self.finished:

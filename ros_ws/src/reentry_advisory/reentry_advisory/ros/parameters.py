@@ -95,8 +95,9 @@ TEST_DELAY = Spec(
 )
 WAIT_FOR_SUBSCRIBED = Spec(
     [""],
-    "hold the first message until these nodes (in this namespace) are in this node's graph "
-    "subscribed to the streams they record and its writers have matched them (the recorders)",
+    "these nodes (in this namespace), the recorders, must be in this node's graph subscribed to "
+    "the streams they record, and its writers must have matched them, before its first state "
+    "(player) or its ready: true (analyzer, monitor)",
     read_only=True,
 )
 TEST_START_DELAY = Spec(

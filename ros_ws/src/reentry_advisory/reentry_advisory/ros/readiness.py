@@ -58,15 +58,20 @@ def readers_matched(node, pub, at_least: int = 0) -> bool:
     return matched >= at_least and matched >= node.count_subscribers(pub.topic_name)
 
 
+# Graph entries can outlive a killed subscriber for a few seconds: a reader the graph shows but
+# DDS never matches stops holding a writer after this long.
+GRAPH_MATCH_GRACE_S = 3.0
+
+
 class WritersMatched:
     """A message a node publishes now reaches every reader: ``names`` (nodes of its namespace)
     are in the node's own graph subscribed (node_subscribed), and each writer of ``pubs`` has
     matched every reader of its topic that graph shows. The node's own graph, because discovery
     reaches each participant in its own time (a player started while the launch's graph, not its
-    own, showed a recorder: 7 states short). A graph entry can outlive a killed reader for a few
-    seconds: a reader shown but never matched stops holding after ``grace_s``."""
+    own, showed a recorder: 7 states short). A reader shown but never matched stops holding
+    after ``grace_s``."""
 
-    def __init__(self, node, pubs, names=(), grace_s: float = 3.0, clock=time.monotonic):
+    def __init__(self, node, pubs, names=(), grace_s=GRAPH_MATCH_GRACE_S, clock=time.monotonic):
         self.node, self.pubs, self.names = node, list(pubs), sorted(n for n in names if n)
         self.grace_s = float(grace_s)
         self._clock = clock
@@ -77,16 +82,21 @@ class WritersMatched:
         ns = self.node.get_namespace()
         return [n for n in self.names if not node_subscribed(self.node, n, ns)]
 
-    def __call__(self) -> bool:
-        if self.pending():
-            self._holding_since = None
-            return False
+    def matched(self) -> bool:
+        """Every reader the graph shows is matched (or has been unmatched for ``grace_s``); the
+        caller has found nothing pending."""
         if all(readers_matched(self.node, p) for p in self.pubs):
             return True
         now = self._clock()
         if self._holding_since is None:
             self._holding_since = now
         return now - self._holding_since > self.grace_s
+
+    def __call__(self) -> bool:
+        if self.pending():
+            self._holding_since = None
+            return False
+        return self.matched()
 
 
 class Drain:

@@ -73,9 +73,9 @@ class SuiteGraph:
 
     def _wait_ready(self, recorders: list[str]) -> None:
         deadline = time.monotonic() + self.opts.ready_timeout_s
+        need = ("gms_analyzer", "hq_monitor", *recorders)
         while True:
             self._check_alive()
-            need = ("gms_analyzer", "hq_monitor", *recorders)
             pending = [n for n in need if not self._subscribed(n)]
             pending += [
                 f"{n} (plan analysis)"
