@@ -441,7 +441,8 @@ def run(ctx) -> list[dict]:
     from reentry_gms.paths import default_trajectory
 
     traj = load_trajectory(default_trajectory())
-    domain = 190 + os.getpid() % 9
+    # BENCH_ROS_DOMAIN: a domain of the caller's own (a test suite may run on 190-198 beside it)
+    domain = int(os.environ.get("BENCH_ROS_DOMAIN") or 190 + os.getpid() % 9)
     env = node_env(domain)
     tmp = Path(tempfile.mkdtemp(prefix="bench_ros_"))
     n_lat = 60 if ctx.quick else 300

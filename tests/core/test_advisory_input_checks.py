@@ -289,6 +289,12 @@ def test_advisory_problem_lengths_and_finite_values():
     assert "valid P" in advisory_problem(1.0, 2.0, True, float("inf"), w)
     assert advisory_problem(1.0, 2.0, False, float("inf"), w) == ""
     assert "xi" in advisory_problem(1.0, float("nan"), True, 0.8, w)
+    late = np.arange(n) - 30.0
+    late[-1] = np.inf
+    assert "window time" in advisory_problem(1.0, 2.0, True, 0.8, {**w, "window_time": late})
+    p = np.full(n, 0.8)
+    p[0] = np.nan
+    assert "valid window_p" in advisory_problem(1.0, 2.0, True, 0.8, {**w, "window_p": p})
 
 
 def test_clock_tolerance_follows_the_clock_cadence():

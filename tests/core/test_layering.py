@@ -121,7 +121,8 @@ ROS_IMPORTS = (*ROS_MODULES, "rcl_interfaces", "diagnostic_msgs", "sensor_msgs",
 # only each other and the core.
 ROS_FREE = {
     "bag_schema", "mcap_bag", "bag_recover",
-    "review_blueprint", "rerun_review", "readiness", "processes", "preflight", "names",
+    "review_blueprint", "rerun_review", "review_columns", "rerun_arrays", "readiness", "processes",
+    "preflight", "names",
 }  # fmt: skip
 NODES = {"trajectory_player", "gms_analyzer", "hq_monitor", "mcap_recorder", "rerun_recorder",
          "bag_replay", "foxglove_bridge"}  # fmt: skip

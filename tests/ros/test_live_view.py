@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from reentry_advisory import live_view as lv
 from reentry_advisory import rerun_review as rv
+from reentry_advisory import review_columns
 
 from reentry_gms.review import geometry
 from reentry_gms.review import steps as review_steps
@@ -31,8 +32,8 @@ from tests.ros.harness import ROOT, NodeProcess
 # Known regions of the review blueprint (fractions of the page; rerun_review.blueprint() shares)
 # and a colour each view draws with its data: the views are there and show the recording.
 VIEW_CHECKS = {
-    "cockpit bars, past 30 s": ((0.35, 0.07, 0.74, 0.31), rv.PAST_COLOR),
-    "cockpit bars, next 60 s": ((0.35, 0.07, 0.74, 0.31), rv.AHEAD_COLOR),
+    "cockpit bars, past 30 s": ((0.35, 0.07, 0.74, 0.31), review_columns.PAST_COLOR),
+    "cockpit bars, next 60 s": ((0.35, 0.07, 0.74, 0.31), review_columns.AHEAD_COLOR),
     "Levels now, Level 1 label": ((0.18, 0.07, 0.34, 0.31), (46, 125, 50)),
     "Levels now, Level 3 label": ((0.18, 0.07, 0.34, 0.31), (229, 57, 53)),
     "P vs mission time, P line": ((0.0, 0.36, 0.32, 0.57), (255, 80, 0)),

@@ -20,6 +20,8 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from reentry_gms.advisory.hq_regions import OVERALL
 from reentry_gms.io.trajectory_file import (
     COLUMNS,
@@ -397,21 +399,22 @@ def advisory_problem(
         return f"mission_time {mission_time} / xi {xi} not finite"
     if valid and not _finite(p):
         return f"valid P = {p}"
-    n = len(window["window_time"])
-    lengths = {k: len(v) for k, v in window.items()}
+    arrays = {k: np.asarray(v) for k, v in window.items()}
+    n = len(arrays["window_time"])
+    lengths = {k: len(v) for k, v in arrays.items()}
     if any(m != n for m in lengths.values()):
         return "window arrays of unequal length: " + ", ".join(
             f"{k} {m}" for k, m in lengths.items()
         )
-    if not _finite(*window["window_time"]):
+    if not np.isfinite(arrays["window_time"].astype(float)).all():
         return "non-finite window time"
     pairs = [("window_p", "window_valid"), ("window_p_low", "window_band_valid")]
     pairs.append(("window_p_high", "window_band_valid"))
     for values, flags in pairs:
-        if values in window and not _finite(
-            *(v for v, ok in zip(window[values], window[flags], strict=True) if ok)
-        ):
-            return f"non-finite valid {values}"
+        if values in arrays:
+            valid = arrays[values].astype(float)[arrays[flags].astype(bool)]
+            if not np.isfinite(valid).all():
+                return f"non-finite valid {values}"
     return ""
 
 

@@ -140,4 +140,4 @@ def level_text(level: int) -> str:
 
 def root_xy(re: np.ndarray, im: np.ndarray) -> np.ndarray:
     """View coordinates of complex-plane points: (ROOT_RE_STRETCH Re, -Im) (2D view: y down)."""
-    return np.c_[ROOT_RE_STRETCH * np.asarray(re, float), -np.asarray(im, float)]
+    return np.column_stack((ROOT_RE_STRETCH * np.asarray(re, float), -np.asarray(im, float)))

@@ -51,6 +51,14 @@ import numpy as np
 import rerun as rr
 
 from reentry_advisory.review_blueprint import blueprint
+from reentry_advisory.review_columns import (
+    BAR_GROUPS,
+    COCKPIT_ENTITIES,
+    SCALE_WIDTHS,
+    CockpitFrame,
+    send_cockpit,
+    time_columns,
+)
 from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
 from reentry_gms.io import safe_paths
 from reentry_gms.review.axes import readable_range
@@ -67,13 +75,11 @@ from reentry_gms.review.steps import (
     next_level3_text,
 )
 from reentry_gms.review.style import (
-    BOUNDARY_BAND_COLOR,
     FLIGHT_COLORS,
     FLIGHT_SERIES,
     HQ_ENTITY,
     LEVEL_COLORS,
     LEVEL_STATES,
-    MIN_COLOR,
     MODE_COLORS,
     MODE_LABELS,
     MODES,
@@ -96,21 +102,21 @@ BATCH_TICK_S = 1.0
 """[s wall] Rerun's chunk batcher tick: rows logged within it go out as one chunk per entity
 (Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
 
-PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)
-"""rcl_interfaces/msg/Log levels -> Rerun TextLog levels."""
-
 
 class ReviewRecording:
     """Logs advisory, modal, handling-quality and flight steps into a .rrd file (file sink, and
     optionally a live gRPC sink for a viewer).
 
     Cost control (a live entry runs at up to 1000 steps per wall second): per-step series (P,
-    the window minimum, the P = 0 line, the roots, the flight context) are buffered and sent as
-    columns every ``batch_steps`` steps (``flush()``; about 3 us per row against 60-240 us per
-    ``log`` call); the cockpit bars, readout and Levels (about 3 ms per update, BarChart
-    tensors) are logged at most once per ``cockpit_period_s`` of mission time (0: every step)
-    and always for the last step at ``close()``. Text-log entries and Level changes are logged
-    at once."""
+    the window minimum, the P = 0 line, the roots, the flight context) and the cockpit frames
+    (bars, readout and Levels, at most once per ``cockpit_period_s`` of mission time, 0: every
+    step, and always for the last step at ``close()``) are buffered and sent as columns, one
+    chunk per entity, by ``flush()`` (the recorder calls it every ``flush_interval`` of wall
+    time) or once ``batch_steps`` steps' rows are pending. A flush costs about 0.6 ms per entity
+    whatever its rows (measured: 22 ms per flush of about 35 entities; about 3 us per row,
+    against 60-240 us per ``log`` call and about 5 ms for a cockpit frame logged row by row),
+    so the row bound is set for the flush timer to govern up to about 500 steps per wall
+    second. Text-log entries and Level changes are logged at once."""
 
     def __init__(
         self,
@@ -119,7 +125,7 @@ class ReviewRecording:
         recording_id: str = "reentry_advisory",
         application_id: str = "reentry_advisory",
         cockpit_period_s: float = 1.0,
-        batch_steps: int = 200,
+        batch_steps: int = 2500,
         live_url: str | None = None,
         p_ref: float = P_REF,
         batch_tick_s: float = BATCH_TICK_S,
@@ -154,6 +160,7 @@ class ReviewRecording:
         self._last_adv: AdvisoryStep | None = None
         self._cockpit_t = -np.inf  # mission time of the last cockpit update
         self._cockpit_pending: AdvisoryStep | None = None
+        self._frames: list[CockpitFrame] = []  # cockpit frames not sent yet
         self._events = AdvisoryEvents()
         self._hq: HqStep | None = None
         self._track: list[tuple[float, float]] = []  # flown ground track [deg]
@@ -271,19 +278,14 @@ class ReviewRecording:
         self.rec.log("advisory/ros", rr.TextLog(text, level=ROS_LOG_LEVELS.get(level, "INFO")))
 
     def flush(self) -> None:
-        """Send the buffered per-step rows as columns."""
+        """Send the buffered per-step rows and cockpit frames as columns."""
+        if self._frames:
+            self._send_frames(self._frames)
+            self._frames = []
         for entity, (ts, xs, ls, vs) in self._series.items():
             if not ts:
                 continue
-            indexes = [
-                rr.TimeColumn("mission_time", duration=np.asarray(ts)),
-                rr.TimeColumn(SECONDS_TIMELINE, sequence=np.floor(ts).astype(np.int64)),
-                rr.TimeColumn("xi", sequence=np.asarray(xs, dtype=np.int64)),
-            ]
-            if all(v is not None for v in ls):
-                indexes.append(
-                    rr.TimeColumn("log_time", timestamp=np.asarray(ls, dtype="datetime64[ns]"))
-                )
+            indexes = time_columns(ts, xs, ls)
             if entity.startswith("roots/"):
                 cols = rr.Points2D.columns(positions=np.concatenate(vs)).partition(
                     [len(v) for v in vs]
@@ -359,53 +361,39 @@ class ReviewRecording:
 
     def _log_cockpit(self, s: AdvisoryStep) -> None:
         """The cockpit bar graph (past | now | window minimum | ahead: P - p_ref, see
-        ``bar_graph``), the readout, the Levels."""
+        ``bar_graph``), the readout, the Levels: one frame, buffered (``CockpitFrame``) and
+        sent as columns with the series."""
         wt, wp, wv = window_arrays(s)
-        self._log_ns = s.log_time_ns
-        self._time(s.mission_time, s.xi)
         self._cockpit_t = s.mission_time
         self.cockpit_updates += 1
-        log = self.rec.log
         bars = bar_graph(wt, wp, wv, self.p_ref)
         lo, hi = cockpit_range(bars.height[bars.valid])
         span = np.array(WINDOW_SPAN)
         # two transparent bars outside the window pin the y range; the band 0 < P < p_ref
         # (from the base down to P = 0) clipped to it
-        log(
-            "cockpit/scale",
-            rr.BarChart(
-                np.array([lo, hi]),
-                abscissa=span,
-                color=(0, 0, 0, 0),
-                widths=np.array([1e-6, 1e-6], dtype=np.float32),
-            ),
-        )
-        log(
-            "cockpit/boundary",
-            rr.BarChart(
-                np.array([max(-self.p_ref, lo)]),
-                abscissa=span[:1],  # Rerun 0.41 draws a bar from its abscissa to the right
-                color=BOUNDARY_BAND_COLOR,
-                widths=np.array([span[1] - span[0]], dtype=np.float32),
-            ),
-        )
-        colors = {"past": PAST_COLOR, "now": NOW_COLOR, "min": MIN_COLOR, "ahead": AHEAD_COLOR}
-        for name, color in colors.items():
+        charts = {
+            "scale": (np.array([lo, hi]), span, SCALE_WIDTHS),
+            # Rerun 0.41 draws a bar from its abscissa to the right
+            "boundary": (np.array([max(-self.p_ref, lo)]), span[:1], np.array([span[1] - span[0]])),
+        }
+        for name in BAR_GROUPS:
             m = bars.members(name)
-            log(
-                f"cockpit/{name}",
-                rr.BarChart(bars.height[m], abscissa=wt[m], color=color, widths=_bar_widths(wt[m])),
-            )
-        log(
-            "cockpit/readout",
-            rr.TextDocument(
+            charts[name] = (bars.height[m], wt[m], _bar_widths(wt[m]))
+        labels, colors = self._levels_now(s.mission_time)
+        self._frames.append(
+            CockpitFrame(
+                s.mission_time,
+                int(round(float(s.xi))),
+                s.log_time_ns,
+                charts,
                 readout_text(s, self._hq, self._plan_note, self.p_ref, bars.i_min),
-                media_type=rr.MediaType.MARKDOWN,
-            ),
+                labels,
+                colors,
+            )
         )
-        self._log_levels(s.mission_time)
+        self._pending_rows += len(COCKPIT_ENTITIES)
 
-    def _log_levels(self, now: float) -> None:
+    def _levels_now(self, now: float) -> tuple[list[str], list[int]]:
         """The Levels-now readout: one coloured label per mode, overall, and the next region."""
         hq = self._hq
         names = [*MODES, "overall"]
@@ -426,11 +414,10 @@ class ReviewRecording:
         colors = [level_color(lv) for lv in levels] + [
             level_color(region.level) if region else level_color(1)
         ]
-        pos = np.array([[1.8, float(i)] for i in range(len(labels))])
-        self.rec.log(
-            "levels/now",
-            rr.Points2D(pos, colors=colors, labels=labels, radii=-8.0, show_labels=True),
-        )
+        return labels, colors
+
+    def _send_frames(self, frames: list[CockpitFrame]) -> None:
+        send_cockpit(self.rec, frames)
 
     def log_modes(self, s: ModesStep) -> None:
         self._xi = float(s.xi)
