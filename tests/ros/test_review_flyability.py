@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from tests.ros.rrd_readback import latest_per_time, text_log
+
 
 def _state(traj, fy, t: float, seq: int):
     from reentry_advisory import conversions
@@ -27,32 +29,28 @@ def test_readout_and_log_say_plan_not_flyable(tmp_path):
     traj = load_trajectory(resolve_trajectory("ghame_orbiter049"))  # trims from 1483 s only
     fy, note = plan_flyability(traj, RigidBody.default())
     assert note == ""
-    review = ReviewRecording(tmp_path / "r.rrd", cockpit_period_s=0.0)
-    logged = {}
-    real_log = review.rec.log
-    review.rec.log = lambda entity, arch, **kw: (
-        logged.__setitem__(entity, arch),
-        real_log(entity, arch, **kw),
-    )
-    texts = []  # the flyability entries of the advisory log
-    review.text = lambda t, m, level="INFO": "flyable" in m and texts.append((t, m, level))
+    path = tmp_path / "r.rrd"
+    review = ReviewRecording(path, cockpit_period_s=0.0)  # a cockpit frame per step
     wt = np.arange(-30.0, 61.0)
-
-    def readout_at(t: float, seq: int):
-        state = _state(traj, fy, t, seq)
-        review.log_flight(flight_step(state))
+    states = {}
+    for seq, t in enumerate((1200.0, 1201.0, 1600.0)):
+        states[t] = _state(traj, fy, t, seq)
+        review.log_flight(flight_step(states[t]))
         adv = AdvisoryStep(t, 1e4, 0.8, True, wt, np.full(wt.size, 0.8), np.ones(wt.size, bool))
         review.log_advisory(adv)
-        return state, str(logged["cockpit/readout"].text.as_arrow_array().to_pylist()[0])
-
-    state, readout = readout_at(1200.0, 0)
-    assert not state.flyable and state.unflyable_reason.startswith("plan not flyable: elevon")
-    assert f"**{state.unflyable_reason}**" in readout
-    assert texts == [(1200.0, state.unflyable_reason, "WARN")]
-    _, readout = readout_at(1201.0, 1)
-    assert len(texts) == 1  # one entry per stretch, not per state
-    state, readout = readout_at(1600.0, 2)
-    assert state.flyable and state.unflyable_reason == ""
-    assert "plan not flyable" not in readout
-    assert texts[-1] == (1600.0, "plan flyable again", "INFO")
     review.close()
+
+    readouts = {
+        t: x[0] for t, x in latest_per_time(path, "/cockpit/readout", "TextDocument:text").items()
+    }
+    texts = [(t, m, lv) for t, m, lv in text_log(path) if "flyable" in m]
+    state = states[1200.0]
+    assert not state.flyable and state.unflyable_reason.startswith("plan not flyable: elevon")
+    assert f"**{state.unflyable_reason}**" in readouts[1200.0]
+    assert f"**{states[1201.0].unflyable_reason}**" in readouts[1201.0]  # the stretch goes on
+    assert texts[0] == (1200.0, state.unflyable_reason, "WARN")
+    assert [t for t, *_ in texts] == [1200.0, 1600.0]  # one entry per stretch, not per state
+    state = states[1600.0]
+    assert state.flyable and state.unflyable_reason == ""
+    assert "plan not flyable" not in readouts[1600.0]
+    assert texts[-1] == (1600.0, "plan flyable again", "INFO")

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from tests.ros.rrd_readback import latest_per_time, text_log
+
 
 def _steps(assessed: bool, unstable: bool):
     from reentry_advisory.rerun_review import AdvisoryStep, HqStep
@@ -37,52 +39,44 @@ def _steps(assessed: bool, unstable: bool):
     return adv, hq
 
 
-def test_not_assessed_is_grey_and_says_reaction_control(tmp_path):
-    from reentry_advisory.rerun_review import LEVEL_COLORS, LEVEL_STATES, ReviewRecording
+def _recorded(path, assessed: bool, unstable: bool):
+    """One monitor step and one advisory step recorded into a finished .rrd at ``path``."""
+    from reentry_advisory.rerun_review import ReviewRecording
 
-    review = ReviewRecording(tmp_path / "r.rrd")
-    logged = {}
-    real_log = review.rec.log
-    review.rec.log = lambda entity, arch, **kw: (
-        logged.__setitem__(entity, arch),
-        real_log(entity, arch, **kw),
-    )
-    texts = []
-    review.text = lambda t, m, level="INFO": texts.append((m, level))
-    adv, hq = _steps(assessed=False, unstable=False)
+    review = ReviewRecording(path)
+    adv, hq = _steps(assessed=assessed, unstable=unstable)
     review.log_hq(hq)
     review.log_advisory(adv)
-    pts = logged["levels/now"]
-    labels = [str(x) for x in pts.labels.as_arrow_array().to_pylist()]
-    colors = pts.colors.as_arrow_array().to_pylist()
-    grey = LEVEL_COLORS[LEVEL_STATES.index("not assessed")]
-    assert labels[0] == "short period: not assessed (reaction control)"
-    assert all(c == grey for c in colors[:6])  # five modes and overall: grey, not red
-    readout = str(logged["cockpit/readout"].text.as_arrow_array().to_pylist()[0])
-    assert "Levels not assessed: reaction-control regime" in readout
-    assert any(m.startswith("Levels not assessed: reaction-control regime") for m, _ in texts)
     review.close()
 
 
-def test_unstable_verdict_above_p_and_in_the_log(tmp_path):
-    from reentry_advisory.rerun_review import ReviewRecording
+def test_not_assessed_is_grey_and_says_reaction_control(tmp_path):
+    from reentry_advisory.rerun_review import LEVEL_COLORS, LEVEL_STATES
+    from rerun.components import ColorBatch
 
-    review = ReviewRecording(tmp_path / "r.rrd")
-    logged = {}
-    real_log = review.rec.log
-    review.rec.log = lambda entity, arch, **kw: (
-        logged.__setitem__(entity, arch),
-        real_log(entity, arch, **kw),
+    path = tmp_path / "r.rrd"
+    _recorded(path, assessed=False, unstable=False)
+    labels = latest_per_time(path, "/levels/now", "Points2D:labels")[100.0]
+    colors = latest_per_time(path, "/levels/now", "Points2D:colors")[100.0]
+    grey = ColorBatch(LEVEL_COLORS[LEVEL_STATES.index("not assessed")]).as_arrow_array()[0]
+    assert labels[0] == "short period: not assessed (reaction control)"
+    assert len(labels) == len(colors) == 7  # five modes, overall, the next Level-3 region
+    assert all(c == grey.as_py() for c in colors[:6])  # five modes and overall: grey, not red
+    readout = latest_per_time(path, "/cockpit/readout", "TextDocument:text")[100.0][0]
+    assert "Levels not assessed: reaction-control regime" in readout
+    assert any(
+        t == 100.0 and m.startswith("Levels not assessed: reaction-control regime")
+        for t, m, _ in text_log(path)
     )
-    texts = []
-    review.text = lambda t, m, level="INFO": texts.append((m, level))
-    adv, hq = _steps(assessed=True, unstable=True)
-    review.log_hq(hq)
-    review.log_advisory(adv)
-    readout = str(logged["cockpit/readout"].text.as_arrow_array().to_pylist()[0])
+
+
+def test_unstable_verdict_above_p_and_in_the_log(tmp_path):
+    path = tmp_path / "r.rrd"
+    _recorded(path, assessed=True, unstable=True)
+    readout = latest_per_time(path, "/cockpit/readout", "TextDocument:text")[100.0][0]
     lines = readout.split("\n")
     i_verdict = next(i for i, x in enumerate(lines) if "UNSTABLE: short period diverges" in x)
     i_p = next(i for i, x in enumerate(lines) if x.strip().startswith("P = +0.8500"))
     assert i_verdict < i_p and "not the verdict" in lines[i_p]
-    assert ("unstable: short period diverges (time to double 17.8 s)", "ERROR") in texts
-    review.close()
+    log = text_log(path)
+    assert (100.0, "unstable: short period diverges (time to double 17.8 s)", "ERROR") in log
