@@ -7,6 +7,7 @@ import signal
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import rclpy
 import rclpy.logging
@@ -119,19 +120,64 @@ def init_node_process(name: str, argv: list[str]) -> dict[str, dict] | None:
 FLUSH_TIMEOUT_S = 5.0
 
 
-def flush_publishers(node: Node, timeout_s: float = FLUSH_TIMEOUT_S) -> bool:
-    """Wait until every reliable reader has acknowledged every message of ``node``'s publishers
-    (at most ``timeout_s`` in all). True if all were acknowledged."""
+@dataclass(frozen=True)
+class AckWait:
+    """A publisher's wait for its reliable readers to acknowledge everything it published: what
+    a reader has not acknowledged when the writer goes is lost (DDS cannot send it later)."""
+
+    topic: str
+    acked: bool  # every reader still matched at the end acknowledged everything
+    seconds: float  # [s wall] the wait
+    readers_before: int  # readers matched when the wait began
+    readers_after: int  # ... and when it ended
+
+    @property
+    def readers_left(self) -> int:
+        """Readers that left during the wait: the writer stopped waiting for them, so what they
+        had not acknowledged by then (one dropped at the DDS lease) is lost to them."""
+        return max(0, self.readers_before - self.readers_after)
+
+    def describe(self) -> str:
+        """One line: acknowledged or not, in how long, and the readers that left meanwhile."""
+        what = (
+            "acknowledged by every reader still matched"
+            if self.acked
+            else "NOT acknowledged by every reader"
+        )
+        readers = f"{self.readers_before} matched at the start"
+        if self.readers_left:
+            readers += f", {self.readers_left} left during the wait"
+        return f"{self.topic}: {what} after {self.seconds:.2f} s ({readers})"
+
+
+def wait_acked(pub, timeout_s: float) -> AckWait:
+    """Wait up to ``timeout_s`` [s wall] until ``pub``'s reliable readers have acknowledged
+    everything it published (``Publisher.wait_for_all_acked``)."""
     from rclpy.duration import Duration
 
+    t0 = time.monotonic()
+    before = pub.get_subscription_count()
+    acked = bool(pub.wait_for_all_acked(Duration(nanoseconds=int(max(0.0, timeout_s) * 1e9))))
+    return AckWait(
+        pub.topic_name, acked, time.monotonic() - t0, before, pub.get_subscription_count()
+    )
+
+
+def flush_publishers(node: Node, timeout_s: float = FLUSH_TIMEOUT_S) -> bool:
+    """Wait until every reliable reader has acknowledged every message of ``node``'s publishers
+    (at most ``timeout_s`` in all); a publisher not acknowledged is logged (AckWait.describe).
+    True if all were acknowledged."""
     deadline = time.monotonic() + timeout_s
     ok = True
     for pub in list(node.publishers):
-        left = max(0.0, deadline - time.monotonic())
         try:
-            ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
+            result = wait_acked(pub, deadline - time.monotonic())
         except Exception:  # noqa: BLE001 (a publisher already destroyed, a context gone)
             ok = False
+            continue
+        if not result.acked:  # (readers leaving meanwhile is the normal stop of a suite)
+            ok = False
+            node.get_logger().warning(f"at exit: {result.describe()}")
     return ok
 
 

@@ -26,6 +26,7 @@ so a reliable subscriber that is starting up never misses the first states.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -34,7 +35,6 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
 from rclpy.node import Node
 from reentry_msgs.msg import FlightState, TrajectoryPlan
 from reentry_msgs.srv import Seek
@@ -46,6 +46,7 @@ from reentry_advisory import conversions, parameters, qos
 from reentry_advisory.diagnostics import NodeDiagnostics, report_summary
 from reentry_advisory.mission_clock import MissionClock
 from reentry_advisory.readiness import Drain, node_subscribed, readers_matched
+from reentry_advisory.run import AckWait, wait_acked
 from reentry_advisory.run_guard import RUN_ID_SPEC
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import (
@@ -163,6 +164,7 @@ class TrajectoryPlayer(Node):
         self.fix_published = 0
         self.summary_file = p["summary_file"]
         self.end_ack_timeout_s = p["end_ack_timeout_s"]
+        self.end_ack: AckWait | None = None
         self.max_behind = 0  # most samples that were due at one wake-up (lag)
         self._last_clock_wall = -1e9
         self._holding_since: float | None = None
@@ -362,10 +364,12 @@ class TrajectoryPlayer(Node):
         self.diag.publish()  # "finished" with the final count, before the wait below
         # Reliable delivery of the last states before this process may exit: what a lagging
         # reader (a starved recorder) has not acknowledged dies with this writer.
-        self.state_pub.wait_for_all_acked(Duration(seconds=self.end_ack_timeout_s))
-        self.get_logger().info(
+        self.end_ack = wait_acked(self.state_pub, self.end_ack_timeout_s)
+        quiet = self.end_ack.acked and not self.end_ack.readers_left
+        log = self.get_logger().info if quiet else self.get_logger().warning
+        log(
             f"end of trajectory at t = {self._mission_time(self.k - 1):.2f} s "
-            f"({self.published} states)"
+            f"({self.published} states); {self.end_ack.describe()}"
         )
         if self.exit_at_end:
             if not self.wait_ready:
@@ -451,6 +455,8 @@ class TrajectoryPlayer(Node):
             "plan_digest": self.plan_digest,
             "plan_flyability": self._flyability_summary,
             "unflyable_states_published": self.unflyable_published,
+            # the wait at the end for every flight-state reader's acknowledgement (AckWait)
+            "end_ack": dataclasses.asdict(self.end_ack) if self.end_ack else None,
         }
         report_summary(self, doc, self.summary_file)
 

@@ -1,0 +1,75 @@
+"""A recorder that gets no CPU for a while (SIGSTOP of rerun_recorder, the extreme of a niced
+listener on a loaded machine) during a real launch: what the producers' reliable writers still
+hold for it reaches it when it comes back, unless it was silent beyond the DDS participant lease
+(Fast DDS: 20 s), after which the writers drop it as gone, their acknowledgement waits end, and
+the rest never arrives. The run must then say so: LOSS, exit 1, the recorder's count stuck at
+"received N of M" (the signature of the stalls seen in full-suite runs), and the player's summary
+names the reader that left during its end-of-trajectory wait."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from tests.ros.test_run_accounting import _node_pid, _rows, _start_launch, _summary, _wait_output
+
+WINDOW = ("--start-time", "600", "--end-time", "640")  # 201 states at 5 Hz, 100x
+N = 201
+LEASE_S = 20.0  # Fast DDS' default participant lease duration (config/fastdds_localhost.xml)
+
+
+def _run_with_recorder_held(out, domain_id: int, hold_s: float):
+    p = _start_launch(out, domain_id, *WINDOW)
+    lines: list[str] = []
+    try:
+        _wait_output(p, "playing", lines, 300)
+        pid = _node_pid("rerun_recorder", domain_id)
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            time.sleep(hold_s)
+        finally:
+            os.kill(pid, signal.SIGCONT)
+        rest, _ = p.communicate(timeout=600)
+    finally:
+        p.kill()
+    return p.returncode, "".join(lines) + rest
+
+
+@pytest.mark.slow
+def test_recorder_held_within_the_lease_ends_complete(domain_id, tmp_path):
+    out = tmp_path / "run"
+    code, text = _run_with_recorder_held(out, domain_id, 10.0)
+    assert code == 0 and "LOSS" not in text, text
+    rows = _rows(_summary(out))
+    for topic in ("/reentry/flight_state", "/reentry/stability", "/reentry/modes"):
+        assert rows[topic]["rrd"] == rows[topic]["published"] == N, rows[topic]
+    ack = _player_summary(out)["end_ack"]
+    # the player's wait covered the hold: every reader acknowledged, none left
+    assert ack["acked"] and ack["readers_after"] == ack["readers_before"] >= 3, ack
+    assert ack["seconds"] > 5.0, ack
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_recorder_held_beyond_the_lease_is_a_reported_loss(domain_id, tmp_path):
+    out = tmp_path / "run"
+    code, text = _run_with_recorder_held(out, domain_id, LEASE_S + 8.0)
+    assert code == 1, text
+    assert "LOSS: /reentry/flight_state" in text and "in the .rrd" in text, text
+    assert "rerun_recorder had received" in text and f"of {N} /reentry/flight_state" in text
+    rows = _rows(_summary(out))
+    assert 0 < rows["/reentry/flight_state"]["rrd"] < N, rows["/reentry/flight_state"]
+    assert rows["/reentry/flight_state"]["bag"] == N  # the other recorder got everything
+    ack = _player_summary(out)["end_ack"]
+    # the writer dropped the silent reader at the lease: its wait ended without it
+    assert ack["readers_after"] < ack["readers_before"], ack
+    assert ack["seconds"] < LEASE_S + 8.0, ack
+
+
+def _player_summary(out) -> dict:
+    import json
+
+    return json.loads((out / "logs" / "trajectory_player_summary.json").read_text())
