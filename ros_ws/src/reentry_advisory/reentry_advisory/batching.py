@@ -6,6 +6,10 @@ rclpy's executor takes one message per ready subscription and wait cycle (about 
 per message here). ``take_more`` takes the messages that are already queued with the same call
 the executor itself uses (``Subscription.handle.take_message``, rclpy/executors.py
 ``_take_subscription``); order and content are exactly those the callback would have seen.
+rclpy (7.1) has no public take: a subscription's messages reach Python only through an
+executor's wait. Without this batching the whole entry at 5 Hz, 100x cost 19.4 ms of CPU per
+state (every node 2-4x more, 11.5x achieved) against 4.5-5.5 ms with it (39-58x), measured by
+bench_ros on this machine (docs/nodes.md).
 """
 
 from __future__ import annotations
