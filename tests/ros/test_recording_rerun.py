@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -450,3 +451,61 @@ def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
     planted = rv.record_steps(tmp_path / "d.rrd", steps)
     assert "error" in planted.compaction and (tmp_path / "elsewhere").read_text() == "keep"
     assert rv.rows_per_entity(tmp_path / "d.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
+
+
+def test_rerun_recorder_takes_what_waits_without_a_wake(domain_id, tmp_path):
+    """A subscription whose queue holds messages while the executor is never woken for it (the
+    state a lost wait-set signal leaves: the recorder stuck at "received N of M" on that topic
+    alone, the others going on) still gets them: the flush timer takes what is queued. Real
+    DDS, the real node in this process; the fault injected is rclpy's own "already being
+    handled" mark on that one subscription, which keeps it out of every wait set."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from reentry_advisory import qos
+    from reentry_advisory.conversions import header
+    from reentry_advisory.rerun_recorder import RerunRecorder
+    from reentry_msgs.msg import FlightState, HandlingQualities, ModeLevel
+
+    ctx_args = [
+        "--ros-args", "-p", f"output_path:={tmp_path / 'r.rrd'}", "-p", "flush_interval:=0.2",
+    ]  # fmt: skip
+    rclpy.init(args=ctx_args, domain_id=domain_id)
+    try:
+        rec = RerunRecorder()
+        source = rclpy.create_node("poll_source")
+        ex = SingleThreadedExecutor()
+        ex.add_node(rec)
+        ex.add_node(source)
+        fs = source.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+        hq = source.create_publisher(HandlingQualities, "/reentry/handling_qualities", qos.STREAM)
+        deadline = time.monotonic() + 20
+        while (fs.get_subscription_count() < 1 or hq.get_subscription_count() < 1) and (
+            time.monotonic() < deadline
+        ):
+            ex.spin_once(timeout_sec=0.05)
+        rec.subs["/reentry/flight_state"]._executor_event = True  # never in a wait set again
+        n = 40
+        for k in range(n):
+            t = 0.2 * k
+            fs.publish(FlightState(header=header(t), sequence=k, mission_time=t, altitude=3e4))
+            hq.publish(
+                HandlingQualities(
+                    header=header(t), sequence=k, mission_time=t, overall_level=1,
+                    modes=[ModeLevel(name="roll", level=1, reason="tau_r")],
+                )
+            )  # fmt: skip
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and (
+            rec.received["/reentry/flight_state"] < n
+            or rec.received["/reentry/handling_qualities"] < n
+        ):
+            ex.spin_once(timeout_sec=0.05)
+        assert rec.received["/reentry/handling_qualities"] == n  # woken as usual
+        assert rec.received["/reentry/flight_state"] == n, rec.received  # taken without a wake
+        assert rec.polled["/reentry/flight_state"] == n
+        assert rec.logged["/reentry/flight_state"] == n
+        rec.close()
+        rows = rv.rows_per_entity(tmp_path / "r.rrd")
+        assert rows["/recorder/reentry/flight_state"] == n
+    finally:
+        rclpy.try_shutdown()

@@ -272,6 +272,7 @@ class RerunRecorder(Node):
         self.received: Counter[str] = Counter()
         self.logged: Counter[str] = Counter()
         self.malformed: Counter[str] = Counter()
+        self.polled: Counter[str] = Counter()  # taken by the flush timer's poll (_poll)
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not logged
         self.last_problem = ""
         self._marks: dict[str, tuple[list[float], list[int]]] = {
@@ -306,11 +307,13 @@ class RerunRecorder(Node):
             (FlightState, flight_problem, self._log_flight),
         )
         self.subs = {}
+        self._handlers = {}
         for topic, (msg_type, check, log) in zip(self.TOPICS, handlers, strict=True):
+            self._handlers[topic] = (check, log)
             self.subs[topic] = self.create_subscription(
                 msg_type,
                 relative_name(topic),  # a recorder in a namespace records that namespace's suite
-                lambda m, info, t=topic, c=check, f=log: self._on_message(t, m, info, c, f),
+                lambda m, info, t=topic: self._on_message(t, m, info),
                 deep,
             )
         self.create_subscription(TrajectoryPlan, "reentry/plan", self._on_plan, qos.LATCHED)
@@ -331,6 +334,7 @@ class RerunRecorder(Node):
             )
 
     def _flush(self) -> None:
+        self._poll()
         if not self.review:
             return
         rec = self.review.rec
@@ -345,10 +349,24 @@ class RerunRecorder(Node):
                 seqs.clear()
         self.review.flush()
 
-    def _on_message(self, topic: str, msg, info, check, log) -> None:
+    def _on_message(self, topic: str, msg, info) -> None:
         # Behind? Take what is queued on this topic in one go (same order, see batching.py).
-        queued = take_more(self.subs[topic], MAX_BATCH - 1, with_info=True)
-        for m, i in ((msg, info), *queued):
+        self._take(topic, [(msg, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
+
+    def _poll(self) -> None:
+        """Take, on the flush timer, what waits in a subscription's queue although the executor
+        was not woken for it: a wait-set signal that never comes would otherwise leave it there
+        for good (the recorder stuck at "received N of M" on that topic alone)."""
+        for topic, sub in self.subs.items():
+            queued = take_more(sub, MAX_BATCH, with_info=True)
+            if queued:
+                self.polled[topic] += len(queued)
+                self._take(topic, queued)
+
+    def _take(self, topic: str, taken: list) -> None:
+        """Count, check and log ``taken`` ((message, MessageInfo) pairs of ``topic``, in order)."""
+        check, log = self._handlers[topic]
+        for m, i in taken:
             if self.hurry:
                 break  # a second stop signal: finish the file now (the rest counts as missing)
             self.received[topic] += 1
@@ -476,6 +494,7 @@ class RerunRecorder(Node):
             "received": dict(self.received),
             "written": dict(self.logged),
             "malformed": dict(self.malformed),
+            "taken_by_poll": dict(self.polled),
             "run_id": self.runs.run_id,
             "foreign": dict(self.runs.foreign),
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,
