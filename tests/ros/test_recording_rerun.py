@@ -453,25 +453,27 @@ def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
     assert rv.rows_per_entity(tmp_path / "d.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
 
 
-def test_rerun_recorder_takes_what_waits_without_a_wake(domain_id, tmp_path):
+@pytest.mark.parametrize("recorder", ["rerun_recorder", "mcap_recorder"])
+def test_recorders_take_what_waits_without_a_wake(recorder, domain_id, tmp_path):
     """A subscription whose queue holds messages while the executor is never woken for it (the
     state a lost wait-set signal leaves: the recorder stuck at "received N of M" on that topic
     alone, the others going on) still gets them: the flush timer takes what is queued. Real
     DDS, the real node in this process; the fault injected is rclpy's own "already being
     handled" mark on that one subscription, which keeps it out of every wait set."""
     import rclpy
+    from mcap.reader import make_reader
     from rclpy.executors import SingleThreadedExecutor
     from reentry_advisory import qos
     from reentry_advisory.conversions import header
+    from reentry_advisory.mcap_recorder import McapRecorder
     from reentry_advisory.rerun_recorder import RerunRecorder
     from reentry_msgs.msg import FlightState, HandlingQualities, ModeLevel
 
-    ctx_args = [
-        "--ros-args", "-p", f"output_path:={tmp_path / 'r.rrd'}", "-p", "flush_interval:=0.2",
-    ]  # fmt: skip
-    rclpy.init(args=ctx_args, domain_id=domain_id)
+    out = tmp_path / ("r.rrd" if recorder == "rerun_recorder" else "bag")
+    args = ["--ros-args", "-p", f"output_path:={out}", "-p", "flush_interval:=0.2"]
+    rclpy.init(args=args, domain_id=domain_id)
     try:
-        rec = RerunRecorder()
+        rec = RerunRecorder() if recorder == "rerun_recorder" else McapRecorder()
         source = rclpy.create_node("poll_source")
         ex = SingleThreadedExecutor()
         ex.add_node(rec)
@@ -503,9 +505,15 @@ def test_rerun_recorder_takes_what_waits_without_a_wake(domain_id, tmp_path):
         assert rec.received["/reentry/handling_qualities"] == n  # woken as usual
         assert rec.received["/reentry/flight_state"] == n, rec.received  # taken without a wake
         assert rec.polled["/reentry/flight_state"] == n
-        assert rec.logged["/reentry/flight_state"] == n
         rec.close()
-        rows = rv.rows_per_entity(tmp_path / "r.rrd")
-        assert rows["/recorder/reentry/flight_state"] == n
+        if recorder == "rerun_recorder":
+            rows = rv.rows_per_entity(out)
+            assert rows["/recorder/reentry/flight_state"] == n
+        else:
+            with open(next(out.glob("*.mcap")), "rb") as f:
+                summary = make_reader(f).get_summary()
+            topics = {cid: ch.topic for cid, ch in summary.channels.items()}
+            counts = summary.statistics.channel_message_counts
+            assert {topics[c]: k for c, k in counts.items()}["/reentry/flight_state"] == n
     finally:
         rclpy.try_shutdown()

@@ -14,6 +14,8 @@ bench_ros on this machine (docs/nodes.md).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
@@ -34,6 +36,14 @@ def take_more(sub: Subscription, limit: int, with_info: bool = False) -> list:
     except (AttributeError, TypeError):  # an rclpy without this internal call: one at a time
         pass
     return out
+
+
+def take_waiting(subs: Mapping[str, Subscription], limit: int) -> dict[str, list]:
+    """Per topic, up to ``limit`` (message, MessageInfo) pairs waiting in each subscription's
+    queue, taken now, without a wake. The recorders call it on their flush timer: a wait-set
+    signal that never comes cannot leave a topic's messages queued for good (the recorder stuck
+    at "received N of M" on that topic alone while it takes the others)."""
+    return {t: q for t, sub in subs.items() if (q := take_more(sub, limit, with_info=True))}
 
 
 def deep_stream(depth: int) -> QoSProfile:

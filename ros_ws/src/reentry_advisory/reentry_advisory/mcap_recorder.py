@@ -55,7 +55,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import NavSatFix
 
 from reentry_advisory import parameters, qos
-from reentry_advisory.batching import take_more
+from reentry_advisory.batching import take_more, take_waiting
 from reentry_advisory.diagnostics import report_summary
 from reentry_advisory.interface_types import UnknownTypeError, message_class
 from reentry_advisory.mcap_bag import BagWriter
@@ -224,6 +224,7 @@ class McapRecorder(Node):
         topics = [str(t) for t in p["topics"]]
         self.received: Counter[str] = Counter()  # per topic, as delivered by DDS
         self.dropped: Counter[str] = Counter()  # received but not written (the file had failed)
+        self.polled: Counter[str] = Counter()  # taken by the flush timer (take_waiting)
         self.on_disk: Counter[str] = Counter()  # per topic, in chunks flushed to the file
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not written
         self.last_rx = time.monotonic()
@@ -339,7 +340,10 @@ class McapRecorder(Node):
 
     def _on_message(self, topic: str, data: bytes, info: dict) -> None:
         # A recorder that fell behind takes what is queued on this topic in one go (batching.py).
-        for d, i in [(data, info), *take_more(self.subs[topic], MAX_BATCH - 1, with_info=True)]:
+        self._take(topic, [(data, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
+
+    def _take(self, topic: str, taken: list) -> None:
+        for d, i in taken:
             if self.hurry:
                 break  # a second stop signal: finish the file now (the rest counts as missing)
             self._record(topic, d, i)
@@ -389,6 +393,9 @@ class McapRecorder(Node):
             self.on_disk[name] = t.message_count
 
     def _flush(self) -> None:
+        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
+            self.polled[topic] += len(queued)
+            self._take(topic, queued)
         if self.writer is None:
             return
         try:
@@ -436,6 +443,7 @@ class McapRecorder(Node):
             "received": dict(self.received),
             "written": self.written(),
             "dropped": dict(self.dropped),
+            "taken_by_poll": dict(self.polled),
             "not_recorded": {
                 **self.not_recorded,
                 **dict.fromkeys(self.pending, "no publisher appeared in the ROS graph"),

@@ -54,7 +54,7 @@ from reentry_msgs.msg import (
 )
 
 from reentry_advisory import conversions, parameters, qos
-from reentry_advisory.batching import take_more
+from reentry_advisory.batching import take_more, take_waiting
 from reentry_advisory.diagnostics import level_value, report_summary
 from reentry_advisory.mcap_recorder import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.mission_clock import MissionClock
@@ -354,14 +354,10 @@ class RerunRecorder(Node):
         self._take(topic, [(msg, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
 
     def _poll(self) -> None:
-        """Take, on the flush timer, what waits in a subscription's queue although the executor
-        was not woken for it: a wait-set signal that never comes would otherwise leave it there
-        for good (the recorder stuck at "received N of M" on that topic alone)."""
-        for topic, sub in self.subs.items():
-            queued = take_more(sub, MAX_BATCH, with_info=True)
-            if queued:
-                self.polled[topic] += len(queued)
-                self._take(topic, queued)
+        """What waits in a subscription's queue without a wake (batching.take_waiting)."""
+        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
+            self.polled[topic] += len(queued)
+            self._take(topic, queued)
 
     def _take(self, topic: str, taken: list) -> None:
         """Count, check and log ``taken`` ((message, MessageInfo) pairs of ``topic``, in order)."""
