@@ -11,7 +11,8 @@ SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged 
 /diagnostics; the node keeps running.
 
 Nothing is dropped for being late: the reader queues are deep (recording_qos) and a recorder that
-fell behind takes what is queued in batches (it is a listener: it may finish after the player).
+fell behind takes what is queued in batches (it is a listener: it may finish after the player),
+and its flush timer takes what waits in a queue without a wake (``batching.take_waiting``).
 A malformed message (non-finite time, xi or valid P, window arrays of unequal length) is counted
 (``malformed <topic>``) and dropped, never logged and never a crash. Every message logged is also
 marked under ``/recorder/<topic>`` (its sequence number against mission time, not in any view):
