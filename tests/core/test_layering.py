@@ -131,8 +131,9 @@ ROS_ALLOWED: dict[str, set[str]] = {
 # Modules that import no ROS: usable and tested without a ROS environment; they import only each
 # other and the core. Every module of a subpackage listed with "*".
 ROS_FREE = {
-    "bag.*", "live.*", "recorders.rerun_review", "recorders.review_blueprint", "ros.readiness",
-    "ros.names", "ros.processes", "supervisor.preflight",
+    "bag.*", "live.*", "recorders.rerun_review", "recorders.review_blueprint",
+    "recorders.review_columns", "recorders.rerun_arrays", "ros.readiness", "ros.names",
+    "ros.processes", "supervisor.preflight",
 }  # fmt: skip
 
 

@@ -54,7 +54,7 @@ from reentry_advisory.recorders.runtime import (
     run_recorder,
 )
 from reentry_advisory.ros import parameters, qos
-from reentry_advisory.ros.batching import take_more
+from reentry_advisory.ros.batching import take_more, take_waiting
 from reentry_advisory.ros.diagnostics import report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
@@ -175,6 +175,7 @@ class McapRecorder(Node):
         topics = [str(t) for t in p["topics"]]
         self.received: Counter[str] = Counter()  # per topic, as delivered by DDS
         self.dropped: Counter[str] = Counter()  # received but not written (the file had failed)
+        self.polled: Counter[str] = Counter()  # taken by the flush timer (take_waiting)
         self.on_disk: Counter[str] = Counter()  # per topic, in chunks flushed to the file
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not written
         self.last_rx = time.monotonic()
@@ -290,7 +291,10 @@ class McapRecorder(Node):
 
     def _on_message(self, topic: str, data: bytes, info: dict) -> None:
         # A recorder that fell behind takes what is queued on this topic in one go (batching.py).
-        for d, i in [(data, info), *take_more(self.subs[topic], MAX_BATCH - 1, with_info=True)]:
+        self._take(topic, [(data, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
+
+    def _take(self, topic: str, taken: list) -> None:
+        for d, i in taken:
             if self.hurry:
                 break  # a second stop signal: finish the file now (the rest counts as missing)
             self._record(topic, d, i)
@@ -340,6 +344,9 @@ class McapRecorder(Node):
             self.on_disk[name] = t.message_count
 
     def _flush(self) -> None:
+        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
+            self.polled[topic] += len(queued)
+            self._take(topic, queued)
         if self.writer is None:
             return
         try:
@@ -387,6 +394,7 @@ class McapRecorder(Node):
             "received": dict(self.received),
             "written": self.written(),
             "dropped": dict(self.dropped),
+            "taken_by_poll": dict(self.polled),
             "not_recorded": {
                 **self.not_recorded,
                 **dict.fromkeys(self.pending, "no publisher appeared in the ROS graph"),

@@ -6,9 +6,15 @@ rclpy's executor takes one message per ready subscription and wait cycle (about 
 per message here). ``take_more`` takes the messages that are already queued with the same call
 the executor itself uses (``Subscription.handle.take_message``, rclpy/executors.py
 ``_take_subscription``); order and content are exactly those the callback would have seen.
+rclpy (7.1) has no public take: a subscription's messages reach Python only through an
+executor's wait. Without this batching the whole entry at 5 Hz, 100x cost 19.4 ms of CPU per
+state (every node 2-4x more, 11.5x achieved) against 4.5-5.5 ms with it (39-58x), measured by
+bench_ros on this machine (docs/nodes.md).
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
 
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
@@ -30,6 +36,14 @@ def take_more(sub: Subscription, limit: int, with_info: bool = False) -> list:
     except (AttributeError, TypeError):  # an rclpy without this internal call: one at a time
         pass
     return out
+
+
+def take_waiting(subs: Mapping[str, Subscription], limit: int) -> dict[str, list]:
+    """Per topic, up to ``limit`` (message, MessageInfo) pairs waiting in each subscription's
+    queue, taken now, without a wake. The recorders call it on their flush timer: a wait-set
+    signal that never comes cannot leave a topic's messages queued for good (the recorder stuck
+    at "received N of M" on that topic alone while it takes the others)."""
+    return {t: q for t, sub in subs.items() if (q := take_more(sub, limit, with_info=True))}
 
 
 def deep_stream(depth: int) -> QoSProfile:
