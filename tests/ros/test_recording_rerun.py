@@ -221,17 +221,23 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
             HandlingQualities, "/reentry/handling_qualities", qos.STREAM
         ),
     }
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rcl_interfaces.msg import Log
 
     rosout = ros.node.create_publisher(Log, "/rosout", qos.ROSOUT)
+    diag = ros.node.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
     assert ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 20)
     ros.spin_until(lambda: False, timeout=0.5)
-    # a node's log line before the first advisory: in the text log at the first advisory's time
+    # a node's log line and status before the first advisory: in the text log at the first
+    # advisory's time, never at T+0 (the run starts mid-entry at T0: nothing earlier on any
+    # timeline, so the review's plots span the flight, not 0..T0 with the data at the right)
     rosout.publish(Log(level=Log.WARN, name="test_source", msg="a warning before the flight"))
+    status = DiagnosticStatus(level=DiagnosticStatus.WARN, name="test_node", message="warming up")
+    diag.publish(DiagnosticArray(status=[status]))
     ros.spin_until(lambda: False, timeout=0.5)
-    n = 120
+    n, t0 = 120, 100.0
     for k in range(n):
-        t = 0.5 * k
+        t = t0 + 0.5 * k
         pubs["s"].publish(
             StabilityAdvisory(
                 header=header(t), sequence=k, mission_time=t, xi=50.0 * k, valid=True,
@@ -282,18 +288,42 @@ def test_rerun_recorder_node_logs_messages_and_finishes_file_on_sigterm(ros, dom
             strict=True,
         )
     ]
-    assert ("[test_source] a warning before the flight", "WARN", 0) in [
+    assert ("[test_source] a warning before the flight", "WARN", t0) in [
         (a, b, c.total_seconds()) for a, b, c in lines
     ], lines
+    first = {}
+    for ch in RrdReader(str(path)).stream():
+        b = ch.to_record_batch()
+        if "mission_time" in b.schema.names:
+            ts = [d.total_seconds() for d in b.column("mission_time").to_pylist() if d is not None]
+            if ts:
+                first[ch.entity_path] = min(first.get(ch.entity_path, np.inf), min(ts))
+    assert min(first.values()) == t0, sorted(first.items(), key=lambda e: e[1])[:3]
+    assert [s for x, s in _texts(path) if x.startswith("test_node: entered")] == [t0], _texts(path)
     assert any(a.startswith("[rerun_recorder] logging the review") for a, _, _ in lines), lines
     mid = [
         c.total_seconds() for a, b, c in lines if a == "[test_source] mid-flight" and b == "INFO"
     ]
     # published with the step at 30 s; stamped with the latest advisory the recorder had
     # processed, which on a loaded machine lags or leads the test's publishing (46.5 s seen)
-    assert len(mid) == 1 and 0.0 < mid[0] <= 0.5 * (n - 1), lines
+    assert len(mid) == 1 and t0 < mid[0] <= t0 + 0.5 * (n - 1), lines
     assert rows["/recorder/rosout"] == len(lines)
     RrdReader(str(path)).store()  # footer present: finished cleanly
+
+
+def _texts(path) -> list[tuple[str, float]]:
+    """(text, mission time [s]) of every /advisory TextLog entry in the file."""
+    from rerun.chunk import RrdReader
+
+    out = []
+    for ch in RrdReader(str(path)).stream():
+        b = ch.to_record_batch()
+        if ch.entity_path == "/advisory" and "TextLog:text" in b.schema.names:
+            times = [d.total_seconds() for d in b.column("mission_time").to_pylist()]
+            out += [
+                (x[0], s) for x, s in zip(b.column("TextLog:text").to_pylist(), times, strict=True)
+            ]
+    return out
 
 
 def _renderer_unavailable() -> str:

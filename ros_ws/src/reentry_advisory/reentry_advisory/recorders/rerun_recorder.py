@@ -281,6 +281,7 @@ class RerunRecorder(Node):
         }
         self._t = 0.0
         self._early_logs: list[tuple[str, str, int]] = []  # /rosout lines before any advisory
+        self._early_diag: list[tuple[str, int, str]] = []  # /diagnostics before any advisory
         self.cockpit_period_s = p["cockpit_period_s"]
         self.stall_s = p["stall_timeout_s"]
         # flight states not answered yet: mission time -> reception [ns]; stale/late marks
@@ -397,8 +398,8 @@ class RerunRecorder(Node):
         self._stale = step.late_s > 0  # a late answer does not end the stale display
         self._last_answered = self._t
         self.review.log_advisory(step)
-        if self._early_logs:  # only before the first advisory: later lines are logged at once
-            self._log_ros_lines()
+        if self._early_logs or self._early_diag:  # only before the first advisory
+            self._log_early()
 
     def _log_modes(self, m: ModalState, ns: int | None) -> None:
         self.review.log_modes(modes_step(m, ns))
@@ -438,11 +439,14 @@ class RerunRecorder(Node):
             return
         self._early_logs.append((m.name, m.msg, level_value(m.level)))
         if self.logged["/reentry/stability"]:  # _t is an advisory's mission time
-            self._log_ros_lines()
+            self._log_early()
 
-    def _log_ros_lines(self) -> None:
-        """The log lines held so far, at the current mission time (lines from before the first
-        advisory wait for it: mission time 0 would stretch the timeline to T+0)."""
+    def _log_early(self) -> None:
+        """The log lines and statuses held so far, at the current mission time (what came before
+        the first advisory waits for it: mission time 0 would stretch the timeline to T+0)."""
+        for name, level, message in self._early_diag:
+            self.review.diagnostic(self._t, name, level, message)
+        self._early_diag.clear()
         ts, seqs = self._marks[ROSOUT]
         for name, msg, level in self._early_logs:
             self.review.ros_log(self._t, name, msg, level)
@@ -457,7 +461,9 @@ class RerunRecorder(Node):
             return
         for s in m.status:
             if s.name != "reentry_advisory: rerun_recorder":
-                self.review.diagnostic(self._t, s.name, level_value(s.level), s.message)
+                self._early_diag.append((s.name, level_value(s.level), s.message))
+        if self.logged["/reentry/stability"]:
+            self._log_early()
 
     def _publish_diagnostics(self) -> None:
         st = DiagnosticStatus(name="reentry_advisory: rerun_recorder", hardware_id=str(self.output))
@@ -506,7 +512,7 @@ class RerunRecorder(Node):
     def close(self) -> None:
         if self.review is not None:
             try:
-                self._log_ros_lines()  # lines still waiting for a first advisory
+                self._log_early()  # lines and statuses still waiting for a first advisory
                 self._flush()
                 self.review.close()
             except Exception as exc:  # noqa: BLE001 (rerun's I/O errors: report, do not crash)
