@@ -126,7 +126,8 @@ def _recorder_rate(n: int) -> dict:
 
 def _review_step_ms(steps, batched: bool) -> float:
     import rerun as rr
-    from reentry_advisory.recorders import rerun_review as rv
+
+    from reentry_gms.review import recording as rv
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "r.rrd"

@@ -34,8 +34,7 @@ SHOTS = ROOT / "bench" / "out" / "web_viewer"
 
 
 def _review(path: Path, n: int) -> dict:
-    from reentry_advisory.recorders import rerun_review as rv
-
+    from reentry_gms.review import recording as rv
     from reentry_gms.review import steps as review_steps
 
     t0 = time.monotonic()

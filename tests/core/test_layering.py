@@ -26,7 +26,7 @@ ALLOWED: dict[str, set[str]] = {
     "advisory": {"io", "gms", "stability"},
     "dispersion": {"io", "gms", "stability"},
     "validation": {"io", "stability"},
-    "review": {"io", "gms", "stability", "advisory"},
+    "review": {"io", "gms", "stability", "advisory", "trajectory"},
     "commands": {
         "io",
         "gms",
@@ -131,9 +131,7 @@ ROS_ALLOWED: dict[str, set[str]] = {
 # Modules that import no ROS: usable and tested without a ROS environment; they import only each
 # other and the core. Every module of a subpackage listed with "*".
 ROS_FREE = {
-    "bag.*", "live.*", "recorders.rerun_review", "recorders.review_blueprint",
-    "recorders.review_columns", "recorders.rerun_arrays", "ros.readiness", "ros.names",
-    "ros.processes", "supervisor.preflight",
+    "bag.*", "live.*", "ros.readiness", "ros.names", "ros.processes", "supervisor.preflight",
 }  # fmt: skip
 
 

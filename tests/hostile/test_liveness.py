@@ -99,7 +99,7 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
         f"({len(errors)} ERROR naming gms_analyzer)"
     )
     assert late == [], late
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
+    from reentry_gms.review.recording import rows_per_entity
 
     rrd = rows_per_entity(out / "reentry_advisory.rrd")
     rec = doc["recorders"]["rerun_recorder"]
@@ -121,8 +121,7 @@ def test_answers_of_an_analyzer_resumed_after_a_stall_are_marked_late_in_the_coc
     that arrives more than the stall timeout after its state as LATE (not current)."""
     import json
 
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
-
+    from reentry_gms.review.recording import rows_per_entity
     from tests.ros import suite
 
     rrd, summary = tmp_path / "review.rrd", tmp_path / "rerun_summary.json"

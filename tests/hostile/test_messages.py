@@ -181,7 +181,6 @@ def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_i
     (KeyError in rerun_review.log_hq, exit 1). Every field the recorder uses is checked by the
     core (input_checks: names, Levels, array lengths, finite numbers): bad messages on every
     topic are counted per topic and skipped, the good ones around them are in the .rrd."""
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
     from reentry_advisory.ros import conversions, qos
     from reentry_msgs.msg import (
         FlightState,
@@ -193,6 +192,7 @@ def test_rerun_recorder_counts_and_skips_bad_fields_of_every_topic(ros, domain_i
 
     from reentry_gms.io.trajectory_file import load_trajectory
     from reentry_gms.paths import default_trajectory
+    from reentry_gms.review.recording import rows_per_entity
     from tests.ros.harness import NodeProcess
 
     path = tmp_path / "bad.rrd"

@@ -188,7 +188,7 @@ def test_bag_writer_and_node_summary_refuse_planted_links(tmp_path):
 
 
 def test_rerun_review_refuses_a_planted_rrd_link(tmp_path):
-    from reentry_advisory.recorders.rerun_review import ReviewRecording
+    from reentry_gms.review.recording import ReviewRecording
 
     (target,) = _targets(tmp_path, 1)
     rrd = tmp_path / "out" / "reentry_advisory.rrd"

@@ -31,7 +31,8 @@ def test_sigkill_of_the_launcher_takes_its_children_and_the_files_are_finished(t
     """Found: SIGKILL of the launcher orphaned every node (still running 40 s later, bag
     unfinished). Now each child has PR_SET_PDEATHSIG (SIGTERM): it stops as on Ctrl-C."""
     from reentry_advisory.bag.mcap_bag import open_bag
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
+
+    from reentry_gms.review.recording import rows_per_entity
 
     out, domain = tmp_path / "run", new_domain_id()
     p = _start_launch(
@@ -189,10 +190,10 @@ def test_killed_analyzer_then_monitor_answer_again_within_2s_through_the_warm_st
 def test_rerun_recorder_counts_and_drops_malformed_advisories(ros, domain_id, tmp_path):
     """Found: one StabilityAdvisory with xi = NaN, or 5 window values against 91 times, killed
     the rerun_recorder. Now each is counted and dropped; the good ones around them are logged."""
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
     from reentry_advisory.ros import qos
     from reentry_msgs.msg import StabilityAdvisory
 
+    from reentry_gms.review.recording import rows_per_entity
     from tests.ros import suite
 
     path = tmp_path / "bad.rrd"

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 from reentry_advisory.live import live_view as lv
-from reentry_advisory.recorders import rerun_review as rv
-from reentry_advisory.recorders import review_columns
 
+from reentry_gms.review import columns as review_columns
 from reentry_gms.review import geometry
+from reentry_gms.review import recording as rv
 from reentry_gms.review import steps as review_steps
 from tests.ros import screen_text
 from tests.ros.browser import (

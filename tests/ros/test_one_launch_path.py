@@ -127,8 +127,8 @@ def test_ctrl_c_at_the_terminal_of_ros2_launch_stops_the_suite_in_order(tmp_path
     import time
 
     from reentry_advisory.bag.mcap_bag import open_bag
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
 
+    from reentry_gms.review.recording import rows_per_entity
     from tests.ros.test_launcher import _no_leftover_nodes
 
     out, domain = tmp_path / "run", new_domain_id()

@@ -9,8 +9,8 @@ import time
 
 import numpy as np
 import pytest
-from reentry_advisory.recorders import rerun_review as rv
 
+from reentry_gms.review import recording as rv
 from reentry_gms.review import steps as review_steps
 from reentry_gms.review import style as review_style
 from reentry_gms.review.axes import readable_range

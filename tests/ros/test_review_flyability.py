@@ -20,9 +20,9 @@ def _state(traj, fy, t: float, seq: int):
 
 def test_readout_and_log_say_plan_not_flyable(tmp_path):
     from reentry_advisory.recorders.rerun_recorder import flight_step
-    from reentry_advisory.recorders.rerun_review import AdvisoryStep, ReviewRecording
 
     from reentry_gms.io.trajectory_file import load_trajectory, resolve_trajectory
+    from reentry_gms.review.recording import AdvisoryStep, ReviewRecording
     from reentry_gms.stability.rigid_body import RigidBody
     from reentry_gms.trajectory.path_following import plan_flyability
 

@@ -10,7 +10,7 @@ from tests.ros.rrd_readback import latest_per_time, text_log
 
 
 def _steps(assessed: bool, unstable: bool):
-    from reentry_advisory.recorders.rerun_review import AdvisoryStep, HqStep
+    from reentry_gms.review.recording import AdvisoryStep, HqStep
 
     wt = np.arange(-30.0, 61.0)
     adv = AdvisoryStep(100.0, 1e4, 0.85, True, wt, np.full(wt.size, 0.85), np.ones(wt.size, bool))
@@ -41,7 +41,7 @@ def _steps(assessed: bool, unstable: bool):
 
 def _recorded(path, assessed: bool, unstable: bool):
     """One monitor step and one advisory step recorded into a finished .rrd at ``path``."""
-    from reentry_advisory.recorders.rerun_review import ReviewRecording
+    from reentry_gms.review.recording import ReviewRecording
 
     review = ReviewRecording(path)
     adv, hq = _steps(assessed=assessed, unstable=unstable)
@@ -51,8 +51,9 @@ def _recorded(path, assessed: bool, unstable: bool):
 
 
 def test_not_assessed_is_grey_and_says_reaction_control(tmp_path):
-    from reentry_advisory.recorders.rerun_review import LEVEL_COLORS, LEVEL_STATES
     from rerun.components import ColorBatch
+
+    from reentry_gms.review.recording import LEVEL_COLORS, LEVEL_STATES
 
     path = tmp_path / "r.rrd"
     _recorded(path, assessed=False, unstable=False)

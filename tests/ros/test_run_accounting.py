@@ -85,7 +85,8 @@ def assert_complete(r: subprocess.CompletedProcess, out: Path, n_states: int) ->
 def _read_back(out: Path) -> tuple[dict[str, int], dict[str, int]]:
     """Independent readers: message counts of the bag (mcap) and rows of the .rrd (rerun)."""
     from mcap.reader import make_reader
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
+
+    from reentry_gms.review.recording import rows_per_entity
 
     mcap = out / "reentry_advisory" / "reentry_advisory_0.mcap"
     with open(mcap, "rb") as f:
@@ -278,7 +279,8 @@ def test_sigkilled_recorder_gives_loss_exit_1_and_recover_keeps_its_promise(tmp_
 
 def test_second_ctrl_c_stops_at_once_with_valid_files_and_says_what_is_missing(tmp_path):
     from reentry_advisory.bag.mcap_bag import open_bag
-    from reentry_advisory.recorders.rerun_review import rows_per_entity
+
+    from reentry_gms.review.recording import rows_per_entity
 
     out, domain = tmp_path / "run", new_domain_id()
     p = _start_launch(
@@ -338,8 +340,7 @@ def test_out_that_is_a_file_is_one_line_exit_2(tmp_path):
 def test_render_time_outside_the_recorded_range_is_one_line_exit_2(tmp_path):
     """Found: `render --time 1357.6` on a .rrd that ended at T+667 s rendered stale, empty views
     with exit 0."""
-    from reentry_advisory.recorders.rerun_review import ReviewRecording
-
+    from reentry_gms.review.recording import ReviewRecording
     from reentry_gms.review.steps import synthetic_steps
 
     path = tmp_path / "short.rrd"

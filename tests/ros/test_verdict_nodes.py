@@ -77,10 +77,10 @@ def test_divergent_short_period_is_unstable_in_the_hq_message(flown):
 
 def test_review_readout_and_log_say_unstable(flown, tmp_path):
     from reentry_advisory.recorders.rerun_recorder import advisory_step, hq_step
-    from reentry_advisory.recorders.rerun_review import ReviewRecording
 
     from reentry_gms.advisory.bar_graph import bar_graph
     from reentry_gms.review.readout import readout_text, window_arrays
+    from reentry_gms.review.recording import ReviewRecording
 
     c = flown
     review = ReviewRecording(tmp_path / "review.rrd")

@@ -3,4 +3,4 @@ look and scales (``style``), the roots view's geometry with the MIL-F-8785C boun
 (``geometry``), the cockpit frame rule and y range
 (``cockpit``), the advisory log's transitions (``events``). The ROS
 package converts messages into these steps and logs them
-(``reentry_advisory.recorders.rerun_review``)."""
+(``reentry_gms.review.recording``)."""

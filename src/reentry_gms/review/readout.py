@@ -1,5 +1,5 @@
 """The cockpit readout of the review: the text beside the bars, built from the review's steps
-(ROS-free; reentry_advisory.recorders.rerun_review logs it as a Rerun TextDocument)."""
+(ROS-free; reentry_gms.review.recording logs it as a Rerun TextDocument)."""
 
 from __future__ import annotations
 

@@ -4,7 +4,8 @@ Laid out by concept (the import direction is checked by tests/core/test_layering
 
 - ``nodes/``: the node executables (trajectory_player, gms_analyzer, hq_monitor, bag_replay,
   foxglove_bridge);
-- ``recorders/``: mcap_recorder and rerun_recorder, their shared runtime and the Rerun review;
+- ``recorders/``: mcap_recorder and rerun_recorder and their shared runtime (the Rerun review
+  they log is the core's ``reentry_gms.review``);
 - ``ros/``: the helper layer every process uses (conversions, QoS, parameters, diagnostics,
   readiness, the node main, warm standby);
 - ``bag/``: rosbag2-compatible MCAP bags without ROS (schemas, writer, reader, recover);

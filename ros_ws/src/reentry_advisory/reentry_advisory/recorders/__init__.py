@@ -1,2 +1,2 @@
 """The recorders (MCAP bag, Rerun review) and the runtime they share: the suite's topics, their
-recording QoS, the drain on stop."""
+recording QoS, the drain on stop. The review they log is the core's ``reentry_gms.review``."""

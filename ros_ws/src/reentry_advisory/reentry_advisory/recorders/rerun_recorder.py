@@ -4,9 +4,9 @@ Subscribes /reentry/stability, /reentry/modes, /reentry/handling_qualities,
 /reentry/flight_state, /reentry/plan (latched: the planned ground track), /diagnostics and
 /rosout (every node's log lines, in the advisory text log as ``[node] message`` at their level,
 at the mission time of the latest advisory; counted under /recorder/rosout like the streams) and
-hands each message, converted, to ``rerun_review.ReviewRecording`` (views and blueprint there),
-with its ROS reception time (rmw ``received_timestamp``, the clock of the bag's log time) for
-the .rrd's ``log_time`` timeline.
+hands each message, converted, to the core's ``reentry_gms.review.recording.ReviewRecording``
+(views and blueprint there), with its ROS reception time (rmw ``received_timestamp``, the clock
+of the bag's log time) for the .rrd's ``log_time`` timeline.
 SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged and reported on
 /diagnostics; the node keeps running.
 
@@ -54,7 +54,6 @@ from reentry_msgs.msg import (
     TrajectoryPlan,
 )
 
-from reentry_advisory.recorders.rerun_review import ReviewRecording
 from reentry_advisory.recorders.runtime import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.ros import conversions, parameters, qos
 from reentry_advisory.ros.batching import take_more, take_waiting
@@ -68,6 +67,7 @@ from reentry_gms.advisory.liveness import STALL_RANGE_S, STALL_S, overdue
 from reentry_gms.advisory.run_identity import RunFilter
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_trajectory
+from reentry_gms.review.recording import ReviewRecording
 from reentry_gms.review.steps import (
     AdvisoryStep,
     FlightStep,

@@ -260,7 +260,7 @@ def rrd_counts(path: Path) -> FileCount:
         fc.note = "no such file"
         return fc
     try:
-        from reentry_advisory.recorders.rerun_review import rows_per_entity
+        from reentry_gms.review.recording import rows_per_entity
 
         rows = rows_per_entity(path)
     except Exception as exc:  # noqa: BLE001 (rerun's own error types)

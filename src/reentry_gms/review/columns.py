@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import rerun as rr
 
-from reentry_advisory.recorders.rerun_arrays import color, repeat, tensors_f64
+from reentry_gms.review.rerun_arrays import color, repeat, tensors_f64
 from reentry_gms.review.style import BOUNDARY_BAND_COLOR, MIN_COLOR, SECONDS_TIMELINE
 
 PAST_COLOR, NOW_COLOR, AHEAD_COLOR = (90, 140, 200), (230, 30, 30), (150, 150, 150)

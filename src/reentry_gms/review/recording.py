@@ -50,8 +50,12 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
-from reentry_advisory.recorders.review_blueprint import blueprint
-from reentry_advisory.recorders.review_columns import (
+from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
+from reentry_gms.io import safe_paths
+from reentry_gms.review.axes import readable_range
+from reentry_gms.review.blueprint import blueprint
+from reentry_gms.review.cockpit import cockpit_due, cockpit_range
+from reentry_gms.review.columns import (
     BAR_GROUPS,
     COCKPIT_ENTITIES,
     SCALE_WIDTHS,
@@ -59,10 +63,6 @@ from reentry_advisory.recorders.review_columns import (
     send_cockpit,
     time_columns,
 )
-from reentry_gms.advisory.bar_graph import P_REF, bar_graph, check_p_ref
-from reentry_gms.io import safe_paths
-from reentry_gms.review.axes import readable_range
-from reentry_gms.review.cockpit import cockpit_due, cockpit_range
 from reentry_gms.review.events import AdvisoryEvents, LogEvent
 from reentry_gms.review.geometry import root_grid, root_legend, ticks
 from reentry_gms.review.readout import band_now, readout_text, window_arrays

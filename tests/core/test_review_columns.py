@@ -7,10 +7,11 @@ import numpy as np
 import pyarrow as pa
 import pytest
 import rerun as rr
-from reentry_advisory.recorders import rerun_arrays, review_columns
-from reentry_advisory.recorders import rerun_review as rv
 from rerun.components import ColorBatch, TensorDataBatch
 
+from reentry_gms.review import columns as review_columns
+from reentry_gms.review import recording as rv
+from reentry_gms.review import rerun_arrays
 from reentry_gms.review import steps as review_steps
 
 
