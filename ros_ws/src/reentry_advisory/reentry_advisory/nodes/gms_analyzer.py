@@ -282,10 +282,7 @@ class GmsAnalyzer(Node):
             "p_min": self.p_min if ok else None,
             "p_min_time": self.p_min_time if ok else None,
             "counters": dict(self.diag.counters),
-            "run_id": self.runs.filter.run_id,
-            "foreign": self.runs.foreign,
-            "replans": self.runs.gate.replans,
-            "plan_digest": self.runs.gate.digest,
+            **self.runs.summary(),
         }
 
     def close(self) -> None:

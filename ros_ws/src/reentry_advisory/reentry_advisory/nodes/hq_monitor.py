@@ -275,10 +275,7 @@ class HqMonitor(Node):
             "last_mission_time": self.last_time,
             "handled": self.handled,
             "counters": dict(self.diag.counters),
-            "run_id": self.runs.filter.run_id,
-            "foreign": self.runs.foreign,
-            "replans": self.runs.gate.replans,
-            "plan_digest": self.runs.gate.digest,
+            **self.runs.summary(),
         }
 
     def close(self) -> None:

@@ -62,6 +62,15 @@ class RunGuard:
     def foreign(self) -> dict[str, int]:
         return dict(self.filter.foreign)
 
+    def summary(self) -> dict:
+        """The run identity's part of a node's summary file: its run, what it refused, the plan."""
+        return {
+            "run_id": self.filter.run_id,
+            "foreign": self.foreign,
+            "replans": self.gate.replans,
+            "plan_digest": self.gate.digest,
+        }
+
     def own(self, topic: str, run_id: str) -> bool:
         if self.filter.own(topic, run_id):
             return True
