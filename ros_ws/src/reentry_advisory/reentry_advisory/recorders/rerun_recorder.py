@@ -11,7 +11,8 @@ SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged 
 /diagnostics; the node keeps running.
 
 Nothing is dropped for being late: the reader queues are deep (recording_qos) and a recorder that
-fell behind takes what is queued in batches (it is a listener: it may finish after the player).
+fell behind takes what is queued in batches (it is a listener: it may finish after the player),
+and its flush timer takes what waits in a queue without a wake (``batching.take_waiting``).
 A malformed message (non-finite time, xi or valid P, window arrays of unequal length) is counted
 (``malformed <topic>``) and dropped, never logged and never a crash. Every message logged is also
 marked under ``/recorder/<topic>`` (its sequence number against mission time, not in any view):
@@ -56,7 +57,7 @@ from reentry_msgs.msg import (
 
 from reentry_advisory.recorders.runtime import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.ros import conversions, parameters, qos
-from reentry_advisory.ros.batching import take_more
+from reentry_advisory.ros.batching import take_more, take_waiting
 from reentry_advisory.ros.diagnostics import level_value, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
@@ -270,6 +271,7 @@ class RerunRecorder(Node):
         self.received: Counter[str] = Counter()
         self.logged: Counter[str] = Counter()
         self.malformed: Counter[str] = Counter()
+        self.polled: Counter[str] = Counter()  # taken by the flush timer's poll (_poll)
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not logged
         self.last_problem = ""
         self._marks: dict[str, tuple[list[float], list[int]]] = {
@@ -307,11 +309,13 @@ class RerunRecorder(Node):
             (FlightState, flight_problem, self._log_flight),
         )
         self.subs = {}
+        self._handlers = {}
         for topic, (msg_type, check, log) in zip(self.TOPICS, handlers, strict=True):
+            self._handlers[topic] = (check, log)
             self.subs[topic] = self.create_subscription(
                 msg_type,
                 relative_name(topic),  # a recorder in a namespace records that namespace's suite
-                lambda m, info, t=topic, c=check, f=log: self._on_message(t, m, info, c, f),
+                lambda m, info, t=topic: self._on_message(t, m, info),
                 deep,
             )
         self.create_subscription(TrajectoryPlan, "reentry/plan", self._on_plan, qos.LATCHED)
@@ -332,6 +336,7 @@ class RerunRecorder(Node):
             )
 
     def _flush(self) -> None:
+        self._poll()
         if not self.review:
             return
         rec = self.review.rec
@@ -346,10 +351,20 @@ class RerunRecorder(Node):
                 seqs.clear()
         self.review.flush()
 
-    def _on_message(self, topic: str, msg, info, check, log) -> None:
+    def _on_message(self, topic: str, msg, info) -> None:
         # Behind? Take what is queued on this topic in one go (same order, see batching.py).
-        queued = take_more(self.subs[topic], MAX_BATCH - 1, with_info=True)
-        for m, i in ((msg, info), *queued):
+        self._take(topic, [(msg, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
+
+    def _poll(self) -> None:
+        """What waits in a subscription's queue without a wake (batching.take_waiting)."""
+        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
+            self.polled[topic] += len(queued)
+            self._take(topic, queued)
+
+    def _take(self, topic: str, taken: list) -> None:
+        """Count, check and log ``taken`` ((message, MessageInfo) pairs of ``topic``, in order)."""
+        check, log = self._handlers[topic]
+        for m, i in taken:
             if self.hurry:
                 break  # a second stop signal: finish the file now (the rest counts as missing)
             self.received[topic] += 1
@@ -482,6 +497,7 @@ class RerunRecorder(Node):
             "received": dict(self.received),
             "written": dict(self.logged),
             "malformed": dict(self.malformed),
+            "taken_by_poll": dict(self.polled),
             "run_id": self.runs.run_id,
             "foreign": dict(self.runs.foreign),
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,
