@@ -61,7 +61,9 @@ def test_recorder_held_beyond_the_lease_is_a_reported_loss(domain_id, tmp_path):
     assert "LOSS: /reentry/flight_state" in text and "in the .rrd" in text, text
     assert "rerun_recorder had received" in text and f"of {N} /reentry/flight_state" in text
     rows = _rows(_summary(out))
-    assert 0 < rows["/reentry/flight_state"]["rrd"] < N, rows["/reentry/flight_state"]
+    # how many came before the hold depends on when SIGSTOP lands: the player starts once its
+    # own graph has matched every recorder, which can be after the launch printed "playing"
+    assert rows["/reentry/flight_state"]["rrd"] < N, rows["/reentry/flight_state"]
     assert rows["/reentry/flight_state"]["bag"] == N  # the other recorder got everything
     ack = _player_summary(out)["end_ack"]
     # the writer dropped the silent reader at the lease: its wait ended without it
