@@ -11,6 +11,10 @@
        player, analyzer, monitor, two recorders, launcher and a tool or two).
      - More, faster initial announcements: without them about 6% of starts on this machine waited
        ~3 s for the periodic one (shared/notes, sec. 6).
+     - Reliable writers' periodic heartbeat every 100 ms (Fast DDS default: 3 s). A reader
+       acknowledges what it got when a heartbeat asks, so a writer waiting for every reader's
+       acknowledgement (the player at the end of the trajectory, every node as it stops) waited
+       up to 3 s for the next one; heartbeats are sent only while something is unacknowledged.
      A run across machines uses config/fastdds_network.xml (reentry-advisory launch - -network). -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -54,4 +58,9 @@
       </defaultUnicastLocatorList>
     </rtps>
   </participant>
+  <data_writer profile_name="reentry_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>

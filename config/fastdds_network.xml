@@ -4,7 +4,8 @@
      so nodes on other machines of the domain discover the suite and read its topics. Only for a
      network you trust: DDS has no authentication here. The default is config/fastdds_localhost.xml.
      More, faster initial announcements: without them about 6% of starts on this machine waited
-     ~3 s for the periodic one (shared/notes, sec. 6). -->
+     ~3 s for the periodic one (shared/notes, sec. 6). Reliable writers' heartbeat every 100 ms as in
+     config/fastdds_localhost.xml (there: why). -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <participant profile_name="reentry_default" is_default_profile="true">
     <rtps>
@@ -19,4 +20,9 @@
       </builtin>
     </rtps>
   </participant>
+  <data_writer profile_name="reentry_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>
