@@ -70,5 +70,5 @@ def test_the_suites_writers_are_acknowledged_within_a_heartbeat(domain_id):
         ROOT / "config" / "fastdds_localhost.xml"
     )
     waits = ack_waits(domain_id)
-    # at 3 s the waits fall anywhere in 0..3 s: all five under 1 s by chance about once in 240
+    # with Fast DDS' default 3 s period: 3.01, 2.63, 2.63, 2.63, 2.63 s (measured); 0.11 s each now
     assert max(waits) < 1.0, waits
