@@ -64,6 +64,11 @@ STATE_TOPIC = "reentry/flight_state"
 CLOCK_TOPIC = "clock"
 # exit_at_end waits for the wait_for_ready nodes to answer every state, unless they stall this long.
 DRAIN_STALL_S = 10.0
+# The loop timer's period [s] (wall): a sample goes out at most this long after it is due. Each
+# wake-up of an rclpy executor costs about as much as publishing a state, so at high real-time
+# factors a tick publishes every sample that is due (5 at 5 Hz and 100x) instead of waking per
+# sample: half the player's CPU per state (bench_ros: 0.82 -> 0.43 ms).
+TICK_S = 0.01
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
@@ -200,7 +205,7 @@ class TrajectoryPlayer(Node):
         # it publishes every sample that is due, so a slow wake-up never drops a sample (it only
         # delays it).
         self.timer = self.create_timer(
-            self._timer_period_s(),
+            TICK_S,
             self._tick,
             clock=Clock(clock_type=ClockType.STEADY_TIME),
         )
@@ -404,14 +409,10 @@ class TrajectoryPlayer(Node):
                 self.wall0 = time.monotonic()
             if not self.paused:
                 self.paused_at = self.t0
-            self.timer.timer_period_ns = int(self._timer_period_s() * 1e9)
             self.get_logger().info(
                 f"now {self.rate_hz:g} Hz at real-time factor {self.rtf:g} from t = {self.t0:.3f} s"
             )
         return SetParametersResult(successful=True)
-
-    def _timer_period_s(self) -> float:
-        return min(0.01, 0.5 / (self.rate_hz * self.rtf))
 
     def published_counts(self) -> dict[str, int]:
         """Messages published per topic so far (the launcher's accounting compares these with
