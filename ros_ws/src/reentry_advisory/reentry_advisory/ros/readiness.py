@@ -78,9 +78,13 @@ class WritersMatched:
         self._holding_since: float | None = None
 
     def pending(self) -> list[str]:
-        """The nodes of ``names`` not yet in the graph subscribed."""
+        """The nodes of ``names`` not yet in the graph subscribed (while any is, the grace of
+        ``matched`` does not run: it starts once they all are)."""
         ns = self.node.get_namespace()
-        return [n for n in self.names if not node_subscribed(self.node, n, ns)]
+        out = [n for n in self.names if not node_subscribed(self.node, n, ns)]
+        if out:
+            self._holding_since = None
+        return out
 
     def matched(self) -> bool:
         """Every reader the graph shows is matched (or has been unmatched for ``grace_s``); the
@@ -93,10 +97,7 @@ class WritersMatched:
         return now - self._holding_since > self.grace_s
 
     def __call__(self) -> bool:
-        if self.pending():
-            self._holding_since = None
-            return False
-        return self.matched()
+        return not self.pending() and self.matched()
 
 
 class Drain:
