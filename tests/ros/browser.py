@@ -17,6 +17,10 @@ FLAGS = [
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
     "--enable-unsafe-swiftshader", "--use-gl=angle", "--use-angle=swiftshader",
     "--ignore-gpu-blocklist", "--enable-unsafe-webgpu",
+    # the viewer's index.html links Google Fonts; a network that drops rather than refuses kept
+    # `document.fonts.ready`, which every Playwright screenshot awaits, pending past a 60 s
+    # timeout in CI. Every host but this one fails to resolve at once: nothing leaves localhost.
+    "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
 ]  # fmt: skip
 
 
@@ -32,7 +36,7 @@ def browser_problem() -> str:
 
 
 @contextmanager
-def chromium(size=(1600, 900)):
+def chromium(size=(1600, 900), flags: list[str] = FLAGS):
     """One headless Chromium for several pages (the viewer's wasm is compiled once: the second
     page loads from the code cache); a throw-away profile."""
     from playwright.sync_api import sync_playwright
@@ -41,7 +45,7 @@ def chromium(size=(1600, 900)):
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch_persistent_context(
-                profile, executable_path=CHROMIUM, headless=True, args=FLAGS,
+                profile, executable_path=CHROMIUM, headless=True, args=flags,
                 viewport={"width": size[0], "height": size[1]},
             )  # fmt: skip
             try:

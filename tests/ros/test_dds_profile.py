@@ -9,6 +9,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+from reentry_advisory.ros.processes import stop_process_group
+
 from tests.ros.harness import ROOT, ros_env
 
 READER = """
@@ -50,16 +52,17 @@ def ack_waits(domain_id: int, **env_extra: str) -> list[float]:
     """Seconds each of five publications waited for the reader's acknowledgement."""
     env = ros_env(domain_id, **env_extra)
     reader = subprocess.Popen(
-        [sys.executable, "-c", READER], env=env, stdout=subprocess.PIPE, text=True
-    )
+        [sys.executable, "-c", READER], env=env, stdout=subprocess.PIPE, text=True,
+        start_new_session=True,
+    )  # fmt: skip
     try:
         assert reader.stdout is not None and reader.stdout.readline().strip() == "ready"
         done = subprocess.run(
             [sys.executable, "-c", WRITER], env=env, capture_output=True, text=True, timeout=120
         )
     finally:
-        reader.terminate()
-        reader.wait(10)
+        # the suite's stop sequence: in CI a SIGTERM once left this reader running for 10 s
+        stop_process_group(reader)
     rows = [line.split() for line in done.stdout.splitlines() if line.startswith("acked ")]
     assert len(rows) == 5 and all(r[1] == "True" for r in rows), (done.stdout, done.stderr)
     return [float(r[2]) for r in rows]
