@@ -89,14 +89,35 @@ def _floor_messages():
     }
 
 
+# The same readers as the suite's processes hold them (the mcap_recorder takes raw CDR).
+SUITE_SINKS = {
+    "gms_analyzer": {"/reentry/flight_state": False},
+    "hq_monitor": {"/reentry/modes": False},
+    "mcap_recorder": {t: True for t in FLOOR_READERS},
+    "rerun_recorder": {
+        t: False
+        for t in (
+            "/reentry/flight_state",
+            "/reentry/stability",
+            "/reentry/modes",
+            "/reentry/handling_qualities",
+        )
+    },
+}
+assert all(
+    sum(t in readers for readers in SUITE_SINKS.values()) == k for t, k in FLOOR_READERS.items()
+)
+
+
 def _floor_main(role: str, n: int) -> int:
-    """--floor-source N: publish N states once every reader has matched; --floor-sink N: take
-    them with FLOOR_READERS readers. Each prints its CPU time for the N states [s]."""
+    """--floor-source N: publish N states once every reader has matched; --floor-sink N [NAME]:
+    take them with FLOOR_READERS readers in one process, or with the readers of the suite's
+    process NAME (SUITE_SINKS). Each prints its CPU time for the N states [s]."""
     import rclpy
     from reentry_advisory.ros import qos
 
     rclpy.init()
-    node = rclpy.create_node(f"bench_floor_{role}")
+    node = rclpy.create_node(f"bench_floor_{role}".replace(":", "_"))
     msgs = _floor_messages()
     if role == "source":
         pubs = {t: node.create_publisher(type(m), t, qos.STREAM) for t, m in msgs.items()}
@@ -118,11 +139,17 @@ def _floor_main(role: str, n: int) -> int:
         def take(_msg) -> None:
             got["n"] += 1
 
-        for topic, k in FLOOR_READERS.items():
+        name = role.partition(":")[2]
+        readers = (
+            {(t, False): k for t, k in FLOOR_READERS.items()}
+            if not name
+            else {(t, raw): 1 for t, raw in SUITE_SINKS[name].items()}
+        )
+        for (topic, raw), k in readers.items():
             for _ in range(k):
-                node.create_subscription(type(msgs[topic]), topic, take, qos.STREAM)
+                node.create_subscription(type(msgs[topic]), topic, take, qos.STREAM, raw=raw)
         print("floor sink ready", flush=True)
-        total = n * sum(FLOOR_READERS.values())
+        total = n * sum(readers.values())
         while got["n"] == 0:
             rclpy.spin_once(node, timeout_sec=0.05)
         t0 = time.process_time()
@@ -135,32 +162,47 @@ def _floor_main(role: str, n: int) -> int:
     return 0
 
 
-def _transport_floor(env: dict, tmp: Path, n: int) -> float:
-    """CPU per state of the transport alone [ms]: source + sink processes (see FLOOR_READERS)."""
+def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one") -> float:
+    """CPU per state of the transport alone [ms]: a source process and the readers of
+    FLOOR_READERS in one sink process (layout "one"), or in the suite's four reader processes
+    (layout "suite": SUITE_SINKS, each waking for its own messages as the nodes do)."""
     import re
 
     me = str(Path(__file__).resolve())
-    sink = Child("floor_sink", [sys.executable, me, "--floor-sink", str(n)], env, tmp / "sink.log")
-    sink.start()
+    names = [""] if layout == "one" else list(SUITE_SINKS)
+    sinks = [
+        Child(
+            f"floor_sink{('_' + s) if s else ''}",
+            [sys.executable, me, "--floor-sink", str(n), *([s] if s else [])],
+            env,
+            tmp / f"sink{s}.log",
+        )
+        for s in names
+    ]
     try:
-        _wait_line(sink, "floor sink ready", 60)
+        for sink in sinks:
+            sink.start()
+        for sink in sinks:
+            _wait_line(sink, "floor sink ready", 60)
         src = Child(
             "floor_source", [sys.executable, me, "--floor-source", str(n)], env, tmp / "src.log"
         )
         src.start()
         try:
             _wait_line(src, "floor cpu", 300)
-            _wait_line(sink, "floor cpu", 300)
+            for sink in sinks:
+                _wait_line(sink, "floor cpu", 300)
         finally:
             src.stop()
     finally:
-        sink.stop()
+        for sink in sinks:
+            sink.stop()
 
     def cpu(c) -> float:
         line = next(ln for ln in c.lines if ln.startswith("floor cpu"))
         return float(re.search(r"floor cpu ([\d.]+)", line).group(1))
 
-    return 1e3 * (cpu(src) + cpu(sink)) / n
+    return 1e3 * (cpu(src) + sum(cpu(s) for s in sinks)) / n
 
 
 def _echo_main() -> int:
@@ -536,8 +578,11 @@ def run(ctx) -> list[dict]:
         }
     echo_median = float(np.median(rates))
     n_floor = 500 if ctx.quick else 2000
-    floor = [_transport_floor(env, tmp, n_floor) for _ in range(1 if ctx.quick else 3)]
-    floor_ms = float(np.median(floor))
+    floor, suite_floor = [], []
+    for _ in range(1 if ctx.quick else 3):  # the two layouts side by side, alternating
+        floor.append(_transport_floor(env, tmp, n_floor))
+        suite_floor.append(_transport_floor(env, tmp, n_floor, layout="suite"))
+    floor_ms, suite_floor_ms = float(np.median(floor)), float(np.median(suite_floor))
     results.append(
         summarize(
             floor,
@@ -549,6 +594,21 @@ def run(ctx) -> list[dict]:
             "five publications of a state and the suite's readers taking them, no work",
         )
     )
+    results.append(
+        summarize(
+            suite_floor,
+            "ms",
+            "ros_transport_floor_suite_layout_cpu_per_state",
+            states=n_floor,
+            readers=SUITE_SINKS,
+            reference={"name": "ros_transport_floor_cpu_per_state", "median": floor_ms},
+            ratio=suite_floor_ms / floor_ms,
+            ratio_definition="suite-layout floor / one-sink floor (same run)",
+            notes="the same publications and readers, the readers in four processes as the "
+            "suite's nodes hold them (the mcap_recorder's raw): each process wakes for its own "
+            "messages. Reported beside the one-sink floor, which the CPU target is set against",
+        )
+    )
     for rate_hz, candidates in plan.items():
         if not candidates:
             continue
@@ -557,6 +617,8 @@ def run(ctx) -> list[dict]:
             r["transport_floor_ms_per_state"] = round(floor_ms, 3)
             total = r.get("cpu_ms_per_state_total")
             r["cpu_to_transport_floor"] = round(total / floor_ms, 2) if total else None
+            r["suite_layout_floor_ms_per_state"] = round(suite_floor_ms, 3)
+            r["cpu_to_suite_layout_floor"] = round(total / suite_floor_ms, 2) if total else None
         results.append(
             {
                 "name": f"advisory_max_rtf_zero_loss_{rate_hz:g}hz",
@@ -610,7 +672,9 @@ if __name__ == "__main__":
         sys.exit(_echo_main())
     for role in ("source", "sink"):
         if f"--floor-{role}" in sys.argv:
-            sys.exit(_floor_main(role, int(sys.argv[sys.argv.index(f"--floor-{role}") + 1])))
+            rest = sys.argv[sys.argv.index(f"--floor-{role}") + 1 :]
+            sink = f":{rest[1]}" if role == "sink" and len(rest) > 1 else ""
+            sys.exit(_floor_main(role + sink, int(rest[0])))
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from run import main
 

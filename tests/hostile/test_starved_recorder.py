@@ -21,8 +21,8 @@ N = 201
 LEASE_S = 20.0  # Fast DDS' default participant lease duration (config/fastdds_localhost.xml)
 
 
-def _run_with_recorder_held(out, domain_id: int, hold_s: float):
-    p = _start_launch(out, domain_id, *WINDOW)
+def _run_with_recorder_held(out, domain_id: int, hold_s: float, *args: str):
+    p = _start_launch(out, domain_id, *WINDOW, *args)
     lines: list[str] = []
     try:
         _wait_output(p, "playing", lines, 300)
@@ -56,7 +56,10 @@ def test_recorder_held_within_the_lease_ends_complete(domain_id, tmp_path):
 @pytest.mark.timeout(900)
 def test_recorder_held_beyond_the_lease_is_a_reported_loss(domain_id, tmp_path):
     out = tmp_path / "run"
-    code, text = _run_with_recorder_held(out, domain_id, LEASE_S + 8.0)
+    # What it lacks never comes: the launch need not wait its 60 s of no progress for that. The
+    # timeout also bounds the player's end-of-trajectory wait, which must outlast the lease.
+    timeout = ("--record-timeout", f"{LEASE_S + 10.0:g}")
+    code, text = _run_with_recorder_held(out, domain_id, LEASE_S + 8.0, *timeout)
     assert code == 1, text
     assert "LOSS: /reentry/flight_state" in text and "in the .rrd" in text, text
     assert "rerun_recorder had received" in text and f"of {N} /reentry/flight_state" in text

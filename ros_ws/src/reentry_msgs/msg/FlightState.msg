@@ -6,6 +6,13 @@
 #   to the air). Position: latitude/longitude/altitude on a spherical Earth (REP 105 "earth";
 #   the same position is on /reentry/fix as sensor_msgs/NavSatFix for map panels).
 std_msgs/Header header
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+# Right after the header: a recorder reads run_id without decoding the rest (run_identity.py).
+string run_id
+string plan_digest
+
 uint32 sequence                 # sample counter of the player; restarts at 0 on seek or loop
 float64 mission_time            # [s] time since entry interface (t = 0 of the trajectory)
 float64 xi                      # [-] vehicle lengths flown, xi = (1/l) * integral V dt (thesis Eq. 4.7)
@@ -24,11 +31,6 @@ float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2
 float64 heat_rate               # [W/m^2] stagnation-point heat flux of the planned vehicle
 float64 load_factor             # [-] aerodynamic acceleration / g0
 
-# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
-# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
-# Consumers answer and record only their own run's messages.
-string run_id
-string plan_digest
 # What the vehicle must do on this plan sample (reentry_gms.trajectory.path_following.flyability,
 # computed once per plan for GHAME with its 6-DOF trim; between plan samples the continuous fields
 # are interpolated and the flags of both neighbouring samples combined).

@@ -3,6 +3,13 @@
 
 # header: stamp and frame_id ("base_link", REP 105) of the flight state this answers
 std_msgs/Header header
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+# Right after the header: a recorder reads run_id without decoding the rest (run_identity.py).
+string run_id
+string plan_digest
+
 uint32 sequence                 # sequence of the flight state this answers
 float64 mission_time            # [s]
 ModeLevel[] modes
@@ -37,9 +44,3 @@ float64 level3_probability_ahead_time     # [s] mission time where it is first r
 float64[5] level3_probability_ahead_mode      # [-] 0..1: largest fraction of draws with that mode at Level 3 or worse over now .. +look_ahead_s
 float64[5] level3_probability_ahead_mode_time # [s] mission time where it is first reached
 bool[5] level3_probability_ahead_mode_valid   # the summary gives that mode and covers some of the look-ahead
-
-# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
-# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
-# Consumers answer and record only their own run's messages.
-string run_id
-string plan_digest

@@ -2,6 +2,13 @@
 
 # header: stamp and frame_id ("base_link", REP 105: body-axis modes) of the flight state answered
 std_msgs/Header header
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+# Right after the header: a recorder reads run_id without decoding the rest (run_identity.py).
+string run_id
+string plan_digest
+
 uint32 sequence                 # sequence of the flight state this answers
 float64 mission_time            # [s]
 float64 xi                      # [-]
@@ -15,12 +22,6 @@ Mode[] modes
 float64 dynamic_pressure        # [Pa] 0.5 * density * speed^2 of the state analysed (0 if not valid)
 bool hq_assessed                # the Levels apply (false also when not valid)
 string hq_reason                # "" when assessed, else e.g. "not assessed: reaction-control regime (qbar 12.3 Pa < 478.8 Pa = 10 psf)"
-
-# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
-# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
-# Consumers answer and record only their own run's messages.
-string run_id
-string plan_digest
 
 # Every root of the linear model and the mode of each, what the stability verdict counts
 # (reentry_gms.stability.verdict): model sixdof the nine eigenvalues of the Jacobian, the height

@@ -13,6 +13,13 @@ string MODE_NAMES = "short_period phugoid roll spiral dutch_roll"
 
 # header: stamp and frame_id ("base_link", REP 105) of the flight state this answers
 std_msgs/Header header
+# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
+# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
+# Consumers answer and record only their own run's messages.
+# Right after the header: a recorder reads run_id without decoding the rest (run_identity.py).
+string run_id
+string plan_digest
+
 uint32 sequence                 # sequence of the flight state this answers
 float64 mission_time            # [s]
 float64 xi                      # [-]
@@ -55,9 +62,4 @@ float64[5] level3_probability_ahead_mode      # [-] 0..1: largest fraction of dr
 float64[5] level3_probability_ahead_mode_time # [s] mission time where that largest value is first reached
 bool[5] level3_probability_ahead_mode_valid   # the summary gives that mode and covers some of the look-ahead
 
-# Run identity (docs/recording.md, "Run identity"): the launch this belongs to (the player's
-# run_id parameter; "" for a player started by hand) and the plan flown (TrajectoryPlan.plan_digest).
-# Consumers answer and record only their own run's messages.
-string run_id
-string plan_digest
 uint32 replans                  # re-plans from the run's own player accepted so far (0: the first plan)

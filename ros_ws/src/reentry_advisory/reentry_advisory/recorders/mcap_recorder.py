@@ -45,6 +45,7 @@ from rosbags.interfaces import (
 
 from reentry_advisory.bag.interface_types import UnknownTypeError, message_class
 from reentry_advisory.bag.mcap_bag import BagWriter
+from reentry_advisory.bag.run_identity import run_id as peek_run_id
 from reentry_advisory.recorders.runtime import (
     CHATTER,
     IDENTITY_TOPICS,
@@ -332,11 +333,15 @@ class McapRecorder(Node):
             self._fail(f"writing {self.output} failed: {exc.strerror or exc}")
 
     def _own(self, topic: str, data: bytes) -> bool:
-        """The message (CDR) is of this run; another run's, or undecodable, is counted."""
-        try:
-            run_id = deserialize_message(data, SUITE_TOPICS[topic][0]).run_id
-        except Exception:  # noqa: BLE001 (rclpy raises its own types for bad CDR)
-            run_id = "<undecodable>"
+        """The message (CDR) is of this run; another run's, or undecodable, is counted. The
+        run_id is read without decoding the message (bag/run_identity.py); bytes it cannot read
+        there are decoded whole, as rclpy would."""
+        run_id = peek_run_id(data, SUITE_TOPICS[topic][1])
+        if run_id is None:
+            try:
+                run_id = deserialize_message(data, SUITE_TOPICS[topic][0]).run_id
+            except Exception:  # noqa: BLE001 (rclpy raises its own types for bad CDR)
+                run_id = "<undecodable>"
         return self.runs.own(topic, run_id)
 
     def _flushed(self) -> None:
