@@ -2,7 +2,12 @@
 
 What was found: recover exited 0 after recovering 0 messages, kept duplicated chunks, and
 recovered nothing when chunk 0 had one flipped byte although 13 of 14 chunks were intact (it
-stopped at the first bad record, and chunk 0 holds the schema and channel records).
+stopped at the first bad record, and chunk 0 holds the schema and channel records). Then, in CI,
+the fuzz test below lost 9 messages of an intact chunk; run over many seeds it found three more
+ways: a flipped bit in a message index's length carried the walk into the next chunk and onto a
+byte that read as the end (the rest of the file lost, nothing said); a flipped summary section
+named chunks where there were none and schemas with flipped bytes (the recovered file could not be
+opened); a damaged zstd frame raised MemoryError.
 
 Every bag here is a real MCAP written by the ``mcap`` library (tests/hostile/test_replay_input's
 ``write_bag``), then damaged. What each chunk holds is read from the undamaged file with mcap's own
@@ -134,6 +139,49 @@ def test_nothing_recovered_is_exit_1(tmp_path, bag14):
     rc, out, err = _recover_cli(path, tmp_path / "fixed.mcap")
     assert rc == 1 and len(err) == 1, (rc, out, err)
     assert "recovered 0 of 0 intact messages" in err[0]
+
+
+def _index_after(raw: bytes, chunk: tuple) -> int:
+    """Offset of the first message index record after a chunk."""
+    pos = chunk[1]
+    while raw[pos] != 0x07:
+        (length,) = struct.unpack_from("<Q", raw, pos + 1)
+        pos += 9 + length
+    return pos
+
+
+@pytest.mark.parametrize("summary", [True, False])
+def test_a_message_index_length_that_jumps_onto_an_end_byte_loses_nothing(tmp_path, bag14, summary):
+    """The index after chunk 8 gets a length that ends the record on a byte of chunk 9 that
+    reads as a data-end opcode: every chunk is still recovered and the damage is said, with the
+    summary section (whose chunk index the length would jump over) and without (truncated)."""
+    path, chunks = bag14
+    raw = bytearray(path.read_bytes())
+    if not summary:
+        del raw[chunks[-1][1] :]  # the writer was killed after the last chunk
+    at = _index_after(raw, chunks[8])
+    landing = next(t for t in range(chunks[9][0] + 20, chunks[9][1]) if raw[t] == 0x0F)
+    struct.pack_into("<Q", raw, at + 1, landing - at - 9)
+    path.write_bytes(bytes(raw))
+    rc, out, err = _recover_cli(path, tmp_path / "fixed.mcap")
+    assert _sequences(tmp_path / "fixed.mcap") == list(range(140)), (out, err)
+    assert "damaged record at offset" in out, out
+
+
+def test_a_damaged_summary_section_is_not_trusted(tmp_path, bag14):
+    """Chunk 0 (the schema and channel records) flipped, and a byte of the summary's copy of the
+    schema too: the summary fails its CRC and names nothing. Exit 1 with the count of messages
+    no intact record names, and a recovered file that opens (before: the flipped schema was
+    written, and the file could not be read)."""
+    path, chunks = bag14
+    raw = bytearray(path.read_bytes())
+    raw[raw.index(b"ros2msg", chunks[-1][1]) + 1] ^= 0x0D
+    raw[(chunks[0][0] + chunks[0][1]) // 2] ^= 0x01
+    path.write_bytes(bytes(raw))
+    rc, out, err = _recover_cli(path, tmp_path / "fixed.mcap")
+    intact = sum(len(c[2]) for c in chunks[1:])
+    assert rc == 1 and f"{intact} of a channel no intact record or summary names" in err[0], err
+    assert _sequences(tmp_path / "fixed.mcap") == []
 
 
 def test_fuzzed_bags_recover_every_intact_chunk_and_nothing_else(tmp_path, bag14):

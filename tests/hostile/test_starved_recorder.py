@@ -16,7 +16,9 @@ import pytest
 
 from tests.ros.test_run_accounting import _node_pid, _rows, _start_launch, _summary, _wait_output
 
-WINDOW = ("--start-time", "600", "--end-time", "640")  # 201 states at 5 Hz, 100x
+# 201 states at 5 Hz over 4 s of play: the hold lands while the player still sends (at 100x
+# the play took 0.4 s, and on a loaded machine it could end before the SIGSTOP landed)
+WINDOW = ("--start-time", "600", "--end-time", "640", "--rtf", "10")
 N = 201
 LEASE_S = 20.0  # Fast DDS' default participant lease duration (config/fastdds_localhost.xml)
 

@@ -6,7 +6,12 @@ record parses and mcap's ``breakup_chunk(validate_crc=True)`` accepts it (``mcap
 on sizes and compression apply). A damaged chunk is skipped and the walk resumes at the next
 chunk that parses with a matching CRC (found by the chunk indexes of the summary section, if the
 file has one, else by scanning forward), so one flipped byte loses one chunk, not the rest of the
-file. A chunk whose bytes equal an earlier chunk's is a duplicate and dropped. Schemas and
+file. A record's length is not taken on trust where it would carry the walk over a chunk the
+summary section knows, onto a data-end or footer record of the wrong length, or onto bytes that
+are no record: the record is damaged, and the search for the next intact chunk starts right after
+the last record the walk trusted (a flipped bit in a message index's length once jumped into the
+next chunk and onto bytes that read as the end: the rest of the file was lost, nothing said). A
+chunk whose bytes equal an earlier chunk's is a duplicate and dropped. Schemas and
 channels come from the intact chunks and, where a damaged chunk held them (the writer puts them
 in the chunk where they were registered: chunk 0), from the summary section.
 """
@@ -17,6 +22,7 @@ import hashlib
 import io
 import mmap
 import struct
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,6 +52,7 @@ _OPCODES = {int(o) for o in Opcode}
 _RECORD_HEAD = 9  # opcode (1 B) + length (8 B)
 _CHUNK_FIXED = 8 + 8 + 8 + 4 + 4  # start, end, uncompressed size, CRC, compression length
 _KEPT = (Header, Schema, Channel, Message, Metadata, Attachment)
+_END_LENGTHS = {Opcode.DATA_END: 4, Opcode.FOOTER: 8 + 8 + 4}  # their fixed record lengths
 
 
 @dataclass
@@ -159,10 +166,15 @@ class _Walk:
                 continue
             return o
 
+    def _known_between(self, lo: int, hi: int) -> bool:
+        """A chunk of the summary's index starts in (lo, hi)."""
+        return any(lo < o < hi for o in self.known_chunks)
+
     def pieces(self) -> Iterator[_Piece]:
         mm, size = self.mm, len(self.mm)
         seen: set[bytes] = set()
         pos, n_chunk = len(MCAP_MAGIC), 0
+        trusted = pos  # where the last record the walk trusted began (a resync starts there)
         while True:
             if pos + _RECORD_HEAD > size:
                 self.stopped_by = f"the file ends at offset {size} inside a record"
@@ -170,10 +182,12 @@ class _Walk:
             op = mm[pos]
             (length,) = struct.unpack_from("<Q", mm, pos + 1)
             end = pos + _RECORD_HEAD + length
-            if op in (Opcode.DATA_END, Opcode.FOOTER):
-                self.reached_end = True
-                return
-            if op == Opcode.CHUNK:
+            if op in _END_LENGTHS:
+                if length == _END_LENGTHS[op] and not self._known_between(pos, size):
+                    self.reached_end = True
+                    return
+                reason = f"damaged record at offset {pos} (an end record out of place)"
+            elif op == Opcode.CHUNK:
                 where = f"chunk {n_chunk} at offset {pos}"
                 n_chunk += 1
                 if _plausible_chunk(mm, pos) is None:
@@ -191,20 +205,26 @@ class _Walk:
                     else:
                         seen.add(key)
                         yield _Piece(pos, records, chunk=True)
-                    pos = end
+                    trusted, pos = pos, end
                     continue
-            elif op in _OPCODES and length <= MAX_RECORD_BYTES and end <= size:
+            elif (
+                op in _OPCODES
+                and length <= MAX_RECORD_BYTES
+                and end <= size
+                and not self._known_between(pos, end)
+            ):
                 try:
                     rec = _read_record(mm, pos, end)
                 except (McapError, ValueError, UnicodeDecodeError, EOFError, struct.error):
                     reason = f"damaged record at offset {pos}"
                 else:
                     yield _Piece(pos, [rec] if rec is not None else [])
-                    pos = end
+                    trusted, pos = pos, end
                     continue
             else:
                 reason = f"damaged record at offset {pos} (opcode {op:#04x}, length {length})"
-            nxt = self._next_chunk(pos)
+            # the damage may be the trusted record's length that brought the walk here
+            nxt = self._next_chunk(trusted)
             if nxt is None and end > size:
                 self.stopped_by = f"the file ends inside the record at offset {pos}"
                 return
@@ -212,13 +232,46 @@ class _Walk:
                 self.stopped_by = f"{reason}; no intact chunk after it"
                 yield _Piece(pos, damaged=f"{reason}: skipped to the end ({size - pos} B)")
                 return
-            yield _Piece(pos, damaged=f"{reason}: skipped {nxt - pos} B to the next intact chunk")
+            if nxt < pos:  # the trusted record's length had carried the walk over this chunk
+                yield _Piece(
+                    trusted,
+                    damaged=f"{reason}: the record at offset {trusted} ran over the intact chunk "
+                    f"at offset {nxt}; resumed there",
+                )
+            else:
+                yield _Piece(
+                    pos, damaged=f"{reason}: skipped {nxt - pos} B to the next intact chunk"
+                )
             pos = nxt
+
+
+def _summary_intact(path: Path) -> bool:
+    """The footer's summary CRC matches the summary section (the MCAP spec: CRC32 of the summary
+    section and the footer's fields before the CRC); a writer that left it 0 is trusted. A
+    damaged summary would name schemas with flipped bytes and chunks where there are none."""
+    foot = _RECORD_HEAD + 8 + 8 + 4
+    with open(path, "rb") as f:
+        size = f.seek(0, 2)
+        if size < len(MCAP_MAGIC) * 2 + foot:
+            return False
+        f.seek(size - len(MCAP_MAGIC) - foot)
+        tail = f.read(foot)
+        if tail[0] != Opcode.FOOTER:
+            return False
+        summary_start, _, crc = struct.unpack_from("<QQI", tail, _RECORD_HEAD)
+        if crc == 0:
+            return True
+        if not len(MCAP_MAGIC) <= summary_start <= size - len(MCAP_MAGIC) - foot:
+            return False
+        f.seek(summary_start)
+        return zlib.crc32(f.read(size - len(MCAP_MAGIC) - 4 - summary_start)) == crc
 
 
 def _summary_records(path: Path) -> tuple[list, list[int]]:
     """(schemas and channels, chunk offsets) of the file's summary section; empty if it has
-    none or it is unreadable."""
+    none, is unreadable or fails its CRC."""
+    if not _summary_intact(path):
+        return [], []
     try:
         with open(path, "rb") as f:
             summary = SeekingReader(f, record_size_limit=MAX_RECORD_BYTES).get_summary()

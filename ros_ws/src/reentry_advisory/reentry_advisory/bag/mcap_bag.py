@@ -471,6 +471,8 @@ def _chunk_records(chunk: Chunk, where: str) -> list:
         ) from None
     except zstandard.ZstdError as exc:
         raise BagError(f"{where}: damaged (zstd: {exc})") from None
+    except MemoryError:  # a damaged zstd frame header can claim terabytes, whatever the chunk says
+        raise BagError(f"{where}: damaged (its zstd frame claims more than memory holds)") from None
     except (McapError, ValueError, UnicodeDecodeError, EOFError, struct.error) as exc:
         raise BagError(f"{where}: damaged records ({type(exc).__name__}: {exc})") from None
 
