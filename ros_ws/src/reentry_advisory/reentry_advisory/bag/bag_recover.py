@@ -18,6 +18,7 @@ in the chunk where they were registered: chunk 0), from the summary section.
 
 from __future__ import annotations
 
+import bisect
 import hashlib
 import io
 import mmap
@@ -168,7 +169,8 @@ class _Walk:
 
     def _known_between(self, lo: int, hi: int) -> bool:
         """A chunk of the summary's index starts in (lo, hi)."""
-        return any(lo < o < hi for o in self.known_chunks)
+        k = bisect.bisect_right(self.known_chunks, lo)
+        return k < len(self.known_chunks) and self.known_chunks[k] < hi
 
     def pieces(self) -> Iterator[_Piece]:
         mm, size = self.mm, len(self.mm)
