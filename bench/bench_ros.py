@@ -109,7 +109,7 @@ assert all(
 )
 
 
-def _floor_main(role: str, n: int) -> int:
+def _floor_main(role: str, n: int, process: str = "") -> int:
     """--floor-source N: publish N states once every reader has matched; --floor-sink N [NAME]:
     take them with FLOOR_READERS readers in one process, or with the readers of the suite's
     process NAME (SUITE_SINKS). Each prints its CPU time for the N states [s]."""
@@ -117,7 +117,7 @@ def _floor_main(role: str, n: int) -> int:
     from reentry_advisory.ros import qos
 
     rclpy.init()
-    node = rclpy.create_node(f"bench_floor_{role}".replace(":", "_"))
+    node = rclpy.create_node("_".join(("bench_floor", role, *([process] if process else []))))
     msgs = _floor_messages()
     if role == "source":
         pubs = {t: node.create_publisher(type(m), t, qos.STREAM) for t, m in msgs.items()}
@@ -139,11 +139,10 @@ def _floor_main(role: str, n: int) -> int:
         def take(_msg) -> None:
             got["n"] += 1
 
-        name = role.partition(":")[2]
         readers = (
-            {(t, False): k for t, k in FLOOR_READERS.items()}
-            if not name
-            else {(t, raw): 1 for t, raw in SUITE_SINKS[name].items()}
+            {(t, raw): 1 for t, raw in SUITE_SINKS[process].items()}
+            if process
+            else {(t, False): k for t, k in FLOOR_READERS.items()}
         )
         for (topic, raw), k in readers.items():
             for _ in range(k):
@@ -672,9 +671,8 @@ if __name__ == "__main__":
         sys.exit(_echo_main())
     for role in ("source", "sink"):
         if f"--floor-{role}" in sys.argv:
-            rest = sys.argv[sys.argv.index(f"--floor-{role}") + 1 :]
-            sink = f":{rest[1]}" if role == "sink" and len(rest) > 1 else ""
-            sys.exit(_floor_main(role + sink, int(rest[0])))
+            n, *process = sys.argv[sys.argv.index(f"--floor-{role}") + 1 :][:2]
+            sys.exit(_floor_main(role, int(n), *process))
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from run import main
 

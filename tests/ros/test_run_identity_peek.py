@@ -10,17 +10,14 @@ import random
 import pytest
 import reentry_msgs.msg as msgs
 from rclpy.serialization import deserialize_message, serialize_message
+from reentry_advisory.bag.interface_types import message_class
 from reentry_advisory.bag.run_identity import TYPES, run_id
 from reentry_advisory.recorders.runtime import IDENTITY_TOPICS, SUITE_TOPICS
 
 
-def _cls(msgtype: str):
-    return getattr(msgs, msgtype.rpartition("/")[2])
-
-
 @pytest.mark.parametrize("msgtype", TYPES)
 def test_run_id_follows_the_header(msgtype):
-    fields = list(_cls(msgtype).get_fields_and_field_types())
+    fields = list(message_class(msgtype).get_fields_and_field_types())
     assert fields[:2] == ["header", "run_id"], fields[:4]
 
 
@@ -35,7 +32,7 @@ def test_the_plan_is_decoded_whole():
 
 @pytest.mark.parametrize("msgtype", TYPES)
 def test_run_id_is_read_as_rclpy_decodes_it(msgtype):
-    cls = _cls(msgtype)
+    cls = message_class(msgtype)
     rng = random.Random(7)
     texts = ["", "r", "run-20261224T143450Z-dff3c7cb", "ünïcødé-✈", "x" * 301]
     for frame_len in range(10):
