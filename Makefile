@@ -31,13 +31,22 @@ run: setup
 # make test: pytest over tests/ (core unit tests and ROS integration tests). Exit 5 (no tests) fails.
 # Two pytest-xdist workers, a test file each at a time: the ROS tests spend much of their time
 # waiting on their processes, the core tests fill the other core (each worker has its own ROS
-# domains, tests/ros/harness.py). PYTEST_PARALLEL= runs everything in one process.
+# domains, tests/ros/harness.py). PYTEST_PARALLEL= runs everything in one process. Tests marked
+# `alone` (headless Chromium) run after that, in one process with nothing beside them: beside a
+# second worker, Chromium's software rendering took 200-411 s (CI: no frame within 400 s), alone
+# ~90 s.
 PYTEST_PARALLEL ?= -n 2 --dist loadfile
 test: setup
 	$(ENV)
 	$(BYTECODE)
 	cd $(ROOT)
-	rc=0; python -m pytest $(PYTEST_PARALLEL) $(PYTEST_ARGS) || rc=$$?
+	if [ -n "$(PYTEST_PARALLEL)" ]; then
+	  rc=0; python -m pytest $(PYTEST_PARALLEL) -m "not alone" $(PYTEST_ARGS) || rc=$$?
+	  solo=0; python -m pytest -m alone $(PYTEST_ARGS) || solo=$$?
+	  if [ $$rc -eq 5 ]; then rc=$$solo; elif [ $$solo -ne 5 ] && [ $$rc -eq 0 ]; then rc=$$solo; fi
+	else
+	  rc=0; python -m pytest $(PYTEST_ARGS) || rc=$$?
+	fi
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi
 	exit $$rc
 

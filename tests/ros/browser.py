@@ -41,6 +41,12 @@ def chromium(size=(1600, 900), flags: list[str] = FLAGS):
     page loads from the code cache); a throw-away profile."""
     from playwright.sync_api import sync_playwright
 
+    workers = os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")
+    if workers != "1":  # beside another worker its software rendering slowed 2-5x (Makefile)
+        raise RuntimeError(
+            f"a browser test in one of {workers} pytest workers: mark it `alone` (make test "
+            "runs those after the others, with nothing beside them)"
+        )
     profile = tempfile.mkdtemp(prefix="reentry-chromium-")
     try:
         with sync_playwright() as p:
@@ -121,12 +127,15 @@ class ViewerPage:
 
         deadline = self.t0 + timeout
         previous = b""
+        shots, stalled = 0, ""
         while time.monotonic() < deadline:
             time.sleep(2.0)
             try:
                 shot = self.screenshot(deadline - time.monotonic())
-            except ScreenshotTimeout:
+            except ScreenshotTimeout as exc:
+                stalled = f"; the screenshot stalled: {exc}"  # Playwright's log: which step
                 break  # the deadline passed while the frame was drawn
+            shots += 1
             ok = ready(shot) if ready is not None else shot == previous
             if ok and previous and (ready is None or ready(previous)):
                 out.write_bytes(shot)
@@ -138,7 +147,10 @@ class ViewerPage:
             previous = shot
         if previous:
             out.write_bytes(previous)
-        raise TimeoutError(f"no stable, ready frame within {timeout:g} s")
+        raise TimeoutError(
+            f"no stable, ready frame within {timeout:g} s (page load {self.t_load:.0f} s, canvas"
+            f" visible {self.t_canvas:.0f} s, {shots} screenshots){stalled}"
+        )
 
 
 @contextmanager

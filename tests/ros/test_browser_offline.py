@@ -65,6 +65,7 @@ def _screenshot(flags: list[str], url: str) -> bytes:
         return page.screenshot(timeout=8_000)
 
 
+@pytest.mark.alone
 def test_a_font_host_that_never_answers_does_not_stall_a_screenshot():
     if reason := browser_problem():
         pytest.skip(f"browser test cannot run here: {reason}")

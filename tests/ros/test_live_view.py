@@ -221,6 +221,7 @@ def _read_lag(page, stream, path, tries: int = 3) -> dict:
 
 
 @pytest.mark.slow
+@pytest.mark.alone
 def test_web_viewer_shows_the_live_review_and_a_recording_file_in_chromium(tmp_path):
     """Live: a review paced at real time streams (its GrpcSink) into `rerun --serve-web` on
     127.0.0.1, as the rerun_recorder does under `launch --view`; headless Chromium opens the
