@@ -42,18 +42,37 @@ def _jumps(f, x0: float, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.abs(d1_r - d1_l), np.abs(d2_r - d2_l), np.maximum(np.abs(d2_l), np.abs(d2_r))
 
 
+def _noise(f, x0: float, spacing: float = 1e-7) -> np.ndarray:
+    """The rounding noise of each quantity near x0 (-> (nq,)), measured: fourth differences of f
+    over 12 points spaced ``spacing`` apart on each side of x0 (never across it), where a smooth
+    function's own fourth difference is ~spacing^4 times its fourth derivative (nothing); for
+    independent noise of rms d the fourth difference has rms sqrt(70) d. A quantity computed
+    through an eigenvalue solver and a trim iteration carries their noise (about eps |A|, not
+    eps |f|: a small root of a matrix with large entries has a large relative error), and that
+    differs between CPUs and BLAS builds."""
+    k = np.arange(12.0)
+    sides = [f(x0 - 1e-6 - spacing * k), f(x0 + 1e-6 + spacing * k)]
+    d4 = np.concatenate([np.diff(y, n=4, axis=1) for y in sides], axis=1)
+    return np.sqrt(np.mean(d4**2, axis=1) / 70.0)
+
+
 def _kinks(f, x0: float, h: float, names, curvature: bool = True) -> list[str]:
     """Quantities whose first or second derivative jumps at x0. One-sided differences of a C2
     function differ across x0 only by their truncation, O(h^2) for the slope and O(h) for the
     curvature, which halving h reduces 4x and 2x; a real jump stays. Flagged: not reduced
-    (ratio above 0.5 for the slope, 0.75 for the curvature) and above the floor (rounding:
-    1e-12 |f| / h and 1e-10 |f| / h^2; and 1e-3 of the curvature, ten times below the
-    0.7-2.2 % the issue measured)."""
+    (ratio above 0.5 for the slope, 0.75 for the curvature) and above the floor: rounding
+    (1e-12 |f| / h and 1e-10 |f| / h^2), ten times the measured noise d of f (``_noise``) carried
+    through the stencils at h/2 (rms sqrt(70) d / h for the slope jump, sqrt(84) d / (h/2)^2 for
+    the curvature jump), and 1e-3 of the curvature, ten times below the 0.7-2.2 % the issue
+    measured."""
     j1a, j2a, s2 = _jumps(f, x0, h)
     j1b, j2b, _ = _jumps(f, x0, h / 2)
     scale = np.abs(f(np.array([x0])))[:, 0] + 1e-9
-    bad1 = (j1b > 0.5 * j1a) & (j1b > 1e-12 * scale / h + 1e-9 * s2 * h)
-    bad2 = (j2b > 0.75 * j2a) & (j2b > 1e-10 * scale / h**2 + 1e-3 * s2) & curvature
+    d = _noise(f, x0)
+    floor1 = 1e-12 * scale / h + 10 * np.sqrt(70) * d / h + 1e-9 * s2 * h
+    floor2 = 1e-10 * scale / h**2 + 10 * np.sqrt(84) * d / (h / 2) ** 2 + 1e-3 * s2
+    bad1 = (j1b > 0.5 * j1a) & (j1b > floor1)
+    bad2 = (j2b > 0.75 * j2a) & (j2b > floor2) & curvature
     return [n for n, b1, b2 in zip(names, bad1, bad2, strict=True) if b1 or b2]
 
 
