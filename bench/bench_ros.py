@@ -109,11 +109,14 @@ assert all(
 )
 
 
-def _floor_main(role: str, n: int, process: str = "") -> int:
-    """--floor-source N: publish N states once every reader has matched; --floor-sink N [NAME]:
-    take them with FLOOR_READERS readers in one process, or with the readers of the suite's
-    process NAME (SUITE_SINKS). Each prints its CPU time for the N states [s]."""
+def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
+    """--floor-source N [RATE]: publish N states once every reader has matched, in bursts of 50
+    (RATE 0) or RATE states per wall second on the player's 10 ms loop timer (TICK_S), as the
+    entry at that rate publishes them; --floor-sink N [NAME]: take them with FLOOR_READERS
+    readers in one process, or with the readers of the suite's process NAME (SUITE_SINKS). Each
+    prints its CPU time for the N states [s]."""
     import rclpy
+    from reentry_advisory.nodes.trajectory_player import TICK_S
     from reentry_advisory.ros import qos
 
     rclpy.init()
@@ -124,12 +127,17 @@ def _floor_main(role: str, n: int, process: str = "") -> int:
         while any(pubs[t].get_subscription_count() < k for t, k in FLOOR_READERS.items()):
             rclpy.spin_once(node, timeout_sec=0.05)
         time.sleep(0.5)
-        t0 = time.process_time()
-        for k in range(n):
-            for topic, m in msgs.items():
-                pubs[topic].publish(m)
-            if k % 50 == 49:
-                time.sleep(0.01)  # no burst beyond the readers' queues: nothing is lost
+        t0, start, k = time.process_time(), time.monotonic(), 0
+        while k < n:
+            due = n if rate <= 0 else min(n, int((time.monotonic() - start) * rate) + 1)
+            while k < due:
+                for topic, m in msgs.items():
+                    pubs[topic].publish(m)
+                k += 1
+                if rate <= 0 and k % 50 == 0:
+                    time.sleep(0.01)  # no burst beyond the readers' queues: nothing is lost
+            if rate > 0:
+                time.sleep(TICK_S)
         cpu = time.process_time() - t0
         for pub in pubs.values():
             pub.wait_for_all_acked()
@@ -161,10 +169,11 @@ def _floor_main(role: str, n: int, process: str = "") -> int:
     return 0
 
 
-def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one") -> float:
+def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one", rate: float = 0.0) -> float:
     """CPU per state of the transport alone [ms]: a source process and the readers of
     FLOOR_READERS in one sink process (layout "one"), or in the suite's four reader processes
-    (layout "suite": SUITE_SINKS, each waking for its own messages as the nodes do)."""
+    (layout "suite": SUITE_SINKS, each waking for its own messages as the nodes do); the source
+    in bursts (rate 0) or paced at ``rate`` states per wall second (_floor_main)."""
     import re
 
     me = str(Path(__file__).resolve())
@@ -184,7 +193,10 @@ def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one") -> float
         for sink in sinks:
             _wait_line(sink, "floor sink ready", 60)
         src = Child(
-            "floor_source", [sys.executable, me, "--floor-source", str(n)], env, tmp / "src.log"
+            "floor_source",
+            [sys.executable, me, "--floor-source", str(n), repr(rate)],
+            env,
+            tmp / "src.log",
         )
         src.start()
         try:
@@ -618,6 +630,13 @@ def run(ctx) -> list[dict]:
             r["cpu_to_transport_floor"] = round(total / floor_ms, 2) if total else None
             r["suite_layout_floor_ms_per_state"] = round(suite_floor_ms, 3)
             r["cpu_to_suite_layout_floor"] = round(total / suite_floor_ms, 2) if total else None
+            # the suite-layout floor at the state rate this run achieved (its wake-ups per
+            # state grow as the rate falls: fewer messages wait at each wake)
+            if total and r.get("effective_rtf"):
+                rate = r["effective_rtf"] * rate_hz
+                paced = _transport_floor(env, tmp, n_floor, layout="suite", rate=rate)
+                r["paced_floor_ms_per_state"] = round(paced, 3)
+                r["cpu_to_paced_floor"] = round(total / paced, 2)
         results.append(
             {
                 "name": f"advisory_max_rtf_zero_loss_{rate_hz:g}hz",
@@ -669,10 +688,12 @@ def _e2e_latency_after_plan(ros, traj, procs, t0, t1):
 if __name__ == "__main__":
     if "--echo" in sys.argv:
         sys.exit(_echo_main())
-    for role in ("source", "sink"):
-        if f"--floor-{role}" in sys.argv:
-            n, *process = sys.argv[sys.argv.index(f"--floor-{role}") + 1 :][:2]
-            sys.exit(_floor_main(role, int(n), *process))
+    if "--floor-source" in sys.argv:
+        n, *rate = sys.argv[sys.argv.index("--floor-source") + 1 :][:2]
+        sys.exit(_floor_main("source", int(n), rate=float(rate[0]) if rate else 0.0))
+    if "--floor-sink" in sys.argv:
+        n, *process = sys.argv[sys.argv.index("--floor-sink") + 1 :][:2]
+        sys.exit(_floor_main("sink", int(n), *process))
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from run import main
 

@@ -27,7 +27,6 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import QosDurability, QosReliability
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -37,6 +36,7 @@ from reentry_advisory.bag.mcap_bag import BagMessage, BagReader, TopicInfo, open
 from reentry_advisory.ros import parameters, qos
 from reentry_advisory.ros.names import relative_name
 from reentry_advisory.ros.readiness import readers_matched
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.errors import InputError
 
 # A transient-local topic's publisher keeps this many of its messages for late joiners at most.
@@ -95,7 +95,7 @@ PARAMETERS = {
 }
 
 
-class BagReplay(Node):
+class BagReplay(SuiteNode):
     def __init__(self) -> None:
         super().__init__("bag_replay")
         p = parameters.declare(self, PARAMETERS)

@@ -36,7 +36,6 @@ import time
 
 import foxglove
 from foxglove.websocket import Capability
-from rclpy.node import Node
 
 from reentry_advisory.bag.bag_schema import message_definition
 from reentry_advisory.live.foxglove_relay import SUBPROTOCOLS, FoxgloveRelay
@@ -44,6 +43,7 @@ from reentry_advisory.live.live_view import DEFAULT_FOXGLOVE_PORT, HOST
 from reentry_advisory.recorders.runtime import CHATTER, SUITE_TOPICS, recording_qos
 from reentry_advisory.ros import parameters
 from reentry_advisory.ros.mission_clock import MissionClock
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.errors import InputError
 
 LATCHED_TOPICS = ("/reentry/plan",)
@@ -76,7 +76,7 @@ PARAMETERS = {
 }
 
 
-class FoxgloveBridge(Node):
+class FoxgloveBridge(SuiteNode):
     def __init__(self) -> None:
         super().__init__("foxglove_bridge")
         # the node clock and the server's time from a validated /clock

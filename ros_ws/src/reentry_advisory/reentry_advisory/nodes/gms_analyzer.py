@@ -31,7 +31,6 @@ import sys
 import threading
 import time
 
-from rclpy.node import Node
 from reentry_msgs.msg import FlightState, ModalState, StabilityAdvisory, TrajectoryPlan
 
 from reentry_advisory.ros import conversions, parameters, qos, standby
@@ -41,6 +40,7 @@ from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.plan_intake import take_plan
 from reentry_advisory.ros.readiness import WritersMatched
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC, RunGuard
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.advisory.dispersion_band import DispersionBand
 from reentry_gms.advisory.evaluation import evaluate_samples, prediction_series
 from reentry_gms.advisory.input_checks import StampGate, input_problem
@@ -88,7 +88,7 @@ PARAMETERS = {
 }
 
 
-class GmsAnalyzer(Node):
+class GmsAnalyzer(SuiteNode):
     # A warm standby (standby.py) builds the models before it is promoted.
     prepare = staticmethod(standby.prepare_stability_models)
 

@@ -31,7 +31,6 @@ import sys
 import threading
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from rclpy.node import Node
 from reentry_msgs.msg import (
     HandlingQualities,
     ModalState,
@@ -45,6 +44,7 @@ from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.plan_intake import take_plan
 from reentry_advisory.ros.readiness import WritersMatched
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC, RunGuard
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.advisory.dispersion_band import DispersionBand, ModePeaks, level3_ahead_text
 from reentry_gms.advisory.hq_regions import (
     MODE_NAMES,
@@ -85,7 +85,7 @@ PARAMETERS = {
 }
 
 
-class HqMonitor(Node):
+class HqMonitor(SuiteNode):
     # A warm standby (standby.py) builds the models before it is promoted.
     prepare = staticmethod(standby.prepare_stability_models)
 

@@ -35,7 +35,6 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from reentry_msgs.msg import FlightState, TrajectoryPlan
 from reentry_msgs.srv import Seek
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -48,6 +47,7 @@ from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.readiness import Drain, WritersMatched
 from reentry_advisory.ros.run import AckWait, wait_acked
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import (
     MAX_TIME_S,
@@ -126,7 +126,7 @@ PARAMETERS = {
 }
 
 
-class TrajectoryPlayer(Node):
+class TrajectoryPlayer(SuiteNode):
     def __init__(self) -> None:
         super().__init__("trajectory_player")
         p = parameters.declare(self, PARAMETERS)

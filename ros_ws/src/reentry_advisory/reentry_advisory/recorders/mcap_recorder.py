@@ -31,7 +31,6 @@ from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.interfaces import (
@@ -60,6 +59,7 @@ from reentry_advisory.ros.diagnostics import report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.advisory.run_identity import RunFilter
 from reentry_gms.errors import InputError
 
@@ -163,7 +163,7 @@ PARAMETERS = {
 }
 
 
-class McapRecorder(Node):
+class McapRecorder(SuiteNode):
     def __init__(self) -> None:
         super().__init__("mcap_recorder")
         p = parameters.declare(self, PARAMETERS)

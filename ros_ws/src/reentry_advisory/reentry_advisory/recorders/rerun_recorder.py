@@ -46,7 +46,6 @@ import rerun as rr
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import Log
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from reentry_msgs.msg import (
     FlightState,
     HandlingQualities,
@@ -63,6 +62,7 @@ from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
 from reentry_advisory.ros.readiness import SUBSCRIBED_TO
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC
+from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.advisory import input_checks as checks
 from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, check_p_ref
 from reentry_gms.advisory.liveness import STALL_RANGE_S, STALL_S, overdue
@@ -254,7 +254,7 @@ PARAMETERS = {
 }
 
 
-class RerunRecorder(Node):
+class RerunRecorder(SuiteNode):
     TOPICS = SUBSCRIBED_TO["rerun_recorder"]  # what the launch waits for before it plays
 
     def __init__(self) -> None:
