@@ -634,9 +634,13 @@ def run(ctx) -> list[dict]:
             # state grow as the rate falls: fewer messages wait at each wake)
             if total and r.get("effective_rtf"):
                 rate = r["effective_rtf"] * rate_hz
-                paced = _transport_floor(env, tmp, n_floor, layout="suite", rate=rate)
-                r["paced_floor_ms_per_state"] = round(paced, 3)
-                r["cpu_to_paced_floor"] = round(total / paced, 2)
+                paced = [
+                    _transport_floor(env, tmp, n_floor, layout="suite", rate=rate)
+                    for _ in range(1 if ctx.quick else 3)
+                ]
+                r["paced_floor_ms_per_state"] = round(float(np.median(paced)), 3)
+                r["paced_floor_samples_ms"] = [round(x, 3) for x in paced]
+                r["cpu_to_paced_floor"] = round(total / float(np.median(paced)), 2)
         results.append(
             {
                 "name": f"advisory_max_rtf_zero_loss_{rate_hz:g}hz",
@@ -652,6 +656,7 @@ def run(ctx) -> list[dict]:
                 "cpu_ms_per_state_total_last": runs[-1].get("cpu_ms_per_state_total"),
                 "transport_floor_ms_per_state": round(floor_ms, 3),
                 "cpu_to_transport_floor_last": runs[-1].get("cpu_to_transport_floor"),
+                "cpu_to_paced_floor_last": runs[-1].get("cpu_to_paced_floor"),
                 "cpu_target": "total CPU per state <= 2 x the transport floor (same run)",
                 "cpu_bound_states_per_s": (
                     round((os.cpu_count() or 1) * 1e3 / runs[-1]["cpu_ms_per_state_total"], 1)
