@@ -520,9 +520,8 @@ def test_recorders_take_what_waits_without_a_wake(recorder, domain_id, tmp_path)
             or rec.received["/reentry/handling_qualities"] < n
         ):
             ex.spin_once(timeout_sec=0.05)
-        assert rec.received["/reentry/handling_qualities"] == n  # woken as usual
+        assert rec.received["/reentry/handling_qualities"] == n
         assert rec.received["/reentry/flight_state"] == n, rec.received  # taken without a wake
-        assert rec.polled["/reentry/flight_state"] == n
         rec.close()
         if recorder == "rerun_recorder":
             rows = rv.rows_per_entity(out)

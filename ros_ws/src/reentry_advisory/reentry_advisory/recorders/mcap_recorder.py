@@ -54,7 +54,7 @@ from reentry_advisory.recorders.runtime import (
     run_recorder,
 )
 from reentry_advisory.ros import parameters, qos
-from reentry_advisory.ros.batching import take_more, take_waiting
+from reentry_advisory.ros.batching import POLL_S, Polled, take_waiting
 from reentry_advisory.ros.diagnostics import report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
@@ -176,7 +176,6 @@ class McapRecorder(SuiteNode):
         topics = [str(t) for t in p["topics"]]
         self.received: Counter[str] = Counter()  # per topic, as delivered by DDS
         self.dropped: Counter[str] = Counter()  # received but not written (the file had failed)
-        self.polled: Counter[str] = Counter()  # taken by the flush timer (take_waiting)
         self.on_disk: Counter[str] = Counter()  # per topic, in chunks flushed to the file
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not written
         self.last_rx = time.monotonic()
@@ -198,6 +197,7 @@ class McapRecorder(SuiteNode):
         self.diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", qos.DIAGNOSTICS)
         self.mission = MissionClock(self)  # the node clock from a validated /clock
         self.subs = {}
+        self.streams = Polled()  # taken by _poll, never waited on
         self.types: dict[str, tuple[str, QoSProfile]] = {}  # topic -> (type name, default QoS)
         self.pending: list[str] = []  # extra topics not in the graph yet
         self.not_recorded: dict[str, str] = {}  # extra topic -> why
@@ -211,6 +211,7 @@ class McapRecorder(SuiteNode):
         if self.pending:
             self._find_extra_topics()
             self.create_timer(EXTRA_POLL_S, self._find_extra_topics, clock=steady)
+        self.create_timer(POLL_S, self._poll, clock=steady)
         self.create_timer(self.flush_interval, self._flush, clock=steady)
         self.create_timer(
             parameters.check_range(
@@ -236,9 +237,10 @@ class McapRecorder(SuiteNode):
         self.subs[topic] = self.create_subscription(
             msg_type,
             name,
-            lambda data, info, t=topic: self._on_message(t, data, info),
+            lambda _data: None,  # never called: taken by _poll (batching.Polled)
             recording_qos(profile),
             raw=True,
+            callback_group=self.streams,
         )
 
     def _find_extra_topics(self) -> None:
@@ -290,9 +292,10 @@ class McapRecorder(SuiteNode):
             profiles = [to_bag_qos(self.types[topic][1])]
         return profiles, next((h for h in hashes if h), "")
 
-    def _on_message(self, topic: str, data: bytes, info: dict) -> None:
-        # A recorder that fell behind takes what is queued on this topic in one go (batching.py).
-        self._take(topic, [(data, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
+    def _poll(self) -> None:
+        """Every stream's waiting messages, in order (batching.Polled)."""
+        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
+            self._take(topic, queued)
 
     def _take(self, topic: str, taken: list) -> None:
         for d, i in taken:
@@ -349,9 +352,7 @@ class McapRecorder(SuiteNode):
             self.on_disk[name] = t.message_count
 
     def _flush(self) -> None:
-        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
-            self.polled[topic] += len(queued)
-            self._take(topic, queued)
+        self._poll()
         if self.writer is None:
             return
         try:
@@ -399,7 +400,6 @@ class McapRecorder(SuiteNode):
             "received": dict(self.received),
             "written": self.written(),
             "dropped": dict(self.dropped),
-            "taken_by_poll": dict(self.polled),
             "not_recorded": {
                 **self.not_recorded,
                 **dict.fromkeys(self.pending, "no publisher appeared in the ROS graph"),

@@ -10,9 +10,9 @@ of the bag's log time) for the .rrd's ``log_time`` timeline.
 SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged and reported on
 /diagnostics; the node keeps running.
 
-Nothing is dropped for being late: the reader queues are deep (recording_qos) and a recorder that
-fell behind takes what is queued in batches (it is a listener: it may finish after the player),
-and its flush timer takes what waits in a queue without a wake (``batching.take_waiting``).
+Nothing is dropped for being late: the reader queues are deep (recording_qos), and a timer takes
+what waits in them every POLL_S, in batches (``batching.Polled``: the executor never wakes for a
+stream message); a recorder that fell behind finishes after the player (it is a listener).
 A malformed message (non-finite time, xi or valid P, window arrays of unequal length) is counted
 (``malformed <topic>``) and dropped, never logged and never a crash. Every message logged is also
 marked under ``/recorder/<topic>`` (its sequence number against mission time, not in any view):
@@ -56,7 +56,7 @@ from reentry_msgs.msg import (
 
 from reentry_advisory.recorders.runtime import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.ros import conversions, parameters, qos
-from reentry_advisory.ros.batching import take_more, take_waiting
+from reentry_advisory.ros.batching import POLL_S, Polled, take_waiting
 from reentry_advisory.ros.diagnostics import level_value, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
@@ -271,7 +271,6 @@ class RerunRecorder(SuiteNode):
         self.received: Counter[str] = Counter()
         self.logged: Counter[str] = Counter()
         self.malformed: Counter[str] = Counter()
-        self.polled: Counter[str] = Counter()  # taken by the flush timer's poll (_poll)
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not logged
         self.last_problem = ""
         self._marks: dict[str, tuple[list[float], list[int]]] = {
@@ -303,11 +302,12 @@ class RerunRecorder(SuiteNode):
             time.sleep(p["test_start_delay_s"])  # test only: a slow start, file open, no reader
         deep = recording_qos(qos.STREAM)
         handlers = (
+            (FlightState, flight_problem, self._log_flight),
             (StabilityAdvisory, advisory_problem, self._log_stability),
             (ModalState, modes_problem, self._log_modes),
             (HandlingQualities, hq_problem, self._log_hq),
-            (FlightState, flight_problem, self._log_flight),
         )
+        polled = Polled()
         self.subs = {}
         self._handlers = {}
         for topic, (msg_type, check, log) in zip(self.TOPICS, handlers, strict=True):
@@ -315,8 +315,9 @@ class RerunRecorder(SuiteNode):
             self.subs[topic] = self.create_subscription(
                 msg_type,
                 relative_name(topic),  # a recorder in a namespace records that namespace's suite
-                lambda m, info, t=topic: self._on_message(t, m, info),
+                lambda _m: None,  # never called: taken by _poll (batching.Polled)
                 deep,
+                callback_group=polled,
             )
         self.create_subscription(TrajectoryPlan, "reentry/plan", self._on_plan, qos.LATCHED)
         self.create_subscription(DiagnosticArray, "diagnostics", self._on_diag, qos.DIAGNOSTICS)
@@ -329,6 +330,7 @@ class RerunRecorder(SuiteNode):
             self._publish_diagnostics,
             clock=steady,
         )
+        self.create_timer(POLL_S, self._poll, clock=steady)
         self.create_timer(p["flush_interval"], self._flush, clock=steady)
         if self.review is not None:
             self.get_logger().info(
@@ -351,14 +353,9 @@ class RerunRecorder(SuiteNode):
                 seqs.clear()
         self.review.flush()
 
-    def _on_message(self, topic: str, msg, info) -> None:
-        # Behind? Take what is queued on this topic in one go (same order, see batching.py).
-        self._take(topic, [(msg, info), *take_more(self.subs[topic], MAX_BATCH - 1, True)])
-
     def _poll(self) -> None:
-        """What waits in a subscription's queue without a wake (batching.take_waiting)."""
+        """Every stream's waiting messages, a state before its answers (batching.Polled)."""
         for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
-            self.polled[topic] += len(queued)
             self._take(topic, queued)
 
     def _take(self, topic: str, taken: list) -> None:
@@ -497,7 +494,6 @@ class RerunRecorder(SuiteNode):
             "received": dict(self.received),
             "written": dict(self.logged),
             "malformed": dict(self.malformed),
-            "taken_by_poll": dict(self.polled),
             "run_id": self.runs.run_id,
             "foreign": dict(self.runs.foreign),
             "cockpit_frames": self.review.cockpit_updates if self.review else 0,

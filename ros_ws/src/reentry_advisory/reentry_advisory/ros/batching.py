@@ -16,10 +16,31 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from rclpy.callback_groups import CallbackGroup
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
 from reentry_advisory.ros import qos
+
+POLL_S = 0.05  # [s] steady: how often a recorder takes what its streams hold (Polled)
+
+
+class Polled(CallbackGroup):
+    """A callback group whose subscriptions the executor never waits on: rclpy leaves an entity
+    out of its wait set when its group cannot execute it. The recorders' stream subscriptions are
+    in one, and a timer takes what they hold every POLL_S (take_waiting): a wake per POLL_S
+    instead of one per message or two, the executor rebuilding its wait set in Python each time.
+    Nothing waits longer in DDS than POLL_S (the reader queues are deep, qos.STREAM), and a
+    message's times are DDS's (MessageInfo), not the take's."""
+
+    def can_execute(self, entity) -> bool:
+        return False
+
+    def beginning_execution(self, entity) -> bool:
+        return False
+
+    def ending_execution(self, entity) -> None:
+        pass
 
 
 def take_more(sub: Subscription, limit: int, with_info: bool = False) -> list:

@@ -19,11 +19,11 @@ from collections.abc import Hashable, Mapping
 SUBSCRIBED_TO: dict[str, tuple[str, ...]] = {
     "gms_analyzer": ("/reentry/flight_state",),
     "hq_monitor": ("/reentry/modes",),
-    "rerun_recorder": (
+    "rerun_recorder": (  # a state before its answers: the order the recorder takes them in
+        "/reentry/flight_state",
         "/reentry/stability",
         "/reentry/modes",
         "/reentry/handling_qualities",
-        "/reentry/flight_state",
     ),
     "mcap_recorder": (
         "/reentry/flight_state",
