@@ -61,9 +61,8 @@ def take_more(sub: Subscription, limit: int, with_info: bool = False) -> list:
 
 def take_waiting(subs: Mapping[str, Subscription], limit: int) -> dict[str, list]:
     """Per topic, up to ``limit`` (message, MessageInfo) pairs waiting in each subscription's
-    queue, taken now, without a wake. The recorders call it on their flush timer: a wait-set
-    signal that never comes cannot leave a topic's messages queued for good (the recorder stuck
-    at "received N of M" on that topic alone while it takes the others)."""
+    queue, taken now, without a wake: the recorders' only take (Polled), so no wait-set signal
+    that never comes can leave a topic's messages queued for good."""
     return {t: q for t, sub in subs.items() if (q := take_more(sub, limit, with_info=True))}
 
 
