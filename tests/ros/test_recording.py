@@ -7,6 +7,7 @@ read back with two independent readers (mcap_ros2's decoder, rosbags' AnyReader)
 from __future__ import annotations
 
 import math
+import os
 import signal
 import subprocess
 import time
@@ -519,6 +520,77 @@ def test_replay_republishes_the_recording_byte_for_byte_in_order(ros, domain_id,
     assert [p[: len(plan_bytes)] for p in got["/reentry/plan"]] == [plan_bytes]
     assert order.index("/reentry/plan") < order.index("/reentry/flight_state")
     assert "replaying" in out and "end of recording" in out
+
+
+def test_replay_keeps_what_a_stopped_reader_has_not_acknowledged_yet(ros, domain_id, tmp_path):
+    """Found in CI (stop 30): a rerun_recorder fed by `ros2 run ... bag_replay` (rate 40) on a
+    loaded machine held 817 of 1201 advisories, and both exited 0. bag_replay's stream writers
+    kept 1000 samples (KEEP_LAST): a reader whose DDS thread is starved (the recorders are
+    niced) loses those overwritten before it acknowledged them (qos.STREAM says why its depth is
+    20,000). Here a real rerun_recorder is stopped (SIGSTOP) through a burst of 3000 flight
+    states; resumed, it records every one."""
+    import json
+
+    from rclpy.serialization import serialize_message
+    from reentry_advisory.bag import mcap_bag
+    from reentry_advisory.ros import qos
+    from reentry_msgs.msg import FlightState
+
+    from reentry_gms.review.recording import rows_per_entity
+    from tests.ros.harness import ROOT, ros_env
+
+    burst = 3000
+    bag = tmp_path / "burst"
+    w = mcap_bag.BagWriter(bag)
+    w.add_topic(
+        "/reentry/flight_state", "reentry_msgs/msg/FlightState", [mcap_bag.qos(depth=20000)]
+    )
+    w.write("/reentry/flight_state", serialize_message(_messages(0)["/reentry/flight_state"]), 0)
+    for k in range(1, burst + 1):  # 4 s after the first state (time to stop the reader): 0.3 s
+        state = _messages(k)["/reentry/flight_state"]
+        w.write("/reentry/flight_state", serialize_message(state), 4 * 10**9 + k * 100_000)
+    w.close()
+    n = burst + 1
+    got: list = []
+    ros.node.create_subscription(FlightState, "/reentry/flight_state", got.append, qos.STREAM)
+    summary = tmp_path / "summary.json"
+    rec = NodeProcess(
+        "rerun_recorder", "-p", f"output_path:={tmp_path / 'r.rrd'}",
+        "-p", f"summary_file:={summary}", "-p", "diagnostics_period_s:=0.1", domain_id=domain_id,
+    )  # fmt: skip
+    heard: dict = {}
+
+    def on_diag(msg):
+        for s in msg.status:
+            if s.name == "reentry_advisory: rerun_recorder":
+                heard.update({kv.key: kv.value for kv in s.values})
+
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    ros.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, qos.DIAGNOSTICS)
+    rec.wait_for_line(lambda ln: "logging the review" in ln, timeout=30)
+    replay = subprocess.Popen(
+        [str(ROOT / "bin" / "reentry-advisory"), "replay", str(bag), "--wait-for-subscribers", "2"],
+        env=ros_env(domain_id), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    try:
+        first = "received /reentry/flight_state"
+        assert ros.spin_until(lambda: heard.get(first) == "1", timeout=30), heard
+        os.kill(rec.proc.pid, signal.SIGSTOP)  # within the 4 s before the burst
+        assert len(got) == 1, "the burst came before the reader was stopped"
+        assert ros.spin_until(lambda: len(got) == n, timeout=30), len(got)
+        time.sleep(1.0)  # everything published, the stopped reader has acknowledged none of it
+        os.kill(rec.proc.pid, signal.SIGCONT)
+        out = replay.communicate(timeout=60)[0]
+    finally:
+        os.kill(rec.proc.pid, signal.SIGCONT)
+        if replay.poll() is None:
+            replay.kill()
+    assert replay.returncode == 0, out
+    assert rec.stop(timeout=30) == 0, rec.output
+    received = json.loads(summary.read_text())["received"]
+    assert received["/reentry/flight_state"] == n, (received, rec.output)
+    assert rows_per_entity(tmp_path / "r.rrd")["/recorder/reentry/flight_state"] == n
 
 
 def _read_bag(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:

@@ -534,3 +534,60 @@ def test_recorders_take_what_waits_without_a_wake(recorder, domain_id, tmp_path)
             assert {topics[c]: k for c, k in counts.items()}["/reentry/flight_state"] == n
     finally:
         rclpy.try_shutdown()
+
+
+def test_a_lagging_rerun_recorder_moves_every_stream_forward_together(domain_id, tmp_path):
+    """Found in CI (stop 30): a second Ctrl-C left a .rrd with 0 advisories beside its flight
+    states (tests/ros/test_run_accounting.py, the second Ctrl-C). A recorder that fell behind took
+    up to MAX_BATCH of each stream and logged them topic by topic: 200 flight states first, 10 s
+    at that test's 50 ms per message. Now a poll logs what it took in mission-time order (a state
+    before its answers), so a file finished early holds every stream up to the same time. Real
+    DDS, the real node in this process; the stop is the second signal's ``hurry``."""
+    import threading
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from reentry_advisory.recorders.rerun_recorder import RerunRecorder
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.conversions import header
+    from reentry_msgs.msg import FlightState, StabilityAdvisory
+
+    out = tmp_path / "r.rrd"
+    rclpy.init(
+        args=["--ros-args", "-p", f"output_path:={out}", "-p", "test_delay_s:=0.02"],
+        domain_id=domain_id,
+    )
+    try:
+        rec = RerunRecorder()
+        source = rclpy.create_node("lag_source")
+        ex = SingleThreadedExecutor()
+        ex.add_node(source)  # the recorder is polled by hand below
+        fs = source.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
+        st = source.create_publisher(StabilityAdvisory, "/reentry/stability", qos.STREAM)
+        deadline = time.monotonic() + 20
+        while (fs.get_subscription_count() < 1 or st.get_subscription_count() < 1) and (
+            time.monotonic() < deadline
+        ):
+            ex.spin_once(timeout_sec=0.05)
+        n = 100  # 2 x 100 x 20 ms = 4 s to log; stopped after 1 s
+        for k in range(n):
+            t = 0.2 * k
+            fs.publish(FlightState(header=header(t), sequence=k, mission_time=t, altitude=3e4))
+            st.publish(
+                StabilityAdvisory(
+                    header=header(t), sequence=k, mission_time=t, valid=True, p=1.0,
+                    window_time=[0.0], window_p=[1.0], window_valid=[True], window_source=[0],
+                )
+            )  # fmt: skip
+        time.sleep(1.0)  # in the recorder's reader queues (DDS delivers in its own threads)
+        threading.Timer(1.0, lambda: setattr(rec, "hurry", True)).start()
+        rec._poll()
+        rec.close()
+        rows = rv.rows_per_entity(out)
+        flown, answered = (
+            rows["/recorder/reentry/flight_state"],
+            rows["/recorder/reentry/stability"],
+        )
+        assert 10 < flown < n and abs(flown - answered) <= 1, rows
+    finally:
+        rclpy.try_shutdown()

@@ -45,8 +45,10 @@ MAX_LATCHED_DEPTH = 10_000
 
 def replay_qos(info: TopicInfo) -> QoSProfile:
     """Publisher QoS from the recorded offered profile: its reliability/durability, deep queue.
-    A transient-local topic keeps every message the recording holds of it (at most
-    MAX_LATCHED_DEPTH), so a late-joining reader gets all of them, not only the last."""
+    A stream keeps qos.STREAM's depth of unacknowledged samples (with 1000, a starved reader lost
+    the overwritten ones: tests/ros/test_recording.py, the stopped reader). A transient-local
+    topic keeps every message the recording holds of it (at most MAX_LATCHED_DEPTH), so a
+    late-joining reader gets all of them, not only the last."""
     offered = info.offered_qos[0] if info.offered_qos else None
     if info.name == "/clock":
         base = qos.CLOCK
@@ -69,7 +71,7 @@ def replay_qos(info: TopicInfo) -> QoSProfile:
     latched = base.durability == DurabilityPolicy.TRANSIENT_LOCAL
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
-        depth=min(max(info.message_count, 1), MAX_LATCHED_DEPTH) if latched else 1000,
+        depth=min(max(info.message_count, 1), MAX_LATCHED_DEPTH) if latched else qos.STREAM.depth,
         reliability=base.reliability,
         durability=base.durability,
     )

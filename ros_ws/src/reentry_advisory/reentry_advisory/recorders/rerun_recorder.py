@@ -12,7 +12,8 @@ SIGINT/SIGTERM finish the file (footer written). An unwritable output is logged 
 
 Nothing is dropped for being late: the reader queues are deep (recording_qos), and a timer takes
 what waits in them every POLL_S, in batches (``batching.Polled``: the executor never wakes for a
-stream message); a recorder that fell behind finishes after the player (it is a listener).
+stream message), logged in mission-time order (``in_mission_order``: every view moves forward
+together); a recorder that fell behind finishes after the player (it is a listener).
 A malformed message (non-finite time, xi or valid P, window arrays of unequal length) is counted
 (``malformed <topic>``) and dropped, never logged and never a crash. Every message logged is also
 marked under ``/recorder/<topic>`` (its sequence number against mission time, not in any view):
@@ -56,7 +57,7 @@ from reentry_msgs.msg import (
 
 from reentry_advisory.recorders.runtime import MAX_BATCH, recording_qos, run_recorder
 from reentry_advisory.ros import conversions, parameters, qos
-from reentry_advisory.ros.batching import POLL_S, Polled, take_waiting
+from reentry_advisory.ros.batching import POLL_S, Polled, in_mission_order, take_waiting
 from reentry_advisory.ros.diagnostics import level_value, report_summary
 from reentry_advisory.ros.mission_clock import MissionClock
 from reentry_advisory.ros.names import relative_name
@@ -354,34 +355,35 @@ class RerunRecorder(SuiteNode):
         self.review.flush()
 
     def _poll(self) -> None:
-        """Every stream's waiting messages, a state before its answers (batching.Polled)."""
-        for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
-            self._take(topic, queued)
-
-    def _take(self, topic: str, taken: list) -> None:
-        """Count, check and log ``taken`` ((message, MessageInfo) pairs of ``topic``, in order)."""
-        check, log = self._handlers[topic]
-        for m, i in taken:
+        """Every stream's waiting messages, in mission-time order (batching.Polled,
+        in_mission_order): counted, checked and logged."""
+        queued = take_waiting(self.subs, MAX_BATCH)
+        for topic, m, info in in_mission_order(queued):
             if self.hurry:
                 break  # a second stop signal: finish the file now (the rest counts as missing)
-            self.received[topic] += 1
-            if not self.runs.own(topic, m.run_id):
-                continue
-            if self.test_delay_s > 0 and not self.hurry:
-                time.sleep(self.test_delay_s)  # test only: a recorder slower than the suite
-            problem = check(m)
-            if problem:
-                self.malformed[topic] += 1
-                self.last_problem = f"{topic} {m.sequence}: {problem}"
-                continue
-            if self.review is None:
-                continue
-            log(m, received_ns(i))
-            self.logged[topic] += 1
-            ts, seqs = self._marks[topic]
-            ts.append(float(m.mission_time))
-            seqs.append(int(m.sequence))
-        self.last_rx = time.monotonic()
+            self._take(topic, m, info)
+        if queued:
+            self.last_rx = time.monotonic()
+
+    def _take(self, topic: str, m, info) -> None:
+        check, log = self._handlers[topic]
+        self.received[topic] += 1
+        if not self.runs.own(topic, m.run_id):
+            return
+        if self.test_delay_s > 0:
+            time.sleep(self.test_delay_s)  # test only: a recorder slower than the suite
+        problem = check(m)
+        if problem:
+            self.malformed[topic] += 1
+            self.last_problem = f"{topic} {m.sequence}: {problem}"
+            return
+        if self.review is None:
+            return
+        log(m, received_ns(info))
+        self.logged[topic] += 1
+        ts, seqs = self._marks[topic]
+        ts.append(float(m.mission_time))
+        seqs.append(int(m.sequence))
 
     def _log_stability(self, m: StabilityAdvisory, ns: int | None) -> None:
         self._t = float(m.mission_time)

@@ -14,7 +14,8 @@ bench_ros on this machine (docs/nodes.md).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import heapq
+from collections.abc import Iterator, Mapping
 
 from rclpy.callback_groups import CallbackGroup
 from rclpy.qos import QoSProfile
@@ -64,6 +65,16 @@ def take_waiting(subs: Mapping[str, Subscription], limit: int) -> dict[str, list
     queue, taken now, without a wake: the recorders' only take (Polled), so no wait-set signal
     that never comes can leave a topic's messages queued for good."""
     return {t: q for t, sub in subs.items() if (q := take_more(sub, limit, with_info=True))}
+
+
+def in_mission_order(queued: Mapping[str, list]) -> Iterator[tuple[str, object, dict]]:
+    """(topic, message, MessageInfo) of every ``take_waiting`` batch, merged by the messages'
+    ``mission_time``: each topic's own order kept, at equal times the topics in ``queued``'s
+    order (a flight state before its answers). A recorder that lags then moves every stream
+    forward together; topic by topic, a file finished early (a second stop signal) held 200
+    flight states and no advisory."""
+    streams = [[(topic, m, info) for m, info in q] for topic, q in queued.items()]
+    return heapq.merge(*streams, key=lambda e: e[1].mission_time)
 
 
 def deep_stream(depth: int) -> QoSProfile:
