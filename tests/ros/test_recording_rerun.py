@@ -471,6 +471,13 @@ def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
     assert rv.rows_per_entity(tmp_path / "d.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
 
 
+def _spin_until_matched(ex, *pubs, timeout: float = 20.0) -> None:
+    """Spin ``ex`` until every publisher has a reader (at most ``timeout`` s)."""
+    deadline = time.monotonic() + timeout
+    while any(p.get_subscription_count() < 1 for p in pubs) and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.05)
+
+
 @pytest.mark.parametrize("recorder", ["rerun_recorder", "mcap_recorder"])
 def test_recorders_take_what_waits_without_a_wake(recorder, domain_id, tmp_path):
     """A subscription whose queue holds messages while the executor is never woken for it (the
@@ -498,11 +505,7 @@ def test_recorders_take_what_waits_without_a_wake(recorder, domain_id, tmp_path)
         ex.add_node(source)
         fs = source.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
         hq = source.create_publisher(HandlingQualities, "/reentry/handling_qualities", qos.STREAM)
-        deadline = time.monotonic() + 20
-        while (fs.get_subscription_count() < 1 or hq.get_subscription_count() < 1) and (
-            time.monotonic() < deadline
-        ):
-            ex.spin_once(timeout_sec=0.05)
+        _spin_until_matched(ex, fs, hq)
         rec.subs["/reentry/flight_state"]._executor_event = True  # never in a wait set again
         n = 40
         for k in range(n):
@@ -564,11 +567,7 @@ def test_a_lagging_rerun_recorder_moves_every_stream_forward_together(domain_id,
         ex.add_node(source)  # the recorder is polled by hand below
         fs = source.create_publisher(FlightState, "/reentry/flight_state", qos.STREAM)
         st = source.create_publisher(StabilityAdvisory, "/reentry/stability", qos.STREAM)
-        deadline = time.monotonic() + 20
-        while (fs.get_subscription_count() < 1 or st.get_subscription_count() < 1) and (
-            time.monotonic() < deadline
-        ):
-            ex.spin_once(timeout_sec=0.05)
+        _spin_until_matched(ex, fs, st)
         n = 100  # 2 x 100 x 20 ms = 4 s to log; stopped after 1 s
         for k in range(n):
             t = 0.2 * k
