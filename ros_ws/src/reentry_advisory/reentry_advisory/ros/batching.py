@@ -71,8 +71,8 @@ def in_mission_order(queued: Mapping[str, list]) -> Iterator[tuple[str, object, 
     """(topic, message, MessageInfo) of every ``take_waiting`` batch, merged by the messages'
     ``mission_time``: each topic's own order kept, at equal times the topics in ``queued``'s
     order (a flight state before its answers). A recorder that lags then moves every stream
-    forward together; topic by topic, a file finished early (a second stop signal) held 200
-    flight states and no advisory."""
+    forward together; taken topic by topic, a file finished early (a second stop signal) would
+    hold a batch of flight states and none of their answers."""
     streams = [[(topic, m, info) for m, info in q] for topic, q in queued.items()]
     return heapq.merge(*streams, key=lambda e: e[1].mission_time)
 
