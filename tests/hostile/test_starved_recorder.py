@@ -29,6 +29,7 @@ def _run_with_recorder_held(out, domain_id: int, hold_s: float, *args: str):
     try:
         _wait_output(p, "playing", lines, 300)
         pid = _node_pid("rerun_recorder", domain_id)
+        _wait_player_started(out)
         os.kill(pid, signal.SIGSTOP)
         try:
             time.sleep(hold_s)
@@ -38,6 +39,20 @@ def _run_with_recorder_held(out, domain_id: int, hold_s: float, *args: str):
     finally:
         p.kill()
     return p.returncode, "".join(lines) + rest
+
+
+def _wait_player_started(out, timeout: float = 120.0) -> None:
+    """Until the player has started sending: it starts once its own graph has matched every
+    recorder, which can be after the launch printed "playing". A hold that landed before
+    (seen in a fresh-clone run) kept the player waiting for the held recorder: it played all
+    201 states to it after the hold, and the hold tested no writer's lease."""
+    log = out / "logs" / "trajectory_player.log"
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if log.exists() and "started at t" in log.read_text(errors="replace"):
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"the player did not start within {timeout:g} s")
 
 
 @pytest.mark.slow
