@@ -14,6 +14,7 @@ import time
 
 import pytest
 
+from tests.ros.harness import wait_for_text
 from tests.ros.test_run_accounting import _node_pid, _rows, _start_launch, _summary, _wait_output
 
 # 201 states at 5 Hz over 4 s of play: the hold lands while the player still sends (at 100x
@@ -46,13 +47,7 @@ def _wait_player_started(out, timeout: float = 120.0) -> None:
     recorder, which can be after the launch printed "playing". A hold that landed before
     (seen in a fresh-clone run) kept the player waiting for the held recorder: it played all
     201 states to it after the hold, and the hold tested no writer's lease."""
-    log = out / "logs" / "trajectory_player.log"
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if log.exists() and "started at t" in log.read_text(errors="replace"):
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"the player did not start within {timeout:g} s")
+    wait_for_text(out / "logs" / "trajectory_player.log", "started at t", timeout, poll=0.02)
 
 
 @pytest.mark.slow

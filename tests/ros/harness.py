@@ -55,6 +55,18 @@ def ros_env(domain_id: int, **extra: str) -> dict[str, str]:
     return env
 
 
+def wait_for_text(log: Path, needle: str, timeout: float = 180.0, poll: float = 0.2) -> None:
+    """Until ``needle`` appears in the file ``log`` (which may not exist yet), at most ``timeout``
+    s, looking every ``poll`` s; AssertionError with the file's last lines otherwise."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if log.exists() and needle in log.read_text(errors="replace"):
+            return
+        time.sleep(poll)
+    tail = log.read_text(errors="replace").splitlines()[-40:] if log.exists() else ["(no file)"]
+    raise AssertionError(f"{needle!r} not in {log.name} within {timeout:g} s:\n" + "\n".join(tail))
+
+
 class NodeProcess:
     """One node executable as a child process, with its output captured line by line."""
 

@@ -123,8 +123,9 @@ def _publishers(ros) -> dict:
     return {t: ros.node.create_publisher(cls, t, q) for t, (cls, q) in types.items()}
 
 
-def _recorder_status(ros) -> dict:
-    """Latest mcap_recorder diagnostics: {'level', 'message', key: value...}, updated in place."""
+def _recorder_status(ros, name: str = RECORDER) -> dict:
+    """Latest diagnostics of the status ``name`` (mcap_recorder's by default): {'level',
+    'message', key: value...}, updated in place."""
     from diagnostic_msgs.msg import DiagnosticArray
     from reentry_advisory.ros import qos
 
@@ -132,7 +133,7 @@ def _recorder_status(ros) -> dict:
 
     def on(msg):
         for s in msg.status:
-            if s.name == RECORDER:
+            if s.name == name:
                 latest.clear()
                 latest.update({kv.key: kv.value for kv in s.values})
                 latest.update(
@@ -558,16 +559,7 @@ def test_replay_keeps_what_a_stopped_reader_has_not_acknowledged_yet(ros, domain
         "rerun_recorder", "-p", f"output_path:={tmp_path / 'r.rrd'}",
         "-p", f"summary_file:={summary}", "-p", "diagnostics_period_s:=0.1", domain_id=domain_id,
     )  # fmt: skip
-    heard: dict = {}
-
-    def on_diag(msg):
-        for s in msg.status:
-            if s.name == "reentry_advisory: rerun_recorder":
-                heard.update({kv.key: kv.value for kv in s.values})
-
-    from diagnostic_msgs.msg import DiagnosticArray
-
-    ros.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, qos.DIAGNOSTICS)
+    heard = _recorder_status(ros, "reentry_advisory: rerun_recorder")
     rec.wait_for_line(lambda ln: "logging the review" in ln, timeout=30)
     replay = subprocess.Popen(
         [str(ROOT / "bin" / "reentry-advisory"), "replay", str(bag), "--wait-for-subscribers", "2"],

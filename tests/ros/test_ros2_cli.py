@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.ros.harness import ROOT, ros_env
+from tests.ros.harness import ROOT, ros_env, wait_for_text
 
 ROS2 = shutil.which("ros2")
 LAUNCH_TEST = shutil.which("launch_test")
@@ -86,12 +86,7 @@ class Cli:
         return p
 
     def wait_for(self, log: Path, needle: str, timeout: float = 180.0) -> None:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if needle in log.read_text(errors="replace"):
-                return
-            time.sleep(0.2)
-        raise AssertionError(f"{needle!r} not in {log.name} within {timeout} s:\n{_tail(log)}")
+        wait_for_text(log, needle, timeout)
 
     def close(self) -> None:
         from reentry_advisory.ros.processes import stop_process_group
