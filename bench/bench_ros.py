@@ -24,6 +24,9 @@
    the analyzer's, the monitor's and both recorders', no work in the callbacks); CPU time of
    both processes per state [ms]. Each max-rtf run then reports its total CPU per state against
    it (``cpu_to_transport_floor``; the target is at most 2).
+6. ``ros_transport_floor_suite_layout_cpu_per_state``: the same, the readers in four sink
+   processes as the suite holds and takes them (SUITE_SINKS); and, per max-rtf run, that floor
+   with the source paced at the run's achieved state rate (``paced_floor_ms_per_state``).
 """
 
 from __future__ import annotations
@@ -107,20 +110,29 @@ SUITE_SINKS = {
 assert all(
     sum(t in readers for readers in SUITE_SINKS.values()) == k for t, k in FLOOR_READERS.items()
 )
+RECORDERS = ("mcap_recorder", "rerun_recorder")  # their sinks poll (_polled_readers)
 
 
 def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
     """--floor-source N [RATE]: publish N states once every reader has matched, in bursts of 50
     (RATE 0) or RATE states per wall second on the player's 10 ms loop timer (TICK_S), as the
     entry at that rate publishes them; --floor-sink N [NAME]: take them with FLOOR_READERS
-    readers in one process, or with the readers of the suite's process NAME (SUITE_SINKS). Each
+    readers in one plain rclpy node, woken per message, or with the readers of the suite's
+    process NAME (SUITE_SINKS) taken as that process takes them: a SuiteNode, the analyzer and
+    the monitor woken per message and taking what waits behind it, the recorders polled. Each
     prints its CPU time for the N states [s]."""
     import rclpy
     from reentry_advisory.nodes.trajectory_player import TICK_S
     from reentry_advisory.ros import qos
 
     rclpy.init()
-    node = rclpy.create_node("_".join(("bench_floor", role, *([process] if process else []))))
+    name = "_".join(("bench_floor", role, *([process] if process else [])))
+    if process:  # a sink of the suite's layout is the Node the suite's processes are
+        from reentry_advisory.ros.suite_node import SuiteNode
+
+        node = SuiteNode(name)
+    else:
+        node = rclpy.create_node(name)
     msgs = _floor_messages()
     if role == "source":
         pubs = {t: node.create_publisher(type(m), t, qos.STREAM) for t, m in msgs.items()}
@@ -143,18 +155,15 @@ def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
             pub.wait_for_all_acked()
     else:
         got = {"n": 0}
-
-        def take(_msg) -> None:
-            got["n"] += 1
-
         readers = (
             {(t, raw): 1 for t, raw in SUITE_SINKS[process].items()}
             if process
             else {(t, False): k for t, k in FLOOR_READERS.items()}
         )
-        for (topic, raw), k in readers.items():
-            for _ in range(k):
-                node.create_subscription(type(msgs[topic]), topic, take, qos.STREAM, raw=raw)
+        if process in RECORDERS:
+            _polled_readers(node, msgs, readers, got)
+        else:
+            _woken_readers(node, msgs, readers, got, batch=bool(process))
         print("floor sink ready", flush=True)
         total = n * sum(readers.values())
         while got["n"] == 0:
@@ -167,6 +176,47 @@ def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
+
+
+def _woken_readers(node, msgs, readers, got, batch: bool) -> None:
+    """Readers the executor wakes for, counting into got["n"]; with ``batch`` each callback also
+    takes what is already queued behind its message, as the analyzer and the monitor do
+    (batching.take_more, their batch bound)."""
+    from reentry_advisory.nodes.hq_monitor import MAX_BATCH
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.batching import take_more
+
+    for (topic, raw), k in readers.items():
+        for _ in range(k):
+            sub = {}
+
+            def take(_msg, sub=sub) -> None:
+                got["n"] += 1 + (len(take_more(sub["s"], MAX_BATCH - 1)) if batch else 0)
+
+            sub["s"] = node.create_subscription(type(msgs[topic]), topic, take, qos.STREAM, raw=raw)
+
+
+def _polled_readers(node, msgs, readers, got) -> None:
+    """Readers the executor never wakes for, emptied every POLL_S on a steady timer, as the
+    recorders hold theirs (batching.Polled, take_waiting, their batch bound)."""
+    from rclpy.clock import Clock, ClockType
+    from reentry_advisory.recorders.runtime import MAX_BATCH
+    from reentry_advisory.ros import qos
+    from reentry_advisory.ros.batching import POLL_S, Polled, take_waiting
+
+    group = Polled()
+    subs = {
+        f"{topic} {i}": node.create_subscription(
+            type(msgs[topic]), topic, lambda _m: None, qos.STREAM, raw=raw, callback_group=group
+        )
+        for (topic, raw), k in readers.items()
+        for i in range(k)
+    }
+
+    def poll() -> None:
+        got["n"] += sum(len(q) for q in take_waiting(subs, MAX_BATCH).values())
+
+    node.create_timer(POLL_S, poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
 def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one", rate: float = 0.0) -> float:
@@ -615,9 +665,10 @@ def run(ctx) -> list[dict]:
             reference={"name": "ros_transport_floor_cpu_per_state", "median": floor_ms},
             ratio=suite_floor_ms / floor_ms,
             ratio_definition="suite-layout floor / one-sink floor (same run)",
-            notes="the same publications and readers, the readers in four processes as the "
-            "suite's nodes hold them (the mcap_recorder's raw): each process wakes for its own "
-            "messages. Reported beside the one-sink floor, which the CPU target is set against",
+            notes="the same publications and readers, the readers in four SuiteNode processes "
+            "as the suite's nodes hold and take them (the mcap_recorder's raw; the analyzer and "
+            "monitor woken per message, the recorders polled). Reported beside the one-sink "
+            "floor, which the CPU target is set against",
         )
     )
     for rate_hz, candidates in plan.items():

@@ -19,6 +19,7 @@ from reentry_gms.io.trajectory_file import load_trajectory
 from reentry_gms.paths import default_trajectory
 from reentry_gms.stability.model import StabilityModel
 from reentry_gms.stability.perturbation import Perturbation
+from reentry_gms.stability.rigid_body import eig
 
 BATCH_DRAWS = 20  # parameter sets per analyze_batch call (20 x 1966 states)
 CATCH_UP = 100  # states per catch-up batch of the live analyzer (its max_batch)
@@ -62,12 +63,22 @@ def models_side_by_side(ctx, traj, samples) -> list[dict]:
             an[name].append((time.perf_counter() - t0) / n * 1e6)
     params = _draws(BATCH_DRAWS)
     ab = {name: [] for name in models}
+    # The floor of any batch of the 6-DOF model: LAPACK's eigenproblem (dgeev) of its 9x9
+    # Jacobians, one per sample and draw (the nominal Jacobians, BATCH_DRAWS times over),
+    # eigenvalues only and with the eigenvectors that name the modes.
+    jac = np.tile(models["sixdof"].rigid_body.linearise_arrays(traj.data).a, (BATCH_DRAWS, 1, 1))
+    floor = {"eigenvalues": lambda: np.linalg.eigvals(jac), "eigenvectors": lambda: eig(jac)}
+    lapack = {what: [] for what in floor}
     for k in range(2 if ctx.quick else 3):
         order = SIDE_BY_SIDE[k % 3 :] + SIDE_BY_SIDE[: k % 3]
         for name in order:
             t0 = time.perf_counter()
             models[name].analyze_batch(traj, params)
             ab[name].append((time.perf_counter() - t0) / (BATCH_DRAWS * n) * 1e6)
+        for what, call in floor.items():
+            t0 = time.perf_counter()
+            call()
+            lapack[what].append((time.perf_counter() - t0) / len(jac) * 1e6)
     out = []
     batch_note = f"; {BATCH_DRAWS} draws x {n} samples per call"
     for what, data in (("evaluate", ev), ("analyze", an), ("analyze_batch", ab)):
@@ -88,6 +99,26 @@ def models_side_by_side(ctx, traj, samples) -> list[dict]:
                     + (f"; linearisation backend {backend}" if name == "sixdof" else ""),
                 )
             )
+    med_ab = {name: float(np.median(v)) for name, v in ab.items()}
+    for what, data in lapack.items():
+        med = float(np.median(data))
+        out.append(
+            summarize(
+                data,
+                "us",
+                f"stability.analyze_batch floor of model sixdof: LAPACK 9x9 {what}",
+                reference={
+                    "name": "model thesis, analyze_batch per sample",
+                    "median": med_ab["thesis"],
+                },
+                ratio=med / med_ab["thesis"],
+                ratio_definition=f"median LAPACK dgeev ({what}) per 9x9 / median thesis "
+                "analyze_batch per sample and draw (interleaved)",
+                ratio_of_sixdof_to_floor=med_ab["sixdof"] / med,
+                notes=f"numpy's batched eig gufunc on {len(jac)} Jacobians ({BATCH_DRAWS} x "
+                f"{n}), between the analyze_batch calls; no 6-DOF batch can cost less per sample",
+            )
+        )
     return out
 
 
