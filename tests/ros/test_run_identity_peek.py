@@ -1,7 +1,7 @@
-"""bag/run_identity.run_id reads a suite message's run_id from its CDR as rclpy decodes it, for
-every message type that carries it right after the header, every frame_id length (the alignment
-after it) and odd texts; any other type, and bytes that are not such a message, give None (the
-recorder then decodes them whole)."""
+"""bag/run_identity.run_id (and identity: with the sequence) reads a suite message's run_id from
+its CDR as rclpy decodes it, for every message type that carries it right after the header,
+every frame_id length (the alignment after it) and odd texts; any other type, and bytes that are
+not such a message, give None (the recorder then decodes them whole)."""
 
 from __future__ import annotations
 
@@ -11,14 +11,14 @@ import pytest
 import reentry_msgs.msg as msgs
 from rclpy.serialization import deserialize_message, serialize_message
 from reentry_advisory.bag.interface_types import message_class
-from reentry_advisory.bag.run_identity import TYPES, run_id
+from reentry_advisory.bag.run_identity import TYPES, identity, run_id
 from reentry_advisory.recorders.runtime import IDENTITY_TOPICS, SUITE_TOPICS
 
 
 @pytest.mark.parametrize("msgtype", TYPES)
 def test_run_id_follows_the_header(msgtype):
     fields = list(message_class(msgtype).get_fields_and_field_types())
-    assert fields[:2] == ["header", "run_id"], fields[:4]
+    assert fields[:4] == ["header", "run_id", "plan_digest", "sequence"], fields[:4]
 
 
 def test_the_plan_is_decoded_whole():
@@ -40,8 +40,10 @@ def test_run_id_is_read_as_rclpy_decodes_it(msgtype):
             m = cls(run_id=text, plan_digest="d" * rng.randrange(0, 70))
             m.header.frame_id = "f" * frame_len
             m.header.stamp.sec, m.header.stamp.nanosec = rng.randrange(2**31), rng.randrange(10**9)
+            m.sequence = rng.choice((0, 1, 2**31, 2**32 - 1, rng.randrange(2**32)))
             data = serialize_message(m)
             assert run_id(data, msgtype) == deserialize_message(data, cls).run_id == text
+            assert identity(data, msgtype) == (text, m.sequence)
 
 
 def test_bytes_that_are_no_such_message_give_none():

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reentry_gms.advisory.hq_regions import OVERALL
+from reentry_gms.advisory.sequences import SEQUENCE_MOD, SequenceTracker
 from reentry_gms.io.trajectory_file import (
     COLUMNS,
     MAX_ABS_ANGLE_RAD,
@@ -102,8 +103,6 @@ CLOCK_STEPS = 8  # recent forward /clock steps that set the cadence
 PLAN_MARGIN_S = 60.0  # a stamp more than this outside the plan's [t0, t_end] is rejected
 RESYNC_STATES = 3  # this many consecutive states older than the latest, consistent among
 # themselves (stamps and sequences increasing), replace the latest: the latest was the outlier
-MAX_COUNTED_GAP = 1_000_000  # a sequence jump beyond this is a reset, not states missing
-SEQUENCE_MOD = 2**32  # sequence is a uint32: it wraps
 
 
 @dataclass(frozen=True)
@@ -134,14 +133,14 @@ class StampGate:
       latest was an outlier and the newest of them is accepted (``resync``). So a bad stamp that
       passed the checks costs at most RESYNC_STATES - 1 dropped states.
     - Sequence 0 starts a new epoch (player start, seek, loop): any stamp within the limits.
-    - A forward jump of the sequence (mod 2^32) up to MAX_COUNTED_GAP counts the states between
-      as missing; a longer jump or a step back is a gap with none missing. Refused states are not
-      missing: they were received.
+    - A forward jump of the sequence counts the states between as missing, a longer jump or a
+      step back is a gap with none missing (sequences.py). Refused states are not missing: they
+      were received.
     """
 
     def __init__(self) -> None:
         self.last_stamp: float | None = None
-        self.last_sequence: int | None = None
+        self.sequence = SequenceTracker()
         self.plan_span: tuple[float, float] | None = None
         self._run: list[tuple[float, int]] = []  # consecutive older states that agree
 
@@ -180,8 +179,8 @@ class StampGate:
             resync = True
         self._run.clear()
         self.last_stamp = stamp
-        missing, gap = self._gap(sequence) if not epoch else (0, "")
-        self.last_sequence = sequence
+        missing, gap = self.sequence.gap(sequence)
+        self.sequence.last = sequence
         reason = f"resynchronised after the latest stamp {last:.6f} s; {gap}" if resync else gap
         return Verdict(
             True, epoch=epoch, reason=reason, gap=bool(gap), missing=missing, resync=resync
@@ -221,29 +220,10 @@ class StampGate:
         self._run.append((stamp, sequence))
         return len(self._run) >= RESYNC_STATES
 
-    def _forward(self, sequence: int) -> int | None:
-        """Steps forward from the latest sequence (mod 2^32), None if unknown or not forward
-        within MAX_COUNTED_GAP."""
-        if self.last_sequence is None:
-            return None
-        d = (sequence - self.last_sequence) % SEQUENCE_MOD
-        return d if 0 < d <= MAX_COUNTED_GAP + 1 else None
-
     def _saw_sequence(self, sequence: int) -> None:
         """A refused state was still received: a following state is not a gap because of it."""
-        if sequence == 0 or self._forward(sequence) == 1:
-            self.last_sequence = sequence
-
-    def _gap(self, sequence: int) -> tuple[int, str]:
-        prev = self.last_sequence
-        if prev is None:
-            return 0, ""
-        d = self._forward(sequence)
-        if d == 1:
-            return 0, ""
-        if d is None:
-            return 0, f"after {prev}: sequence jump (not counted as missing)"
-        return d - 1, f"after {prev}: {d - 1} missing"
+        if sequence == 0 or self.sequence.forward(sequence) == 1:
+            self.sequence.last = sequence
 
 
 NSEC_PER_S = 1_000_000_000

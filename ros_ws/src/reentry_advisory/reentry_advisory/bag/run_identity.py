@@ -33,9 +33,10 @@ def _string(r: CdrReader) -> str:
     return text
 
 
-def run_id(data: bytes, msgtype: str) -> str | None:
-    """The run_id of a serialized message of type msgtype ("pkg/msg/Type"); None for a type not
-    in TYPES, or bytes without a header and a string where they should be (the caller then
+def identity(data: bytes, msgtype: str) -> tuple[str, int] | None:
+    """(run_id, sequence) of a serialized message of type msgtype ("pkg/msg/Type"): in each of
+    TYPES ``string plan_digest`` and ``uint32 sequence`` follow run_id. None for a type not in
+    TYPES, or bytes without a header and the strings where they should be (the caller then
     decodes the whole message to tell what it is)."""
     if msgtype not in TYPES:
         return None
@@ -46,6 +47,14 @@ def run_id(data: bytes, msgtype: str) -> str | None:
         r.int32()
         r.uint32()
         _string(r)  # frame_id
-        return _string(r)
+        run = _string(r)
+        _string(r)  # plan_digest
+        return run, r.uint32()
     except (ValueError, UnicodeDecodeError, struct.error):
         return None
+
+
+def run_id(data: bytes, msgtype: str) -> str | None:
+    """The run_id of identity(), or None."""
+    ident = identity(data, msgtype)
+    return None if ident is None else ident[0]

@@ -44,14 +44,17 @@ from rosbags.interfaces import (
 
 from reentry_advisory.bag.interface_types import UnknownTypeError, message_class
 from reentry_advisory.bag.mcap_bag import BagWriter
-from reentry_advisory.bag.run_identity import run_id as peek_run_id
+from reentry_advisory.bag.run_identity import identity as peek_identity
 from reentry_advisory.recorders.runtime import (
     CHATTER,
     IDENTITY_TOPICS,
     MAX_BATCH,
+    SEQUENCED_TOPICS,
     SUITE_TOPICS,
     recording_qos,
+    report_sequences,
     run_recorder,
+    sequence_values,
 )
 from reentry_advisory.ros import parameters, qos
 from reentry_advisory.ros.batching import POLL_S, Polled, take_waiting
@@ -61,6 +64,7 @@ from reentry_advisory.ros.names import relative_name
 from reentry_advisory.ros.run_guard import RUN_ID_SPEC
 from reentry_advisory.ros.suite_node import SuiteNode
 from reentry_gms.advisory.run_identity import RunFilter
+from reentry_gms.advisory.sequences import SequenceAudit
 from reentry_gms.errors import InputError
 
 COMPRESSIONS = ("zstd", "lz4", "none")  # BagWriter's chunk compressions
@@ -178,6 +182,7 @@ class McapRecorder(SuiteNode):
         self.dropped: Counter[str] = Counter()  # received but not written (the file had failed)
         self.on_disk: Counter[str] = Counter()  # per topic, in chunks flushed to the file
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not written
+        self.audit = SequenceAudit()  # the run's own sequenced messages taken
         self.last_rx = time.monotonic()
         self.error = ""
         self.stopped_at = ""  # where writing stopped, after a failure
@@ -307,7 +312,7 @@ class McapRecorder(SuiteNode):
 
     def _record(self, topic: str, data: bytes, info: dict) -> None:
         self.received[topic] += 1
-        if topic in IDENTITY_TOPICS and self.runs.run_id and not self._own(topic, data):
+        if topic in IDENTITY_TOPICS and not self._own(topic, data):
             return
         if self.test_delay_s > 0 and not self.hurry:
             time.sleep(self.test_delay_s)  # test only: a recorder slower than the suite
@@ -336,16 +341,21 @@ class McapRecorder(SuiteNode):
             self._fail(f"writing {self.output} failed: {exc.strerror or exc}")
 
     def _own(self, topic: str, data: bytes) -> bool:
-        """The message (CDR) is of this run; another run's, or undecodable, is counted. The
-        run_id is read without decoding the message (bag/run_identity.py); bytes it cannot read
-        there are decoded whole, as rclpy would."""
-        run_id = peek_run_id(data, SUITE_TOPICS[topic][1])
-        if run_id is None:
+        """The message (CDR) is of this run (its sequence then audited); another run's, or
+        undecodable, is counted. run_id and sequence are read without decoding the message
+        (bag/run_identity.py); bytes it cannot read there are decoded whole, as rclpy would."""
+        ident = peek_identity(data, SUITE_TOPICS[topic][1])
+        if ident is None:
             try:
-                run_id = deserialize_message(data, SUITE_TOPICS[topic][0]).run_id
+                m = deserialize_message(data, SUITE_TOPICS[topic][0])
+                ident = m.run_id, getattr(m, "sequence", None)
             except Exception:  # noqa: BLE001 (rclpy raises its own types for bad CDR)
-                run_id = "<undecodable>"
-        return self.runs.own(topic, run_id)
+                ident = "<undecodable>", None
+        if not self.runs.own(topic, ident[0]):
+            return False
+        if topic in SEQUENCED_TOPICS and ident[1] is not None:
+            self.audit.add(topic, ident[1])
+        return True
 
     def _flushed(self) -> None:
         for name, t in self.writer.topics.items():
@@ -388,6 +398,7 @@ class McapRecorder(SuiteNode):
             KeyValue(key=f"received {t}", value=str(n)) for t, n in self.received.items()
         ]
         status.values += [KeyValue(key=k, value=str(n)) for k, n in self.mission.counters.items()]
+        status.values += sequence_values(self.audit)
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [status]
@@ -409,6 +420,7 @@ class McapRecorder(SuiteNode):
             "run_id": self.runs.run_id,
             "foreign": dict(self.runs.foreign),
             "clock": dict(self.mission.counters),
+            "sequences": self.audit.counts(),
         }
 
     def close(self) -> None:
@@ -427,6 +439,7 @@ class McapRecorder(SuiteNode):
                 self.stopped_at = f"after {sum(self.on_disk.values())} messages flushed"
                 self.get_logger().error(self.error)
             self.writer = None
+        report_sequences(self, self.audit)
         report_summary(self, self.summary(), self.summary_file)
 
 

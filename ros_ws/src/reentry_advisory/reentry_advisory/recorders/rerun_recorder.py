@@ -55,7 +55,14 @@ from reentry_msgs.msg import (
     TrajectoryPlan,
 )
 
-from reentry_advisory.recorders.runtime import MAX_BATCH, recording_qos, run_recorder
+from reentry_advisory.recorders.runtime import (
+    MAX_BATCH,
+    SEQUENCED_TOPICS,
+    recording_qos,
+    report_sequences,
+    run_recorder,
+    sequence_values,
+)
 from reentry_advisory.ros import conversions, parameters, qos
 from reentry_advisory.ros.batching import POLL_S, Polled, in_mission_order, take_waiting
 from reentry_advisory.ros.diagnostics import level_value, report_summary
@@ -68,6 +75,7 @@ from reentry_gms.advisory import input_checks as checks
 from reentry_gms.advisory.bar_graph import P_RANGE, P_REF, check_p_ref
 from reentry_gms.advisory.liveness import STALL_RANGE_S, STALL_S, overdue
 from reentry_gms.advisory.run_identity import RunFilter
+from reentry_gms.advisory.sequences import SequenceAudit
 from reentry_gms.errors import InputError
 from reentry_gms.io.trajectory_file import check_trajectory
 from reentry_gms.review.recording import ReviewRecording
@@ -273,6 +281,7 @@ class RerunRecorder(SuiteNode):
         self.logged: Counter[str] = Counter()
         self.malformed: Counter[str] = Counter()
         self.runs = RunFilter(p["run_id"])  # another run's messages: counted, not logged
+        self.audit = SequenceAudit()  # the run's own sequenced messages taken
         self.last_problem = ""
         self._marks: dict[str, tuple[list[float], list[int]]] = {
             t: ([], []) for t in (*self.TOPICS, ROSOUT)
@@ -370,6 +379,8 @@ class RerunRecorder(SuiteNode):
         self.received[topic] += 1
         if not self.runs.own(topic, m.run_id):
             return
+        if topic in SEQUENCED_TOPICS:
+            self.audit.add(topic, m.sequence)
         if self.test_delay_s > 0:
             time.sleep(self.test_delay_s)  # test only: a recorder slower than the suite
         problem = check(m)
@@ -424,6 +435,8 @@ class RerunRecorder(SuiteNode):
         self.received[topic] += 1
         if not self.runs.own(topic, m.run_id):
             return
+        if topic in SEQUENCED_TOPICS:
+            self.audit.add(topic, m.sequence)
         problem = plan_problem(m)
         if problem:
             self.malformed[topic] += 1
@@ -485,6 +498,7 @@ class RerunRecorder(SuiteNode):
         ]
         st.values += [KeyValue(key=k, value=str(n)) for k, n in self.mission.counters.items()]
         st.values.append(KeyValue(key="foreign", value=self.runs.describe()))
+        st.values += sequence_values(self.audit)
         arr = DiagnosticArray(status=[st])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(arr)
@@ -505,6 +519,7 @@ class RerunRecorder(SuiteNode):
             "compaction": self.review.compaction if self.review else {},
             "error": self.error,
             "clock": dict(self.mission.counters),
+            "sequences": self.audit.counts(),
         }
 
     def close(self) -> None:
@@ -518,6 +533,7 @@ class RerunRecorder(SuiteNode):
             self.get_logger().info(
                 f"wrote {self.output}: " + ", ".join(f"{v} {k}" for k, v in self.logged.items())
             )
+        report_sequences(self, self.audit)
         report_summary(self, self.summary(), self.summary_file)
         self.review = None
 

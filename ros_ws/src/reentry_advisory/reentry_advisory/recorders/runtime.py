@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, KeyValue
 from rcl_interfaces.msg import Log
 from rclpy.exceptions import ParameterException
 from rclpy.qos import QoSProfile
@@ -24,6 +24,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import NavSatFix
 
 from reentry_advisory.ros import qos
+from reentry_gms.advisory.sequences import SequenceAudit
 
 # topic -> (message class, type name, the suite's QoS profile for it)
 SUITE_TOPICS: dict[str, tuple[type, str, QoSProfile]] = {
@@ -52,6 +53,9 @@ IDENTITY_TOPICS = (
     "/reentry/modes",
     "/reentry/handling_qualities",
 )
+# The streams of one message per flight state, each with the state's sequence: a recorder
+# audits what it took of them (sequences.SequenceAudit).
+SEQUENCED_TOPICS = tuple(t for t in IDENTITY_TOPICS if t != "/reentry/plan")
 
 # Reader-side queue of the recorders: a backlog of up to this many messages per topic waits in
 # DDS instead of being overwritten (at 1000 steps per wall second the recorders can lag).
@@ -60,6 +64,23 @@ RECORDER_DEPTH = 20000
 MAX_BATCH = 200
 # Scheduling niceness of the recorder processes (run_recorder).
 RECORDER_NICE = 5
+
+
+def sequence_values(audit: SequenceAudit) -> list[KeyValue]:
+    """A recorder's /diagnostics values of its SequenceAudit: messages missing per stream."""
+    return [
+        KeyValue(key=f"missing {t}", value=str(c["missing"])) for t, c in audit.counts().items()
+    ]
+
+
+def report_sequences(node, audit: SequenceAudit) -> None:
+    """At the end of a recording: a warning per stream with messages missing between the
+    sequence numbers taken (what a standalone replay or run has no launcher to count)."""
+    short = audit.shortfall()
+    for line in short:
+        node.get_logger().warning(f"sequence gaps: {line} (lost, or never answered)")
+    if not short and audit.counts():
+        node.get_logger().info(f"sequence numbers without gaps on {', '.join(audit.counts())}")
 
 
 def recording_qos(p: QoSProfile) -> QoSProfile:
