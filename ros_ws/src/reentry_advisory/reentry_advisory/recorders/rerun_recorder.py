@@ -435,8 +435,6 @@ class RerunRecorder(SuiteNode):
         self.received[topic] += 1
         if not self.runs.own(topic, m.run_id):
             return
-        if topic in SEQUENCED_TOPICS:
-            self.audit.add(topic, m.sequence)
         problem = plan_problem(m)
         if problem:
             self.malformed[topic] += 1
