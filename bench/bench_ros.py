@@ -181,7 +181,8 @@ def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
 def _woken_readers(node, msgs, readers, got, batch: bool) -> None:
     """Readers the executor wakes for, counting into got["n"]; with ``batch`` each callback also
     takes what is already queued behind its message, as the analyzer and the monitor do
-    (batching.take_more, their batch bound)."""
+    (batching.take_more; up to the monitor's MAX_BATCH, the analyzer's max_batch is 100: at the
+    floor's rates neither bound is reached)."""
     from reentry_advisory.nodes.hq_monitor import MAX_BATCH
     from reentry_advisory.ros import qos
     from reentry_advisory.ros.batching import take_more

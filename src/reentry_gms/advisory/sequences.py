@@ -64,7 +64,10 @@ class SequenceAudit:
         self._streams: dict[str, tuple[SequenceTracker, StreamCount]] = {}
 
     def add(self, topic: str, sequence: int) -> None:
-        tracker, count = self._streams.setdefault(topic, (SequenceTracker(), StreamCount()))
+        entry = self._streams.get(topic)
+        if entry is None:  # not setdefault: its default would be built for every message
+            entry = self._streams[topic] = (SequenceTracker(), StreamCount())
+        tracker, count = entry
         missing, gap = tracker.gap(sequence)
         count.messages += 1
         count.missing += missing

@@ -52,9 +52,3 @@ def identity(data: bytes, msgtype: str) -> tuple[str, int] | None:
         return run, r.uint32()
     except (ValueError, UnicodeDecodeError, struct.error):
         return None
-
-
-def run_id(data: bytes, msgtype: str) -> str | None:
-    """The run_id of identity(), or None."""
-    ident = identity(data, msgtype)
-    return None if ident is None else ident[0]
