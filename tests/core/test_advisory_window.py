@@ -95,7 +95,7 @@ def test_history_trims_to_what_the_window_needs_and_stores_invalid_as_zero():
     h2 = History(keep_s=10.0)
     h2.add(0.0, float("nan"), True)
     h2.add(1.0, 2.0, False)
-    assert h2.p == [0.0, 0.0] and h2.valid == [False, False]
+    assert list(h2.p) == [0.0, 0.0] and list(h2.valid) == [False, False]
     h2.clear()
     assert len(h2) == 0
 

@@ -248,3 +248,50 @@ def test_p_along_equals_analyze(traj, name):
     a, pa = model.analyze(sub), model.p_along(sub)
     np.testing.assert_array_equal(pa.valid, a.valid)
     np.testing.assert_array_equal(pa.p[a.valid], a.p[a.valid])
+
+
+def test_a_few_states_take_the_per_state_paths_with_the_array_paths_numbers(
+    traj, sixdof, monkeypatch
+):
+    """Batches of at most FEW_STATES build the coefficients state by state and of at most
+    FEW_NAMED_STATES name the eigenvalues with identify() per state (cheaper than the array
+    paths' fixed cost): the same coefficients to rounding and the same names and Levels as the
+    same states inside a long batch."""
+    import reentry_gms.stability.model as model_module
+    from reentry_gms.stability.model import FEW_NAMED_STATES
+    from reentry_gms.stability.rigid_body import FEW_STATES
+
+    rb = sixdof.rigid_body
+    calls = {"column": 0, "identify": 0}
+    column, identify = rb._surface_column, model_module.identify_sixdof
+
+    def count(key, f):
+        def counted(*a, **k):
+            calls[key] += 1
+            return f(*a, **k)
+
+        return counted
+
+    monkeypatch.setattr(rb, "_surface_column", count("column", column))
+    monkeypatch.setattr(model_module, "identify_sixdof", count("identify", identify))
+    rows = np.flatnonzero(np.asarray(traj.data["t"]) >= 600.0)[:40]
+    alpha, mach = (np.asarray(traj.data[k])[rows] for k in ("alpha", "mach"))
+    long = rb.coefficient_matrix(alpha, mach)
+    assert calls["column"] == 0  # 40 states: the array path
+    for n in (2, FEW_STATES):
+        few = rb.coefficient_matrix(alpha[:n], mach[:n])
+        np.testing.assert_allclose(few, long[:, :n], rtol=1e-12, atol=1e-15)
+    assert calls["column"] == 2 + FEW_STATES
+    data = {k: np.asarray(v)[rows] for k, v in traj.data.items()}
+    batch = sixdof.analyze(Trajectory(data, traj.reference_length)).results
+    assert calls["identify"] == 0
+    n = FEW_NAMED_STATES
+    few = sixdof.analyze(
+        Trajectory({k: v[:n] for k, v in data.items()}, traj.reference_length)
+    ).results
+    assert calls["identify"] == n
+    for a, b in zip(few, batch[:n], strict=True):
+        assert a.valid and b.valid
+        assert a.sixdof.mode_of_eigenvalue == b.sixdof.mode_of_eigenvalue
+        assert {m: r.level for m, r in a.modes.items()} == {m: r.level for m, r in b.modes.items()}
+        assert a.p == pytest.approx(b.p, rel=1e-12)

@@ -9,9 +9,9 @@ come from the plan, or from a prediction where it covers them. Each bar carries 
 
 from __future__ import annotations
 
-import bisect
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -43,19 +43,21 @@ class SeriesP:
         return cls(t, np.where(valid, np.asarray(analysis.p, float), 0.0), valid)
 
     def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """P and validity at mission times [s]: linear between rows, valid if both rows are."""
+        """P and validity at mission times [s]: linear between rows, valid if both rows are
+        (or the time is a valid row's own)."""
         times = np.asarray(times, dtype=float)
         inside = (times >= self.t[0]) & (times <= self.t[-1])
         if self.t.size < 2:
             hit = inside & np.isclose(times, self.t[0])
             return np.where(hit, self.p[0], 0.0), hit & self.valid[0]
-        hi = np.clip(np.searchsorted(self.t, times, side="left"), 1, self.t.size - 1)
-        lo = hi - 1
-        exact_lo = times == self.t[lo]
-        valid = inside & ((self.valid[lo] & self.valid[hi]) | (exact_lo & self.valid[lo]))
-        valid |= inside & (times == self.t[hi]) & self.valid[hi]
-        p = np.interp(times, self.t, self.p)
-        return np.where(valid, p, 0.0), valid
+        # The invalid rows' indicator interpolated is exactly 0 only where both neighbouring
+        # rows are valid, or on a valid row itself (np.interp returns a row's value at its time).
+        valid = inside & (np.interp(times, self.t, self._invalid) == 0.0)
+        return np.where(valid, np.interp(times, self.t, self.p), 0.0), valid
+
+    @functools.cached_property
+    def _invalid(self) -> np.ndarray:
+        return (~np.asarray(self.valid, dtype=bool)).astype(float)
 
     def covers(self, times: np.ndarray) -> np.ndarray:
         """Which mission times [s] lie within the series' time span."""
@@ -63,36 +65,53 @@ class SeriesP:
         return (times >= self.t[0]) & (times <= self.t[-1])
 
 
-@dataclass
 class History:
-    """The live P samples (mission time order) kept for the window's past bars.
+    """The live P samples (mission time order) kept for the window's past bars: arrays ``t``
+    [s], ``p`` [-] and ``valid``, a bit more than ``keep_s`` seconds before the latest sample.
 
-    Keeps a bit more than ``keep_s`` seconds before the latest sample; trims in chunks
-    (amortised O(1) per sample)."""
+    Held in preallocated arrays, trimmed in chunks (amortised O(1) per sample), so a window
+    reads them without a conversion."""
 
-    keep_s: float  # [s]
-    t: list[float] = field(default_factory=list)
-    p: list[float] = field(default_factory=list)
-    valid: list[bool] = field(default_factory=list)
+    def __init__(self, keep_s: float) -> None:
+        self.keep_s = float(keep_s)
+        self._t = np.empty(256)
+        self._p = np.empty(256)
+        self._valid = np.empty(256, dtype=bool)
+        self._n = 0
+
+    @property
+    def t(self) -> np.ndarray:
+        return self._t[: self._n]
+
+    @property
+    def p(self) -> np.ndarray:
+        return self._p[: self._n]
+
+    @property
+    def valid(self) -> np.ndarray:
+        return self._valid[: self._n]
 
     def add(self, t: float, p: float, valid: bool) -> None:
         """One sample; an invalid or non-finite P is stored as 0, not valid."""
         ok = bool(valid) and math.isfinite(p)
-        self.t.append(float(t))
-        self.p.append(float(p) if ok else 0.0)
-        self.valid.append(ok)
-        horizon = float(t) - self.keep_s
-        if len(self.t) > 64 and self.t[32] < horizon:
-            cut = bisect.bisect_left(self.t, horizon)
-            del self.t[:cut], self.p[:cut], self.valid[:cut]
+        n = self._n
+        if n >= 64 and self._t[32] < float(t) - self.keep_s:
+            cut = int(np.searchsorted(self._t[:n], float(t) - self.keep_s))
+            n -= cut
+            for a in (self._t, self._p, self._valid):
+                a[:n] = a[cut : cut + n]
+        if n == self._t.size:  # more than keep_s holds at this rate: grow
+            self._t, self._p, self._valid = (
+                np.concatenate([a, np.empty_like(a)]) for a in (self._t, self._p, self._valid)
+            )
+        self._t[n], self._p[n], self._valid[n] = float(t), float(p) if ok else 0.0, ok
+        self._n = n + 1
 
     def clear(self) -> None:
-        self.t.clear()
-        self.p.clear()
-        self.valid.clear()
+        self._n = 0
 
     def __len__(self) -> int:
-        return len(self.t)
+        return self._n
 
 
 @dataclass(frozen=True)
@@ -142,12 +161,12 @@ class CockpitWindow:
     ) -> Bars:
         """The window at mission time now [s]; ``p_now`` None (or non-finite) = no valid P now."""
         n, i_now = self.rel.size, self.i_now
-        p = np.zeros(n)
-        valid = np.zeros(n, dtype=bool)
-        source = np.full(n, SOURCE_PLAN, dtype=np.uint8)
         times = now + self.rel
         if plan is not None:
-            p[:], valid[:] = plan.at(times)
+            p, valid = plan.at(times)  # new arrays: filled in place below
+        else:
+            p, valid = np.zeros(n), np.zeros(n, dtype=bool)
+        source = np.full(n, SOURCE_PLAN, dtype=np.uint8)
         if len(history) and i_now:
             self._past_from_history(times[:i_now], history, p, valid, source)
         ok = p_now is not None and math.isfinite(p_now)
@@ -169,16 +188,20 @@ class CockpitWindow:
     def _past_from_history(self, target, history, p, valid, source) -> None:
         """Past bars (in place) from the live sample nearest each target time, where one lies
         within the tolerance."""
-        ht = np.asarray(history.t)
-        hi = np.clip(np.searchsorted(ht, target), 1, max(ht.size - 1, 1))
-        lo = hi - 1
+        ht = history.t
         if ht.size == 1:
-            hi = lo = np.zeros_like(hi)
-        nearest = np.where(np.abs(ht[hi] - target) < np.abs(ht[lo] - target), hi, lo)
-        found = np.abs(ht[nearest] - target) <= self.tolerance
+            nearest = np.zeros(target.size, dtype=int)
+            dist = np.abs(ht[0] - target)
+        else:
+            hi = np.clip(np.searchsorted(ht, target), 1, ht.size - 1)
+            lo = hi - 1
+            d_hi, d_lo = np.abs(ht[hi] - target), np.abs(ht[lo] - target)
+            nearest = np.where(d_hi < d_lo, hi, lo)
+            dist = np.minimum(d_hi, d_lo)
+        found = dist <= self.tolerance
         if found.any():
             k = self.i_now
             idx = nearest[found]
-            p[:k][found] = np.asarray(history.p)[idx]
-            valid[:k][found] = np.asarray(history.valid)[idx]
+            p[:k][found] = history.p[idx]
+            valid[:k][found] = history.valid[idx]
             source[:k][found] = SOURCE_HISTORY

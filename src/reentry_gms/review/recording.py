@@ -87,13 +87,14 @@ from reentry_gms.review.style import (
     SECONDS_TIMELINE,
     TRACK_PERIOD_S,
     WINDOW_SPAN,
-    _bar_widths,
+    bar_width,
     flight_entity,
     flight_view,
     hq_state_labels,
     level_color,
     level_state,
     level_text,
+    pair_xy,
     root_xy,
 )
 from reentry_gms.trajectory.path_following import reason
@@ -376,9 +377,10 @@ class ReviewRecording:
             # Rerun 0.41 draws a bar from its abscissa to the right
             "boundary": (np.array([max(-self.p_ref, lo)]), span[:1], np.array([span[1] - span[0]])),
         }
+        width = np.float32(bar_width(wt))
         for name in BAR_GROUPS:
             m = bars.members(name)
-            charts[name] = (bars.height[m], wt[m], _bar_widths(wt[m]))
+            charts[name] = (bars.height[m], wt[m], np.full(int(m.sum()), width))
         labels, colors = self._levels_now(s.mission_time)
         self._frames.append(
             CockpitFrame(
@@ -423,9 +425,7 @@ class ReviewRecording:
         self._xi = float(s.xi)
         self._log_ns = s.log_time_ns
         for m in s.modes:
-            r = np.asarray(m.roots, dtype=complex).ravel()
-            r = np.where(r.imag < 0, np.conj(r), r)  # the upper half-plane member of a pair
-            self._row(f"roots/{m.name}", s.mission_time, root_xy(r.real, r.imag))
+            self._row(f"roots/{m.name}", s.mission_time, pair_xy(complex(r) for r in m.roots))
         self._maybe_flush()
 
     def log_hq(self, s: HqStep) -> None:

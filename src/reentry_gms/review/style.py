@@ -113,11 +113,10 @@ FLIGHT_COLORS = {
 }
 
 
-def _bar_widths(abscissa: np.ndarray) -> np.ndarray:
-    """Bar widths: the abscissa spacing (1 s for the default window; a lone bar gets 1)."""
+def bar_width(abscissa: np.ndarray) -> float:
+    """[s] A cockpit bar's width: 0.9 of the window's bar spacing (1 s for a lone bar)."""
     d = np.diff(abscissa)
-    w = float(np.median(d)) if d.size else 1.0
-    return np.full(abscissa.size, 0.9 * w, dtype=np.float32)
+    return 0.9 * (float(np.median(d)) if d.size else 1.0)
 
 
 def level_state(level: int) -> str:
@@ -142,3 +141,12 @@ def level_text(level: int) -> str:
 def root_xy(re: np.ndarray, im: np.ndarray) -> np.ndarray:
     """View coordinates of complex-plane points: (ROOT_RE_STRETCH Re, -Im) (2D view: y down)."""
     return np.column_stack((ROOT_RE_STRETCH * np.asarray(re, float), -np.asarray(im, float)))
+
+
+def pair_xy(roots) -> np.ndarray:
+    """root_xy (n, 2) of a mode's roots [1/s], each conjugate pair's upper member (Im >= 0):
+    a mode's few roots as Python complex numbers, without an array per operation."""
+    return np.array(
+        [(ROOT_RE_STRETCH * r.real, r.imag if r.imag < 0 else -r.imag) for r in roots],
+        dtype=float,
+    ).reshape(-1, 2)

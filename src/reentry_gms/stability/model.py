@@ -228,6 +228,8 @@ DEFAULT_MODEL = "sixdof"
 BATCH_MODELS = ("thesis", "consistent", "sixdof")
 #: the models that take the deck extended by impact theory and the actual dynamic pressure
 ACTUAL_QBAR_MODELS = ("consistent", "sixdof")
+#: model sixdof: batches of at most this many states name their eigenvalues state by state
+FEW_NAMED_STATES = 6
 
 
 class ModelChoiceError(InputError, ValueError):
@@ -513,8 +515,11 @@ class StabilityModel:
             ref = la.reference
             finite = np.isfinite(la.eigenvalues).all(axis=1)
             finite &= np.isfinite(la.participation).all(axis=(1, 2))
-            # many states: the names array-at-a-time (identify's, tested), figures per state
-            named = identify_names(la.eigenvalues, la.participation) if idx.size > 1 else None
+            # many states: the names array-at-a-time (identify's, tested), figures per state;
+            # a few: identify() per state (the array path's fixed cost, ~0.2 ms, is about six
+            # states' identify(), measured here)
+            many = idx.size > FEW_NAMED_STATES
+            named = identify_names(la.eigenvalues, la.participation) if many else None
             for k, i in enumerate(idx.tolist()):
                 lam = la.eigenvalues[k]
                 if not finite[k]:

@@ -172,7 +172,7 @@ class HqMonitor(SuiteNode):
         if not self.runs.own("/reentry/modes", msg.run_id):
             return
         self.diag.count("modes_received")
-        modes = [conversions.mode_dict(m) for m in msg.modes]
+        modes = [conversions.MessageFields(m) for m in msg.modes]
         stamp = conversions.seconds(msg.header.stamp)
         problem = modes_problem(msg.mission_time, msg.xi, modes, stamp) or roots_problem(
             msg.root_modes, msg.all_roots_real, msg.all_roots_imag

@@ -196,7 +196,8 @@ def advisory_problem(m: StabilityAdvisory) -> str:
 
 
 def modes_problem(m: ModalState) -> str:
-    return checks.modes_problem(m.mission_time, m.xi, [conversions.mode_dict(x) for x in m.modes])
+    modes = [conversions.MessageFields(x) for x in m.modes]
+    return checks.modes_problem(m.mission_time, m.xi, modes)
 
 
 def hq_problem(m: HandlingQualities) -> str:

@@ -23,7 +23,6 @@ from sensor_msgs.msg import NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 
 from reentry_gms.advisory.dispersion_band import ModePeaks
-from reentry_gms.advisory.input_checks import MODE_FIGURES
 from reentry_gms.advisory.run_identity import plan_digest
 from reentry_gms.io.trajectory_file import COLUMNS, Trajectory
 from reentry_gms.trajectory.path_following import reason
@@ -67,16 +66,27 @@ def mission_clock(node) -> float | None:
     return ns * 1e-9 if ns > 0 else None
 
 
-def mode_dict(mode: Mode) -> dict:
-    """The fields of a received Mode as a mapping (for reentry_gms.advisory.input_checks)."""
-    return {
-        "name": mode.name,
-        "kind": int(mode.kind),
-        "level": int(mode.level),
-        "roots_real": list(mode.roots_real),
-        "roots_imag": list(mode.roots_imag),
-        **{f: float(getattr(mode, f)) for f in MODE_FIGURES},
-    }
+class MessageFields(Mapping):
+    """A received message's fields as a read-only mapping, without copying them (the core's
+    input checks read a few fields of every message: building a dict per message cost more
+    than the checks)."""
+
+    __slots__ = ("_msg",)
+
+    def __init__(self, msg) -> None:
+        self._msg = msg
+
+    def __getitem__(self, key: str):
+        try:
+            return getattr(self._msg, key)
+        except AttributeError:
+            raise KeyError(key) from None
+
+    def __iter__(self):
+        return iter(self._msg.get_fields_and_field_types())
+
+    def __len__(self) -> int:
+        return len(self._msg.get_fields_and_field_types())
 
 
 def flight_state_msg(
