@@ -24,9 +24,12 @@
    the analyzer's, the monitor's and both recorders', no work in the callbacks); CPU time of
    both processes per state [ms]. Each max-rtf run then reports its total CPU per state against
    it (``cpu_to_transport_floor``; the target is at most 2).
-6. ``ros_transport_floor_suite_layout_cpu_per_state``: the same, the readers in four sink
-   processes as the suite holds and takes them (SUITE_SINKS); and, per max-rtf run, that floor
-   with the source paced at the run's achieved state rate (``paced_floor_ms_per_state``).
+6. ``ros_transport_floor_suite_layout_cpu_per_state``: the same messages in the suite's layout:
+   the readers in four sink processes as the suite holds and takes them (SUITE_SINKS), each
+   message published by the process that publishes it in the suite (the source the player's
+   two, the analyzer's and monitor's sinks their answers to each message taken: ANSWERS); and,
+   per max-rtf run, that floor with the source paced at the run's achieved state rate on the
+   player's loop timer (``paced_floor_ms_per_state``).
 """
 
 from __future__ import annotations
@@ -111,18 +114,30 @@ assert all(
     sum(t in readers for readers in SUITE_SINKS.values()) == k for t, k in FLOOR_READERS.items()
 )
 RECORDERS = ("mcap_recorder", "rerun_recorder")  # their sinks poll (_polled_readers)
+# In the suite's layout each of a state's five messages is published by the process that
+# publishes it in the suite, on receipt of what it answers (the analyzer's two per flight state,
+# the monitor's one per modes message); the source is the player (its two).
+ANSWERS = {
+    "gms_analyzer": ("/reentry/modes", "/reentry/stability"),
+    "hq_monitor": ("/reentry/handling_qualities",),
+}
+PLAYER_TOPICS = ("/reentry/flight_state", "/reentry/fix")
 
 
-def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
-    """--floor-source N [RATE]: publish N states once every reader has matched, in bursts of 50
-    (RATE 0) or RATE states per wall second on the player's 10 ms loop timer (TICK_S), as the
-    entry at that rate publishes them; --floor-sink N [NAME]: take them with FLOOR_READERS
-    readers in one plain rclpy node, woken per message, or with the readers of the suite's
-    process NAME (SUITE_SINKS) taken as that process takes them: a SuiteNode, the analyzer and
-    the monitor woken per message and taking what waits behind it, the recorders polled. Each
-    prints its CPU time for the N states [s]."""
+def _floor_main(
+    role: str, n: int, process: str = "", rate: float = 0.0, suite: bool = False
+) -> int:
+    """--floor-source N [RATE [suite]]: publish N states once every reader has matched, in
+    bursts of 50 (RATE 0) or RATE states per wall second on the player's loop timer
+    (tick_period), as the entry at that rate publishes them: all five messages, or with
+    ``suite`` the player's two (PLAYER_TOPICS); --floor-sink N [NAME]: take them with
+    FLOOR_READERS readers in one plain rclpy node, woken per message, or with the readers of the
+    suite's process NAME (SUITE_SINKS) taken as that process takes them: a SuiteNode, the
+    analyzer and the monitor woken per message and taking what waits behind it, each publishing
+    its answers (ANSWERS) for every message taken, the recorders polled. Each prints its CPU
+    time for the N states [s]."""
     import rclpy
-    from reentry_advisory.nodes.trajectory_player import TICK_S
+    from reentry_advisory.nodes.trajectory_player import tick_period
     from reentry_advisory.ros import qos
 
     rclpy.init()
@@ -134,22 +149,27 @@ def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
     else:
         node = rclpy.create_node(name)
     msgs = _floor_messages()
-    if role == "source":
-        pubs = {t: node.create_publisher(type(m), t, qos.STREAM) for t, m in msgs.items()}
-        while any(pubs[t].get_subscription_count() < k for t, k in FLOOR_READERS.items()):
+
+    def publishers(topics):  # returned once every reader of FLOOR_READERS has matched
+        pubs = {t: node.create_publisher(type(msgs[t]), t, qos.STREAM) for t in topics}
+        while any(pubs[t].get_subscription_count() < FLOOR_READERS[t] for t in topics):
             rclpy.spin_once(node, timeout_sec=0.05)
+        return pubs
+
+    if role == "source":
+        pubs = publishers(PLAYER_TOPICS if suite else list(msgs))
         time.sleep(0.5)
         t0, start, k = time.process_time(), time.monotonic(), 0
         while k < n:
             due = n if rate <= 0 else min(n, int((time.monotonic() - start) * rate) + 1)
             while k < due:
-                for topic, m in msgs.items():
-                    pubs[topic].publish(m)
+                for topic, pub in pubs.items():
+                    pub.publish(msgs[topic])
                 k += 1
                 if rate <= 0 and k % 50 == 0:
                     time.sleep(0.01)  # no burst beyond the readers' queues: nothing is lost
             if rate > 0:
-                time.sleep(TICK_S)
+                time.sleep(tick_period(rate))
         cpu = time.process_time() - t0
         for pub in pubs.values():
             pub.wait_for_all_acked()
@@ -163,7 +183,14 @@ def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
         if process in RECORDERS:
             _polled_readers(node, msgs, readers, got)
         else:
-            _woken_readers(node, msgs, readers, got, batch=bool(process))
+            answers = publishers(ANSWERS.get(process, ()))
+
+            def answer(k: int) -> None:
+                for _ in range(k):
+                    for topic, pub in answers.items():
+                        pub.publish(msgs[topic])
+
+            _woken_readers(node, msgs, readers, got, batch=bool(process), answer=answer)
         print("floor sink ready", flush=True)
         total = n * sum(readers.values())
         while got["n"] == 0:
@@ -178,11 +205,12 @@ def _floor_main(role: str, n: int, process: str = "", rate: float = 0.0) -> int:
     return 0
 
 
-def _woken_readers(node, msgs, readers, got, batch: bool) -> None:
-    """Readers the executor wakes for, counting into got["n"]; with ``batch`` each callback also
-    takes what is already queued behind its message, as the analyzer and the monitor do
-    (batching.take_more; up to the monitor's MAX_BATCH, the analyzer's max_batch is 100: at the
-    floor's rates neither bound is reached)."""
+def _woken_readers(node, msgs, readers, got, batch: bool, answer) -> None:
+    """Readers the executor wakes for, counting into got["n"] and calling answer(k) for the k
+    messages each callback takes; with ``batch`` each callback also takes what is already
+    queued behind its message, as the analyzer and the monitor do (batching.take_more; up to the
+    monitor's MAX_BATCH, the analyzer's max_batch is 100: at the floor's rates neither bound is
+    reached)."""
     from reentry_advisory.nodes.hq_monitor import MAX_BATCH
     from reentry_advisory.ros import qos
     from reentry_advisory.ros.batching import take_more
@@ -192,7 +220,9 @@ def _woken_readers(node, msgs, readers, got, batch: bool) -> None:
             sub = {}
 
             def take(_msg, sub=sub) -> None:
-                got["n"] += 1 + (len(take_more(sub["s"], MAX_BATCH - 1)) if batch else 0)
+                k = 1 + (len(take_more(sub["s"], MAX_BATCH - 1)) if batch else 0)
+                got["n"] += k
+                answer(k)
 
             sub["s"] = node.create_subscription(type(msgs[topic]), topic, take, qos.STREAM, raw=raw)
 
@@ -223,8 +253,9 @@ def _polled_readers(node, msgs, readers, got) -> None:
 def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one", rate: float = 0.0) -> float:
     """CPU per state of the transport alone [ms]: a source process and the readers of
     FLOOR_READERS in one sink process (layout "one"), or in the suite's four reader processes
-    (layout "suite": SUITE_SINKS, each waking for its own messages as the nodes do); the source
-    in bursts (rate 0) or paced at ``rate`` states per wall second (_floor_main)."""
+    (layout "suite": SUITE_SINKS, each waking for its own messages as the nodes do, and each
+    message published by the process that publishes it in the suite: ANSWERS); the source in
+    bursts (rate 0) or paced at ``rate`` states per wall second (_floor_main)."""
     import re
 
     me = str(Path(__file__).resolve())
@@ -245,7 +276,14 @@ def _transport_floor(env: dict, tmp: Path, n: int, layout: str = "one", rate: fl
             _wait_line(sink, "floor sink ready", 60)
         src = Child(
             "floor_source",
-            [sys.executable, me, "--floor-source", str(n), repr(rate)],
+            [
+                sys.executable,
+                me,
+                "--floor-source",
+                str(n),
+                repr(rate),
+                *(["suite"] * (layout == "suite")),
+            ],
             env,
             tmp / "src.log",
         )
@@ -666,10 +704,11 @@ def run(ctx) -> list[dict]:
             reference={"name": "ros_transport_floor_cpu_per_state", "median": floor_ms},
             ratio=suite_floor_ms / floor_ms,
             ratio_definition="suite-layout floor / one-sink floor (same run)",
-            notes="the same publications and readers, the readers in four SuiteNode processes "
-            "as the suite's nodes hold and take them (the mcap_recorder's raw; the analyzer and "
-            "monitor woken per message, the recorders polled). Reported beside the one-sink "
-            "floor, which the CPU target is set against",
+            notes="the same publications and readers in the suite's layout: the readers in four "
+            "SuiteNode processes as the suite's nodes hold and take them (the mcap_recorder's "
+            "raw; the analyzer and monitor woken per message, the recorders polled), each message "
+            "published by the process that publishes it in the suite (the analyzer's and the "
+            "monitor's answers on receipt). Reported beside the one-sink floor",
         )
     )
     for rate_hz, candidates in plan.items():
@@ -746,8 +785,9 @@ if __name__ == "__main__":
     if "--echo" in sys.argv:
         sys.exit(_echo_main())
     if "--floor-source" in sys.argv:
-        n, *rate = sys.argv[sys.argv.index("--floor-source") + 1 :][:2]
-        sys.exit(_floor_main("source", int(n), rate=float(rate[0]) if rate else 0.0))
+        n, *rest = sys.argv[sys.argv.index("--floor-source") + 1 :][:3]
+        rate = float(rest[0]) if rest else 0.0
+        sys.exit(_floor_main("source", int(n), rate=rate, suite=rest[1:] == ["suite"]))
     if "--floor-sink" in sys.argv:
         n, *process = sys.argv[sys.argv.index("--floor-sink") + 1 :][:2]
         sys.exit(_floor_main("sink", int(n), *process))

@@ -69,7 +69,17 @@ DRAIN_STALL_S = 10.0
 # factors a tick publishes every sample that is due (5 at 5 Hz and 100x) instead of waking per
 # sample: half the player's CPU per state (bench_ros: 0.82 -> 0.43 ms).
 TICK_S = 0.01
+# Once more than one state falls due per TICK_S, every tick publishes a burst anyway, and a
+# longer tick only makes the bursts bigger: fewer wake-ups here and in every reader, and the
+# analyzer analyses a burst as one batch, cheaper per state the bigger it is (tick_period).
+BURST_TICK_S = 0.04
 
+
+def tick_period(states_per_s: float) -> float:
+    """[s wall] The loop timer's period at ``states_per_s`` (rate_hz x real_time_factor):
+    TICK_S while states fall due less often than every TICK_S, else BURST_TICK_S (20 states a
+    tick at 5 Hz and 100x, each out at most 40 ms = 4 s of mission time after it is due)."""
+    return BURST_TICK_S if states_per_s * TICK_S > 1.0 else TICK_S
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
 Spec = parameters.Spec
@@ -205,7 +215,7 @@ class TrajectoryPlayer(SuiteNode):
         # it publishes every sample that is due, so a slow wake-up never drops a sample (it only
         # delays it).
         self.timer = self.create_timer(
-            TICK_S,
+            tick_period(self.rate_hz * self.rtf),
             self._tick,
             clock=Clock(clock_type=ClockType.STEADY_TIME),
         )
@@ -403,6 +413,7 @@ class TrajectoryPlayer(SuiteNode):
             t_next = self._mission_time(self.k) if self.wall0 is not None else self.t0
             self.rate_hz = float(changed.get("rate_hz", self.rate_hz))
             self.rtf = float(changed.get("real_time_factor", self.rtf))
+            self.timer.timer_period_ns = round(tick_period(self.rate_hz * self.rtf) * 1e9)
             started = self.wall0 is not None
             self._restart(min(t_next, self.t_end))
             if started:
