@@ -43,6 +43,7 @@ def test_a_peer_whose_qos_cannot_match_is_logged_once_either_way(ros):
         node.create_subscription(FlightState, "/probe/requests_reliable", lambda _m: None, reliable)
         node.create_publisher(FlightState, "/probe/offers_volatile", reliable)
         node.create_subscription(FlightState, "/probe/fine", lambda _m: None, best_effort)
+        node.create_publisher(FlightState, "/probe/fine_out", qos.STREAM)
         # the peers: a best-effort writer (a reliable reader gets nothing from it), a
         # transient-local reader (a volatile writer cannot serve it), and a matching writer
         ros.node.create_publisher(FlightState, "/probe/requests_reliable", best_effort)
@@ -50,6 +51,10 @@ def test_a_peer_whose_qos_cannot_match_is_logged_once_either_way(ros):
             FlightState, "/probe/offers_volatile", lambda _m: None, latched
         )
         ros.node.create_publisher(FlightState, "/probe/fine", reliable)
+        # a peer reader of the same profile: compatible, never reported (the graph says
+        # "infinite" where the publisher's own profile says 0 for an unset deadline and lease,
+        # which rclpy's check took for a mismatch: every publisher's every peer was reported)
+        ros.node.create_subscription(FlightState, "/probe/fine_out", lambda _m: None, qos.STREAM)
         said: list[str] = []
         ros.spin_until(lambda: len(said.extend(node.check_qos()) or said) >= 2, 10)
         assert len(said) == 2, said
@@ -60,7 +65,9 @@ def test_a_peer_whose_qos_cannot_match_is_logged_once_either_way(ros):
         # rclpy's reason: "Best effort publisher and reliable subscription", and so on
         assert "best effort publisher" in by_topic["/probe/requests_reliable"].lower(), said
         assert "transient local subscription" in by_topic["/probe/offers_volatile"].lower()
+        ros.spin_until(lambda: node.get_subscriptions_info_by_topic("/probe/fine_out"), 10)
         ros.spin_until(lambda: False, 0.5)
-        assert node.check_qos() == []  # once per peer
+        assert node.get_subscriptions_info_by_topic("/probe/fine_out")  # the peer is seen
+        assert node.check_qos() == []  # once per peer, and nothing about the compatible ones
     finally:
         node.destroy_node()

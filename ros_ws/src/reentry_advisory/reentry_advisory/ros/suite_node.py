@@ -39,19 +39,25 @@ class SuiteNode(Node):
 
     def check_qos(self) -> list[str]:
         """Log (once per peer) every endpoint on one of this node's topics whose QoS can never
-        match its own; returns the lines logged this time."""
+        match its own; returns the lines logged this time. Both sides are compared as the graph
+        reports them: an endpoint's own profile says 0 for an unspecified deadline, lease or
+        lifespan where the graph says infinite, and rclpy's check takes 0 against infinite for a
+        mismatch (every peer of every publisher was reported)."""
         said = []
-        for sub in self.subscriptions:
-            for peer in self.get_publishers_info_by_topic(sub.topic_name):
-                said += self._compare(
-                    sub.topic_name, peer, peer.qos_profile, sub.qos_profile, "offers"
-                )
-        for pub in self.publishers:
-            for peer in self.get_subscriptions_info_by_topic(pub.topic_name):
-                said += self._compare(
-                    pub.topic_name, peer, pub.qos_profile, peer.qos_profile, "requests"
-                )
+        for topic in sorted({sub.topic_name for sub in self.subscriptions}):
+            for own in self._own(self.get_subscriptions_info_by_topic(topic)):
+                for peer in self.get_publishers_info_by_topic(topic):
+                    said += self._compare(topic, peer, peer.qos_profile, own, "offers")
+        for topic in sorted({pub.topic_name for pub in self.publishers}):
+            for own in self._own(self.get_publishers_info_by_topic(topic)):
+                for peer in self.get_subscriptions_info_by_topic(topic):
+                    said += self._compare(topic, peer, own, peer.qos_profile, "requests")
         return said
+
+    def _own(self, endpoints) -> list:
+        """The QoS profiles of this node's endpoints among a topic's graph entries."""
+        me = (self.get_name(), self.get_namespace())
+        return [e.qos_profile for e in endpoints if (e.node_name, e.node_namespace) == me]
 
     def _compare(self, topic: str, peer, pub_qos, sub_qos, verb: str) -> list[str]:
         key = (topic, verb, bytes(peer.endpoint_gid))
