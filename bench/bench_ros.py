@@ -175,6 +175,7 @@ def _floor_main(
             pub.wait_for_all_acked()
     else:
         got = {"n": 0}
+        answers = {}
         readers = (
             {(t, raw): 1 for t, raw in SUITE_SINKS[process].items()}
             if process
@@ -199,6 +200,10 @@ def _floor_main(
         while got["n"] < total:
             rclpy.spin_once(node, timeout_sec=1.0)
         cpu = time.process_time() - t0
+        # a writer gone before every reader acknowledged cannot resend what loopback UDP
+        # dropped in a burst: the recorders' sinks would wait for it for good
+        for pub in answers.values():
+            pub.wait_for_all_acked()
     print(f"floor cpu {cpu:.6f}", flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
