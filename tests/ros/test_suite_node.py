@@ -71,3 +71,49 @@ def test_a_peer_whose_qos_cannot_match_is_logged_once_either_way(ros):
         assert node.check_qos() == []  # once per peer, and nothing about the compatible ones
     finally:
         node.destroy_node()
+
+
+SUITE_CLASSES = (
+    "reentry_advisory.nodes.trajectory_player:TrajectoryPlayer",
+    "reentry_advisory.nodes.gms_analyzer:GmsAnalyzer",
+    "reentry_advisory.nodes.hq_monitor:HqMonitor",
+    "reentry_advisory.nodes.bag_replay:BagReplay",
+    "reentry_advisory.nodes.foxglove_bridge:FoxgloveBridge",
+    "reentry_advisory.recorders.mcap_recorder:McapRecorder",
+    "reentry_advisory.recorders.rerun_recorder:RerunRecorder",
+)
+
+
+def test_no_suite_node_shadows_what_suite_node_holds():
+    """Found in the bench: SuiteNode's graph check got a helper ``_own`` and McapRecorder has a
+    method of that name, so every mcap_recorder died 2 s after its start (TypeError in
+    check_qos). SuiteNode's helpers are name-mangled; no node class redefines a name SuiteNode
+    defines, except the two endpoint factories it wraps for its subclasses' callers."""
+    import importlib
+
+    mine = {n for n in vars(SuiteNode) if not (n.startswith("__") and n.endswith("__"))}
+    assert mine >= {"check_qos", "create_publisher", "create_subscription"}
+    for spec in SUITE_CLASSES:
+        module, _, name = spec.partition(":")
+        cls = getattr(importlib.import_module(module), name)
+        assert issubclass(cls, SuiteNode), spec
+        assert not (mine & set(vars(cls))), (spec, mine & set(vars(cls)))
+
+
+def test_the_recorders_run_the_graph_check(domain_id, tmp_path):
+    """The same as a run shows it: the real recorders in this process, their check_qos called
+    as their timer calls it."""
+    import rclpy
+    from reentry_advisory.recorders.mcap_recorder import McapRecorder
+    from reentry_advisory.recorders.rerun_recorder import RerunRecorder
+
+    args = ["--ros-args", "-p", f"output_path:={tmp_path / 'out'}"]
+    for cls in (McapRecorder, RerunRecorder):
+        rclpy.init(args=args, domain_id=domain_id)
+        try:
+            node = cls()
+            assert isinstance(node.check_qos(), list)
+            node.close()
+            node.destroy_node()
+        finally:
+            rclpy.try_shutdown()

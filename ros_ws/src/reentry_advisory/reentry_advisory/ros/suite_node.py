@@ -22,7 +22,7 @@ QOS_CHECK_PERIOD_S = 2.0  # [s] wall; a graph query per endpoint, ~0.1 ms each
 
 class SuiteNode(Node):
     def __init__(self, node_name: str, **kwargs) -> None:
-        self._qos_reported: set[tuple[str, str, bytes]] = set()
+        self.__qos_reported: set[tuple[str, str, bytes]] = set()
         super().__init__(node_name, **kwargs)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(QOS_CHECK_PERIOD_S, self.check_qos, clock=steady)
@@ -45,28 +45,28 @@ class SuiteNode(Node):
         mismatch (every peer of every publisher was reported)."""
         said = []
         for topic in sorted({sub.topic_name for sub in self.subscriptions}):
-            for own in self._own(self.get_subscriptions_info_by_topic(topic)):
+            for own in self.__own_qos(self.get_subscriptions_info_by_topic(topic)):
                 for peer in self.get_publishers_info_by_topic(topic):
-                    said += self._compare(topic, peer, peer.qos_profile, own, "offers")
+                    said += self.__compare(topic, peer, peer.qos_profile, own, "offers")
         for topic in sorted({pub.topic_name for pub in self.publishers}):
-            for own in self._own(self.get_publishers_info_by_topic(topic)):
+            for own in self.__own_qos(self.get_publishers_info_by_topic(topic)):
                 for peer in self.get_subscriptions_info_by_topic(topic):
-                    said += self._compare(topic, peer, own, peer.qos_profile, "requests")
+                    said += self.__compare(topic, peer, own, peer.qos_profile, "requests")
         return said
 
-    def _own(self, endpoints) -> list:
+    def __own_qos(self, endpoints) -> list:
         """The QoS profiles of this node's endpoints among a topic's graph entries."""
         me = (self.get_name(), self.get_namespace())
         return [e.qos_profile for e in endpoints if (e.node_name, e.node_namespace) == me]
 
-    def _compare(self, topic: str, peer, pub_qos, sub_qos, verb: str) -> list[str]:
+    def __compare(self, topic: str, peer, pub_qos, sub_qos, verb: str) -> list[str]:
         key = (topic, verb, bytes(peer.endpoint_gid))
-        if key in self._qos_reported:
+        if key in self.__qos_reported:
             return []
         compatibility, reason = qos_check_compatible(pub_qos, sub_qos)
         if compatibility != QoSCompatibility.ERROR:
             return []
-        self._qos_reported.add(key)
+        self.__qos_reported.add(key)
         who = f"{peer.node_namespace.rstrip('/')}/{peer.node_name}"
         line = (
             f"incompatible QoS on {topic}: {who} {verb} a QoS this node cannot match, no "
