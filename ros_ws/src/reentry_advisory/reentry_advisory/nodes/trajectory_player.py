@@ -81,6 +81,7 @@ def tick_period(states_per_s: float) -> float:
     tick at 5 Hz and 100x, each out at most 40 ms = 4 s of mission time after it is due)."""
     return BURST_TICK_S if states_per_s * TICK_S > 1.0 else TICK_S
 
+
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
 Spec = parameters.Spec
 # rate_hz, real_time_factor and loop change at runtime (_on_set_parameters). The params file sets

@@ -42,7 +42,7 @@ class SuiteNode(Node):
         match its own; returns the lines logged this time. Both sides are compared as the graph
         reports them: an endpoint's own profile says 0 for an unspecified deadline, lease or
         lifespan where the graph says infinite, and rclpy's check takes 0 against infinite for a
-        mismatch (every peer of every publisher was reported)."""
+        mismatch."""
         said = []
         for topic in sorted({sub.topic_name for sub in self.subscriptions}):
             for own in self.__own_qos(self.get_subscriptions_info_by_topic(topic)):
