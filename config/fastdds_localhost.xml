@@ -6,6 +6,12 @@
        127.0.0.1, Fast DDS 2.14); the builtin transports (UDP on every interface) are off, so no
        socket is bound to a non-loopback address and a participant on eth0 cannot discover the
        suite (tests/hostile/test_localhost_only.py).
+     - User data over shared memory: no defaultUnicastLocatorList, so each participant offers
+       both transports' default locators and Fast DDS sends to a reader on this host through
+       shared memory. Over loopback UDP the bursts of a fast replay overflowed the readers'
+       socket buffers: 200,000-500,000 datagrams dropped in one entry at 10 Hz and 100x
+       (/proc/net/snmp RcvbufErrors), each resent by the reliable protocol; that entry cost
+       3.6-4.7 ms of CPU per state at 42-53x, with shared memory 2.4 ms at 80x (docs/nodes.md).
      - Discovery: initial peers 127.0.0.1 only; a peer without a port is tried on the first
        maxInitialPeersRange participant ids of the domain (default 4 is fewer than the suite's
        player, analyzer, monitor, two recorders, launcher and a tool or two).
@@ -53,9 +59,6 @@
           <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
         </metatrafficUnicastLocatorList>
       </builtin>
-      <defaultUnicastLocatorList>
-        <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-      </defaultUnicastLocatorList>
     </rtps>
   </participant>
   <data_writer profile_name="reentry_writer" is_default_profile="true">
