@@ -88,7 +88,7 @@ def test_no_suite_node_shadows_what_suite_node_holds():
     """Found in the bench: SuiteNode's graph check got a helper ``_own`` and McapRecorder has a
     method of that name, so every mcap_recorder died 2 s after its start (TypeError in
     check_qos). SuiteNode's helpers are name-mangled; no node class redefines a name SuiteNode
-    defines, except the two endpoint factories it wraps for its subclasses' callers."""
+    defines (its endpoint factories and check_qos included)."""
     import importlib
 
     mine = {n for n in vars(SuiteNode) if not (n.startswith("__") and n.endswith("__"))}

@@ -94,9 +94,9 @@ class History:
     def add(self, t: float, p: float, valid: bool) -> None:
         """One sample; an invalid or non-finite P is stored as 0, not valid."""
         ok = bool(valid) and math.isfinite(p)
-        n = self._n
-        if n >= 64 and self._t[32] < float(t) - self.keep_s:
-            cut = int(np.searchsorted(self._t[:n], float(t) - self.keep_s))
+        n, horizon = self._n, float(t) - self.keep_s
+        if n >= 64 and self._t[32] < horizon:
+            cut = int(np.searchsorted(self._t[:n], horizon))
             n -= cut
             for a in (self._t, self._p, self._valid):
                 a[:n] = a[cut : cut + n]

@@ -201,11 +201,8 @@ def modes_problem(m: ModalState) -> str:
 
 
 def hq_problem(m: HandlingQualities) -> str:
-    levels = [{"name": x.name, "level": int(x.level)} for x in m.modes]
-    predicted = [
-        {"mode": r.mode, "level": int(r.level), "start_time": r.start_time, "end_time": r.end_time}
-        for r in m.predicted
-    ]
+    levels = [conversions.MessageFields(x) for x in m.modes]
+    predicted = [conversions.MessageFields(r) for r in m.predicted]
     return checks.hq_problem(m.mission_time, int(m.overall_level), levels, predicted)
 
 
