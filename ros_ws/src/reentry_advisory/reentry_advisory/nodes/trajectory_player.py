@@ -64,22 +64,25 @@ STATE_TOPIC = "reentry/flight_state"
 CLOCK_TOPIC = "clock"
 # exit_at_end waits for the wait_for_ready nodes to answer every state, unless they stall this long.
 DRAIN_STALL_S = 10.0
-# The loop timer's period [s] (wall): a sample goes out at most this long after it is due. Each
-# wake-up of an rclpy executor costs about as much as publishing a state, so at high real-time
-# factors a tick publishes every sample that is due (5 at 5 Hz and 100x) instead of waking per
-# sample: half the player's CPU per state (bench_ros: 0.82 -> 0.43 ms).
+# [s wall] The loop timer's period while it waits for its readers: how soon it notices them.
 TICK_S = 0.01
 # Once more than one state falls due per TICK_S, every tick publishes a burst anyway, and a
 # longer tick only makes the bursts bigger: fewer wake-ups here and in every reader, and the
 # analyzer analyses a burst as one batch, cheaper per state the bigger it is (tick_period).
 BURST_TICK_S = 0.04
+DUE_SLACK = 1e-3  # [sample intervals] how early a sample may go out
 
 
 def tick_period(states_per_s: float) -> float:
-    """[s wall] The loop timer's period at ``states_per_s`` (rate_hz x real_time_factor):
-    TICK_S while states fall due less often than every TICK_S, else BURST_TICK_S (20 states a
-    tick at 5 Hz and 100x, each out at most 40 ms = 4 s of mission time after it is due)."""
-    return BURST_TICK_S if states_per_s * TICK_S > 1.0 else TICK_S
+    """[s wall] The loop timer's period while playing ``states_per_s`` (rate_hz x
+    real_time_factor). States falling due less often than every TICK_S: one tick per state,
+    its period the state interval (the timer restarts when the play's clock does, so each tick
+    falls when its state is due). An rclpy executor's wake-up costs about as much CPU as
+    publishing a state (0.6-0.9 ms here), so a fixed 10 ms tick at 1x and 5 Hz spent 20 wakes
+    per state: 88 ms of CPU per second for 5 states. More often than that: BURST_TICK_S, every
+    state that is due (20 a tick at 5 Hz and 100x, each out at most 40 ms = 4 s of mission
+    time after it is due)."""
+    return BURST_TICK_S if states_per_s * TICK_S > 1.0 else 1.0 / states_per_s
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
@@ -216,7 +219,7 @@ class TrajectoryPlayer(SuiteNode):
         # it publishes every sample that is due, so a slow wake-up never drops a sample (it only
         # delays it).
         self.timer = self.create_timer(
-            tick_period(self.rate_hz * self.rtf),
+            TICK_S,  # until the play's clock starts (_start_clock)
             self._tick,
             clock=Clock(clock_type=ClockType.STEADY_TIME),
         )
@@ -230,7 +233,10 @@ class TrajectoryPlayer(SuiteNode):
         """The next sample is at t0; samples then follow at 1/rate_hz, due on the wall clock."""
         self.k = 0  # samples published since t0
         self.t0 = t0
-        self.wall0: float | None = None  # set when the subscribers are matched
+        self.wall0: float | None = None  # set when the subscribers are matched (_start_clock)
+        if hasattr(self, "timer"):  # (not yet when the node is built)
+            self.timer.timer_period_ns = round(TICK_S * 1e9)
+            self.timer.reset()  # a new period takes effect at once only through a reset
         # Every sample from t0 to the end, interpolated at once (np.interp, the same numbers as
         # Trajectory.at(t) one by one, without its per-call cost at high real-time factors).
         n = int(math.floor((self.t_end - t0) * self.rate_hz + 1e-6)) + 1
@@ -239,6 +245,13 @@ class TrajectoryPlayer(SuiteNode):
         block["t"] = times
         block.update(self.flyability.at(self.traj.t, times).columns())
         self._block = block
+
+    def _start_clock(self) -> None:
+        """Sample k is due k / (rate_hz x real_time_factor) of wall time from now; the loop
+        timer restarts now at its playing period, so its ticks fall when samples are due."""
+        self.wall0 = time.monotonic()
+        self.timer.timer_period_ns = math.ceil(tick_period(self.rate_hz * self.rtf) * 1e9)
+        self.timer.reset()
 
     def _mission_time(self, k: int) -> float:
         return self.t0 + k / self.rate_hz
@@ -277,12 +290,13 @@ class TrajectoryPlayer(SuiteNode):
             if not self._subscribers_ready():
                 self.diag.set("state", "waiting for subscribers")
                 return
-            self.wall0 = time.monotonic()
+            self._start_clock()
             self.get_logger().info(
                 f"started at t = {self.t0:.3f} s with {self.state_pub.get_subscription_count()} "
                 "flight-state subscriber(s)"
             )
-        due = int((time.monotonic() - self.wall0) * self.rtf * self.rate_hz) + 1
+        # (DUE_SLACK: a tick at the instant a sample falls due publishes it, rounding aside)
+        due = int((time.monotonic() - self.wall0) * self.rtf * self.rate_hz + DUE_SLACK) + 1
         self.max_behind = max(self.max_behind, due - self.k)
         while self.k < due:
             t = self._mission_time(self.k)
@@ -355,7 +369,7 @@ class TrajectoryPlayer(SuiteNode):
         if self.loop:
             self.seq = 0
             self._restart(self.t_begin)
-            self.wall0 = time.monotonic()
+            self._start_clock()
             return
         self.finished = True
         self._update_diag()
@@ -414,11 +428,10 @@ class TrajectoryPlayer(SuiteNode):
             t_next = self._mission_time(self.k) if self.wall0 is not None else self.t0
             self.rate_hz = float(changed.get("rate_hz", self.rate_hz))
             self.rtf = float(changed.get("real_time_factor", self.rtf))
-            self.timer.timer_period_ns = round(tick_period(self.rate_hz * self.rtf) * 1e9)
             started = self.wall0 is not None
             self._restart(min(t_next, self.t_end))
             if started:
-                self.wall0 = time.monotonic()
+                self._start_clock()
             if not self.paused:
                 self.paused_at = self.t0
             self.get_logger().info(

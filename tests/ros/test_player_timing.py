@@ -1,0 +1,66 @@
+"""The real trajectory_player's clock at a low state rate: each state goes out when it is due, on a
+loop timer whose period is the state interval (trajectory_player.tick_period: one wake per state
+at 1x instead of one per 10 ms), first and again after a pause and resume. A tick out of step
+with the states (a period other than the interval) sends states up to a whole interval late."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from tests.ros import suite
+from tests.ros.harness import RosTestContext, new_domain_id
+
+RATE, RTF = 10.0, 1.0  # one state per 100 ms of wall time
+WINDOW = (200.0, 204.0)  # [s] mission time: 41 states
+N = int(round((WINDOW[1] - WINDOW[0]) * RATE)) + 1
+
+
+def _lateness(rx: list[tuple[float, float]]) -> np.ndarray:
+    """[s] each state's receipt against the first's, less its mission-time offset / RTF."""
+    wall = np.array([w for w, _ in rx])
+    mission = np.array([t for _, t in rx])
+    return (wall - wall[0]) - (mission - mission[0]) / RTF
+
+
+def test_states_go_out_when_due_at_1x_before_and_after_a_pause():
+    from reentry_advisory.nodes.trajectory_player import TICK_S, tick_period
+    from reentry_advisory.ros import qos
+    from reentry_msgs.msg import FlightState
+    from std_srvs.srv import Trigger
+
+    assert tick_period(RATE * RTF) == 1.0 / (RATE * RTF) > TICK_S  # one tick per state here
+
+    domain_id = new_domain_id()
+    ros = RosTestContext(domain_id)
+    rx: list[tuple[float, float]] = []
+    ros.node.create_subscription(
+        FlightState,
+        "/reentry/flight_state",
+        lambda m: rx.append((time.monotonic(), m.mission_time)),
+        qos.STREAM,
+    )
+    player = suite.node(
+        "trajectory_player", domain_id, f"start_time:={WINDOW[0]}", f"end_time:={WINDOW[1]}",
+        f"rate_hz:={RATE}", f"real_time_factor:={RTF}", "min_subscribers:=1",
+        "exit_at_end:=true", "end_ack_timeout_s:=5.0",
+    )  # fmt: skip
+    try:
+        assert ros.spin_until(lambda: len(rx) >= 15, 60), player.output
+        assert suite.call(ros, Trigger, "/trajectory_player/pause").success
+        suite.spin_for(ros, 0.45)  # not a whole number of intervals
+        paused_at = len(rx)
+        assert suite.call(ros, Trigger, "/trajectory_player/resume").success
+        assert ros.spin_until(lambda: len(rx) >= N, 30), player.output
+        assert player.wait(30) == 0, player.output
+    finally:
+        player.stop()
+        ros.close()
+
+    times = [t for _, t in rx]
+    assert times == sorted(times) and len(times) == len(set(times)) == N, times
+    first, resumed = _lateness(rx[:paused_at]), _lateness(rx[paused_at:])
+    # a tick every other interval: half the states 0.1 s late (checked by hand)
+    for part in (first, resumed):
+        assert float(np.percentile(part[1:], 75)) < 0.05, part
