@@ -130,7 +130,8 @@ class GmsAnalyzer(SuiteNode):
         self.diag.set("look_ahead", self.look_ahead)
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("plan", "none")
-        self.mission = MissionClock(self, self.diag)  # /clock validated (mission_clock.py)
+        # /clock validated (mission_clock.py), taken when an input is answered, never woken for
+        self.mission = MissionClock(self, self.diag, polled=True)
         self.runs = RunGuard(self, self.diag, p["run_id"])
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.stability_pub = self.create_publisher(
@@ -193,6 +194,7 @@ class GmsAnalyzer(SuiteNode):
         self.diag.count("states_received", len(msgs))
         # (state, its sample as the core takes it, new epoch, input problem)
         accepted: list[tuple[FlightState, dict[str, float], bool, str]] = []
+        self.mission.take()  # the /clock messages that came before this input
         clock = conversions.mission_clock(self)
         for msg in msgs:
             stamp = conversions.seconds(msg.header.stamp)
@@ -293,6 +295,7 @@ class GmsAnalyzer(SuiteNode):
 
     def close(self) -> None:
         """At exit: the entry's P minimum (of the states received) as JSON to summary_file."""
+        self.mission.take()  # the counts of every /clock received
         report_summary(self, self.summary(), self.summary_file)
 
     # ---- optional predictor look-ahead --------------------------------------------------------

@@ -117,7 +117,8 @@ class HqMonitor(SuiteNode):
 
         self.diag = NodeDiagnostics(self, p["diagnostics_period_s"])
         self.diag.extra = self._verdicts
-        self.mission = MissionClock(self, self.diag)  # /clock validated (mission_clock.py)
+        # /clock validated (mission_clock.py), taken when an input is answered, never woken for
+        self.mission = MissionClock(self, self.diag, polled=True)
         self.runs = RunGuard(self, self.diag, p["run_id"])
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
@@ -181,6 +182,7 @@ class HqMonitor(SuiteNode):
             self.diag.problem("dropped_malformed", f"modes {msg.sequence}: {problem}")
             return
         first = self.gate.last_stamp is None
+        self.mission.take()  # the /clock messages that came before this input
         clock = conversions.mission_clock(self)
         verdict = self.gate.check(stamp, msg.sequence, clock, self.mission.tolerance)
         if not verdict.accept:
@@ -283,6 +285,7 @@ class HqMonitor(SuiteNode):
         }
 
     def close(self) -> None:
+        self.mission.take()  # the counts of every /clock received
         report_summary(self, self.summary(), self.summary_file)
 
 

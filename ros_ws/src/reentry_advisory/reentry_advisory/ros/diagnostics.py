@@ -64,6 +64,7 @@ class NodeDiagnostics:
         self.counters: Counter[str] = Counter()
         self.values: dict[str, str] = {}
         self.extra: Callable[[], list[DiagnosticStatus]] | None = None
+        self.before_publish: list[Callable[[], None]] = []  # e.g. a polled clock's take
         self._ready_when: Callable[[], bool] | None = None
         self.last_problem = ""
         self._problems_since_publish = 0
@@ -141,6 +142,8 @@ class NodeDiagnostics:
     def publish(self) -> DiagnosticArray:
         # Counted before the status is built, so the last message states its own number: the
         # launcher's accounting compares it with the /diagnostics messages of this node recorded.
+        for refresh in self.before_publish:
+            refresh()
         self.counters["diagnostics_published"] += 1
         when = self._ready_when
         if when is not None and when():

@@ -15,6 +15,15 @@ Usage in a node (after ``super().__init__``)::
     self.mission.set_plan_span(t0, t_end)    # when a plan arrives
     self.mission.counters                    # for a node's own diagnostics (the recorders)
     MissionClock(self, on_accept=f)          # f(ns) with every accepted /clock [ns]
+
+Polled (``polled=True``, the analyzer and the monitor): the executor never wakes for /clock
+(batching.Polled); the node calls ``take()`` before it reads its clock (each input it answers),
+and its diagnostics take before every status. The player publishes a /clock just before each
+flight state: woken for both, the node paid two executor wake-ups (0.5-0.8 ms of CPU each here,
+docs/nodes.md) per state on the advisory's critical path, and checked a state against the
+previous clock when the state's callback ran first. The reader then keeps CLOCK_POLLED_DEPTH
+messages (a best-effort reader's own depth: nothing changes for the writer), so the checks still
+see every /clock that came between two takes.
 """
 
 from __future__ import annotations
@@ -28,10 +37,12 @@ from rclpy.time import Time
 from rclpy.time_source import TimeSource
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from reentry_advisory.ros.batching import Polled, take_more
 from reentry_gms.advisory.input_checks import ClockGate
 
 CLOCK_TOPIC = "/clock"  # rclpy's own name (a launch remap of /clock applies to this one too)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)  # rclpy's
+CLOCK_POLLED_DEPTH = 1000  # [messages] between two takes (one per flight state at most 40 ms)
 
 
 def _is_time_source_subscription(sub) -> bool:
@@ -55,7 +66,11 @@ class MissionClock:
     """A node's validated /clock: counters of what was refused, the latest accepted time."""
 
     def __init__(
-        self, node: Node, diag=None, on_accept: Callable[[int], None] | None = None
+        self,
+        node: Node,
+        diag=None,
+        on_accept: Callable[[int], None] | None = None,
+        polled: bool = False,
     ) -> None:
         detach_rclpy_time_source(node)
         self.node = node
@@ -65,7 +80,16 @@ class MissionClock:
         self._diag = diag  # NodeDiagnostics, or None (a recorder reports self.counters itself)
         self._on_accept = on_accept
         self._clock = node.get_clock()
-        self.sub = node.create_subscription(ClockMsg, CLOCK_TOPIC, self._on_clock, CLOCK_QOS)
+        self.polled = polled
+        if polled:
+            qos = QoSProfile(depth=CLOCK_POLLED_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)
+            self.sub = node.create_subscription(
+                ClockMsg, CLOCK_TOPIC, self._on_clock, qos, callback_group=Polled()
+            )
+            if diag is not None:
+                diag.before_publish.append(self.take)
+        else:
+            self.sub = node.create_subscription(ClockMsg, CLOCK_TOPIC, self._on_clock, CLOCK_QOS)
 
     @property
     def latest(self) -> float | None:
@@ -79,6 +103,13 @@ class MissionClock:
 
     def set_plan_span(self, t0: float, t_end: float) -> None:
         self.gate.set_plan_span(t0, t_end)
+
+    def take(self) -> None:
+        """A polled clock: every /clock waiting, in order, checked and applied (as if each had
+        woken the node); nothing for a woken one (its executor did that)."""
+        if self.polled:
+            for msg in take_more(self.sub, CLOCK_POLLED_DEPTH):
+                self._on_clock(msg)
 
     def _on_clock(self, msg: ClockMsg) -> None:
         self.counters["clock_received"] += 1
