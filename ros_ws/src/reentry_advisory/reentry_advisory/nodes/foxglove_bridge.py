@@ -80,7 +80,7 @@ class FoxgloveBridge(SuiteNode):
     def __init__(self) -> None:
         super().__init__("foxglove_bridge")
         # the node clock and the server's time from a validated /clock
-        self.mission = MissionClock(self, on_accept=self._mission_time)
+        self.mission = MissionClock(self, on_accept=self._mission_time, polled=False)
         p = parameters.declare(self, PARAMETERS)
         port = p["port"]
         topics = SUITE_TOPICS

@@ -130,8 +130,7 @@ class GmsAnalyzer(SuiteNode):
         self.diag.set("look_ahead", self.look_ahead)
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("plan", "none")
-        # /clock validated (mission_clock.py), taken when an input is answered, never woken for
-        self.mission = MissionClock(self, self.diag, polled=True)
+        self.mission = MissionClock(self, self.diag)  # /clock validated, polled (mission_clock.py)
         self.runs = RunGuard(self, self.diag, p["run_id"])
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.stability_pub = self.create_publisher(

@@ -284,6 +284,7 @@ class TrajectoryPlayer(SuiteNode):
         return self._writers.matched()  # its pending() was part of _pending_nodes
 
     def _tick(self) -> None:
+        self.mission.take()
         if self.paused or self.finished:
             return
         if self.wall0 is None:
@@ -451,6 +452,7 @@ class TrajectoryPlayer(SuiteNode):
 
     def close(self) -> None:
         """At exit (end of trajectory or a stop signal): the final counts to summary_file."""
+        self.mission.take()
         doc = {
             "published": self.published_counts(),
             "first_mission_time": self.t_begin,

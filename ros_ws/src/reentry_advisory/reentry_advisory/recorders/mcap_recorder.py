@@ -299,6 +299,7 @@ class McapRecorder(SuiteNode):
 
     def _poll(self) -> None:
         """Every stream's waiting messages, in order (batching.Polled)."""
+        self.mission.take()
         for topic, queued in take_waiting(self.subs, MAX_BATCH).items():
             self._take(topic, queued)
 
@@ -425,6 +426,7 @@ class McapRecorder(SuiteNode):
 
     def close(self) -> None:
         """Finish the bag (called by run_recorder on shutdown) and report what it holds."""
+        self.mission.take()
         if self.writer is not None:
             try:
                 s = self.writer.close()

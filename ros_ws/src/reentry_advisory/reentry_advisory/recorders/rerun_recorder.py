@@ -364,6 +364,7 @@ class RerunRecorder(SuiteNode):
     def _poll(self) -> None:
         """Every stream's waiting messages, in mission-time order (batching.Polled,
         in_mission_order): counted, checked and logged."""
+        self.mission.take()
         queued = take_waiting(self.subs, MAX_BATCH)
         for topic, m, info in in_mission_order(queued):
             if self.hurry:
@@ -519,6 +520,7 @@ class RerunRecorder(SuiteNode):
         }
 
     def close(self) -> None:
+        self.mission.take()
         if self.review is not None:
             try:
                 self._log_early()  # lines and statuses still waiting for a first advisory

@@ -16,14 +16,15 @@ Usage in a node (after ``super().__init__``)::
     self.mission.counters                    # for a node's own diagnostics (the recorders)
     MissionClock(self, on_accept=f)          # f(ns) with every accepted /clock [ns]
 
-Polled (``polled=True``, the analyzer and the monitor): the executor never wakes for /clock
-(batching.Polled); the node calls ``take()`` before it reads its clock (each input it answers),
-and its diagnostics take before every status. The player publishes a /clock just before each
-flight state: woken for both, the node paid two executor wake-ups (0.5-0.8 ms of CPU each here,
-docs/nodes.md) per state on the advisory's critical path, and checked a state against the
-previous clock when the state's callback ran first. The reader then keeps CLOCK_POLLED_DEPTH
-messages (a best-effort reader's own depth: nothing changes for the writer), so the checks still
-see every /clock that came between two takes.
+Polled (the default): the executor never wakes the node for /clock (batching.Polled); the
+node calls ``take()`` before it reads its clock (each input it answers, each loop tick, each
+poll) and its NodeDiagnostics take before every status. The player publishes a /clock just
+before each flight state: woken for both, a node paid two executor wake-ups (0.5-0.8 ms of CPU
+each here, docs/nodes.md) per state, on the advisory's critical path in the analyzer and the
+monitor, and checked a state against the previous clock when the state's callback ran first. The
+reader keeps CLOCK_POLLED_DEPTH messages (a best-effort reader's own depth: nothing changes for
+the writer), so the checks see every /clock that came between two takes. ``polled=False`` (the
+Foxglove bridge, which forwards each accepted clock at once): woken per message, rclpy's QoS.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ class MissionClock:
         node: Node,
         diag=None,
         on_accept: Callable[[int], None] | None = None,
-        polled: bool = False,
+        polled: bool = True,
     ) -> None:
         detach_rclpy_time_source(node)
         self.node = node
