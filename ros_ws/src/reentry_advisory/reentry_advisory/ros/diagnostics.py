@@ -140,10 +140,10 @@ class NodeDiagnostics:
             self.publish()
 
     def publish(self) -> DiagnosticArray:
-        # Counted before the status is built, so the last message states its own number: the
-        # launcher's accounting compares it with the /diagnostics messages of this node recorded.
         for refresh in self.before_publish:
             refresh()
+        # Counted before the status is built, so the last message states its own number: the
+        # launcher's accounting compares it with the /diagnostics messages of this node recorded.
         self.counters["diagnostics_published"] += 1
         when = self._ready_when
         if when is not None and when():

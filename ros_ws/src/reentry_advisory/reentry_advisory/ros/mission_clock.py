@@ -43,7 +43,8 @@ from reentry_gms.advisory.input_checks import ClockGate
 
 CLOCK_TOPIC = "/clock"  # rclpy's own name (a launch remap of /clock applies to this one too)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)  # rclpy's
-CLOCK_POLLED_DEPTH = 1000  # [messages] between two takes (one per flight state at most 40 ms)
+CLOCK_POLLED_DEPTH = 1000  # [messages] a polled reader's queue: what may come between two takes
+CLOCK_POLLED_QOS = QoSProfile(depth=CLOCK_POLLED_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 def _is_time_source_subscription(sub) -> bool:
@@ -82,15 +83,12 @@ class MissionClock:
         self._on_accept = on_accept
         self._clock = node.get_clock()
         self.polled = polled
-        if polled:
-            qos = QoSProfile(depth=CLOCK_POLLED_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)
-            self.sub = node.create_subscription(
-                ClockMsg, CLOCK_TOPIC, self._on_clock, qos, callback_group=Polled()
-            )
-            if diag is not None:
-                diag.before_publish.append(self.take)
-        else:
-            self.sub = node.create_subscription(ClockMsg, CLOCK_TOPIC, self._on_clock, CLOCK_QOS)
+        qos, group = (CLOCK_POLLED_QOS, Polled()) if polled else (CLOCK_QOS, None)
+        self.sub = node.create_subscription(
+            ClockMsg, CLOCK_TOPIC, self._on_clock, qos, callback_group=group
+        )
+        if polled and diag is not None:
+            diag.before_publish.append(self.take)
 
     @property
     def latest(self) -> float | None:
