@@ -1,10 +1,8 @@
-"""A polled MissionClock (every suite node's but the Foxglove bridge's): the executor never wakes
-the node for /clock, and a take (before each input the node answers, each loop tick or poll, and
-each status) checks every /clock that came since the last one, in order. Woken with rclpy's
-depth-1 reader, the analyzer and the monitor paid an executor wake-up for every /clock on the
-advisory's critical path and kept only the latest of the messages that came while they were busy
-(in tests/hostile/test_clock.py the player, then still woken so, counted 46 of the 48 bad clocks;
-the two polled nodes 48)."""
+"""A polled MissionClock (the player's and the recorders'): the executor never wakes the node for
+/clock, and a take (each loop tick or poll, each status) checks every /clock that came since the
+last one, in order. With rclpy's depth-1 reader a node kept only the latest of the messages that
+came while it was busy (in tests/hostile/test_clock.py the player, then woken so, counted 46 of
+the 48 bad clocks; now every node counts 48)."""
 
 from __future__ import annotations
 

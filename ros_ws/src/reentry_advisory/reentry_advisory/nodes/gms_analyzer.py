@@ -130,7 +130,8 @@ class GmsAnalyzer(SuiteNode):
         self.diag.set("look_ahead", self.look_ahead)
         self.diag.set("model", f"{self.model.model_name}; aero: {self.model.aero_method}")
         self.diag.set("plan", "none")
-        self.mission = MissionClock(self, self.diag)  # /clock validated, polled (mission_clock.py)
+        # /clock validated; woken: its wake readies the process for the state (mission_clock.py)
+        self.mission = MissionClock(self, self.diag, polled=False)
         self.runs = RunGuard(self, self.diag, p["run_id"])
         self.diag.set("dispersion", self.band_file.describe() if self.band_file else "none")
         self.stability_pub = self.create_publisher(

@@ -16,15 +16,16 @@ Usage in a node (after ``super().__init__``)::
     self.mission.counters                    # for a node's own diagnostics (the recorders)
     MissionClock(self, on_accept=f)          # f(ns) with every accepted /clock [ns]
 
-Polled (the default): the executor never wakes the node for /clock (batching.Polled); the
-node calls ``take()`` before it reads its clock (each input it answers, each loop tick, each
-poll) and its NodeDiagnostics take before every status. The player publishes a /clock just
-before each flight state: woken for both, a node paid two executor wake-ups (0.5-0.8 ms of CPU
-each here, docs/nodes.md) per state, on the advisory's critical path in the analyzer and the
-monitor, and checked a state against the previous clock when the state's callback ran first. The
-reader keeps CLOCK_POLLED_DEPTH messages (a best-effort reader's own depth: nothing changes for
-the writer), so the checks see every /clock that came between two takes. ``polled=False`` (the
-Foxglove bridge, which forwards each accepted clock at once): woken per message, rclpy's QoS.
+Every /clock is checked, in order: the reader keeps CLOCK_DEPTH messages (a best-effort
+reader's own depth: nothing changes for the writer; rclpy's depth 1 kept only the latest of what
+came while the node was busy) and ``take()`` drains it. Polled (the default; the player, the
+recorders): the executor never wakes the node for /clock (batching.Polled); the node takes before
+it reads its clock (each loop tick, each poll) and its NodeDiagnostics before every status.
+Woken (``polled=False``; the analyzer, the monitor, the Foxglove bridge): each wake takes what
+waits. The player publishes a /clock just before each state: polled, the analyzer and the monitor
+answered 0.4-0.6 ms later at 1x (median, three alternated bench pairs): that wake readies the
+process before its state arrives. They also take before each input, so a state is never checked
+against an older clock than the one that came before it.
 """
 
 from __future__ import annotations
@@ -42,9 +43,8 @@ from reentry_advisory.ros.batching import Polled, take_more
 from reentry_gms.advisory.input_checks import ClockGate
 
 CLOCK_TOPIC = "/clock"  # rclpy's own name (a launch remap of /clock applies to this one too)
-CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)  # rclpy's
-CLOCK_POLLED_DEPTH = 1000  # [messages] a polled reader's queue: what may come between two takes
-CLOCK_POLLED_QOS = QoSProfile(depth=CLOCK_POLLED_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)
+CLOCK_DEPTH = 1000  # [messages] the reader's queue: what may come between two takes
+CLOCK_QOS = QoSProfile(depth=CLOCK_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)  # rclpy's: 1
 
 
 def _is_time_source_subscription(sub) -> bool:
@@ -82,12 +82,14 @@ class MissionClock:
         self._diag = diag  # NodeDiagnostics, or None (a recorder reports self.counters itself)
         self._on_accept = on_accept
         self._clock = node.get_clock()
-        self.polled = polled
-        qos, group = (CLOCK_POLLED_QOS, Polled()) if polled else (CLOCK_QOS, None)
         self.sub = node.create_subscription(
-            ClockMsg, CLOCK_TOPIC, self._on_clock, qos, callback_group=group
+            ClockMsg,
+            CLOCK_TOPIC,
+            self._on_wake,
+            CLOCK_QOS,
+            callback_group=Polled() if polled else None,
         )
-        if polled and diag is not None:
+        if diag is not None:
             diag.before_publish.append(self.take)
 
     @property
@@ -104,11 +106,13 @@ class MissionClock:
         self.gate.set_plan_span(t0, t_end)
 
     def take(self) -> None:
-        """A polled clock: every /clock waiting, in order, checked and applied (as if each had
-        woken the node); nothing for a woken one (its executor did that)."""
-        if self.polled:
-            for msg in take_more(self.sub, CLOCK_POLLED_DEPTH):
-                self._on_clock(msg)
+        """Every /clock waiting, in order, checked and applied."""
+        for msg in take_more(self.sub, CLOCK_DEPTH):
+            self._on_clock(msg)
+
+    def _on_wake(self, msg: ClockMsg) -> None:
+        self._on_clock(msg)
+        self.take()
 
     def _on_clock(self, msg: ClockMsg) -> None:
         self.counters["clock_received"] += 1
