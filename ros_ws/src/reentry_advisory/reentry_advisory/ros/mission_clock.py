@@ -4,10 +4,11 @@ rclpy's TimeSource (``use_sim_time``) subscribes ``/clock`` itself and converts 
 with ``rclpy.time.Time``, which raises ``ValueError`` for ``sec < 0``: one negative /clock from
 any local process killed every node on sim time. :class:`MissionClock` detaches that
 subscription (rclpy's TimeSource still owns the node's clock and the ``use_sim_time`` parameter:
-``ros2 param get`` and ``set`` behave as before) and subscribes ``/clock`` with the same QoS and
-topic name (so a remap ``/clock:=clock`` applies alike). Each message passes the core's
-``input_checks.ClockGate`` (negative, malformed, outside the plan: counted and dropped;
-backwards: counted), and only an accepted one becomes the node clock's ROS time override.
+``ros2 param get`` and ``set`` behave as before) and subscribes ``/clock`` under the same topic
+name (so a remap ``/clock:=clock`` applies alike), best effort as rclpy does. Each message
+passes the core's ``input_checks.ClockGate`` (negative, malformed, outside the plan: counted and
+dropped; backwards: counted), and only an accepted one becomes the node clock's ROS time
+override.
 
 Usage in a node (after ``super().__init__``)::
 
@@ -43,8 +44,8 @@ from reentry_advisory.ros.batching import Polled, take_more
 from reentry_gms.advisory.input_checks import ClockGate
 
 CLOCK_TOPIC = "/clock"  # rclpy's own name (a launch remap of /clock applies to this one too)
-CLOCK_DEPTH = 1000  # [messages] the reader's queue: what may come between two takes
-CLOCK_QOS = QoSProfile(depth=CLOCK_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)  # rclpy's: 1
+CLOCK_DEPTH = 1000  # [messages] the reader's queue (rclpy's: 1): what may come between two takes
+CLOCK_QOS = QoSProfile(depth=CLOCK_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 def _is_time_source_subscription(sub) -> bool:
