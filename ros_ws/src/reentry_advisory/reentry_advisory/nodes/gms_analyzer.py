@@ -194,8 +194,7 @@ class GmsAnalyzer(SuiteNode):
         self.diag.count("states_received", len(msgs))
         # (state, its sample as the core takes it, new epoch, input problem)
         accepted: list[tuple[FlightState, dict[str, float], bool, str]] = []
-        self.mission.take()  # the /clock messages that came before this input
-        clock = conversions.mission_clock(self)
+        clock = self.mission.now()  # with every /clock that came before this input
         for msg in msgs:
             stamp = conversions.seconds(msg.header.stamp)
             verdict = self.gate.check(stamp, msg.sequence, clock, self.mission.tolerance)

@@ -182,8 +182,7 @@ class HqMonitor(SuiteNode):
             self.diag.problem("dropped_malformed", f"modes {msg.sequence}: {problem}")
             return
         first = self.gate.last_stamp is None
-        self.mission.take()  # the /clock messages that came before this input
-        clock = conversions.mission_clock(self)
+        clock = self.mission.now()  # with every /clock that came before this input
         verdict = self.gate.check(stamp, msg.sequence, clock, self.mission.tolerance)
         if not verdict.accept:
             self.diag.problem(verdict.key, f"modes {msg.sequence}: {verdict.reason}")

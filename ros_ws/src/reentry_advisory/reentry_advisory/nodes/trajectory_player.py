@@ -212,17 +212,15 @@ class TrajectoryPlayer(SuiteNode):
         self.diag.set("plan_digest", self.plan_digest)
         self.plan_pub.publish(plan)
         self.plan_published += 1
+        # The loop timer runs on wall (steady) time, never on /clock, which this node drives itself;
+        # it publishes every sample that is due, so a slow wake-up never drops a sample (it only
+        # delays it). Its period: _restart and _start_clock.
+        self.timer = self.create_timer(
+            TICK_S, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
         self._restart(self.t_begin)
         self.paused_at = self.t_begin
         self._update_diag()
-        # The loop timer runs on wall (steady) time, never on /clock, which this node drives itself;
-        # it publishes every sample that is due, so a slow wake-up never drops a sample (it only
-        # delays it).
-        self.timer = self.create_timer(
-            TICK_S,  # until the play's clock starts (_start_clock)
-            self._tick,
-            clock=Clock(clock_type=ClockType.STEADY_TIME),
-        )
         self.get_logger().info(
             f"playing {path}: t {self.t_begin:.1f}..{self.t_end:.1f} s at {self.rate_hz:g} Hz, "
             f"real-time factor {self.rtf:g}{' (paused)' if self.paused else ''}"
@@ -234,9 +232,8 @@ class TrajectoryPlayer(SuiteNode):
         self.k = 0  # samples published since t0
         self.t0 = t0
         self.wall0: float | None = None  # set when the subscribers are matched (_start_clock)
-        if hasattr(self, "timer"):  # (not yet when the node is built)
-            self.timer.timer_period_ns = round(TICK_S * 1e9)
-            self.timer.reset()  # a new period takes effect at once only through a reset
+        self.timer.timer_period_ns = round(TICK_S * 1e9)
+        self.timer.reset()  # a new period takes effect at once only through a reset
         # Every sample from t0 to the end, interpolated at once (np.interp, the same numbers as
         # Trajectory.at(t) one by one, without its per-call cost at high real-time factors).
         n = int(math.floor((self.t_end - t0) * self.rate_hz + 1e-6)) + 1

@@ -21,7 +21,8 @@ Every /clock is checked, in order: the reader keeps CLOCK_DEPTH messages (a best
 reader's own depth: nothing changes for the writer; rclpy's depth 1 kept only the latest of what
 came while the node was busy) and ``take()`` drains it. Polled (the default; the player, the
 recorders): the executor never wakes the node for /clock (batching.Polled); the node takes before
-it reads its clock (each loop tick, each poll) and its NodeDiagnostics before every status.
+it reads its clock (each loop tick, each poll; ``now()`` takes first) and its NodeDiagnostics
+before every status.
 Woken (``polled=False``; the analyzer, the monitor, the Foxglove bridge): each wake takes what
 waits. The player publishes a /clock just before each state: polled, the analyzer and the monitor
 answered 0.4-0.6 ms later at 1x (median, three alternated bench pairs): that wake readies the
@@ -40,6 +41,7 @@ from rclpy.time import Time
 from rclpy.time_source import TimeSource
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from reentry_advisory.ros import conversions
 from reentry_advisory.ros.batching import Polled, take_more
 from reentry_gms.advisory.input_checks import ClockGate
 
@@ -105,6 +107,12 @@ class MissionClock:
 
     def set_plan_span(self, t0: float, t_end: float) -> None:
         self.gate.set_plan_span(t0, t_end)
+
+    def now(self) -> float | None:
+        """[s] The node's mission time once every waiting /clock is taken (None before the first
+        accepted one: wall time says nothing about mission time)."""
+        self.take()
+        return conversions.mission_clock(self.node)
 
     def take(self) -> None:
         """Every /clock waiting, in order, checked and applied."""
