@@ -1,7 +1,9 @@
 """The real trajectory_player's clock at a low state rate: each state goes out when it is due, on a
 loop timer whose period is the state interval (trajectory_player.tick_period: one wake per state
 at 1x instead of one per 10 ms), first and again after a pause and resume. A tick out of step
-with the states (a period other than the interval) sends states up to a whole interval late."""
+with the states (a period other than the interval) sends states up to a whole interval late.
+Faster than one state per TICK_S, bursts of BURST_STATES states: fewer wakes in every node and
+bigger batches for the analyzer, no due state held back longer than MAX_BURST_TICK_S."""
 
 from __future__ import annotations
 
@@ -64,3 +66,59 @@ def test_states_go_out_when_due_at_1x_before_and_after_a_pause():
     # a tick every other interval: half the states 0.1 s late (checked by hand)
     for part in (first, resumed):
         assert float(np.percentile(part[1:], 75)) < 0.05, part
+
+
+def test_tick_period_rule():
+    from reentry_advisory.nodes.trajectory_player import (
+        BURST_STATES,
+        BURST_TICK_S,
+        MAX_BURST_TICK_S,
+        TICK_S,
+        tick_period,
+    )
+
+    for states_per_s in (0.2, 5.0, 50.0, 1.0 / TICK_S):
+        assert tick_period(states_per_s) == 1.0 / states_per_s
+    for states_per_s in (101.0, 150.0, 250.0, 500.0, 1000.0, 5000.0):
+        tick = tick_period(states_per_s)
+        assert BURST_TICK_S <= tick <= MAX_BURST_TICK_S
+        # BURST_STATES a burst where the bounds allow it
+        assert tick * states_per_s >= BURST_STATES or tick == MAX_BURST_TICK_S
+    assert tick_period(250.0) == BURST_STATES / 250.0  # 5 Hz, 50x: 80 ms
+
+
+def test_bursts_of_twenty_states_at_5hz_50x():
+    """5 Hz at 50x (250 states per wall second): 80 ms bursts of about 20 states (the 40 ms tick
+    before sent 10), each state out within MAX_BURST_TICK_S of when it is due."""
+    from reentry_advisory.nodes.trajectory_player import BURST_STATES, MAX_BURST_TICK_S
+    from reentry_advisory.ros import qos
+    from reentry_msgs.msg import FlightState
+
+    rate, rtf, window = 5.0, 50.0, (200.0, 300.0)  # 501 states in 2 s of wall time
+    n = int(round((window[1] - window[0]) * rate)) + 1
+    domain_id = new_domain_id()
+    ros = RosTestContext(domain_id)
+    rx: list[tuple[float, float]] = []
+    ros.node.create_subscription(
+        FlightState,
+        "/reentry/flight_state",
+        lambda m: rx.append((time.monotonic(), m.mission_time)),
+        qos.STREAM,
+    )
+    player = suite.node(
+        "trajectory_player", domain_id, f"start_time:={window[0]}", f"end_time:={window[1]}",
+        f"rate_hz:={rate}", f"real_time_factor:={rtf}", "min_subscribers:=1",
+        "exit_at_end:=true", "end_ack_timeout_s:=5.0",
+    )  # fmt: skip
+    try:
+        assert ros.spin_until(lambda: len(rx) >= n, 60), player.output
+        assert player.wait(30) == 0, player.output
+    finally:
+        player.stop()
+        ros.close()
+    wall = np.array([w for w, _ in rx])
+    starts = np.flatnonzero(np.diff(wall) > 0.03) + 1  # a new burst: 30 ms after the last state
+    sizes = np.diff(np.concatenate([[0], starts, [wall.size]]))
+    assert float(np.median(sizes)) >= 0.75 * BURST_STATES, sizes
+    late = _lateness(rx)
+    assert float(np.percentile(late, 90)) < MAX_BURST_TICK_S + 0.05, late

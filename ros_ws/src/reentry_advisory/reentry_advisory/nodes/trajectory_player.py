@@ -69,20 +69,30 @@ TICK_S = 0.01
 # Once more than one state falls due per TICK_S, every tick publishes a burst anyway, and a
 # longer tick only makes the bursts bigger: fewer wake-ups here and in every reader, and the
 # analyzer analyses a burst as one batch, cheaper per state the bigger it is (tick_period).
-BURST_TICK_S = 0.04
+BURST_TICK_S = 0.04  # [s wall] the shortest burst period
+BURST_STATES = 20  # states a burst holds at least ...
+MAX_BURST_TICK_S = 0.1  # [s wall] ... unless that would hold a due state back longer than this
 DUE_SLACK = 1e-3  # [sample intervals] how early a sample may go out
 
 
 def tick_period(states_per_s: float) -> float:
     """[s wall] The loop timer's period while playing ``states_per_s`` (rate_hz x
-    real_time_factor). States falling due less often than every TICK_S: one tick per state,
-    its period the state interval (the timer restarts when the play's clock does, so each tick
-    falls when its state is due). An rclpy executor's wake-up costs about as much CPU as
-    publishing a state (0.6-0.9 ms here), so a fixed 10 ms tick at 1x and 5 Hz spent 20 wakes
-    per state: 88 ms of CPU per second for 5 states. More often than that: BURST_TICK_S, every
-    state that is due (20 a tick at 5 Hz and 100x, each out at most 40 ms = 4 s of mission
-    time after it is due)."""
-    return BURST_TICK_S if states_per_s * TICK_S > 1.0 else 1.0 / states_per_s
+    real_time_factor).
+
+    - States falling due less often than every TICK_S: one tick per state, its period the state
+      interval (the timer restarts when the play's clock does, so each tick falls when its state
+      is due). An rclpy executor's wake-up costs about as much CPU as publishing a state
+      (0.6-0.9 ms here), so a fixed 10 ms tick at 1x and 5 Hz spent 20 wakes per state: 88 ms of
+      CPU per second for 5 states.
+    - More often: bursts of every state that is due, BURST_STATES of them a tick where that
+      takes between BURST_TICK_S and MAX_BURST_TICK_S (40 ms = 4 s of mission time at 5 Hz and
+      100x, 80 ms = 4 s at 50x; 10-20 states every 100 ms between 100 and 200 states per second).
+      The suite's CPU per state falls with the burst (the analyzer analyses each as a batch:
+      docs/stability.md, "A few states at a time"): at 5 Hz and 50x, 80 ms instead of 40 cost
+      3-11 % less in each of six alternated whole entries (docs/nodes.md)."""
+    if states_per_s * TICK_S <= 1.0:
+        return 1.0 / states_per_s
+    return min(MAX_BURST_TICK_S, max(BURST_TICK_S, BURST_STATES / states_per_s))
 
 
 RO = {"read_only": True}  # read once at start: a change at runtime could not take effect
