@@ -144,9 +144,7 @@ def root_xy(re: np.ndarray, im: np.ndarray) -> np.ndarray:
 
 
 def pair_xy(roots) -> np.ndarray:
-    """root_xy (n, 2) of a mode's roots [1/s], each conjugate pair's upper member (Im >= 0):
-    a mode's few roots as Python complex numbers, without an array per operation."""
-    return np.array(
-        [(ROOT_RE_STRETCH * r.real, r.imag if r.imag < 0 else -r.imag) for r in roots],
-        dtype=float,
-    ).reshape(-1, 2)
+    """root_xy (n, 2) of a mode's roots [1/s] (Python complex numbers), each conjugate pair's
+    upper member (Im >= 0) for both."""
+    roots = list(roots)
+    return root_xy([r.real for r in roots], [abs(r.imag) for r in roots])

@@ -17,7 +17,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.node import Node
 from rclpy.qos import QoSCompatibility, qos_check_compatible
 
-QOS_CHECK_PERIOD_S = 2.0  # [s] wall; a graph query per endpoint, ~0.1 ms each
+QOS_CHECK_PERIOD_S = 2.0  # [s] wall; two graph queries per topic, ~0.1 ms each
 
 
 class SuiteNode(Node):
@@ -44,14 +44,19 @@ class SuiteNode(Node):
         lifespan where the graph says infinite, and rclpy's check takes 0 against infinite for a
         mismatch."""
         said = []
-        for topic in sorted({sub.topic_name for sub in self.subscriptions}):
-            for own in self.__own_qos(self.get_subscriptions_info_by_topic(topic)):
-                for peer in self.get_publishers_info_by_topic(topic):
-                    said += self.__compare(topic, peer, peer.qos_profile, own, "offers")
-        for topic in sorted({pub.topic_name for pub in self.publishers}):
-            for own in self.__own_qos(self.get_publishers_info_by_topic(topic)):
-                for peer in self.get_subscriptions_info_by_topic(topic):
-                    said += self.__compare(topic, peer, own, peer.qos_profile, "requests")
+        reads = {sub.topic_name for sub in self.subscriptions}
+        writes = {pub.topic_name for pub in self.publishers}
+        for topic in sorted(reads | writes):  # two graph queries per topic
+            writers = self.get_publishers_info_by_topic(topic)
+            readers = self.get_subscriptions_info_by_topic(topic)
+            if topic in reads:
+                for own in self.__own_qos(readers):
+                    for peer in writers:
+                        said += self.__compare(topic, peer, peer.qos_profile, own, "offers")
+            if topic in writes:
+                for own in self.__own_qos(writers):
+                    for peer in readers:
+                        said += self.__compare(topic, peer, own, peer.qos_profile, "requests")
         return said
 
     def __own_qos(self, endpoints) -> list:
