@@ -7,6 +7,7 @@ bigger batches for the analyzer, no due state held back longer than MAX_BURST_TI
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -19,20 +20,20 @@ WINDOW = (200.0, 204.0)  # [s] mission time: 41 states
 N = int(round((WINDOW[1] - WINDOW[0]) * RATE)) + 1
 
 
-def _lateness(rx: list[tuple[float, float]]) -> np.ndarray:
-    """[s] each state's receipt against the first's, less its mission-time offset / RTF."""
+def _lateness(rx: list[tuple[float, float]], rtf: float) -> np.ndarray:
+    """[s] each state's receipt against the first's, less its mission-time offset / rtf."""
     wall = np.array([w for w, _ in rx])
     mission = np.array([t for _, t in rx])
-    return (wall - wall[0]) - (mission - mission[0]) / RTF
+    return (wall - wall[0]) - (mission - mission[0]) / rtf
 
 
-def test_states_go_out_when_due_at_1x_before_and_after_a_pause():
-    from reentry_advisory.nodes.trajectory_player import TICK_S, tick_period
+@contextlib.contextmanager
+def _playing(rate: float, rtf: float, window: tuple[float, float]):
+    """A real trajectory_player playing ``window`` [s mission] at rate_hz ``rate`` and ``rtf``
+    to this process' reader; yields (ros, rx, player), rx the (receipt [s monotonic],
+    mission_time) of every state in order."""
     from reentry_advisory.ros import qos
     from reentry_msgs.msg import FlightState
-    from std_srvs.srv import Trigger
-
-    assert tick_period(RATE * RTF) == 1.0 / (RATE * RTF) > TICK_S  # one tick per state here
 
     domain_id = new_domain_id()
     ros = RosTestContext(domain_id)
@@ -44,11 +45,24 @@ def test_states_go_out_when_due_at_1x_before_and_after_a_pause():
         qos.STREAM,
     )
     player = suite.node(
-        "trajectory_player", domain_id, f"start_time:={WINDOW[0]}", f"end_time:={WINDOW[1]}",
-        f"rate_hz:={RATE}", f"real_time_factor:={RTF}", "min_subscribers:=1",
+        "trajectory_player", domain_id, f"start_time:={window[0]}", f"end_time:={window[1]}",
+        f"rate_hz:={rate}", f"real_time_factor:={rtf}", "min_subscribers:=1",
         "exit_at_end:=true", "end_ack_timeout_s:=5.0",
     )  # fmt: skip
     try:
+        yield ros, rx, player
+    finally:
+        player.stop()
+        ros.close()
+
+
+def test_states_go_out_when_due_at_1x_before_and_after_a_pause():
+    from reentry_advisory.nodes.trajectory_player import TICK_S, tick_period
+    from std_srvs.srv import Trigger
+
+    assert tick_period(RATE * RTF) == 1.0 / (RATE * RTF) > TICK_S  # one tick per state here
+
+    with _playing(RATE, RTF, WINDOW) as (ros, rx, player):
         assert ros.spin_until(lambda: len(rx) >= 15, 60), player.output
         assert suite.call(ros, Trigger, "/trajectory_player/pause").success
         suite.spin_for(ros, 0.45)  # not a whole number of intervals
@@ -56,13 +70,10 @@ def test_states_go_out_when_due_at_1x_before_and_after_a_pause():
         assert suite.call(ros, Trigger, "/trajectory_player/resume").success
         assert ros.spin_until(lambda: len(rx) >= N, 30), player.output
         assert player.wait(30) == 0, player.output
-    finally:
-        player.stop()
-        ros.close()
 
     times = [t for _, t in rx]
     assert times == sorted(times) and len(times) == len(set(times)) == N, times
-    first, resumed = _lateness(rx[:paused_at]), _lateness(rx[paused_at:])
+    first, resumed = _lateness(rx[:paused_at], RTF), _lateness(rx[paused_at:], RTF)
     # a tick every other interval: half the states 0.1 s late (checked by hand)
     for part in (first, resumed):
         assert float(np.percentile(part[1:], 75)) < 0.05, part
@@ -89,36 +100,20 @@ def test_tick_period_rule():
 
 def test_bursts_of_twenty_states_at_5hz_50x():
     """5 Hz at 50x (250 states per wall second): 80 ms bursts of about 20 states (the 40 ms tick
-    before sent 10), each state out within MAX_BURST_TICK_S of when it is due."""
+    before sent 10), most states out within MAX_BURST_TICK_S of when they are due."""
     from reentry_advisory.nodes.trajectory_player import BURST_STATES, MAX_BURST_TICK_S
-    from reentry_advisory.ros import qos
-    from reentry_msgs.msg import FlightState
 
     rate, rtf, window = 5.0, 50.0, (200.0, 300.0)  # 501 states in 2 s of wall time
     n = int(round((window[1] - window[0]) * rate)) + 1
-    domain_id = new_domain_id()
-    ros = RosTestContext(domain_id)
-    rx: list[tuple[float, float]] = []
-    ros.node.create_subscription(
-        FlightState,
-        "/reentry/flight_state",
-        lambda m: rx.append((time.monotonic(), m.mission_time)),
-        qos.STREAM,
-    )
-    player = suite.node(
-        "trajectory_player", domain_id, f"start_time:={window[0]}", f"end_time:={window[1]}",
-        f"rate_hz:={rate}", f"real_time_factor:={rtf}", "min_subscribers:=1",
-        "exit_at_end:=true", "end_ack_timeout_s:=5.0",
-    )  # fmt: skip
-    try:
+    with _playing(rate, rtf, window) as (ros, rx, player):
         assert ros.spin_until(lambda: len(rx) >= n, 60), player.output
         assert player.wait(30) == 0, player.output
-    finally:
-        player.stop()
-        ros.close()
     wall = np.array([w for w, _ in rx])
     starts = np.flatnonzero(np.diff(wall) > 0.03) + 1  # a new burst: 30 ms after the last state
     sizes = np.diff(np.concatenate([[0], starts, [wall.size]]))
     assert float(np.median(sizes)) >= 0.75 * BURST_STATES, sizes
-    late = _lateness(rx)
+    # against the first state, which went out at the first tick: a state due just after a tick
+    # waits for the next, up to a whole tick (80 ms) later; none ahead of time
+    late = _lateness(rx, rtf)
+    assert float(late.min()) > -0.05, late
     assert float(np.percentile(late, 90)) < MAX_BURST_TICK_S + 0.05, late
