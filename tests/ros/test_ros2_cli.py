@@ -415,7 +415,9 @@ def test_the_docs_ros2_commands_work_as_printed(cli, tmp_path):
     """The ros2 lines of docs/nodes.md and the README, run through bash as printed: the three
     `ros2 run` lines start the nodes (the player also paused, so that it stays for the
     queries), then every distinct query line of both blocks twice. --no-daemon queries with
-    the default 0.5 s spin had seen 1 of the 3 nodes; the printed ones wait for discovery."""
+    the default 0.5 s spin had seen 1 of the 3 nodes, and `ros2 param describe` with its
+    default 1 s wait for the node once said "Node not found" in a CI-like run; the printed ones
+    wait up to 5 s for discovery (--spin-time 5, --timeout 5)."""
     blocks = {path: _doc_commands(path, heading) for path, heading in DOC_BLOCKS}
     assert blocks["docs/nodes.md"][:4] == blocks["README.md"][:4], "the two blocks start alike"
     setup, runs = blocks["docs/nodes.md"][0], []
