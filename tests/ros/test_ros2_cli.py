@@ -31,6 +31,9 @@ pytestmark = pytest.mark.skipif(
 )
 PKG = "reentry_advisory"
 LAUNCH_FILE = "reentry_advisory.launch.py"
+# ros2 param waits this long for the node [s]; with its default 1 s a --no-daemon query said
+# "Node not found" twice in loaded fresh-clone runs (discovery not done yet)
+NODE_WAIT = ("--timeout", "5")
 SUMMARY = re.compile(r"\[(?:/?(\w+)[./])?gms_analyzer\]:? summary: (\{.*\})")
 
 
@@ -211,13 +214,13 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
     cli.wait_for(logs["player"], "(paused)")
 
     # describe: description, range, read-only
-    r = cli.run("param", "describe", "--no-daemon", "/trajectory_player",
+    r = cli.run("param", "describe", "--no-daemon", *NODE_WAIT, "/trajectory_player",
                 "real_time_factor", "trajectory_file")  # fmt: skip
     assert r.returncode == 0, r.stderr
     assert "Description: [-] mission seconds per wall second" in r.stdout, r.stdout
     assert "Min value: 0.01" in r.stdout and "Max value: 10000.0" in r.stdout, r.stdout
     assert re.search(r"trajectory_file\n(?:.*\n)*?\s+Read only: true", r.stdout), r.stdout
-    r = cli.run("param", "get", "--no-daemon", "/trajectory_player", "real_time_factor")
+    r = cli.run("param", "get", "--no-daemon", *NODE_WAIT, "/trajectory_player", "real_time_factor")
     assert "Double value is: 10.0" in r.stdout, r.stdout + r.stderr
 
     # out of range or read-only: rejected with the reason, the node keeps running
@@ -226,15 +229,17 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
         ("rate_hz", "0.0", "out of range"),
         ("trajectory_file", "/etc/passwd", "read-only"),
     ]:
-        r = cli.run("param", "set", "--no-daemon", "/trajectory_player", name, value)
+        r = cli.run("param", "set", "--no-daemon", *NODE_WAIT, "/trajectory_player", name, value)
         said = r.stdout + r.stderr
         assert "Setting parameter failed" in said and reason in said, said
     assert player.poll() is None, _tail(logs["player"])
-    r = cli.run("param", "get", "--no-daemon", "/trajectory_player", "real_time_factor")
+    r = cli.run("param", "get", "--no-daemon", *NODE_WAIT, "/trajectory_player", "real_time_factor")
     assert "Double value is: 10.0" in r.stdout, r.stdout
 
     # a valid runtime change takes effect: 5 Hz at rtf 20 -> ~100 flight states per wall second
-    r = cli.run("param", "set", "--no-daemon", "/trajectory_player", "real_time_factor", "20.0")
+    r = cli.run(
+        "param", "set", "--no-daemon", *NODE_WAIT, "/trajectory_player", "real_time_factor", "20.0"
+    )
     assert "Set parameter successful" in r.stdout, r.stdout + r.stderr
     cli.wait_for(logs["player"], "real-time factor 20 from t = 0.000 s")
 
