@@ -15,9 +15,15 @@ import numpy as np
 from tests.ros import suite
 from tests.ros.harness import RosTestContext, new_domain_id
 
+
+def _n_states(rate: float, window: tuple[float, float]) -> int:
+    """States the player plays over ``window`` [s mission] at rate_hz ``rate``, both ends in."""
+    return int(round((window[1] - window[0]) * rate)) + 1
+
+
 RATE, RTF = 10.0, 1.0  # one state per 100 ms of wall time
 WINDOW = (200.0, 204.0)  # [s] mission time: 41 states
-N = int(round((WINDOW[1] - WINDOW[0]) * RATE)) + 1
+N = _n_states(RATE, WINDOW)
 
 
 def _lateness(rx: list[tuple[float, float]], rtf: float) -> np.ndarray:
@@ -104,7 +110,7 @@ def test_bursts_of_twenty_states_at_5hz_50x():
     from reentry_advisory.nodes.trajectory_player import BURST_STATES, MAX_BURST_TICK_S
 
     rate, rtf, window = 5.0, 50.0, (200.0, 300.0)  # 501 states in 2 s of wall time
-    n = int(round((window[1] - window[0]) * rate)) + 1
+    n = _n_states(rate, window)
     with _playing(rate, rtf, window) as (ros, rx, player):
         assert ros.spin_until(lambda: len(rx) >= n, 60), player.output
         assert player.wait(30) == 0, player.output

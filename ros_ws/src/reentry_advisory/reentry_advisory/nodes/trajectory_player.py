@@ -66,9 +66,7 @@ CLOCK_TOPIC = "clock"
 DRAIN_STALL_S = 10.0
 # [s wall] The loop timer's period while it waits for its readers: how soon it notices them.
 TICK_S = 0.01
-# Once more than one state falls due per TICK_S, every tick publishes a burst anyway, and a
-# longer tick only makes the bursts bigger: fewer wake-ups here and in every reader, and the
-# analyzer analyses a burst as one batch, cheaper per state the bigger it is (tick_period).
+# Bursts, once more than one state falls due per TICK_S (why and how long: tick_period).
 BURST_TICK_S = 0.04  # [s wall] the shortest burst period
 BURST_STATES = 20  # states a burst holds at least ...
 MAX_BURST_TICK_S = 0.1  # [s wall] ... unless that would hold a due state back longer than this
