@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.hot_threads import hot_threads
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -33,3 +35,12 @@ def synthetic_trajectory_csv(tmp_path_factory) -> Path:
     )
     d["xi"] = xi_from_speed(t, d["speed"], 71.14)
     return save_trajectory(Trajectory(d, 71.14), tmp_path_factory.mktemp("traj") / "synthetic.csv")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _no_thread_left_spinning():
+    """After each test file, no thread of the test process may still keep a core busy: a leaked
+    spinner (a zero-tick Rerun batcher did) halves a two-core machine for the rest of the run."""
+    yield
+    if hot := hot_threads():
+        pytest.fail("a thread left spinning after this file's tests: " + "; ".join(hot))

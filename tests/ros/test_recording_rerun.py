@@ -15,6 +15,7 @@ from reentry_gms.review import steps as review_steps
 from reentry_gms.review import style as review_style
 from reentry_gms.review.axes import readable_range
 from reentry_gms.review.cockpit import cockpit_frames_expected
+from tests.hot_threads import hot_threads
 from tests.ros import suite
 from tests.ros.harness import ROOT, NodeProcess
 
@@ -451,7 +452,7 @@ def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
     steps = review_steps.synthetic_steps(400)
     raw = rv.record_steps(tmp_path / "raw.rrd", steps, compact=False)
     assert raw.compaction == {}
-    tiny = {"batch_tick_s": 0.0, "batch_steps": 20}  # worst case: small chunks
+    tiny = {"batch_tick_s": 0.01, "batch_steps": 20}  # worst case: small chunks
     review = rv.record_steps(tmp_path / "c.rrd", steps, **tiny)
     info = review.compaction
     assert "error" not in info, info
@@ -469,6 +470,24 @@ def test_finished_rrd_is_compacted_with_the_same_rows(tmp_path):
     planted = rv.record_steps(tmp_path / "d.rrd", steps)
     assert "error" in planted.compaction and (tmp_path / "elsewhere").read_text() == "keep"
     assert rv.rows_per_entity(tmp_path / "d.rrd") == rv.rows_per_entity(tmp_path / "raw.rrd")
+
+
+@pytest.mark.parametrize("tick", [0.0, -1.0, float("nan")])
+def test_a_batcher_tick_that_would_spin_a_core_is_refused(tmp_path, tick):
+    with pytest.raises(ValueError, match="spinning a core"):
+        rv.ReviewRecording(tmp_path / "r.rrd", batch_tick_s=tick)
+    assert not (tmp_path / "r.rrd").exists()
+
+
+def test_the_shortest_accepted_tick_leaves_no_thread_spinning(tmp_path):
+    """A zero tick (the compaction test's "small chunks" once) left Rerun's batcher spinning a
+    core after the recording was closed and deleted: the rest of that pytest worker's tests ran
+    on one core. The shortest tick accepted leaves nothing hot."""
+    review = rv.record_steps(
+        tmp_path / "r.rrd", review_steps.synthetic_steps(50), batch_tick_s=rv.MIN_BATCH_TICK_S
+    )
+    del review
+    assert hot_threads(window_s=0.5) == []
 
 
 def _spin_until_matched(ex, *pubs, timeout: float = 20.0) -> None:

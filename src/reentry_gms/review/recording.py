@@ -102,6 +102,10 @@ from reentry_gms.trajectory.path_following import reason
 BATCH_TICK_S = 1.0
 """[s wall] Rerun's chunk batcher tick: rows logged within it go out as one chunk per entity
 (Rerun's default, 0.2 s, made a whole entry thousands of one-row cockpit chunks)."""
+MIN_BATCH_TICK_S = 1e-3
+"""[s wall] The shortest tick accepted. With a tick of 0 Rerun's batcher thread (rerun-sdk 0.41)
+spins a whole core, and goes on spinning after the stream is flushed, disconnected and deleted:
+for the rest of the process."""
 
 
 class ReviewRecording:
@@ -140,6 +144,11 @@ class ReviewRecording:
         self.batch_steps = int(batch_steps)
         self.compact = bool(compact)
         self.compaction: dict = {}
+        if not batch_tick_s >= MIN_BATCH_TICK_S:  # also NaN
+            raise ValueError(
+                f"batch_tick_s {batch_tick_s!r} is below {MIN_BATCH_TICK_S} s: a zero tick keeps "
+                "Rerun's batcher thread spinning a core for the life of the process"
+            )
         self.rec = rr.RecordingStream(
             application_id,
             recording_id=recording_id,
