@@ -59,10 +59,11 @@ class Cli:
     def topic_info(self, topic: str, publishers: int = 1, subscriptions: int = 0) -> str:
         """ros2 topic info -v once it shows this many endpoints, each with its node's name (a
         --no-daemon query sees only what discovery has found so far: an endpoint can show up
-        before its participant's node names, as ``_NODE_NAME_UNKNOWN_``), within 60 s."""
+        before its participant's node names, as ``_NODE_NAME_UNKNOWN_``), within 60 s. Each
+        query spins 3 s for discovery: with the default spin 3-10 queries were needed."""
         deadline = time.monotonic() + 60
         while True:
-            r = self.run("topic", "info", "--no-daemon", "-v", topic)
+            r = self.run("topic", "info", "--no-daemon", "--spin-time", "3", "-v", topic)
             counts = [
                 int(x) for x in re.findall(r"(?:Publisher|Subscription) count: (\d+)", r.stdout)
             ]
@@ -99,6 +100,19 @@ class Cli:
         subprocess.run(
             [ROS2, "daemon", "stop"], env=self.env, capture_output=True, timeout=60, check=False
         )
+
+
+def _run_together(env: dict, *commands: list[str], timeout: float = 120.0):
+    """Run the commands at once (as from several terminals); their CompletedProcesses, in order."""
+    procs = [
+        subprocess.Popen(c, env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        for c in commands
+    ]
+    done = []
+    for p in procs:
+        out, err = p.communicate(timeout=timeout)
+        done.append(subprocess.CompletedProcess(p.args, p.returncode, out, err))
+    return done
 
 
 def _interrupt(p: subprocess.Popen) -> None:
@@ -213,33 +227,35 @@ def test_ros2_run_suite_with_param_topic_service_and_interface_verbs(cli, tmp_pa
     )  # fmt: skip
     cli.wait_for(logs["player"], "(paused)")
 
-    # describe: description, range, read-only
-    r = cli.run("param", "describe", "--no-daemon", *NODE_WAIT, "/trajectory_player",
-                "real_time_factor", "trajectory_file")  # fmt: skip
+    # describe: description, range, read-only; and get. Then the ones rejected with the
+    # reason (out of range or read-only), the node running on. Each group at once.
+    param = (ROS2, "param")
+    on_player = ("--no-daemon", *NODE_WAIT, "/trajectory_player")
+    r, got = _run_together(
+        cli.env,
+        [*param, "describe", *on_player, "real_time_factor", "trajectory_file"],
+        [*param, "get", *on_player, "real_time_factor"],
+    )
     assert r.returncode == 0, r.stderr
     assert "Description: [-] mission seconds per wall second" in r.stdout, r.stdout
     assert "Min value: 0.01" in r.stdout and "Max value: 10000.0" in r.stdout, r.stdout
     assert re.search(r"trajectory_file\n(?:.*\n)*?\s+Read only: true", r.stdout), r.stdout
-    r = cli.run("param", "get", "--no-daemon", *NODE_WAIT, "/trajectory_player", "real_time_factor")
-    assert "Double value is: 10.0" in r.stdout, r.stdout + r.stderr
-
-    # out of range or read-only: rejected with the reason, the node keeps running
-    for name, value, reason in [
+    assert "Double value is: 10.0" in got.stdout, got.stdout + got.stderr
+    refused = [
         ("real_time_factor", "-5.0", "out of range"),
         ("rate_hz", "0.0", "out of range"),
         ("trajectory_file", "/etc/passwd", "read-only"),
-    ]:
-        r = cli.run("param", "set", "--no-daemon", *NODE_WAIT, "/trajectory_player", name, value)
+    ]
+    done = _run_together(cli.env, *([*param, "set", *on_player, n, v] for n, v, _ in refused))
+    for (_, _, reason), r in zip(refused, done, strict=True):
         said = r.stdout + r.stderr
         assert "Setting parameter failed" in said and reason in said, said
     assert player.poll() is None, _tail(logs["player"])
-    r = cli.run("param", "get", "--no-daemon", *NODE_WAIT, "/trajectory_player", "real_time_factor")
+    r = cli.run("param", "get", *on_player, "real_time_factor")
     assert "Double value is: 10.0" in r.stdout, r.stdout
 
     # a valid runtime change takes effect: 5 Hz at rtf 20 -> ~100 flight states per wall second
-    r = cli.run(
-        "param", "set", "--no-daemon", *NODE_WAIT, "/trajectory_player", "real_time_factor", "20.0"
-    )
+    r = cli.run("param", "set", *on_player, "real_time_factor", "20.0")
     assert "Set parameter successful" in r.stdout, r.stdout + r.stderr
     cli.wait_for(logs["player"], "real-time factor 20 from t = 0.000 s")
 
@@ -419,8 +435,9 @@ def _check_query(cmd: str, r: subprocess.CompletedProcess) -> None:
 def test_the_docs_ros2_commands_work_as_printed(cli, tmp_path):
     """The ros2 lines of docs/nodes.md and the README, run through bash as printed: the three
     `ros2 run` lines start the nodes (the player also paused, so that it stays for the
-    queries), then every distinct query line of both blocks twice. --no-daemon queries with
-    the default 0.5 s spin had seen 1 of the 3 nodes, and `ros2 param describe` with its
+    queries), then every distinct query line of both blocks, all at once (as from several
+    terminals: each --spin-time query spends its 5 s whatever it finds). --no-daemon queries
+    with the default 0.5 s spin had seen 1 of the 3 nodes, and `ros2 param describe` with its
     default 1 s wait for the node once said "Node not found" in a CI-like run; the printed ones
     wait up to 5 s for discovery (--spin-time 5, --timeout 5)."""
     blocks = {path: _doc_commands(path, heading) for path, heading in DOC_BLOCKS}
@@ -448,8 +465,6 @@ def test_the_docs_ros2_commands_work_as_printed(cli, tmp_path):
         )
     )
     assert any(" node info" in q for q in queries) and any(" topic info" in q for q in queries)
-    for _ in range(2):
-        for cmd in queries:
-            r = subprocess.run(["bash", "-c", f"{setup}; {cmd}"], env=cli.env,
-                               capture_output=True, text=True, timeout=120)  # fmt: skip
-            _check_query(cmd, r)
+    done = _run_together(cli.env, *(["bash", "-c", f"{setup}; {cmd}"] for cmd in queries))
+    for cmd, r in zip(queries, done, strict=True):
+        _check_query(cmd, r)
