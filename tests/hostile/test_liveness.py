@@ -18,6 +18,7 @@ from tests.ros.test_launcher import _no_leftover_nodes
 from tests.ros.test_run_accounting import _node_pid, _rows, _start_launch, _summary, _wait_output
 
 STOP_S = 15.0  # [s wall] how long the analyzer is held with SIGSTOP
+END_S = 332.0  # [s mission] the window's end at 1x: ~12 s on after the SIGCONT (5 s + STOP_S in)
 RATE_HZ = 5.0  # the params file's flight-state rate
 
 
@@ -34,7 +35,15 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
 
     out = tmp_path / "run"
     p = _start_launch(
-        out, domain_id, "--start-time", "300", "--end-time", "340", "--rtf", "1", standby=True
+        out,
+        domain_id,
+        "--start-time",
+        "300",
+        "--end-time",
+        f"{END_S:g}",
+        "--rtf",
+        "1",
+        standby=True,
     )
     lines: list[str] = []
     try:
@@ -66,7 +75,7 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
     (stall,) = doc["stalls"]
     assert stall["node"] == "gms_analyzer" and stall["ended"] == "replaced", stall
     assert STALL_S <= stall["detected_after_s"] <= STALL_S + 0.5, stall
-    assert 300.0 <= stall["start_mission_time_s"] <= 340.0, stall
+    assert 300.0 <= stall["start_mission_time_s"] <= END_S, stall
     _no_leftover_nodes(domain_id)
 
     bag = open_bag(out / "reentry_advisory")

@@ -56,28 +56,32 @@ def _words(stdout: str) -> list[str]:
     return [" ".join(ln.split()[:2]) for ln in stdout.splitlines() if ln.startswith("launch:")]
 
 
-def _ros2_launch(out: Path, domain: int, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py", f"out:={out}",
-         "node_output:=log", *args],
-        env=ros_env(domain), capture_output=True, text=True, timeout=600, cwd=ROOT,
-    )  # fmt: skip
+def _start(argv: list[str], env: dict[str, str]) -> subprocess.Popen:
+    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=ROOT)  # fmt: skip
 
 
-def _cli_launch(out: Path, domain: int, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "reentry_advisory.cli", "launch", "--out", str(out),
-         "--domain-id", str(domain), *args],
-        env=dict(os.environ), capture_output=True, text=True, timeout=600, cwd=ROOT,
-    )  # fmt: skip
+def _finish(p: subprocess.Popen) -> subprocess.CompletedProcess:
+    out, err = p.communicate(timeout=600)
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err)
+
+
+def _ros2_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
+    return _start([ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py",
+                   f"out:={out}", "node_output:=log", *args], ros_env(domain))  # fmt: skip
+
+
+def _cli_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
+    return _start([sys.executable, "-m", "reentry_advisory.cli", "launch", "--out", str(out),
+                   "--domain-id", str(domain), *args], dict(os.environ))  # fmt: skip
 
 
 @pytest.mark.skipif(ROS2 is None, reason="no ros2 command (make setup builds it)")
 def test_ros2_launch_and_reentry_advisory_launch_give_the_same_table_and_exit_code(tmp_path):
     a, b = tmp_path / "ros2_launch", tmp_path / "cli"
-    r1 = _ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=230", "rtf:=100")
-    r2 = _cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "230",
-                     "--rtf", "100")  # fmt: skip
+    r1 = _finish(_ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=230", "rtf:=100"))
+    r2 = _finish(_cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "230",
+                             "--rtf", "100"))  # fmt: skip
     assert r1.returncode == r2.returncode == 0, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
     t1, t2 = _cells(_table(r1.stdout)), _cells(_table(r2.stdout))
     assert list(t1) == list(t2), (t1, t2)  # the same rows in the same order
@@ -104,14 +108,16 @@ def test_ros2_launch_and_reentry_advisory_launch_give_the_same_table_and_exit_co
 def test_a_failed_run_is_exit_1_on_both_paths(tmp_path):
     """A rerun_recorder slowed down (test_delay_s) with a record timeout of 1 s: it has not
     caught up in time, a FAILED line on both paths, exit code 1 on both (ros2 launch: launch's
-    own non-zero code)."""
-    slow = "rerun_recorder:test_delay_s:=0.05"
+    own non-zero code). The two runs at once, each on a domain of its own. 20 ms a message:
+    the 404 messages need 8 s, which the recorder then spends draining them after its stop."""
+    slow = "rerun_recorder:test_delay_s:=0.02"
     a, b = tmp_path / "ros2_launch", tmp_path / "cli"
-    r1 = _ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=220", "rtf:=100",
+    p1 = _ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=220", "rtf:=100",
                       f"node_param:={slow}", "record_timeout:=1", "standby:=false")  # fmt: skip
-    r2 = _cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "220",
+    p2 = _cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "220",
                      "--rtf", "100", "--node-param", slow, "--record-timeout", "1",
                      "--no-standby")  # fmt: skip
+    r1, r2 = _finish(p1), _finish(p2)
     assert r1.returncode == r2.returncode == 1, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
     for r in (r1, r2):
         assert "FAILED: rerun_recorder had received" in r.stdout, r.stdout
