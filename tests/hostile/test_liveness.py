@@ -19,6 +19,7 @@ from tests.ros.test_run_accounting import _node_pid, _rows, _start_launch, _summ
 
 STOP_S = 15.0  # [s wall] how long the analyzer is held with SIGSTOP
 END_S = 332.0  # [s mission] the window's end at 1x: ~12 s on after the SIGCONT (5 s + STOP_S in)
+STOP_WINDOW = ("--start-time", "300", "--end-time", str(END_S), "--rtf", "1")
 RATE_HZ = 5.0  # the params file's flight-state rate
 
 
@@ -34,17 +35,7 @@ def test_sigstop_of_the_analyzer_for_15s_is_detected_reported_and_replaced(domai
     from reentry_gms.advisory.liveness import STALL_S
 
     out = tmp_path / "run"
-    p = _start_launch(
-        out,
-        domain_id,
-        "--start-time",
-        "300",
-        "--end-time",
-        f"{END_S:g}",
-        "--rtf",
-        "1",
-        standby=True,
-    )
+    p = _start_launch(out, domain_id, *STOP_WINDOW, standby=True)
     lines: list[str] = []
     try:
         _wait_output(p, "warm standby of gms_analyzer ready", lines, 300)

@@ -102,7 +102,9 @@ class Cli:
         )
 
 
-def _run_together(env: dict, *commands: list[str], timeout: float = 120.0):
+def _run_together(
+    env: dict, *commands: list[str], timeout: float = 120.0
+) -> list[subprocess.CompletedProcess]:
     """Run the commands at once (as from several terminals); their CompletedProcesses, in order."""
     procs = [
         subprocess.Popen(c, env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
