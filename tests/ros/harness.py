@@ -55,6 +55,12 @@ def ros_env(domain_id: int, **extra: str) -> dict[str, str]:
     return env
 
 
+def finished(p: subprocess.Popen, timeout: float = 600.0) -> subprocess.CompletedProcess:
+    """What ``subprocess.run`` returns, for a process started with its output piped."""
+    out, err = p.communicate(timeout=timeout)
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err)
+
+
 def wait_for_text(log: Path, needle: str, timeout: float = 180.0, poll: float = 0.2) -> None:
     """Until ``needle`` appears in the file ``log`` (which may not exist yet), at most ``timeout``
     s, looking every ``poll`` s; AssertionError with the file's last lines otherwise."""

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.ros.harness import ROOT, new_domain_id, ros_env
+from tests.ros.harness import ROOT, finished, new_domain_id, ros_env
 
 ROS2 = shutil.which("ros2")
 ROW = re.compile(r"^(/\S+|cockpit frames|/diagnostics \(player, analyzer, monitor\))\s")
@@ -61,11 +61,6 @@ def _start(argv: list[str], env: dict[str, str]) -> subprocess.Popen:
                             text=True, cwd=ROOT)  # fmt: skip
 
 
-def _finish(p: subprocess.Popen) -> subprocess.CompletedProcess:
-    out, err = p.communicate(timeout=600)
-    return subprocess.CompletedProcess(p.args, p.returncode, out, err)
-
-
 def _ros2_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
     return _start([ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py",
                    f"out:={out}", "node_output:=log", *args], ros_env(domain))  # fmt: skip
@@ -79,8 +74,8 @@ def _cli_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
 @pytest.mark.skipif(ROS2 is None, reason="no ros2 command (make setup builds it)")
 def test_ros2_launch_and_reentry_advisory_launch_give_the_same_table_and_exit_code(tmp_path):
     a, b = tmp_path / "ros2_launch", tmp_path / "cli"
-    r1 = _finish(_ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=230", "rtf:=100"))
-    r2 = _finish(_cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "230",
+    r1 = finished(_ros2_launch(a, new_domain_id(), "start_time:=200", "end_time:=230", "rtf:=100"))
+    r2 = finished(_cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "230",
                              "--rtf", "100"))  # fmt: skip
     assert r1.returncode == r2.returncode == 0, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
     t1, t2 = _cells(_table(r1.stdout)), _cells(_table(r2.stdout))
@@ -117,7 +112,7 @@ def test_a_failed_run_is_exit_1_on_both_paths(tmp_path):
     p2 = _cli_launch(b, new_domain_id(), "--start-time", "200", "--end-time", "220",
                      "--rtf", "100", "--node-param", slow, "--record-timeout", "1",
                      "--no-standby")  # fmt: skip
-    r1, r2 = _finish(p1), _finish(p2)
+    r1, r2 = finished(p1), finished(p2)
     assert r1.returncode == r2.returncode == 1, (r1.stdout + r1.stderr)[-4000:] + r2.stdout
     for r in (r1, r2):
         assert "FAILED: rerun_recorder had received" in r.stdout, r.stdout

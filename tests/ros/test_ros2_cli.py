@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.ros.harness import ROOT, ros_env, wait_for_text
+from tests.ros.harness import ROOT, finished, ros_env, wait_for_text
 
 ROS2 = shutil.which("ros2")
 LAUNCH_TEST = shutil.which("launch_test")
@@ -110,11 +110,7 @@ def _run_together(
         subprocess.Popen(c, env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         for c in commands
     ]
-    done = []
-    for p in procs:
-        out, err = p.communicate(timeout=timeout)
-        done.append(subprocess.CompletedProcess(p.args, p.returncode, out, err))
-    return done
+    return [finished(p, timeout) for p in procs]
 
 
 def _interrupt(p: subprocess.Popen) -> None:

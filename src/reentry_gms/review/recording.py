@@ -138,17 +138,17 @@ class ReviewRecording:
     ) -> None:
         self.path = Path(path)
         self.p_ref = check_p_ref(p_ref)
+        if not batch_tick_s >= MIN_BATCH_TICK_S:  # also NaN
+            raise ValueError(
+                f"batch_tick_s {batch_tick_s!r} is below {MIN_BATCH_TICK_S} s: a zero tick keeps "
+                "Rerun's batcher thread spinning a core for the life of the process"
+            )
         # Rerun opens the file itself: checked just before (a planted link is refused).
         safe_paths.check_output(self.path)
         self.cockpit_period_s = float(cockpit_period_s)
         self.batch_steps = int(batch_steps)
         self.compact = bool(compact)
         self.compaction: dict = {}
-        if not batch_tick_s >= MIN_BATCH_TICK_S:  # also NaN
-            raise ValueError(
-                f"batch_tick_s {batch_tick_s!r} is below {MIN_BATCH_TICK_S} s: a zero tick keeps "
-                "Rerun's batcher thread spinning a core for the life of the process"
-            )
         self.rec = rr.RecordingStream(
             application_id,
             recording_id=recording_id,
