@@ -8,6 +8,7 @@ bigger batches for the analyzer, no due state held back longer than MAX_BURST_TI
 from __future__ import annotations
 
 import contextlib
+import itertools
 import time
 
 import numpy as np
@@ -104,22 +105,94 @@ def test_tick_period_rule():
     assert tick_period(250.0) == BURST_STATES / 250.0  # 5 Hz, 50x: 80 ms
 
 
+def _published_ns(ros, msg_type, topic: str) -> dict[tuple[int, int], int]:
+    """Header stamp (sec, nanosec) -> DDS source timestamp [ns] (when it was published) of
+    ``topic``'s messages, as they come."""
+    from reentry_advisory.ros import qos
+
+    out: dict[tuple[int, int], int] = {}
+
+    def on_msg(m, info) -> None:
+        out[(m.header.stamp.sec, m.header.stamp.nanosec)] = info["source_timestamp"]
+
+    ros.node.create_subscription(msg_type, topic, on_msg, qos.STREAM)
+    return out
+
+
+def _bursts(t: np.ndarray) -> np.ndarray:
+    """Index of each burst's first state, ``t`` [s] when each went out: a new burst begins
+    30 ms after the last state."""
+    return np.concatenate([[0], np.flatnonzero(np.diff(t) > 0.03) + 1])
+
+
 def test_bursts_of_twenty_states_at_5hz_50x():
     """5 Hz at 50x (250 states per wall second): 80 ms bursts of about 20 states (the 40 ms tick
-    before sent 10), most states out within MAX_BURST_TICK_S of when they are due."""
+    before sent 10), most states out within MAX_BURST_TICK_S of when they are due; a burst's
+    NavSatFix messages after all of its states (the analyzer, woken by the first, finds more of
+    the burst waiting)."""
     from reentry_advisory.nodes.trajectory_player import BURST_STATES, MAX_BURST_TICK_S
+    from reentry_msgs.msg import FlightState
+    from sensor_msgs.msg import NavSatFix
 
     rate, rtf, window = 5.0, 50.0, (200.0, 300.0)  # 501 states in 2 s of wall time
     n = _n_states(rate, window)
     with _playing(rate, rtf, window) as (ros, rx, player):
+        states = _published_ns(ros, FlightState, "/reentry/flight_state")
+        fixes = _published_ns(ros, NavSatFix, "/reentry/fix")
         assert ros.spin_until(lambda: len(rx) >= n, 60), player.output
         assert player.wait(30) == 0, player.output
-    wall = np.array([w for w, _ in rx])
-    starts = np.flatnonzero(np.diff(wall) > 0.03) + 1  # a new burst: 30 ms after the last state
-    sizes = np.diff(np.concatenate([[0], starts, [wall.size]]))
+        ros.spin_until(lambda: len(fixes) >= n, 5)
+    starts = _bursts(np.array([w for w, _ in rx]))
+    sizes = np.diff(np.concatenate([starts, [len(rx)]]))
     assert float(np.median(sizes)) >= 0.75 * BURST_STATES, sizes
+    # a fix has its state's stamp: each burst's first fix went out after the burst's last state.
+    # These two readers matched after the player's: what they did not see is left out.
+    sent = sorted(states, key=states.get)
+    firsts = _bursts(1e-9 * np.array([states[k] for k in sent]))
+    checked = 0
+    for a, b in zip(firsts, [*firsts[1:], len(sent)], strict=True):
+        burst = sent[a:b]
+        if all(k in fixes for k in burst):
+            assert min(fixes[k] for k in burst) > max(states[k] for k in burst), burst
+            checked += 1
+    assert checked >= 0.8 * firsts.size and firsts.size >= 0.8 * starts.size, (checked, firsts)
     # against the first state, which went out at the first tick: a state due just after a tick
     # waits for the next, up to a whole tick (80 ms) later; none ahead of time
     late = _lateness(rx, rtf)
     assert float(late.min()) > -0.05, late
     assert float(np.percentile(late, 90)) < MAX_BURST_TICK_S + 0.05, late
+
+
+def test_a_batch_of_states_sends_its_modes_before_its_advisories():
+    """A burst the analyzer takes as a batch goes out as all of its ModalState messages, then all
+    of its StabilityAdvisory messages: the monitor, which needs only the modes, takes them in a
+    wake or two (state by state, modes and advisory alternated, it woke for about every other
+    one). In publication order the two topics then alternate about once per batch, not once per
+    state."""
+    from reentry_msgs.msg import ModalState, StabilityAdvisory
+    from std_srvs.srv import Trigger
+
+    rate, rtf, window = 5.0, 50.0, (200.0, 300.0)  # 501 states in bursts of about 20
+    n = _n_states(rate, window)
+    domain_id = new_domain_id()
+    ros = RosTestContext(domain_id)
+    modes = _published_ns(ros, ModalState, "/reentry/modes")
+    advisories = _published_ns(ros, StabilityAdvisory, "/reentry/stability")
+    analyzer = suite.node("gms_analyzer", domain_id)
+    player = suite.node(
+        "trajectory_player", domain_id, f"start_time:={window[0]}", f"end_time:={window[1]}",
+        f"rate_hz:={rate}", f"real_time_factor:={rtf}", "start_paused:=true",
+    )  # fmt: skip
+    try:
+        suite.wait_plan_analysed(analyzer)
+        assert suite.call(ros, Trigger, "/trajectory_player/resume").success
+        done = ros.spin_until(lambda: len(modes) >= n and len(advisories) >= n, 60)
+        assert done, analyzer.output[-3000:]
+    finally:
+        for p in (player, analyzer):
+            p.stop()
+        ros.close()
+    order = sorted([(ns, "M") for ns in modes.values()] + [(ns, "S") for ns in advisories.values()])
+    topics = [topic for _, topic in order]
+    runs = 1 + sum(a != b for a, b in itertools.pairwise(topics))  # stretches of one topic
+    assert runs < 0.5 * n, runs  # alternated state by state: 2 n

@@ -187,6 +187,7 @@ class GmsAnalyzer(SuiteNode):
     def _on_state(self, msg: FlightState) -> None:
         # A node that fell behind takes what is queued and analyses it in one batch: the array
         # path (analyze_states) gives the numbers of evaluate() sample by sample, far cheaper.
+        self.diag.count("wakes")  # executor callbacks: a run's CPU per state follows them
         self._handle([msg, *take_more(self.state_sub, self.max_batch - 1)])
 
     def _handle(self, msgs: list[FlightState]) -> None:
@@ -214,15 +215,21 @@ class GmsAnalyzer(SuiteNode):
             if key:
                 self.diag.problem(key, f"state {msg.sequence}: {reason}")
             accepted.append((msg, sample, epoch, reason))
-        results = self._evaluate([(m, s) for m, s, _, reason in accepted if not reason])
+        it = iter(self._evaluate([(m, s) for m, s, _, reason in accepted if not reason]))
+        results = [None if reason else next(it) for _, _, _, reason in accepted]
         self.diag.heartbeat()
-        for msg, sample, epoch, reason in accepted:
+        # Every answer's modes first, as one burst: the monitor (the latency-critical path) needs
+        # only them, and a burst it takes in one wake or two.
+        for (msg, _, _, reason), result in zip(accepted, results, strict=True):
+            if self.test_delay_s > 0:
+                time.sleep(self.test_delay_s)  # test only: an analyzer slower than the stream
+            self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
+        for (msg, sample, epoch, reason), result in zip(accepted, results, strict=True):
             if epoch:
                 self._new_epoch()
             if reason:
                 self._publish(msg, None, reason)
                 continue
-            result = results.pop(0)
             if not result.valid:
                 self.diag.count("model_invalid")
             self.history.add(result.t, result.p, result.valid)
@@ -253,10 +260,6 @@ class GmsAnalyzer(SuiteNode):
         self._epoch += 1  # a prediction still running from before this point is discarded
 
     def _publish(self, msg: FlightState, result, reason: str) -> None:
-        if self.test_delay_s > 0:
-            time.sleep(self.test_delay_s)  # test only: an analyzer slower than the stream
-        # Modes first: the monitor (the latency-critical path) needs only them.
-        self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
         now = float(msg.mission_time) if math.isfinite(msg.mission_time) else 0.0
         p_now = float(result.p) if result is not None and result.valid else None
         pred = self.prediction  # read once: the predictor thread may replace it meanwhile

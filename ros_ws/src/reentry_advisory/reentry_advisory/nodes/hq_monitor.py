@@ -165,6 +165,7 @@ class HqMonitor(SuiteNode):
     # ---- inputs -------------------------------------------------------------------------------
     def _on_modes(self, msg: ModalState) -> None:
         # Take what is queued in one go (see batching.py): same order, fewer executor wake-ups.
+        self.diag.count("wakes")  # executor callbacks: a run's CPU per state follows them
         for m in (msg, *take_more(self.modes_sub, MAX_BATCH - 1)):
             self._handle_modes(m)
             self.diag.heartbeat()  # a long batch is heard as work (NodeDiagnostics.heartbeat)

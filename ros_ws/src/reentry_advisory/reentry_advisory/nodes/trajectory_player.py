@@ -304,16 +304,25 @@ class TrajectoryPlayer(SuiteNode):
         # (DUE_SLACK: a tick at the instant a sample falls due publishes it, rounding aside)
         due = int((time.monotonic() - self.wall0) * self.rtf * self.rate_hz + DUE_SLACK) + 1
         self.max_behind = max(self.max_behind, due - self.k)
-        while self.k < due:
+        burst, ended = [], False
+        while self.k < due and not ended:
             t = self._mission_time(self.k)
-            if t > self.t_end + 1e-9:
-                self._at_end()
-                return
-            self._publish(t)
-            self.k += 1
+            ended = t > self.t_end + 1e-9
+            if not ended:
+                burst.append(self._publish(t))
+                self.k += 1
+        # The burst's fixes after its states: the analyzer, woken by the first state, then finds
+        # more of the burst waiting (fewer, larger batches).
+        for state in burst:
+            self.fix_pub.publish(conversions.nav_sat_fix(state))
+        self.fix_published += len(burst)
+        if ended:
+            self._at_end()
+            return
         self._update_diag()
 
-    def _publish(self, t: float) -> None:
+    def _publish(self, t: float) -> FlightState:
+        """The flight state at mission time ``t`` [s] (a /clock before it when due), published."""
         now = time.monotonic()
         if self.k == 0 or now - self._last_clock_wall >= self.clock_min_wall_s:
             clock = ClockMsg()
@@ -332,10 +341,9 @@ class TrajectoryPlayer(SuiteNode):
         )
         self.unflyable_published += not state.flyable
         self.state_pub.publish(state)
-        self.fix_pub.publish(conversions.nav_sat_fix(state))
-        self.fix_published += 1
         self.seq += 1
         self.published += 1
+        return state
 
     def _update_diag(self) -> None:
         state = "finished" if self.finished else "paused" if self.paused else "playing"
