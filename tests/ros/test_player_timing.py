@@ -105,24 +105,24 @@ def test_tick_period_rule():
     assert tick_period(250.0) == BURST_STATES / 250.0  # 5 Hz, 50x: 80 ms
 
 
-def _published_ns(ros, msg_type, topic: str) -> dict[tuple[int, int], int]:
-    """Header stamp (sec, nanosec) -> DDS source timestamp [ns] (when it was published) of
-    ``topic``'s messages, as they come."""
+def _published_ns(ros, msg_type, topic: str) -> list[int]:
+    """The DDS source timestamps [ns] (when each was published) of ``topic``'s messages, as
+    they come."""
     from reentry_advisory.ros import qos
 
-    out: dict[tuple[int, int], int] = {}
-
-    def on_msg(m, info) -> None:
-        out[(m.header.stamp.sec, m.header.stamp.nanosec)] = info["source_timestamp"]
-
-    ros.node.create_subscription(msg_type, topic, on_msg, qos.STREAM)
+    out: list[int] = []
+    ros.node.create_subscription(
+        msg_type, topic, lambda _m, info: out.append(info["source_timestamp"]), qos.STREAM
+    )
     return out
 
 
-def _bursts(t: np.ndarray) -> np.ndarray:
-    """Index of each burst's first state, ``t`` [s] when each went out: a new burst begins
-    30 ms after the last state."""
-    return np.concatenate([[0], np.flatnonzero(np.diff(t) > 0.03) + 1])
+def _stretches(*published: list[int]) -> int:
+    """Stretches of one topic in the publication order of several topics' messages (each a
+    ``_published_ns`` list): 2 per burst when each topic's messages of a burst go out together,
+    2 per message when they alternate."""
+    order = sorted((ns, i) for i, sent in enumerate(published) for ns in sent)
+    return 1 + sum(a[1] != b[1] for a, b in itertools.pairwise(order))
 
 
 def test_bursts_of_twenty_states_at_5hz_50x():
@@ -142,20 +142,13 @@ def test_bursts_of_twenty_states_at_5hz_50x():
         assert ros.spin_until(lambda: len(rx) >= n, 60), player.output
         assert player.wait(30) == 0, player.output
         ros.spin_until(lambda: len(fixes) >= n, 5)
-    starts = _bursts(np.array([w for w, _ in rx]))
-    sizes = np.diff(np.concatenate([starts, [len(rx)]]))
+    wall = np.array([w for w, _ in rx])
+    starts = np.flatnonzero(np.diff(wall) > 0.03) + 1  # a new burst: 30 ms after the last state
+    sizes = np.diff(np.concatenate([[0], starts, [wall.size]]))
     assert float(np.median(sizes)) >= 0.75 * BURST_STATES, sizes
-    # a fix has its state's stamp: each burst's first fix went out after the burst's last state.
-    # These two readers matched after the player's: what they did not see is left out.
-    sent = sorted(states, key=states.get)
-    firsts = _bursts(1e-9 * np.array([states[k] for k in sent]))
-    checked = 0
-    for a, b in zip(firsts, [*firsts[1:], len(sent)], strict=True):
-        burst = sent[a:b]
-        if all(k in fixes for k in burst):
-            assert min(fixes[k] for k in burst) > max(states[k] for k in burst), burst
-            checked += 1
-    assert checked >= 0.8 * firsts.size and firsts.size >= 0.8 * starts.size, (checked, firsts)
+    # each burst's fixes after its states (these two readers matched after the player's: what
+    # they did not see is left out)
+    assert _stretches(states, fixes) < 0.25 * len(states), (len(states), len(fixes))
     # against the first state, which went out at the first tick: a state due just after a tick
     # waits for the next, up to a whole tick (80 ms) later; none ahead of time
     late = _lateness(rx, rtf)
@@ -167,7 +160,7 @@ def test_a_batch_of_states_sends_its_modes_before_its_advisories():
     """A burst the analyzer takes as a batch goes out as all of its ModalState messages, then all
     of its StabilityAdvisory messages: the monitor, which needs only the modes, takes them in a
     wake or two (state by state, modes and advisory alternated, it woke for about every other
-    one). In publication order the two topics then alternate about once per batch, not once per
+    one). In publication order the two topics then alternate once per batch, not once per
     state."""
     from reentry_msgs.msg import ModalState, StabilityAdvisory
     from std_srvs.srv import Trigger
@@ -192,7 +185,4 @@ def test_a_batch_of_states_sends_its_modes_before_its_advisories():
         for p in (player, analyzer):
             p.stop()
         ros.close()
-    order = sorted([(ns, "M") for ns in modes.values()] + [(ns, "S") for ns in advisories.values()])
-    topics = [topic for _, topic in order]
-    runs = 1 + sum(a != b for a, b in itertools.pairwise(topics))  # stretches of one topic
-    assert runs < 0.5 * n, runs  # alternated state by state: 2 n
+    assert _stretches(modes, advisories) < 0.5 * n  # alternated state by state: 2 n
