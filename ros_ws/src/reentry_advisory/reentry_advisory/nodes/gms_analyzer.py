@@ -221,9 +221,8 @@ class GmsAnalyzer(SuiteNode):
         # Every answer's modes first, as one burst: the monitor (the latency-critical path) needs
         # only them, and a burst it takes in one wake or two.
         for (msg, _, _, reason), result in zip(accepted, results, strict=True):
-            if self.test_delay_s > 0:
-                time.sleep(self.test_delay_s)  # test only: an analyzer slower than the stream
             self.modes_pub.publish(conversions.modal_state_msg(msg, result, reason))
+            self.diag.heartbeat()  # a long catch-up batch is heard as work, not as a hang
         for (msg, sample, epoch, reason), result in zip(accepted, results, strict=True):
             if epoch:
                 self._new_epoch()
@@ -260,6 +259,8 @@ class GmsAnalyzer(SuiteNode):
         self._epoch += 1  # a prediction still running from before this point is discarded
 
     def _publish(self, msg: FlightState, result, reason: str) -> None:
+        if self.test_delay_s > 0:
+            time.sleep(self.test_delay_s)  # test only: an analyzer slower than the stream
         now = float(msg.mission_time) if math.isfinite(msg.mission_time) else 0.0
         p_now = float(result.p) if result is not None and result.valid else None
         pred = self.prediction  # read once: the predictor thread may replace it meanwhile
