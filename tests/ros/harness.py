@@ -55,6 +55,12 @@ def ros_env(domain_id: int, **extra: str) -> dict[str, str]:
     return env
 
 
+def piped(argv: list[str], env: dict[str, str]) -> subprocess.Popen:
+    """``argv`` started in the repository root with its output piped (text), for ``finished``."""
+    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=ROOT)  # fmt: skip
+
+
 def finished(p: subprocess.Popen, timeout: float = 600.0) -> subprocess.CompletedProcess:
     """What ``subprocess.run`` returns, for a process started with its output piped."""
     out, err = p.communicate(timeout=timeout)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.ros.harness import ROOT, finished, new_domain_id, ros_env
+from tests.ros.harness import ROOT, finished, new_domain_id, piped, ros_env
 
 ROS2 = shutil.which("ros2")
 ROW = re.compile(r"^(/\S+|cockpit frames|/diagnostics \(player, analyzer, monitor\))\s")
@@ -56,18 +56,13 @@ def _words(stdout: str) -> list[str]:
     return [" ".join(ln.split()[:2]) for ln in stdout.splitlines() if ln.startswith("launch:")]
 
 
-def _start(argv: list[str], env: dict[str, str]) -> subprocess.Popen:
-    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, cwd=ROOT)  # fmt: skip
-
-
 def _ros2_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
-    return _start([ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py",
+    return piped([ROS2, "launch", "reentry_advisory", "reentry_advisory.launch.py",
                    f"out:={out}", "node_output:=log", *args], ros_env(domain))  # fmt: skip
 
 
 def _cli_launch(out: Path, domain: int, *args: str) -> subprocess.Popen:
-    return _start([sys.executable, "-m", "reentry_advisory.cli", "launch", "--out", str(out),
+    return piped([sys.executable, "-m", "reentry_advisory.cli", "launch", "--out", str(out),
                    "--domain-id", str(domain), *args], dict(os.environ))  # fmt: skip
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.ros.harness import ROOT, finished, ros_env, wait_for_text
+from tests.ros.harness import ROOT, finished, piped, ros_env, wait_for_text
 
 ROS2 = shutil.which("ros2")
 LAUNCH_TEST = shutil.which("launch_test")
@@ -106,10 +106,7 @@ def _run_together(
     env: dict, *commands: list[str], timeout: float = 120.0
 ) -> list[subprocess.CompletedProcess]:
     """Run the commands at once (as from several terminals); their CompletedProcesses, in order."""
-    procs = [
-        subprocess.Popen(c, env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        for c in commands
-    ]
+    procs = [piped(c, env) for c in commands]
     return [finished(p, timeout) for p in procs]
 
 

@@ -304,19 +304,16 @@ class TrajectoryPlayer(SuiteNode):
         # (DUE_SLACK: a tick at the instant a sample falls due publishes it, rounding aside)
         due = int((time.monotonic() - self.wall0) * self.rtf * self.rate_hz + DUE_SLACK) + 1
         self.max_behind = max(self.max_behind, due - self.k)
-        burst, ended = [], False
-        while self.k < due and not ended:
-            t = self._mission_time(self.k)
-            ended = t > self.t_end + 1e-9
-            if not ended:
-                burst.append(self._publish(t))
-                self.k += 1
+        burst = []
+        while self.k < due and (t := self._mission_time(self.k)) <= self.t_end + 1e-9:
+            burst.append(self._publish(t))
+            self.k += 1
         # The burst's fixes after its states: the analyzer, woken by the first state, then finds
         # more of the burst waiting (fewer, larger batches).
         for state in burst:
             self.fix_pub.publish(conversions.nav_sat_fix(state))
         self.fix_published += len(burst)
-        if ended:
+        if self.k < due:  # stopped short of what is due: past the end
             self._at_end()
             return
         self._update_diag()
